@@ -1,0 +1,56 @@
+"""icropt: optimal independent contact regions for two-fingered grasps of polygons.
+
+Given a polygonal object (possibly with holes, possibly in several parts) and
+a friction coefficient, icropt finds the two boundary intervals where two
+fingers can be placed independently and still hold the object in force
+closure, as large as possible, exactly, and certifies the answer with a
+convex program.
+
+The method is that of T. Phoka, P. Vongmasa, C. Nilwatchararang,
+P. Pipattanasomporn and A. Sudsang, "Planning optimal independent contact
+regions for two-fingered force-closure grasp of a polygon" (2007), with exact
+optimisers for both of its criteria.
+"""
+
+from __future__ import annotations
+
+from . import errors, shapes
+from .api import grasp_margin, graspable_set, optimal_icr
+from .errors import ICRError
+from .force_closure import geometric_force_closure, wrench_force_closure
+from .geometry import GraspObject, Ring, grasp_object
+from .io import load_geometry, read_geometry_file
+from .results import ICR, Certificate, ContactRegion
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "optimal_icr",
+    "graspable_set",
+    "grasp_margin",
+    "plot_icr",
+    "plot_configuration_space",
+    "ICR",
+    "ContactRegion",
+    "Certificate",
+    "ICRError",
+    "GraspObject",
+    "Ring",
+    "grasp_object",
+    "load_geometry",
+    "read_geometry_file",
+    "geometric_force_closure",
+    "wrench_force_closure",
+    "errors",
+    "shapes",
+    "__version__",
+]
+
+
+def __getattr__(name: str):
+    # plotting imports matplotlib; load it only when asked for
+    if name in ("plot_icr", "plot_configuration_space"):
+        from . import plotting
+
+        return getattr(plotting, name)
+    raise AttributeError(f"module 'icropt' has no attribute {name!r}")

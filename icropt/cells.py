@@ -1,0 +1,366 @@
+"""The graspable pieces G_ij of the configuration space, all edge pairs at once.
+
+For edge ``i`` of ring ``r`` and edge ``j`` of ring ``r2`` the configuration
+cell is ``[arc_i, arc_{i+1}] x [arc2_j, arc2_{j+1}]`` (arc length of finger 1 by
+arc length of finger 2). Its graspable piece G_ij is the cell cut by at most
+two lines (paper, section III-A). We keep each piece in the cell's local
+coordinates ``(s, s2) = (u - arc_i, u2 - arc2_j)`` as two half-planes
+
+* ``lower``: ``A s + B s2 + C >= 0`` with ``A, B > 0`` -- seen from a rectangle
+  inside the cell it constrains only the rectangle's lower-left corner;
+* ``upper``: ``A s + B s2 + C >= 0`` with ``A, B < 0`` -- it constrains only
+  the upper-right corner (DESIGN facts 2-3),
+
+and a label: the piece is ``FULL`` when the whole cell is graspable (fact 4)
+and ``PARTIAL`` otherwise. Cells whose piece is empty are not stored.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ParameterError
+from .geometry import GraspObject, Ring
+from .tolerances import CORNER_RTOL
+
+__all__ = [
+    "MODES",
+    "FULL",
+    "PARTIAL",
+    "CellSet",
+    "graspable_cells",
+    "candidate_pairs",
+    "count_candidate_pairs",
+    "piece_polygons",
+]
+
+MODES = ("both", "squeeze", "stretch")
+FULL, PARTIAL = 2, 1
+
+
+@dataclass(frozen=True, eq=False)
+class CellSet:
+    """Non-empty graspable pieces of one ring pair, as parallel arrays.
+
+    Attributes
+    ----------
+    ring1, ring2 : Ring
+        The rings of finger 1 (u axis) and finger 2 (u2 axis).
+    i, j : (k,) ndarray of int
+        Edge indices of each non-empty piece.
+    lower, upper : (k, 3) ndarray
+        Half-planes ``(A, B, C)`` in local cell coordinates (module docstring).
+    kind : (k,) ndarray of int8
+        +1 for squeezing pieces, -1 for stretching ones.
+    label : (k,) ndarray of int8
+        :data:`FULL` or :data:`PARTIAL`.
+    corners : (k, 4) ndarray
+        ``min(lower, upper)`` at the cell's corners, in the order lower-left,
+        lower-right, upper-left, upper-right: a corner lies in the piece when
+        its value is >= ``-tol``.
+    tol : float
+        Length tolerance used for the labels (relative to the object's size).
+    alpha : float
+        Friction half-angle in radians.
+    mode : str
+        Grasps kept: "both", "squeeze" or "stretch".
+    """
+
+    ring1: Ring
+    ring2: Ring
+    i: np.ndarray
+    j: np.ndarray
+    lower: np.ndarray = field(repr=False)
+    upper: np.ndarray = field(repr=False)
+    kind: np.ndarray = field(repr=False)
+    label: np.ndarray = field(repr=False)
+    corners: np.ndarray = field(repr=False)
+    tol: float = 0.0
+    alpha: float = 0.0
+    mode: str = "both"
+
+    @property
+    def same_ring(self) -> bool:
+        """Whether both fingers are on the same ring."""
+        return self.ring1 is self.ring2
+
+    def __len__(self) -> int:
+        return int(self.i.shape[0])
+
+    @property
+    def sizes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Edge lengths ``(l1, l2)`` of each piece's cell."""
+        return self.ring1.edge_lengths[self.i], self.ring2.edge_lengths[self.j]
+
+
+def _angles(v: np.ndarray) -> np.ndarray:
+    return np.arctan2(v[:, 1], v[:, 0])
+
+
+def _windows(ring1: Ring, ring2: Ring, alpha: float):
+    """Sorted outward normals of ring2 and, per edge of ring1, its window in them."""
+    th1 = _angles(ring1.normals)
+    th2 = _angles(-ring2.normals)
+    order = np.argsort(th2, kind="stable")
+    s = th2[order]
+    n2 = s.shape[0]
+    # three periods so that every window is one contiguous slice
+    ext = np.concatenate([s - 2 * np.pi, s, s + 2 * np.pi])
+    idx = np.concatenate([order, order, order])
+    width = min(2 * alpha + 1e-9, np.pi)
+    lo = np.searchsorted(ext, th1 - width, side="left")
+    hi = np.searchsorted(ext, th1 + width, side="right")
+    hi = np.minimum(hi, lo + n2)
+    return idx, lo, hi
+
+
+def count_candidate_pairs(ring1: Ring, ring2: Ring, alpha: float) -> int:
+    """Number of pairs :func:`candidate_pairs` returns, in O(n log n') time."""
+    if alpha <= 0:
+        return 0
+    _, lo, hi = _windows(ring1, ring2, alpha)
+    return int(np.sum(hi - lo))
+
+
+def candidate_pairs(ring1: Ring, ring2: Ring, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    """Edge pairs whose friction cones can oppose each other.
+
+    G_ij is empty unless the inward normal of edge i and the outward normal
+    of edge j are less than ``2 alpha`` apart (paper, section III-A). Sorting
+    the normals by angle gives, for every i, a circular window of such j.
+
+    Returns
+    -------
+    i, j : (k,) ndarray of int
+        Candidate pairs, sorted by i then by angle of j.
+
+    Notes
+    -----
+    O(n log n' + k) time for k candidate pairs.
+    """
+    idx, lo, hi = _windows(ring1, ring2, alpha)
+    counts = hi - lo
+    ii = np.repeat(np.arange(lo.shape[0]), counts)
+    starts = np.repeat(lo - np.concatenate([[0], np.cumsum(counts)[:-1]]), counts)
+    jj = idx[np.arange(ii.shape[0]) + starts]
+    if ring1 is ring2:
+        keep = ii != jj
+        ii, jj = ii[keep], jj[keep]
+    return ii, jj
+
+
+def _cross(ax, ay, bx, by):
+    return ax * by - ay * bx
+
+
+def _clip(poly: np.ndarray, count: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Clip convex polygons by half-planes ``h[:, 0] x + h[:, 1] y + h[:, 2] >= 0``.
+
+    Sutherland-Hodgman, vectorised over the polygons; ``poly`` is (k, m, 2)
+    with ``count`` valid vertices per row. Returns (k, m + 1, 2) and counts.
+    """
+    k, m, _ = poly.shape
+    rows = np.arange(k)
+    out = np.empty((k, 2 * m, 2))
+    ok = np.zeros((k, 2 * m), dtype=bool)
+    g = h[:, 0:1] * poly[..., 0] + h[:, 1:2] * poly[..., 1] + h[:, 2:3]
+    for a in range(m):
+        live = a < count
+        b = np.where(a + 1 < count, a + 1, 0)
+        va, vb = poly[:, a], poly[rows, b]
+        ga, gb = g[:, a], g[rows, b]
+        ina, inb = ga >= 0, gb >= 0
+        out[:, 2 * a] = va
+        ok[:, 2 * a] = live & ina
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t = np.nan_to_num(ga / (ga - gb), nan=0.0, posinf=0.0, neginf=0.0)
+        out[:, 2 * a + 1] = va + t[:, None] * (vb - va)
+        ok[:, 2 * a + 1] = live & (ina != inb)
+    order = np.argsort(~ok, axis=1, kind="stable")[:, : m + 1]
+    res = np.take_along_axis(out, order[..., None], axis=1)
+    cnt = ok.sum(axis=1)
+    pad = np.arange(m + 1)[None, :] >= cnt[:, None]
+    res = np.where(pad[..., None], res[:, :1], res)
+    return res, np.minimum(cnt, m + 1)
+
+
+def _half_planes(ring1: Ring, ring2: Ring, i: np.ndarray, j: np.ndarray, alpha: float):
+    """The two lines bounding C_ij's double cone, as functions of (s, s2)."""
+    th1 = _angles(ring1.normals)[i]
+    th2 = _angles(-ring2.normals)[j]
+    delta = np.mod(th2 - th1 + np.pi, 2 * np.pi) - np.pi
+    b1 = th1 + np.maximum(-alpha, delta - alpha)
+    b2 = th1 + np.minimum(alpha, delta + alpha)
+    b1x, b1y, b2x, b2y = np.cos(b1), np.sin(b1), np.cos(b2), np.sin(b2)
+    t1, t2 = ring1.tangents[i], ring2.tangents[j]
+    D = ring2.vertices[j] - ring1.vertices[i]
+    # d(s, s2) = D + s2 t2 - s t1;  g1 = cross(b1, d) > 0,  g2 = cross(d, b2) > 0
+    g1 = np.column_stack(
+        [
+            -_cross(b1x, b1y, t1[:, 0], t1[:, 1]),
+            _cross(b1x, b1y, t2[:, 0], t2[:, 1]),
+            _cross(b1x, b1y, D[:, 0], D[:, 1]),
+        ]
+    )
+    g2 = np.column_stack(
+        [
+            -_cross(t1[:, 0], t1[:, 1], b2x, b2y),
+            _cross(t2[:, 0], t2[:, 1], b2x, b2y),
+            _cross(D[:, 0], D[:, 1], b2x, b2y),
+        ]
+    )
+    return g1, g2
+
+
+def _eval(h: np.ndarray, s: np.ndarray, s2: np.ndarray) -> np.ndarray:
+    return h[:, 0] * s + h[:, 1] * s2 + h[:, 2]
+
+
+def _depth(lo: np.ndarray, up: np.ndarray, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
+    """Max over the cell of ``min(lo, up)``: positive iff the piece has interior.
+
+    The maximum of the minimum of two affine functions over a box is attained
+    at a box corner or where the crease ``lo == up`` meets a box edge.
+    """
+    zero = np.zeros_like(l1)
+    best = np.full(l1.shape, -np.inf)
+    for s, s2 in ((zero, zero), (l1, zero), (zero, l2), (l1, l2)):
+        best = np.maximum(best, np.minimum(_eval(lo, s, s2), _eval(up, s, s2)))
+    d = lo - up
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for fixed_s, val in ((True, zero), (True, l1), (False, zero), (False, l2)):
+            if fixed_s:
+                s, s2 = val, -(d[:, 0] * val + d[:, 2]) / d[:, 1]
+                inside = (s2 >= 0) & (s2 <= l2)
+            else:
+                s2, s = val, -(d[:, 1] * val + d[:, 2]) / d[:, 0]
+                inside = (s >= 0) & (s <= l1)
+            v = np.minimum(_eval(lo, s, s2), _eval(up, s, s2))
+            best = np.where(inside & np.isfinite(v), np.maximum(best, v), best)
+    return best
+
+
+def _orient(h1: np.ndarray, h2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Order a pair of half-planes as (lower, upper) by the sign of A + B."""
+    h1_is_lower = (h1[:, 0] + h1[:, 1]) > 0
+    lower = np.where(h1_is_lower[:, None], h1, h2)
+    upper = np.where(h1_is_lower[:, None], h2, h1)
+    return lower, upper
+
+
+def graspable_cells(
+    obj: GraspObject, rings: tuple[int, int], alpha: float, mode: str = "both"
+) -> CellSet:
+    """Every non-empty graspable piece G_ij of a ring pair.
+
+    Parameters
+    ----------
+    obj : GraspObject
+        The validated object.
+    rings : (int, int)
+        Ring of finger 1 and ring of finger 2.
+    alpha : float
+        Friction half-angle in radians, in [0, pi/2).
+    mode : {"both", "squeeze", "stretch"}
+        Which grasps count.
+
+    Returns
+    -------
+    CellSet
+
+    Notes
+    -----
+    O(n log n' + k) for k candidate pairs (at most n n'), every step
+    vectorised over the pairs. Each piece is exact: the cell cut by the two
+    lines of the double cone ``C_i cap -C'_j`` (Nguyen's condition), never
+    sampled. A cell meets both the squeezing and the stretching half of the
+    double cone only where its two edges cross, which a valid object rules
+    out, so each piece is one convex polygon of at most six vertices.
+
+    References
+    ----------
+    .. [1] T. Phoka et al., "Planning optimal independent contact regions for
+       two-fingered force-closure grasp of a polygon", 2007, section III-A.
+    """
+    if mode not in MODES:
+        raise ParameterError(f"mode must be one of {', '.join(MODES)}; got {mode!r}")
+    r1, r2 = rings
+    ring1, ring2 = obj.rings[r1], obj.rings[r2]
+    if alpha > 0:
+        i, j = candidate_pairs(ring1, ring2, alpha)
+    else:
+        i = j = np.zeros(0, dtype=np.intp)
+    g1, g2 = _half_planes(ring1, ring2, i, j, alpha)
+    l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
+    tol = CORNER_RTOL * obj.scale
+    kinds = [k for k in (1, -1) if mode == "both" or (k == 1) == (mode == "squeeze")]
+    best = None
+    for kind in kinds:
+        lo, up = _orient(kind * g1, kind * g2)
+        depth = _depth(lo, up, l1, l2)
+        if best is None:
+            best = (np.full(i.shape, kind), lo, up, depth)
+        else:
+            take = depth > best[3]
+            best = (
+                np.where(take, kind, best[0]),
+                np.where(take[:, None], lo, best[1]),
+                np.where(take[:, None], up, best[2]),
+                np.maximum(depth, best[3]),
+            )
+    kind, lower, upper, depth = best
+    keep = depth > tol
+    i, j, kind, lower, upper, l1, l2 = (x[keep] for x in (i, j, kind, lower, upper, l1, l2))
+    zero = np.zeros_like(l1)
+    corners = np.column_stack(
+        [
+            np.minimum(_eval(lower, s, s2), _eval(upper, s, s2))
+            for s, s2 in ((zero, zero), (l1, zero), (zero, l2), (l1, l2))
+        ]
+    )
+    label = np.where(np.all(corners >= -tol, axis=1), FULL, PARTIAL).astype(np.int8)
+    return CellSet(
+        ring1=ring1,
+        ring2=ring2,
+        i=i,
+        j=j,
+        lower=lower,
+        upper=upper,
+        kind=kind.astype(np.int8),
+        label=label,
+        corners=corners,
+        tol=tol,
+        alpha=alpha,
+        mode=mode,
+    )
+
+
+def piece_polygons(cells: CellSet) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices of every piece, in global ``(u, u2)`` coordinates.
+
+    Returns
+    -------
+    polygons : (k, 6, 2) ndarray
+        Counter-clockwise vertices; rows past ``counts`` repeat the first one.
+    counts : (k,) ndarray of int
+
+    Notes
+    -----
+    O(k): the cell box clipped by the two half-planes (Sutherland-Hodgman,
+    vectorised over the pieces).
+    """
+    l1, l2 = cells.sizes
+    k = len(cells)
+    box = np.zeros((k, 4, 2))
+    box[:, 1, 0] = l1
+    box[:, 2, 0] = l1
+    box[:, 2, 1] = l2
+    box[:, 3, 1] = l2
+    poly, cnt = _clip(box, np.full(k, 4), cells.lower)
+    poly, cnt = _clip(poly, cnt, cells.upper)
+    poly = poly[:, :6].copy()
+    poly[..., 0] += cells.ring1.arc[cells.i][:, None]
+    poly[..., 1] += cells.ring2.arc[cells.j][:, None]
+    return poly, np.minimum(cnt, 6)

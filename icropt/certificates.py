@@ -1,0 +1,275 @@
+"""Convex cross-checks of the combinatorial optimum, with cvxpy and Clarabel.
+
+For a fixed cell range ``[a..b] x [c..d]`` a rectangle ``(x0, y0, x1, y1)``
+lies in G exactly when every cell of the range contains the part of the
+rectangle inside it: the cell's lower line holds at that part's lower-left
+corner and its upper line at its upper-right corner (DESIGN facts 2-3). Those
+corners are ``(x0 or the cell's left edge, y0 or its bottom edge)`` and
+likewise for the upper-right one, so every constraint is affine in the four
+unknowns (or a constant that must hold). Maximising ``min(a, b)`` over them is
+an LP; maximising ``a * b`` is concave as a geometric mean (second-order cone)
+or as a sum of logs (exponential cone). :func:`certify` solves these programs
+for the optimum's range; :func:`exhaustive_convex_optimum` solves them for
+every feasible range of a small configuration space -- the ground truth used
+by the tests.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+
+import numpy as np
+
+from .cspace import ConfigurationSpace
+from .errors import ParameterError, SolverError
+from .results import Certificate
+from .tolerances import CERTIFICATE_RTOL
+
+__all__ = ["range_constraints", "solve_range_program", "certify", "exhaustive_convex_optimum"]
+
+SOLVER = "CLARABEL"
+
+
+def range_constraints(
+    sp: ConfigurationSpace, cell_range: tuple[int, int, int, int]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float] | None:
+    """Affine constraints ``G z + h >= 0`` of a cell range.
+
+    The unknowns ``z = (x0, y0, x1, y1)`` are measured from the range's
+    lower-left grid point and divided by ``scale`` (the range's larger side),
+    which keeps the program well conditioned.
+
+    Parameters
+    ----------
+    sp : ConfigurationSpace
+    cell_range : (a, b, c, d)
+
+    Returns
+    -------
+    G : (k, 4) ndarray
+    h : (k,) ndarray
+    origin : (2,) ndarray
+        The grid point subtracted from the coordinates.
+    box : (8,) ndarray
+        Bounds ``(x0lo, x0hi, y0lo, y0hi, x1lo, x1hi, y1lo, y1hi)``, scaled.
+    scale : float
+    Returns None when a cell of the range is empty or a constant constraint
+    fails (the range is infeasible).
+
+    Notes
+    -----
+    Only the cells on the range's border give non-constant constraints;
+    interior cells are checked to be full. O(range area) time.
+    """
+    a, b, c, d = (int(x) for x in cell_range)
+    cols = np.arange(a, b + 1)
+    rows = np.arange(c, d + 1)
+    cc, rr = np.meshgrid(cols, rows, indexing="ij")
+    cc, rr = cc.ravel(), rr.ravel()
+    idx = sp.lookup(cc, rr)
+    if np.any(idx < 0):
+        return None
+    ca, cb = sp.col_arc, sp.row_arc
+    ox, oy = ca[a], cb[c]
+    scale = max(ca[b + 1] - ox, cb[d + 1] - oy)
+    lo, up = sp.lower[idx], sp.upper[idx]
+    tol = sp.tol / scale
+    # lower-left corner of the rectangle's part in each cell: variable where the
+    # cell is in the first column / row, else the cell's own edge
+    left = (ca[cc] - ox) / scale
+    bottom = (cb[rr] - oy) / scale
+    right = (ca[cc + 1] - ox) / scale
+    top = (cb[rr + 1] - oy) / scale
+    x0cell, y0cell = ca[cc] / scale, cb[rr] / scale
+    rows_G, rows_h = [], []
+    for h, (vx, fx), (vy, fy) in (
+        (lo, (cc == a, left), (rr == c, bottom)),
+        (up, (cc == b, right), (rr == d, top)),
+    ):
+        # h in local coordinates of the cell: A (x - cellx) + B (y - celly) + C, scaled
+        A, B, C = h[:, 0], h[:, 1], h[:, 2] / scale
+        const = C - A * (x0cell - ox / scale) - B * (y0cell - oy / scale)
+        g = np.zeros((len(idx), 4))
+        k0 = 0 if h is lo else 2
+        g[:, k0] = np.where(vx, A, 0.0)
+        g[:, k0 + 1] = np.where(vy, B, 0.0)
+        hh = const + np.where(vx, 0.0, A * fx) + np.where(vy, 0.0, B * fy)
+        fixed = ~vx & ~vy
+        if np.any(hh[fixed] < -tol):
+            return None
+        rows_G.append(g[~fixed])
+        rows_h.append(hh[~fixed])
+    G = np.vstack(rows_G)
+    hvec = np.concatenate(rows_h)
+    box = np.array(
+        [
+            0.0,
+            (ca[a + 1] - ox) / scale,
+            0.0,
+            (cb[c + 1] - oy) / scale,
+            (ca[b] - ox) / scale,
+            (ca[b + 1] - ox) / scale,
+            (cb[d] - oy) / scale,
+            (cb[d + 1] - oy) / scale,
+        ]
+    )
+    return G, hvec, np.array([ox, oy]), box, scale
+
+
+def solve_range_program(
+    sp: ConfigurationSpace, cell_range: tuple[int, int, int, int], program: str
+) -> tuple[float, str, int]:
+    """Optimal value of one convex program of a cell range.
+
+    Parameters
+    ----------
+    program : {"lp", "geo_mean", "log"}
+        ``"lp"``: maximise ``min(a, b)``; ``"geo_mean"``: maximise
+        ``sqrt(a b)`` (SOCP); ``"log"``: maximise ``log a + log b``
+        (exponential cone). The returned value is ``min(a, b)`` or ``a * b``.
+
+    Returns
+    -------
+    value : float
+        0 when the range is infeasible.
+    status : str
+    n_constraints : int
+
+    Raises
+    ------
+    icropt.errors.SolverError
+        When Clarabel fails or reports anything but an optimal solution.
+    """
+    import cvxpy as cp
+
+    if program not in ("lp", "geo_mean", "log"):
+        raise ParameterError(f"program must be 'lp', 'geo_mean' or 'log'; got {program!r}")
+    built = range_constraints(sp, cell_range)
+    if built is None:
+        return 0.0, "infeasible range", 0
+    G, h, _, box, scale = built
+    z = cp.Variable(4)
+    cons = [
+        G @ z + h >= 0,
+        z[0] >= box[0],
+        z[0] <= box[1],
+        z[1] >= box[2],
+        z[1] <= box[3],
+        z[2] >= box[4],
+        z[2] <= box[5],
+        z[3] >= box[6],
+        z[3] <= box[7],
+    ]
+    wdt, hgt = z[2] - z[0], z[3] - z[1]
+    if program == "lp":
+        t = cp.Variable()
+        prob = cp.Problem(cp.Maximize(t), cons + [wdt >= t, hgt >= t])
+    elif program == "geo_mean":
+        prob = cp.Problem(cp.Maximize(cp.geo_mean(cp.hstack([wdt, hgt]))), cons)
+    else:
+        prob = cp.Problem(cp.Maximize(cp.log(wdt) + cp.log(hgt)), cons)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            prob.solve(solver=SOLVER)
+    except cp.error.SolverError as exc:
+        raise SolverError(
+            f"{SOLVER} failed on the {program} certificate of cell range {cell_range}: {exc}; "
+            "retry with certify=False (the combinatorial optimum does not need it) "
+            "and report the input"
+        ) from exc
+    status = str(prob.status)
+    if status in ("infeasible", "infeasible_inaccurate"):
+        return 0.0, status, G.shape[0]
+    if status != "optimal" or prob.value is None:
+        raise SolverError(
+            f"{SOLVER} returned status {status!r} on the {program} certificate of cell "
+            f"range {cell_range}; retry with certify=False or report the input"
+        )
+    v = float(prob.value)
+    if program == "lp":
+        value = v * scale
+    elif program == "geo_mean":
+        value = v * v * scale * scale
+    else:
+        value = float(np.exp(v)) * scale * scale
+    return value, status, G.shape[0]
+
+
+def certify(
+    sp: ConfigurationSpace, cell_range: tuple[int, int, int, int], value: float, criterion: str
+) -> Certificate:
+    """Cross-check a combinatorial optimum with the convex program(s) of its range.
+
+    Parameters
+    ----------
+    sp : ConfigurationSpace
+    cell_range : (a, b, c, d)
+    value : float
+        The combinatorial optimum of that range.
+    criterion : {"area", "square"}
+
+    Returns
+    -------
+    Certificate
+
+    Notes
+    -----
+    One small program (two for the area): about ``2 (w + h)`` affine rows
+    for a range of w by h cells.
+    """
+    t0 = time.perf_counter()
+    programs = ("lp",) if criterion == "square" else ("geo_mean", "log")
+    values = {"combinatorial": float(value)}
+    gaps, status = {}, {}
+    n_cons = 0
+    for prog in programs:
+        v, st, n_cons = solve_range_program(sp, cell_range, prog)
+        values[prog] = v
+        status[prog] = st
+        gaps[prog] = abs(v - value) / max(abs(value), 1e-300)
+    return Certificate(
+        cell_range=tuple(int(x) for x in cell_range),
+        values=values,
+        gaps=gaps,
+        status=status,
+        solver=SOLVER,
+        n_constraints=int(n_cons),
+        solve_seconds=time.perf_counter() - t0,
+    )
+
+
+def certificate_ok(cert: Certificate) -> bool:
+    """Whether every program agrees with the combinatorial value to CERTIFICATE_RTOL."""
+    return cert.max_gap <= CERTIFICATE_RTOL
+
+
+def exhaustive_convex_optimum(
+    sp: ConfigurationSpace, criterion: str, max_ranges: int = 20000
+) -> tuple[float, tuple[int, int, int, int] | None]:
+    """Ground truth: the convex program over every feasible cell range.
+
+    Enumerates every range ``[a..b] x [c..d]`` of the extended grid whose
+    cells are all non-empty and solves its program with Clarabel (an LP for
+    "square", the geometric-mean SOCP for "area"). Meant for small inputs.
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        If there are more than ``max_ranges`` ranges with non-empty cells.
+    """
+    from .reference import feasible_ranges
+
+    cand = feasible_ranges(sp)
+    if cand.shape[0] > max_ranges:
+        raise ParameterError(
+            f"{cand.shape[0]} feasible ranges exceed max_ranges={max_ranges}; use a smaller object"
+        )
+    prog = "lp" if criterion == "square" else "geo_mean"
+    best, arg = 0.0, None
+    for rng in cand:
+        v, _, _ = solve_range_program(sp, tuple(int(x) for x in rng), prog)
+        if v > best:
+            best, arg = v, tuple(int(x) for x in rng)
+    return best, arg

@@ -1,0 +1,78 @@
+"""Exceptions raised by icropt.
+
+Every exception raised on purpose by icropt derives from :class:`ICRError`, so
+``except icropt.ICRError`` catches all of them. Each message names the
+parameter or the place in the input that is wrong. "No force-closure grasp
+exists" is an answer (an :class:`~icropt.results.ICR` with value 0), never an
+exception.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "ICRError",
+    "InputError",
+    "ParseError",
+    "GeometryError",
+    "NotPolygonalError",
+    "TooFewVerticesError",
+    "NonFiniteError",
+    "SelfIntersectionError",
+    "HoleOutsideShellError",
+    "OverlappingPartsError",
+    "ParameterError",
+    "SolverError",
+    "TooLargeError",
+]
+
+
+class ICRError(Exception):
+    """Base class of every error raised by icropt."""
+
+
+class InputError(ICRError, ValueError):
+    """The input object could not be read or is not a valid polygonal object."""
+
+
+class ParseError(InputError):
+    """The input text is not WKT, GeoJSON or icropt's JSON form, or is truncated."""
+
+
+class GeometryError(InputError):
+    """The input parses but is not a valid object outline."""
+
+
+class NotPolygonalError(GeometryError):
+    """The geometry is not a Polygon or MultiPolygon (e.g. a point or a line)."""
+
+
+class TooFewVerticesError(GeometryError):
+    """A ring has fewer than three distinct vertices, or no area."""
+
+
+class NonFiniteError(GeometryError):
+    """A coordinate is NaN or infinite."""
+
+
+class SelfIntersectionError(GeometryError):
+    """A ring crosses or touches itself, or two rings of one polygon cross."""
+
+
+class HoleOutsideShellError(GeometryError):
+    """A hole lies outside its shell or crosses it."""
+
+
+class OverlappingPartsError(GeometryError):
+    """Two polygons of a multipolygon overlap or touch."""
+
+
+class ParameterError(ICRError, ValueError):
+    """An option is out of range or of the wrong kind (names the parameter)."""
+
+
+class SolverError(ICRError, RuntimeError):
+    """A convex solver failed; the message names the solver and what to try next."""
+
+
+class TooLargeError(ICRError, ValueError):
+    """The object is too large to solve within the memory limit; simplify it."""

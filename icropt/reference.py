@@ -1,0 +1,94 @@
+"""Exhaustive reference optima for small inputs (tests and validation only).
+
+Two independent brute forces over *every* cell range of the extended grid:
+
+* :func:`exhaustive_optimum` -- closed form (:func:`icropt.optimize.solve_ranges`)
+  on every range whose grid vertices are all interior (or, one column or row
+  wide, whose cells are all non-empty); O(N^4) for an N x N grid;
+* :func:`icropt.certificates.exhaustive_convex_optimum` -- a convex program on
+  every range of non-empty cells, sharing no code with the optimiser.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .cspace import ConfigurationSpace
+from .optimize import _Thresholds, interior_vertices, range_bounds, solve_ranges
+
+__all__ = ["feasible_ranges", "exhaustive_optimum"]
+
+
+def _prefix(grid: np.ndarray) -> np.ndarray:
+    p = np.zeros((grid.shape[0] + 1, grid.shape[1] + 1), dtype=np.int64)
+    p[1:, 1:] = grid.cumsum(0).cumsum(1)
+    return p
+
+
+def _box_sum(p, x1, x2, y1, y2):
+    """Sum over the inclusive index box [x1..x2] x [y1..y2]."""
+    return p[x2 + 1, y2 + 1] - p[x1, y2 + 1] - p[x2 + 1, y1] + p[x1, y1]
+
+
+def _all_ranges(sp: ConfigurationSpace) -> np.ndarray:
+    a, b, c, d = np.meshgrid(
+        np.arange(sp.ncols), np.arange(sp.ncols), np.arange(sp.nrows), np.arange(sp.nrows),
+        indexing="ij",
+    )  # fmt: skip
+    a, b, c, d = (x.ravel() for x in (a, b, c, d))
+    keep = (a <= b) & (c <= d)
+    return np.column_stack([a[keep], b[keep], c[keep], d[keep]])
+
+
+def feasible_ranges(sp: ConfigurationSpace) -> np.ndarray:
+    """Every cell range whose cells are all non-empty.
+
+    Returns
+    -------
+    (k, 4) ndarray of int
+        ``(a, b, c, d)`` rows.
+    """
+    act = np.zeros((sp.ncols, sp.nrows), dtype=np.int64)
+    act[sp.col, sp.row] = 1
+    p = _prefix(act)
+    r = _all_ranges(sp)
+    a, b, c, d = r.T
+    full = _box_sum(p, a, b, c, d) == (b - a + 1) * (d - c + 1)
+    return r[full]
+
+
+def exhaustive_optimum(
+    sp: ConfigurationSpace, criterion: str
+) -> tuple[float, tuple[int, int, int, int] | None, int]:
+    """Best rectangle over every feasible range, by the closed form.
+
+    Returns
+    -------
+    value : float
+    cell_range : (a, b, c, d) or None
+    n_ranges : int
+        Number of ranges evaluated.
+    """
+    thr = _Thresholds(sp)
+    vgrid = np.zeros((sp.ncols + 1, sp.nrows + 1), dtype=np.int64)
+    v, w = interior_vertices(sp)
+    vgrid[v, w] = 1
+    pv = _prefix(vgrid)
+    r = feasible_ranges(sp)
+    a, b, c, d = r.T
+    two = (a < b) & (c < d)
+    ok = np.ones(r.shape[0], dtype=bool)
+    ok[two] = _box_sum(pv, a[two] + 1, b[two], c[two] + 1, d[two]) == (b[two] - a[two]) * (
+        d[two] - c[two]
+    )
+    r = r[ok]
+    best, arg = 0.0, None
+    for s in range(0, r.shape[0], 1 << 18):
+        a, b, c, d = r[s : s + (1 << 18)].T
+        ll, lo, ur, up, okk = range_bounds(sp, thr, a, b, c, d)
+        val, _ = solve_ranges(ll, lo, ur, up, criterion)
+        val = np.where(okk, val, -np.inf)
+        k = int(np.argmax(val))
+        if val[k] > best:
+            best, arg = float(val[k]), tuple(int(x) for x in r[s + k])
+    return best, arg, int(r.shape[0])
