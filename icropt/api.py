@@ -205,6 +205,10 @@ def optimal_icr(
     x0, x1, y0, y1 = x0 + ix, x1 - ix, y0 + iy, y1 - iy
     reg1 = _region(obj.rings[r1], x0, x1)
     reg2 = _region(obj.rings[r2], y0, y1)
+    if r1 == r2 and reg2.start < reg1.start:
+        # the fingers are interchangeable on one ring: report them in arc order
+        reg1, reg2 = reg2, reg1
+        x0, y0, x1, y1 = y0, x0, y1, x1
     a, b = reg1.length, reg2.length
     value = a * b if criterion == "area" else min(a, b)
     cert = None
@@ -341,7 +345,7 @@ def grasp_margin(
     >>> import icropt
     >>> rect = "POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))"
     >>> round(icropt.grasp_margin(rect, (2, 0.5), (0, 0.5), half_angle_deg=20), 6)
-    0.363970
+    0.36397
     """
     alpha = friction_half_angle(half_angle_deg, mu)
     _check_choice("mode", mode, MODES)

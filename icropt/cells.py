@@ -37,6 +37,8 @@ __all__ = [
 ]
 
 MODES = ("both", "squeeze", "stretch")
+#: Candidate edge pairs processed at a time (bounds memory, keeps arrays in cache).
+BLOCK_PAIRS = 1 << 17
 FULL, PARTIAL = 2, 1
 
 
@@ -124,12 +126,22 @@ def count_candidate_pairs(ring1: Ring, ring2: Ring, alpha: float) -> int:
     return int(np.sum(hi - lo))
 
 
-def candidate_pairs(ring1: Ring, ring2: Ring, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+def candidate_pairs(
+    ring1: Ring, ring2: Ring, alpha: float, edges: slice | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Edge pairs whose friction cones can oppose each other.
 
     G_ij is empty unless the inward normal of edge i and the outward normal
     of edge j are less than ``2 alpha`` apart (paper, section III-A). Sorting
     the normals by angle gives, for every i, a circular window of such j.
+
+    Parameters
+    ----------
+    ring1, ring2 : Ring
+    alpha : float
+        Friction half-angle in radians.
+    edges : slice, optional
+        Only the edges ``i`` of ring1 in this range.
 
     Returns
     -------
@@ -141,8 +153,12 @@ def candidate_pairs(ring1: Ring, ring2: Ring, alpha: float) -> tuple[np.ndarray,
     O(n log n' + k) time for k candidate pairs.
     """
     idx, lo, hi = _windows(ring1, ring2, alpha)
+    first = 0
+    if edges is not None:
+        first = edges.indices(lo.shape[0])[0]
+        lo, hi = lo[edges], hi[edges]
     counts = hi - lo
-    ii = np.repeat(np.arange(lo.shape[0]), counts)
+    ii = np.repeat(np.arange(first, first + lo.shape[0]), counts)
     starts = np.repeat(lo - np.concatenate([[0], np.cumsum(counts)[:-1]]), counts)
     jj = idx[np.arange(ii.shape[0]) + starts]
     if ring1 is ring2:
@@ -186,68 +202,110 @@ def _clip(poly: np.ndarray, count: np.ndarray, h: np.ndarray) -> tuple[np.ndarra
     return res, np.minimum(cnt, m + 1)
 
 
+def _rotated(n: np.ndarray, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors ``n`` turned by ``-alpha`` and by ``+alpha``."""
+    c, s = np.cos(alpha), np.sin(alpha)
+    minus = np.column_stack([c * n[:, 0] + s * n[:, 1], -s * n[:, 0] + c * n[:, 1]])
+    plus = np.column_stack([c * n[:, 0] - s * n[:, 1], s * n[:, 0] + c * n[:, 1]])
+    return minus, plus
+
+
 def _half_planes(ring1: Ring, ring2: Ring, i: np.ndarray, j: np.ndarray, alpha: float):
-    """The two lines bounding C_ij's double cone, as functions of (s, s2)."""
-    th1 = _angles(ring1.normals)[i]
-    th2 = _angles(-ring2.normals)[j]
-    delta = np.mod(th2 - th1 + np.pi, 2 * np.pi) - np.pi
-    b1 = th1 + np.maximum(-alpha, delta - alpha)
-    b2 = th1 + np.minimum(alpha, delta + alpha)
-    b1x, b1y, b2x, b2y = np.cos(b1), np.sin(b1), np.cos(b2), np.sin(b2)
+    """The two lines bounding the double cone of ``C_i cap -C'_j``, in (s, s2).
+
+    With ``m = -n'_j`` at angle ``delta`` from ``n_i`` (|delta| < 2 alpha), the
+    cone ``C_i cap -C'_j`` spans from ray ``b1`` (the later of ``n_i`` and ``m``
+    turned by ``-alpha``) to ray ``b2`` (the earlier of both turned by
+    ``+alpha``). Returns ``g1 = cross(b1, d)`` and ``g2 = cross(d, b2)`` as
+    coefficient triples ``(A, B, C)`` of ``A s + B s2 + C`` for
+    ``d(s, s2) = D + s2 t2 - s t1``; squeezing grasps have both positive.
+    """
+    n1 = ring1.normals[i]
+    m2 = -ring2.normals[j]
+    minus1, plus1 = _rotated(ring1.normals, alpha)
+    minus2, plus2 = _rotated(-ring2.normals, alpha)
+    ccw = (n1[:, 0] * m2[:, 1] - n1[:, 1] * m2[:, 0]) > 0  # delta > 0
+    b1 = np.where(ccw[:, None], minus2[j], minus1[i])
+    b2 = np.where(ccw[:, None], plus1[i], plus2[j])
     t1, t2 = ring1.tangents[i], ring2.tangents[j]
     D = ring2.vertices[j] - ring1.vertices[i]
-    # d(s, s2) = D + s2 t2 - s t1;  g1 = cross(b1, d) > 0,  g2 = cross(d, b2) > 0
-    g1 = np.column_stack(
-        [
-            -_cross(b1x, b1y, t1[:, 0], t1[:, 1]),
-            _cross(b1x, b1y, t2[:, 0], t2[:, 1]),
-            _cross(b1x, b1y, D[:, 0], D[:, 1]),
-        ]
-    )
-    g2 = np.column_stack(
-        [
-            -_cross(t1[:, 0], t1[:, 1], b2x, b2y),
-            _cross(t2[:, 0], t2[:, 1], b2x, b2y),
-            _cross(D[:, 0], D[:, 1], b2x, b2y),
-        ]
-    )
+
+    def cross_b(b, v):
+        return b[:, 0] * v[:, 1] - b[:, 1] * v[:, 0]
+
+    g1 = (-cross_b(b1, t1), cross_b(b1, t2), cross_b(b1, D))
+    g2 = (cross_b(b2, t1), -cross_b(b2, t2), -cross_b(b2, D))
     return g1, g2
 
 
-def _eval(h: np.ndarray, s: np.ndarray, s2: np.ndarray) -> np.ndarray:
-    return h[:, 0] * s + h[:, 1] * s2 + h[:, 2]
+def _eval(h, s, s2):
+    return h[0] * s + h[1] * s2 + h[2]
 
 
-def _depth(lo: np.ndarray, up: np.ndarray, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
+def _depth(lo, up, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
     """Max over the cell of ``min(lo, up)``: positive iff the piece has interior.
 
-    The maximum of the minimum of two affine functions over a box is attained
-    at a box corner or where the crease ``lo == up`` meets a box edge.
+    ``lo`` and ``up`` are coefficient triples. The maximum of the minimum of
+    two affine functions over a box is attained at a box corner or where the
+    crease ``lo == up`` meets a box edge.
     """
     zero = np.zeros_like(l1)
     best = np.full(l1.shape, -np.inf)
     for s, s2 in ((zero, zero), (l1, zero), (zero, l2), (l1, l2)):
         best = np.maximum(best, np.minimum(_eval(lo, s, s2), _eval(up, s, s2)))
-    d = lo - up
-    with np.errstate(invalid="ignore", divide="ignore"):
+    d = (lo[0] - up[0], lo[1] - up[1], lo[2] - up[2])
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         for fixed_s, val in ((True, zero), (True, l1), (False, zero), (False, l2)):
             if fixed_s:
-                s, s2 = val, -(d[:, 0] * val + d[:, 2]) / d[:, 1]
+                s, s2 = val, -(d[0] * val + d[2]) / d[1]
                 inside = (s2 >= 0) & (s2 <= l2)
             else:
-                s2, s = val, -(d[:, 1] * val + d[:, 2]) / d[:, 0]
+                s2, s = val, -(d[1] * val + d[2]) / d[0]
                 inside = (s >= 0) & (s <= l1)
             v = np.minimum(_eval(lo, s, s2), _eval(up, s, s2))
             best = np.where(inside & np.isfinite(v), np.maximum(best, v), best)
     return best
 
 
-def _orient(h1: np.ndarray, h2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Order a pair of half-planes as (lower, upper) by the sign of A + B."""
-    h1_is_lower = (h1[:, 0] + h1[:, 1]) > 0
-    lower = np.where(h1_is_lower[:, None], h1, h2)
-    upper = np.where(h1_is_lower[:, None], h2, h1)
-    return lower, upper
+def _pieces(ring1: Ring, ring2: Ring, i, j, alpha: float, kinds, tol: float):
+    """Non-empty pieces among candidate pairs: ``(ij, kind, lower, upper)``."""
+    g1, g2 = _half_planes(ring1, ring2, i, j, alpha)
+    l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
+    found = []
+    for kind in kinds:
+        h1 = tuple(kind * x for x in g1)
+        h2 = tuple(kind * x for x in g2)
+        first_lower = (h1[0] + h1[1]) > 0
+        lo = tuple(np.where(first_lower, a, b) for a, b in zip(h1, h2, strict=True))
+        up = tuple(np.where(first_lower, b, a) for a, b in zip(h1, h2, strict=True))
+        # cheap necessary test: the lower line admits the cell's upper-right
+        # corner and the upper line its lower-left corner
+        maybe = (lo[0] * l1 + lo[1] * l2 + lo[2] > tol) & (up[2] > tol)
+        sel = np.flatnonzero(maybe)
+        los = tuple(x[sel] for x in lo)
+        ups = tuple(x[sel] for x in up)
+        depth = _depth(los, ups, l1[sel], l2[sel])
+        keep = depth > tol
+        found.append((sel[keep], kind, los, ups, keep, depth[keep]))
+    parts = [np.concatenate(x) for x in zip(*[
+        (
+            sel,
+            np.full(sel.shape, kind, dtype=np.int8),
+            np.column_stack([x[keep] for x in los]),
+            np.column_stack([x[keep] for x in ups]),
+            depth,
+        )
+        for sel, kind, los, ups, keep, depth in found
+    ], strict=True)]  # fmt: skip
+    pick, kind, lower, upper, depth = parts
+    # a valid object's cell meets only one half of the double cone (its edges
+    # do not cross); should rounding give both, keep the deeper piece
+    order = np.lexsort((-depth, pick))
+    pick, kind, lower, upper = pick[order], kind[order], lower[order], upper[order]
+    first = np.ones(pick.shape, dtype=bool)
+    first[1:] = pick[1:] != pick[:-1]
+    pick, kind, lower, upper = pick[first], kind[first], lower[first], upper[first]
+    return np.column_stack([i[pick], j[pick]]), kind, lower, upper
 
 
 def graspable_cells(
@@ -288,36 +346,34 @@ def graspable_cells(
         raise ParameterError(f"mode must be one of {', '.join(MODES)}; got {mode!r}")
     r1, r2 = rings
     ring1, ring2 = obj.rings[r1], obj.rings[r2]
-    if alpha > 0:
-        i, j = candidate_pairs(ring1, ring2, alpha)
-    else:
-        i = j = np.zeros(0, dtype=np.intp)
-    g1, g2 = _half_planes(ring1, ring2, i, j, alpha)
-    l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
     tol = CORNER_RTOL * obj.scale
     kinds = [k for k in (1, -1) if mode == "both" or (k == 1) == (mode == "squeeze")]
-    best = None
-    for kind in kinds:
-        lo, up = _orient(kind * g1, kind * g2)
-        depth = _depth(lo, up, l1, l2)
-        if best is None:
-            best = (np.full(i.shape, kind), lo, up, depth)
-        else:
-            take = depth > best[3]
-            best = (
-                np.where(take, kind, best[0]),
-                np.where(take[:, None], lo, best[1]),
-                np.where(take[:, None], up, best[2]),
-                np.maximum(depth, best[3]),
-            )
-    kind, lower, upper, depth = best
-    keep = depth > tol
-    i, j, kind, lower, upper, l1, l2 = (x[keep] for x in (i, j, kind, lower, upper, l1, l2))
+    blocks: tuple[list, list, list, list] = ([], [], [], [])
+    if alpha > 0:
+        _, lo, hi = _windows(ring1, ring2, alpha)
+        cum = np.concatenate([[0], np.cumsum(hi - lo)])
+        # blocks of edges with about BLOCK_PAIRS candidate pairs each
+        cuts = np.unique(np.searchsorted(cum, np.arange(0, cum[-1], BLOCK_PAIRS), side="right") - 1)
+        cuts = np.concatenate([cuts, [ring1.n]])
+        for e0, e1 in zip(cuts[:-1], cuts[1:], strict=True):
+            i, j = candidate_pairs(ring1, ring2, alpha, slice(int(e0), int(e1)))
+            ij, kind, lower, upper = _pieces(ring1, ring2, i, j, alpha, kinds, tol)
+            for store, part in zip(blocks, (ij, kind, lower, upper), strict=True):
+                store.append(part)
+    if len(blocks[1]) == 0:
+        empty = np.zeros((0, 3))
+        ij, kind, lower, upper = np.zeros((0, 2), dtype=np.intp), np.zeros(0, np.int8), empty, empty
+    else:
+        ij = np.concatenate(blocks[0])
+        kind, lower, upper = (np.concatenate(x) for x in blocks[1:])
+    i, j = ij[:, 0], ij[:, 1]
+    l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
     zero = np.zeros_like(l1)
+    lo_t, up_t = lower.T, upper.T
     corners = np.column_stack(
         [
-            np.minimum(_eval(lower, s, s2), _eval(upper, s, s2))
-            for s, s2 in ((zero, zero), (l1, zero), (zero, l2), (l1, l2))
+            np.minimum(_eval(lo_t, s_, s2_), _eval(up_t, s_, s2_))
+            for s_, s2_ in ((zero, zero), (l1, zero), (zero, l2), (l1, l2))
         ]
     )
     label = np.where(np.all(corners >= -tol, axis=1), FULL, PARTIAL).astype(np.int8)
@@ -328,7 +384,7 @@ def graspable_cells(
         j=j,
         lower=lower,
         upper=upper,
-        kind=kind.astype(np.int8),
+        kind=kind,
         label=label,
         corners=corners,
         tol=tol,

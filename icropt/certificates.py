@@ -226,9 +226,9 @@ def certify(
     n_cons = 0
     for prog in programs:
         v, st, n_cons = solve_range_program(sp, cell_range, prog)
-        values[prog] = v
+        values[prog] = float(v)
         status[prog] = st
-        gaps[prog] = abs(v - value) / max(abs(value), 1e-300)
+        gaps[prog] = float(abs(v - value) / max(abs(value), 1e-300))
     return Certificate(
         cell_range=tuple(int(x) for x in cell_range),
         values=values,

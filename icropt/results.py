@@ -103,7 +103,7 @@ class Certificate:
     @property
     def max_gap(self) -> float:
         """Largest relative gap over the programs."""
-        return max(self.gaps.values()) if self.gaps else 0.0
+        return float(max(self.gaps.values())) if self.gaps else 0.0
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form."""

@@ -90,3 +90,79 @@ def assert_regions_force_closure(res: icropt.ICR, n: int = 25, seed: int = 0) ->
 def implied_value(res: icropt.ICR) -> float:
     a, b = (r.length for r in res.regions)
     return a * b if res.criterion == "area" else min(a, b)
+
+
+# ---------------------------------------------------------------- helpers for the G tests
+#: Exact geometric quantities (arc lengths, piece vertices and areas), times object scale.
+EXACT_RTOL = 1e-12
+#: How far (times object scale) a probe point is moved off the boundary along a normal.
+PROBE_RTOL = 1e-6
+#: Friction half-angles (degrees) at which G is compared against sampling.
+SAMPLED_HALF_ANGLES = (10.0, 20.0, 35.0)
+
+
+def shoelace_area(pts) -> float:
+    """Signed area of a closed polygon given without its closing vertex (CCW > 0)."""
+    p = np.asarray(pts, dtype=float)
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def contacts_on_edges(ring, i, s):
+    """Points at local arc length ``s`` along edges ``i`` of ``ring``, and their normals.
+
+    Unlike ``Ring.point_at`` the edge is given, so ``s == 0`` and ``s == l_i``
+    (the edge's end vertices) are contacts on edge ``i``.
+    """
+    i = np.asarray(i, dtype=np.intp)
+    s = np.asarray(s, dtype=float)
+    v = np.asarray(ring.vertices)[i]
+    e = np.asarray(ring.vertices)[(i + 1) % ring.n] - v
+    t = e / np.hypot(e[:, 0], e[:, 1])[:, None]
+    n = np.column_stack([-t[:, 1], t[:, 0]])
+    return v + s[:, None] * t, n
+
+
+def in_g_by_wrench(ring1, i, s, ring2, j, s2, alpha: float, mode: str = "both") -> np.ndarray:
+    """Independent membership in G: the wrench test, filtered by grasp kind for a mode.
+
+    Finger 1 at local arc length ``s`` on edge ``i`` of ``ring1``, finger 2 at
+    ``s2`` on edge ``j`` of ``ring2``. Modes "squeeze" and "stretch" keep the
+    grasps that :func:`icropt.geometric_force_closure` classifies so.
+    """
+    from icropt.force_closure import SQUEEZE, STRETCH, geometric_force_closure
+
+    p1, n1 = contacts_on_edges(ring1, i, s)
+    p2, n2 = contacts_on_edges(ring2, j, s2)
+    ok = wrench_force_closure(p1, n1, p2, n2, alpha)
+    if mode != "both":
+        want = SQUEEZE if mode == "squeeze" else STRETCH
+        ok &= geometric_force_closure(p1, n1, p2, n2, alpha) == want
+    return ok
+
+
+def in_g_at_arc(obj, rings, alpha: float, u, u2, mode: str = "both") -> np.ndarray:
+    """:func:`in_g_by_wrench` at arc lengths ``u`` (ring ``rings[0]``) and ``u2``.
+
+    Arc lengths are taken modulo the ring lengths; a vertex belongs to the
+    edge that starts there.
+    """
+    r1, r2 = (obj.rings[r] for r in rings)
+    u = np.mod(np.asarray(u, dtype=float), r1.length)
+    u2 = np.mod(np.asarray(u2, dtype=float), r2.length)
+    i = np.searchsorted(r1.arc, u, side="right") - 1
+    j = np.searchsorted(r2.arc, u2, side="right") - 1
+    i, j = np.clip(i, 0, r1.n - 1), np.clip(j, 0, r2.n - 1)
+    return in_g_by_wrench(r1, i, u - r1.arc[i], r2, j, u2 - r2.arc[j], alpha, mode)
+
+
+def objects_with_holes() -> dict:
+    """Objects with holes and several parts for the G tests, by name."""
+    return {
+        "random0": random_polygon_with_holes(0),
+        "random1": random_polygon_with_holes(1, n_outer=18),
+        "random2": random_polygon_with_holes(2, n_outer=12, n_holes=2),
+        "letter_a": shapes.letter_a(),
+        "letter_o": shapes.letter_o(),
+        "two_parts": shapes.two_parts(),
+    }
