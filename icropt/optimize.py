@@ -256,26 +256,25 @@ class _Thresholds:
 
     def __init__(self, sp: ConfigurationSpace):
         tol = sp.tol
-        w, h = sp.widths, sp.heights
-        x0c, y0c = sp.col_arc[sp.col], sp.row_arc[sp.row]
         lo, up = sp.lower, sp.upper
         ncols, nrows = sp.ncols, sp.nrows
-        bycol = sp.col * nrows + sp.row
-        byrow = sp.row * ncols + sp.col
+        w, h = sp.widths, sp.heights
+        bad_lo = np.flatnonzero(lo[:, 2] < -tol)  # lower line cuts the lower-left corner
+        bad_up = np.flatnonzero(up[:, 0] * w + up[:, 1] * h + up[:, 2] < -tol)
+        cl, rl, L = sp.col[bad_lo], sp.row[bad_lo], lo[bad_lo]
+        cu, ru, U = sp.col[bad_up], sp.row[bad_up], up[bad_up]
         with np.errstate(invalid="ignore", divide="ignore"):
-            bad_lo = lo[:, 2] < -tol  # lower line cuts the lower-left corner
-            bad_up = up[:, 0] * w + up[:, 1] * h + up[:, 2] < -tol
             # lower line at the bottom edge -> minimal x0; at the left edge -> minimal y0
-            tx0 = x0c - lo[:, 2] / lo[:, 0]
-            ty0 = y0c - lo[:, 2] / lo[:, 1]
+            tx0 = sp.col_arc[cl] - L[:, 2] / L[:, 0]
+            ty0 = sp.row_arc[rl] - L[:, 2] / L[:, 1]
             # upper line at the top edge -> maximal x1; at the right edge -> maximal y1
-            tx1 = x0c - (up[:, 1] * h + up[:, 2]) / up[:, 0]
-            ty1 = y0c - (up[:, 0] * w + up[:, 2]) / up[:, 1]
+            tx1 = sp.col_arc[cu] - (U[:, 1] * h[bad_up] + U[:, 2]) / U[:, 0]
+            ty1 = sp.row_arc[ru] - (U[:, 0] * w[bad_up] + U[:, 2]) / U[:, 1]
         self.ncols, self.nrows = ncols, nrows
-        self.tx0 = _RangeMax(bycol[bad_lo], tx0[bad_lo])
-        self.ty0 = _RangeMax(byrow[bad_lo], ty0[bad_lo])
-        self.tx1 = _RangeMax(bycol[bad_up], -tx1[bad_up])
-        self.ty1 = _RangeMax(byrow[bad_up], -ty1[bad_up])
+        self.tx0 = _RangeMax(cl * nrows + rl, tx0)
+        self.ty0 = _RangeMax(rl * ncols + cl, ty0)
+        self.tx1 = _RangeMax(cu * nrows + ru, -tx1)
+        self.ty1 = _RangeMax(ru * ncols + cu, -ty1)
 
     def x0_min(self, col, r_lo, r_hi):
         """max tx0 over column ``col``, rows ``r_lo <= r < r_hi``."""
@@ -344,17 +343,15 @@ def interior_vertices(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray]:
         ``(col_arc[v], row_arc[w])``), sorted by (v, w).
     """
     tol = sp.tol
-    vs, ws = [], []
+    stride = sp.nrows + 1
+    common = None
+    # each corner's vertex keys are sorted because the pieces are sorted by
+    # (col, row); intersecting sorted runs is a linear merge
     for corner, dv, dw in ((LL, 0, 0), (LR, 1, 0), (UL, 0, 1), (UR, 1, 1)):
         inside = sp.corners[:, corner] >= -tol
-        vs.append(sp.col[inside] + dv)
-        ws.append(sp.row[inside] + dw)
-    v = np.concatenate(vs)
-    w = np.concatenate(ws)
-    key = v * (sp.nrows + 1) + w
-    uk, counts = np.unique(key, return_counts=True)
-    uk = uk[counts == 4]
-    return uk // (sp.nrows + 1), uk % (sp.nrows + 1)
+        key = (sp.col[inside] + dv) * stride + sp.row[inside] + dw
+        common = key if common is None else np.intersect1d(common, key, assume_unique=True)
+    return common // stride, common % stride
 
 
 def _nearest_smaller(h: np.ndarray, seg: np.ndarray, direction: int) -> np.ndarray:
@@ -703,6 +700,13 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
     results = [(best, rect, rng, False)]
     lb = max(best, 0.0)
     for transposed in (False, True):
+        # a range one column wide is at most one cell wide and a ring long
+        thin = sp.heights if transposed else sp.widths
+        other = sp.col_arc[-1] if transposed else sp.row_arc[-1]
+        w_max = float(thin.max())
+        bound = w_max * other if criterion == "area" else w_max
+        if bound <= lb:
+            continue
         s = sp.transpose() if transposed else sp
         val, r, g, n = _thin_ranges(s, criterion, lb)
         count += n

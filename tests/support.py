@@ -166,3 +166,174 @@ def objects_with_holes() -> dict:
         "letter_o": shapes.letter_o(),
         "two_parts": shapes.two_parts(),
     }
+
+
+# ---------------------------------------------------------------- added helpers
+# (brute forces and generators for test_optimize / test_invariance / test_fuzz)
+
+
+def config_space(geometry, rings=(0, 0), half_angle_deg: float = 20.0, mode: str = "both"):
+    """The extended configuration space of one ring pair, built from the pieces."""
+    from icropt.cells import graspable_cells
+    from icropt.cspace import configuration_space
+
+    obj = icropt.grasp_object(geometry)
+    cells = graspable_cells(obj, tuple(rings), float(np.deg2rad(half_angle_deg)), mode)
+    return configuration_space(cells)
+
+
+def reference_value(
+    geometry, half_angle_deg: float, criterion: str, mode: str = "both", rings=None
+) -> float:
+    """Exhaustive closed-form optimum (icropt.reference), maximised over ring pairs."""
+    from icropt.reference import exhaustive_optimum
+
+    obj = icropt.grasp_object(geometry)
+    pairs = obj.ring_pairs() if rings is None else [tuple(rings)]
+    best = 0.0
+    for pair in pairs:
+        sp = config_space(obj, pair, half_angle_deg, mode)
+        best = max(best, exhaustive_optimum(sp, criterion)[0])
+    return best
+
+
+def best_single_cell_value(geometry, half_angle_deg: float, criterion: str, mode="both") -> float:
+    """Best rectangle inside one piece G_ij (one edge per finger), over all ring pairs.
+
+    The exhaustive reference restricted to the ranges with ``a == b`` and
+    ``c == d``: what a single-edge-pair method finds.
+    """
+    from icropt.optimize import _Thresholds, range_bounds, solve_ranges
+
+    obj = icropt.grasp_object(geometry)
+    best = 0.0
+    for pair in obj.ring_pairs():
+        sp = config_space(obj, pair, half_angle_deg, mode)
+        if len(sp) == 0:
+            continue
+        ll, lo, ur, up, ok = range_bounds(sp, _Thresholds(sp), sp.col, sp.col, sp.row, sp.row)
+        val, _ = solve_ranges(ll, lo, ur, up, criterion)
+        val = np.where(ok, val, -np.inf)
+        best = max(best, float(val.max()))
+    return best
+
+
+def _histogram_best(ok: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> dict[str, float]:
+    """Best all-True rectangle (area and square) of a boolean grid, cell edges ``xs`` x ``ys``.
+
+    ``ok[i, j]`` is cell ``[xs[i], xs[i+1]] x [ys[j], ys[j+1]]``. Histogram
+    method over rows ``j`` (run heights in real length), so every all-True
+    rectangle lies in one of the rectangles examined.
+    """
+    nx, ny = ok.shape
+    run = np.zeros(nx, dtype=np.int64)  # run length in cells ending at row j
+    best = {"area": 0.0, "square": 0.0}
+    for j in range(ny):
+        run = np.where(ok[:, j], run + 1, 0)
+        height = ys[j + 1] - ys[j + 1 - np.maximum(run, 0)]
+        height = np.where(run > 0, height, 0.0)
+        # nearest strictly lower bar to the left / right (stack method)
+        left = np.empty(nx, dtype=np.int64)
+        stack: list[int] = []
+        for i in range(nx):
+            while stack and height[stack[-1]] >= height[i]:
+                stack.pop()
+            left[i] = stack[-1] + 1 if stack else 0
+            stack.append(i)
+        right = np.empty(nx, dtype=np.int64)
+        stack = []
+        for i in range(nx - 1, -1, -1):
+            while stack and height[stack[-1]] >= height[i]:
+                stack.pop()
+            right[i] = stack[-1] if stack else nx
+            stack.append(i)
+        width = xs[right] - xs[left]
+        best["area"] = max(best["area"], float((width * height).max()))
+        best["square"] = max(best["square"], float(np.minimum(width, height).max()))
+    return best
+
+
+def raster_lower_bounds(
+    geometry, half_angle_deg: float, ring: int = 0, n: int = 160
+) -> dict[str, float]:
+    """Conservative raster lower bounds of the optima, both fingers on one ring.
+
+    G of the ring pair ``(ring, ring)`` is sampled with the wrench test on a
+    grid of ``n`` steps per period, refined at every vertex so that each raster
+    cell lies in one edge cell (where G's piece is convex), and tiled over two
+    periods per axis. A raster cell is kept only when its four corners (with
+    the normals of the cell's own edges) and its centre are force closure, so
+    the kept cells lie in G's closure, and the largest all-kept rectangle is a
+    lower bound of the exact optimum. Returns ``{"area": ..., "square": ...}``.
+    """
+    from icropt.force_closure import wrench_force_closure
+
+    obj = icropt.grasp_object(geometry)
+    rg = obj.rings[ring]
+    L = rg.length
+    alpha = np.deg2rad(half_angle_deg)
+    base = np.unique(np.concatenate([np.linspace(0.0, L, n + 1), rg.arc]))
+    xs = np.concatenate([base[:-1], base + L])  # two periods: 0 .. 2L
+    lo, hi = xs[:-1], xs[1:]
+    mid = 0.5 * (lo + hi)
+    edge = rg.edge_at(mid)  # the edge each raster column lies on
+    nrm = rg.normals[edge]
+
+    def pts(s):
+        e = edge
+        local = np.mod(s, L) - rg.arc[e]
+        local = np.where(local < -0.5 * L, local + L, local)  # s == L at the period end
+        return rg.vertices[e] + local[:, None] * rg.tangents[e]
+
+    plo, phi, pmid = pts(lo), pts(hi), pts(mid)
+    ok = np.ones((len(lo), len(lo)), dtype=bool)
+    for pa, pb in ((plo, plo), (plo, phi), (phi, plo), (phi, phi), (pmid, pmid)):
+        p1 = np.broadcast_to(pa[:, None, :], (len(lo), len(lo), 2))
+        p2 = np.broadcast_to(pb[None, :, :], (len(lo), len(lo), 2))
+        n1 = np.broadcast_to(nrm[:, None, :], p1.shape)
+        n2 = np.broadcast_to(nrm[None, :, :], p2.shape)
+        ok &= wrench_force_closure(p1, n1, p2, n2, alpha)
+    return _histogram_best(ok, xs, xs)
+
+
+def star_with_holes(seed: int, n_outer: int, hole_sizes=()) -> Polygon:
+    """A seeded star polygon with disjoint scaled/translated star holes inside it.
+
+    The holes are placed in a disc of 0.85 times the distance from the star's
+    centre to its boundary, on a circle, each inside its own disc, so the
+    result is valid for any sizes.
+    """
+    from shapely.geometry import Point
+
+    outer = shapes.star(n_outer, seed=seed, r_min=0.4)
+    d = outer.exterior.distance(Point(0.0, 0.0))
+    k = len(hole_sizes)
+    rng = np.random.default_rng(seed + 7919)
+    holes = []
+    if k == 1:
+        c, rho = 0.15 * d * rng.uniform(), 0.6 * d
+    elif k > 1:
+        s = np.sin(np.pi / k)
+        c = 0.85 * d / (1.0 + 0.9 * s)
+        rho = 0.9 * c * s
+    phase = rng.uniform(0.0, 2.0 * np.pi)
+    for h, m in enumerate(hole_sizes):
+        hole = shapes.star(int(m), seed=seed * 101 + h, r_min=0.4)
+        hole = affinity.scale(hole, rho, rho, origin=(0, 0))
+        ang = phase + 2.0 * np.pi * h / k
+        hole = affinity.translate(hole, c * np.cos(ang), c * np.sin(ang))
+        holes.append(list(hole.exterior.coords))
+    poly = Polygon(outer.exterior.coords, holes)
+    assert poly.is_valid, "star_with_holes built an invalid polygon"
+    return poly
+
+
+def snap_to_grid(geometry, quantum: float = 2.0**-30):
+    """The geometry with every coordinate rounded to a multiple of ``quantum``.
+
+    With a power-of-two quantum, translating the result by a multiple of the
+    quantum (up to about ``2**52 * quantum``) is exact in floating point.
+    """
+    import shapely
+
+    return shapely.transform(geometry, lambda c: np.round(c / quantum) * quantum)
