@@ -45,8 +45,9 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-import icropt  # noqa: E402
 from baseline import baseline  # noqa: E402
+
+import icropt  # noqa: E402
 from icropt import shapes  # noqa: E402
 from icropt.cells import graspable_cells  # noqa: E402
 from icropt.cspace import configuration_space  # noqa: E402
@@ -338,8 +339,7 @@ def targets(cases, quick: bool) -> tuple[list[str], dict]:
     if all(c is not None and isinstance(c.baseline.get(1000), dict) for c in cs):
         ratios = [c.baseline[1000]["ratio"] for c in cs]
         detail = ", ".join(
-            f"{c.criterion} {c.seconds:.3f} s vs {c.baseline[1000]['seconds']:.3f} s "
-            f"= {r:.2f}x"
+            f"{c.criterion} {c.seconds:.3f} s vs {c.baseline[1000]['seconds']:.3f} s = {r:.2f}x"
             for c, r in zip(cs, ratios, strict=True)
         )
         lines.append(
@@ -402,7 +402,14 @@ def exponent_rows(cases) -> list[list[str]]:
                 e2 = fit_exponent(ns, [c.seconds_nocert for c in sub])
                 e3 = fit_exponent(ns, [c.stats.get("n_pieces") for c in sub])
                 rows.append(
-                    [fam, crit, f"{min(ns)}..{max(ns)}", _f(e1, ".2f"), _f(e2, ".2f"), _f(e3, ".2f")]
+                    [
+                        fam,
+                        crit,
+                        f"{min(ns)}..{max(ns)}",
+                        _f(e1, ".2f"),
+                        _f(e2, ".2f"),
+                        _f(e3, ".2f"),
+                    ]
                 )
     return rows
 
@@ -415,7 +422,7 @@ def plot(cases, grids, path: Path) -> str | None:
         import matplotlib.pyplot as plt
     except Exception as exc:
         return _short(exc)
-    fig, ax = plt.subplots(figsize=(7.5, 5.0), dpi=120)
+    fig, ax = plt.subplots(figsize=(9.5, 5.0), dpi=120)
     colours = {"star": "tab:red", "ellipse": "tab:blue", "superellipse": "tab:green"}
     styles = {"area": ("-", "o"), "square": ("--", "s")}
     for fam, col in colours.items():
@@ -460,21 +467,37 @@ def plot(cases, grids, path: Path) -> str | None:
                 lw=1.4 if main else 1.0,
                 label=f"baseline N={N} ({t:.2g} s, median, one ring)",
             )
+    lo, hi = FIT_RANGE
     ell = sorted(
-        (c for c in cases if c.shape.family == "ellipse" and c.criterion == "area" and c.seconds),
+        (
+            c
+            for c in cases
+            if c.shape.family == "ellipse"
+            and c.criterion == "area"
+            and c.seconds
+            and lo <= c.shape.n <= hi
+        ),
         key=lambda c: c.shape.n,
     )
     if len(ell) >= 2:
         n0, t0 = ell[0].shape.n, ell[0].seconds
         ns = np.array([n0, ell[-1].shape.n], dtype=float)
-        ax.plot(ns, t0 * (ns / n0) ** 2, color="0.75", lw=3, alpha=0.6, zorder=0, label="n^2 slope")
+        ax.plot(
+            ns,
+            t0 * (ns / n0) ** 2,
+            color="0.75",
+            lw=3,
+            alpha=0.6,
+            zorder=0,
+            label=f"n^2 slope from ellipse n={n0}",
+        )
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("vertices n")
     ax.set_ylabel("icropt.optimal_icr time, certify=True (s, median)")
     ax.set_title(f"icropt time against n, half-angle {HALF_ANGLE:g} deg")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left", ncol=2)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
@@ -696,6 +719,12 @@ def main(argv=None) -> int:
         floor_mib: float | str = peak_mib("rectangle()", "area")
     except Exception as exc:
         floor_mib = _short(exc)
+
+    # warm up the solver stack (cvxpy / Clarabel) and numpy before anything is timed
+    rect = shapes.rectangle()
+    for crit in CRITERIA:
+        icropt.optimal_icr(rect, HALF_ANGLE, criterion=crit, certify=True)
+        baseline(rect, HALF_ANGLE, crit, 200)
 
     cases: list[Case] = []
     for sh in shapes_:

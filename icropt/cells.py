@@ -23,7 +23,7 @@ import numpy as np
 
 from .errors import ParameterError
 from .geometry import GraspObject, Ring
-from .tolerances import CORNER_RTOL
+from .tolerances import CONE_OVERLAP_ATOL, CORNER_RTOL
 
 __all__ = [
     "MODES",
@@ -119,7 +119,12 @@ def _windows(ring1: Ring, ring2: Ring, alpha: float):
 
 
 def count_candidate_pairs(ring1: Ring, ring2: Ring, alpha: float) -> int:
-    """Number of pairs :func:`candidate_pairs` returns, in O(n log n') time."""
+    """Upper bound on the number of pairs :func:`candidate_pairs` returns.
+
+    Counts the angular windows without forming the pairs: O(n log n') time.
+    It exceeds the exact count only by pairs within rounding of the cones'
+    edges (and by same-edge pairs when alpha is within 1e-9 of 90 degrees).
+    """
     if alpha <= 0:
         return 0
     _, lo, hi = _windows(ring1, ring2, alpha)
@@ -161,10 +166,13 @@ def candidate_pairs(
     ii = np.repeat(np.arange(first, first + lo.shape[0]), counts)
     starts = np.repeat(lo - np.concatenate([[0], np.cumsum(counts)[:-1]]), counts)
     jj = idx[np.arange(ii.shape[0]) + starts]
+    # exact test: the cones overlap, i.e. angle(n_i, -n'_j) < 2 alpha - atol
+    gap = min(2 * alpha - CONE_OVERLAP_ATOL, np.pi)
+    dots = -np.einsum("ij,ij->i", ring1.normals[ii], ring2.normals[jj])
+    keep = dots > np.cos(gap) if gap > 0 else np.zeros(ii.shape, dtype=bool)
     if ring1 is ring2:
-        keep = ii != jj
-        ii, jj = ii[keep], jj[keep]
-    return ii, jj
+        keep &= ii != jj
+    return ii[keep], jj[keep]
 
 
 def _cross(ax, ay, bx, by):

@@ -338,22 +338,28 @@ def _check_plot_path(path: str | None) -> str | None:
     return fmt
 
 
-def _new_figure(ncols: int):
-    """A matplotlib Figure drawn off-screen (no pyplot, no GUI)."""
+def _new_figure(widths: Sequence[float] = (1.0,)):
+    """An off-screen matplotlib Figure (no pyplot, no GUI) with panels of relative ``widths``."""
     import matplotlib
 
     if "matplotlib.pyplot" not in sys.modules:
         matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(6.4 * ncols, 5.6), layout="constrained")
-    axes = fig.subplots(1, ncols, squeeze=False)[0]
+    widths = [min(max(float(w), 0.6), 2.0) for w in widths]
+    width = min(1.5 + 5.0 * sum(widths), 16.0)
+    fig = Figure(figsize=(width, 6.0), layout="constrained")
+    axes = fig.subplots(1, len(widths), squeeze=False, width_ratios=widths)[0]
     return fig, list(axes)
+
+
+def _aspect(width: float, height: float) -> float:
+    return width / height if width > 0 and height > 0 else 1.0
 
 
 def _save(fig, path: str, fmt: str) -> None:
     try:
-        fig.savefig(path, format=fmt, dpi=120)
+        fig.savefig(path, format=fmt, dpi=120, bbox_inches="tight")
     except OSError as e:
         raise UsageError(f"cannot write picture {path!r}: {_one_line(e.strerror or e)}") from None
 
@@ -412,8 +418,9 @@ def _ring_label(info: dict) -> str:
 def _solve_text(res, spec: str, note: str | None) -> str:
     lines = []
     n_rings = res.stats.get("n_rings", len(res.rings))
+    shown = "standard input" if spec == "-" else spec
     lines.append(
-        f"input: {spec} ({res.stats.get('n_vertices', '?')} vertices, "
+        f"input: {shown} ({res.stats.get('n_vertices', '?')} vertices, "
         f"{n_rings} ring{'s' if n_rings != 1 else ''})"
     )
     if note:
@@ -489,7 +496,14 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     if args.plot is not None:
         from .plotting import plot_configuration_space, plot_icr
 
-        fig, (left, right) = _new_figure(2)
+        minx, miny, maxx, maxy = res.geometry.bounds
+        if res.regions is None:
+            domain = 1.0
+        else:
+            lengths = {r["ring"]: r["length"] for r in res.rings}
+            domain = _aspect(lengths[res.regions[0].ring], lengths[res.regions[1].ring])
+            domain = domain if 1 / 3 <= domain <= 3 else 1.3
+        fig, (left, right) = _new_figure((_aspect(maxx - minx, maxy - miny), domain))
         plot_icr(res, ax=left)
         plot_configuration_space(geom, result=res, ax=right)
         _save(fig, args.plot, fmt)
@@ -519,10 +533,11 @@ def _cmd_gspace(args: argparse.Namespace) -> int:
     obj = grasp_object(geom)
     rings = tuple(args.rings)
     G = graspable_set(obj, half_angle, mu=mu, rings=rings, mode=args.mode)
-    fig, (ax,) = _new_figure(1)
+    L1, L2 = obj.rings[rings[0]].length, obj.rings[rings[1]].length
+    ratio = _aspect(L1, L2)
+    fig, (ax,) = _new_figure((ratio if 1 / 3 <= ratio <= 3 else 1.3,))
     plot_configuration_space(obj, rings, ax=ax, half_angle_deg=half_angle, mu=mu, mode=args.mode)
     _save(fig, args.plot, fmt)
-    L1, L2 = obj.rings[rings[0]].length, obj.rings[rings[1]].length
     k = len(_polygons(G))
     if note:
         print(note)
@@ -560,7 +575,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             }
         )
     if args.plot is not None:
-        fig, (ax,) = _new_figure(1)
+        fig, (ax,) = _new_figure((1.3,))
         x = [r["half_angle_deg"] for r in rows]
         ax.plot(x, [r["area"] for r in rows], marker="o", label="area: a * b")
         ax.plot(x, [r["square"] for r in rows], marker="s", label="square: min(a, b)")

@@ -337,3 +337,63 @@ def snap_to_grid(geometry, quantum: float = 2.0**-30):
     import shapely
 
     return shapely.transform(geometry, lambda c: np.round(c / quantum) * quantum)
+
+
+def assert_result_consistent(res: icropt.ICR, n: int = 25, seed: int = 0) -> None:
+    """Every check a found result must pass, independent of how it was computed.
+
+    Sampled contact pairs are force closure (wrench test) and of the mode's
+    kind (geometric test); the value is the product / minimum of the region
+    lengths and matches the rectangle; each region's points start and end at
+    ``ring.point_at(start)`` / ``point_at(start + length)``, pass exactly the
+    ring's vertices in between, lie on the boundary, and their LineString is
+    as long as the region; the certificate, when present, agrees.
+    """
+    from shapely.geometry import Point
+
+    from icropt.force_closure import geometric_force_closure
+
+    assert res.found and res.regions is not None and len(res.regions) == 2
+    assert res.value > 0
+    assert_regions_force_closure(res, n=n, seed=seed)
+    if res.mode != "both":
+        p1, n1, p2, n2 = region_samples(res, n, np.random.default_rng(seed + 1))
+        kind = geometric_force_closure(p1, n1, p2, n2, np.deg2rad(res.half_angle_deg))
+        want = 1 if res.mode == "squeeze" else -1
+        assert np.all(kind == want), f"{np.sum(kind != want)} sampled pairs are not {res.mode}"
+        assert res.kind == res.mode
+    assert res.kind in ("squeeze", "stretch")
+    assert np.isclose(res.value, implied_value(res), rtol=1e-12, atol=0)
+    obj = icropt.grasp_object(res.geometry)
+    tol = 1e-9 * obj.scale
+    x0, y0, x1, y1 = res.rectangle
+    for reg, lo, hi in zip(res.regions, (x0, y0), (x1, y1), strict=True):
+        ring = obj.rings[reg.ring]
+        L = ring.length
+        assert 0.0 <= reg.start < L
+        assert 0.0 < reg.length <= L
+        assert np.isclose(hi - lo, reg.length, rtol=1e-12, atol=1e-12 * L)
+        assert np.isclose(np.mod(lo, L), reg.start, rtol=0, atol=1e-9 * L) or np.isclose(
+            abs(np.mod(lo, L) - reg.start), L, rtol=0, atol=1e-9 * L
+        )
+        pts = np.asarray(reg.points)
+        assert pts.ndim == 2 and pts.shape[1] == 2 and len(pts) >= 2
+        start_pt = ring.point_at(reg.start)[0][0]
+        end_pt = ring.point_at(reg.start + reg.length)[0][0]
+        assert np.allclose(pts[0], start_pt, rtol=0, atol=tol)
+        assert np.allclose(pts[-1], end_pt, rtol=0, atol=tol)
+        # every point in between is a ring vertex, in boundary order
+        for p in pts[1:-1]:
+            assert np.min(np.hypot(*(ring.vertices - p).T)) <= tol
+        # on the boundary
+        line = ring.as_linestring()
+        assert max(line.distance(Point(p)) for p in pts) <= tol
+        assert np.isclose(reg.linestring.length, reg.length, rtol=1e-9, atol=0)
+        assert np.isclose(reg.end, reg.start + reg.length)
+        # the edges it runs along: consecutive, one per path segment
+        assert len(reg.edges) == len(pts) - 1
+        assert reg.edges[0] == int(ring.edge_at(np.array([reg.start]))[0])
+        for e, f in zip(reg.edges[:-1], reg.edges[1:], strict=True):
+            assert f == (e + 1) % ring.n
+    if res.certificate is not None:
+        assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps
