@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 import warnings
 
+import cvxpy as cp  # imported with icropt, so that no solve pays for it
 import numpy as np
 
 from .cspace import ConfigurationSpace
@@ -141,8 +142,6 @@ def solve_range_program(
     icropt.errors.SolverError
         When Clarabel fails or reports anything but an optimal solution.
     """
-    import cvxpy as cp
-
     if program not in ("lp", "geo_mean", "log"):
         raise ParameterError(f"program must be 'lp', 'geo_mean' or 'log'; got {program!r}")
     built = range_constraints(sp, cell_range)

@@ -180,8 +180,8 @@ def test_pieces_match_wrench_sampling(name, rings, deg, mode):
         b = np.flatnonzero(bad)[:5]
         pytest.fail(
             f"{bad.sum()} of {far.sum()} samples disagree, e.g. edges (i, j) = "
-            f"{list(zip(i[b].tolist(), j[b].tolist()))} at (s, s2) = "
-            f"{list(zip(s[b].round(6).tolist(), s2[b].round(6).tolist()))}: "
+            f"{list(zip(i[b].tolist(), j[b].tolist(), strict=True))} at (s, s2) = "
+            f"{list(zip(s[b].round(6).tolist(), s2[b].round(6).tolist(), strict=True))}: "
             f"pieces say {inside[b].tolist()}, wrench test says {truth[b].tolist()}"
         )
     # the polygons of the pieces hold the same samples as their half-planes
@@ -213,7 +213,7 @@ def test_piece_structure(name, rings, deg, mode):
     assert cells.lower.shape == cells.upper.shape == (k, 3)
     assert cells.corners.shape == (k, 4)
     # one piece per cell, never the same edge twice
-    assert len(set(zip(cells.i.tolist(), cells.j.tolist()))) == k
+    assert len(set(zip(cells.i.tolist(), cells.j.tolist(), strict=True))) == k
     if cells.same_ring:
         assert not np.any(cells.i == cells.j)
     # kinds as asked
@@ -307,9 +307,10 @@ def test_labels_against_sampling(name, rings, deg, mode):
 # ---------------------------------------------------------------- candidates
 
 
-@pytest.mark.parametrize("deg", [0.0, 1.0, 10.0, 20.0, 35.0, 60.0, 85.0, 89.99999999])
+@pytest.mark.parametrize("deg", [0.0, 1.0, 10.0, 20.0, 35.0, 60.0, 85.0])
 @pytest.mark.parametrize("name", ["random2", "letter_o", "two_parts", "rectangle"])
 def test_count_candidate_pairs(name, deg):
+    # no normal pair of these objects lies within rounding of 2 alpha: the count is exact
     obj = grasp_object(name)
     alpha = np.deg2rad(deg)
     for a in range(len(obj.rings)):
@@ -317,6 +318,25 @@ def test_count_candidate_pairs(name, deg):
             r1, r2 = obj.rings[a], obj.rings[b]
             i, j = candidate_pairs(r1, r2, alpha)
             assert count_candidate_pairs(r1, r2, alpha) == len(i), (a, b)
+
+
+@pytest.mark.parametrize("name", ["random2", "letter_o", "two_parts", "rectangle"])
+def test_count_candidate_pairs_near_90_degrees(name):
+    # documented: an upper bound, exceeding the exact count only by pairs within
+    # rounding of the cones' edges and by same-edge pairs
+    obj = grasp_object(name)
+    alpha = np.deg2rad(89.99999999)
+    for a in range(len(obj.rings)):
+        for b in range(len(obj.rings)):
+            r1, r2 = obj.rings[a], obj.rings[b]
+            i, j = candidate_pairs(r1, r2, alpha)
+            ang = np.arccos(np.clip(-r1.normals @ r2.normals.T, -1, 1))
+            edge = np.abs(ang - 2 * alpha) < 1e-8
+            if a == b:
+                np.fill_diagonal(edge, True)
+            count = count_candidate_pairs(r1, r2, alpha)
+            assert len(i) <= count <= len(i) + edge.sum(), (a, b)
+            assert len(i) == np.sum((ang < 2 * alpha) & ~edge)
 
 
 @pytest.mark.parametrize("deg", [1.0, 10.0, 20.0, 35.0, 60.0, 85.0])
@@ -328,7 +348,7 @@ def test_candidate_pairs_are_the_near_opposite_normals(name, deg):
         for b in range(len(obj.rings)):
             r1, r2 = obj.rings[a], obj.rings[b]
             i, j = candidate_pairs(r1, r2, alpha)
-            pairs = set(zip(i.tolist(), j.tolist()))
+            pairs = set(zip(i.tolist(), j.tolist(), strict=True))
             assert len(pairs) == len(i)
             # angle between n_i and -n'_j for every edge pair
             cosang = np.clip(-r1.normals @ r2.normals.T, -1, 1)
@@ -338,13 +358,13 @@ def test_candidate_pairs_are_the_near_opposite_normals(name, deg):
             if a == b:
                 np.fill_diagonal(must, False)
                 np.fill_diagonal(may, False)
-            for p, q in zip(*np.nonzero(must)):
+            for p, q in zip(*np.nonzero(must), strict=True):
                 assert (p, q) in pairs
             assert all(may[p, q] for p, q in pairs)
             # every non-empty piece is a candidate
             for mode in MODES:
                 cells = graspable_cells(obj, (a, b), alpha, mode)
-                assert set(zip(cells.i.tolist(), cells.j.tolist())) <= pairs
+                assert set(zip(cells.i.tolist(), cells.j.tolist(), strict=True)) <= pairs
 
 
 def test_graspable_cells_rejects_bad_mode():
@@ -370,11 +390,11 @@ def test_both_is_squeeze_union_stretch(name):
             both, sq, st = (cells_of(name, (a, b), 20.0, m) for m in MODES)
             key = {
                 (int(p), int(q)): (int(k), tuple(h))
-                for p, q, k, h in zip(both.i, both.j, both.kind, both.lower.round(12))
+                for p, q, k, h in zip(both.i, both.j, both.kind, both.lower.round(12), strict=True)
             }
             other = {}
             for c in (sq, st):
-                for p, q, k, h in zip(c.i, c.j, c.kind, c.lower.round(12)):
+                for p, q, k, h in zip(c.i, c.j, c.kind, c.lower.round(12), strict=True):
                     assert (int(p), int(q)) not in other  # never both kinds in one cell
                     other[(int(p), int(q))] = (int(k), tuple(h))
             assert key == other
@@ -418,11 +438,11 @@ def test_rectangle_pieces_are_the_bands(deg, mode):
     obj = grasp_object("rectangle")
     cells = graspable_cells(obj, (0, 0), np.deg2rad(deg), mode)
     t = np.tan(np.deg2rad(deg))
-    got = sorted(zip(cells.i.tolist(), cells.j.tolist()))
+    got = sorted(zip(cells.i.tolist(), cells.j.tolist(), strict=True))
     assert got == [(0, 2), (1, 3), (2, 0), (3, 1)]  # perpendicular edges give nothing
     assert np.all(cells.kind == SQUEEZE)
     poly, cnt = piece_polygons(cells)
-    for m, (i, j) in enumerate(zip(cells.i.tolist(), cells.j.tolist())):
+    for m, (i, j) in enumerate(zip(cells.i.tolist(), cells.j.tolist(), strict=True)):
         exact = rectangle_band(i, j, t)
         piece = shapely.Polygon(poly[m, : cnt[m]])
         assert piece.symmetric_difference(exact).area < 1e-12
@@ -460,7 +480,7 @@ def test_rectangle_bands_exact_at_20_degrees():
     }
     poly, cnt = piece_polygons(cells)
     assert len(cells) == 4
-    for m, (i, j) in enumerate(zip(cells.i.tolist(), cells.j.tolist())):
+    for m, (i, j) in enumerate(zip(cells.i.tolist(), cells.j.tolist(), strict=True)):
         pts = distinct_vertices(poly[m], cnt[m], 1e-12)
         want = np.array(expected[(i, j)])
         assert len(pts) == 6
@@ -488,7 +508,8 @@ def test_equilateral_triangle_has_no_pieces_up_to_30_degrees(deg):
         cells = graspable_cells(obj, (0, 0), np.deg2rad(deg), mode)
         assert len(cells) == 0, (
             f"{len(cells)} pieces at {deg} deg ({mode}): edges "
-            f"{list(zip(cells.i.tolist(), cells.j.tolist()))}, kinds {cells.kind.tolist()}"
+            f"{list(zip(cells.i.tolist(), cells.j.tolist(), strict=True))}, "
+            f"kinds {cells.kind.tolist()}"
         )
 
 
@@ -497,7 +518,7 @@ def test_equilateral_triangle_has_pieces_beyond_30_degrees(deg):
     obj = grasp_object("triangle")
     cells = graspable_cells(obj, (0, 0), np.deg2rad(deg), "both")
     # each pair of adjacent edges, both ways, squeezing near their common vertex
-    assert sorted(zip(cells.i.tolist(), cells.j.tolist())) == [
+    assert sorted(zip(cells.i.tolist(), cells.j.tolist(), strict=True)) == [
         (0, 1),
         (0, 2),
         (1, 0),
@@ -509,7 +530,7 @@ def test_equilateral_triangle_has_pieces_beyond_30_degrees(deg):
     assert np.all(cells.label == PARTIAL)
     # the grasp symmetric about the corner's bisector, close to the corner, closes
     ring = obj.rings[0]
-    for i, j in zip(cells.i.tolist(), cells.j.tolist()):
+    for i, j in zip(cells.i.tolist(), cells.j.tolist(), strict=True):
         if (i + 1) % 3 == j:  # corner at the end of edge i, the start of edge j
             s, s2 = ring.edge_lengths[i] - 0.05, 0.05
         else:  # corner at the start of edge i, the end of edge j

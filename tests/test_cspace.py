@@ -105,13 +105,13 @@ def test_extended_grid_layout(name, rings, deg):
     np.testing.assert_allclose(sp.row_arc, r2.arc[r % n2] + (r // n2) * r2.length, rtol=1e-15)
     # the copies: (i + k n, j + m n') for two rings; the band c < r < c + n for one ring
     want = set()
-    for m, (i, j) in enumerate(zip(cells.i.tolist(), cells.j.tolist())):
+    for m, (i, j) in enumerate(zip(cells.i.tolist(), cells.j.tolist(), strict=True)):
         if same:
             for cc in (i, i + n1):
                 want |= {(cc, rr, m) for rr in range(j, sp.nrows, n1) if cc < rr < cc + n1}
         else:
             want |= {(i + k * n1, j + q * n2, m) for k in (0, 1) for q in (0, 1)}
-    got = list(zip(sp.col.tolist(), sp.row.tolist(), sp.src.tolist()))
+    got = list(zip(sp.col.tolist(), sp.row.tolist(), sp.src.tolist(), strict=True))
     assert len(got) == len(set(got)) == len(sp)
     assert set(got) == want
     assert len(sp) == len(cells) * (2 if same else 4)
@@ -171,7 +171,9 @@ def test_lookup(name, rings, deg):
     rng = np.random.default_rng(2)
     c = rng.integers(-3, sp.ncols + 3, (50, 40))
     r = rng.integers(-3, sp.nrows + 3, (50, 40))
-    where = {(a, b): m for m, (a, b) in enumerate(zip(sp.col.tolist(), sp.row.tolist()))}
+    where = {
+        (a, b): m for m, (a, b) in enumerate(zip(sp.col.tolist(), sp.row.tolist(), strict=True))
+    }
     want = np.vectorize(lambda a, b: where.get((int(a), int(b)), -1))(c, r)
     got = sp.lookup(c, r)
     assert got.shape == (50, 40)
@@ -199,8 +201,8 @@ def test_transpose(name, rings, deg):
     np.testing.assert_array_equal(tr.row_arc, sp.col_arc)
     assert len(tr) == len(sp)
     assert np.all(np.diff(tr.keys()) > 0)
-    assert set(zip(tr.col.tolist(), tr.row.tolist(), tr.src.tolist())) == set(
-        zip(sp.row.tolist(), sp.col.tolist(), sp.src.tolist())
+    assert set(zip(tr.col.tolist(), tr.row.tolist(), tr.src.tolist(), strict=True)) == set(
+        zip(sp.row.tolist(), sp.col.tolist(), sp.src.tolist(), strict=True)
     )
     # lookup is consistent both ways
     rng = np.random.default_rng(4)
@@ -305,7 +307,7 @@ def test_graspable_set_matches_wrench_test(name, rings, deg):
     bad = np.flatnonzero(far & (inside != truth))
     assert agree.mean() >= AGREEMENT, (
         f"{len(bad)} of {far.sum()} samples disagree, e.g. (u, u') = "
-        f"{list(zip(x[bad[:5]].round(6).tolist(), y[bad[:5]].round(6).tolist()))}: "
+        f"{list(zip(x[bad[:5]].round(6).tolist(), y[bad[:5]].round(6).tolist(), strict=True))}: "
         f"G says {inside[bad[:5]].tolist()}"
     )
     if len(cells):
@@ -364,7 +366,7 @@ def test_graspable_set_rectangle_has_four_components():
     long_edges, short_edges = 4 - (2 - t) ** 2, 1 - (1 - 2 * t) ** 2
     boxes = [(0, 3, 2, 5), (2, 5, 3, 6), (3, 0, 5, 2), (5, 2, 6, 3)]
     areas = [long_edges, short_edges, long_edges, short_edges]
-    for part, box, area in zip(parts, boxes, areas):
+    for part, box, area in zip(parts, boxes, areas, strict=True):
         np.testing.assert_allclose(part.bounds, box, atol=1e-12)
         assert part.area == pytest.approx(area, rel=1e-12)
         assert len(part.interiors) == 0

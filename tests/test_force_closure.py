@@ -198,7 +198,8 @@ def contacts(obj, ring, u):
     return p, n
 
 
-RECT = icropt.grasp_object(shapes.rectangle(2.0, 1.0))  # arcs: bottom 0-2, right 2-3, top 3-5, left 5-6
+# arc lengths: bottom 0-2, right 2-3, top 3-5, left 5-6
+RECT = icropt.grasp_object(shapes.rectangle(2.0, 1.0))
 
 
 @pytest.mark.parametrize("deg", [5.0, 20.0, 44.0])
@@ -259,7 +260,8 @@ def test_stretch_grasp_inside_a_hole():
     ir = int(np.argmin(np.hypot(*(pts - right).T)))
     np.testing.assert_allclose(pts[il], left)
     np.testing.assert_allclose(pts[ir], right)
-    np.testing.assert_allclose(nrm[il], (-1, 0), atol=1e-15)  # into the material, away from the hole
+    # into the material, away from the hole
+    np.testing.assert_allclose(nrm[il], (-1, 0), atol=1e-15)
     for deg in (5.0, 20.0):
         alpha = np.deg2rad(deg)
         assert geometric_force_closure(pts[il], nrm[il], pts[ir], nrm[ir], alpha) == STRETCH

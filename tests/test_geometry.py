@@ -101,7 +101,7 @@ def test_ring_numbering_in_shapely_order():
         (2, "exterior", p2.exterior),
     ]
     assert len(obj.rings) == len(expected)
-    for k, (ring, (poly, kind, lr)) in enumerate(zip(obj.rings, expected)):
+    for k, (ring, (poly, kind, lr)) in enumerate(zip(obj.rings, expected, strict=True)):
         assert (ring.index, ring.polygon, ring.kind) == (k, poly, kind)
         given_coords = np.asarray(lr.coords)[:-1]
         # same vertex set, same first vertex
@@ -233,7 +233,9 @@ def test_point_at_on_edges_and_vertices():
         atol=1e-15,
     )
     # a vertex belongs to the edge starting there
-    np.testing.assert_array_equal(ring.edge_at(np.array([0.0, 2.0, 3.0, 5.0, 6.0])), [0, 1, 2, 3, 0])
+    np.testing.assert_array_equal(
+        ring.edge_at(np.array([0.0, 2.0, 3.0, 5.0, 6.0])), [0, 1, 2, 3, 0]
+    )
     np.testing.assert_allclose(nrm[2], (-1, 0))
     pt, _ = ring.point_at(1.0)  # scalar input
     assert pt.shape == (1, 2)
@@ -268,7 +270,7 @@ def expected_path(ring, start, length):
     pts = [ring.point_at(start)[0][0]]
     k = np.floor(start / L) - 1
     while k * L <= start + length:
-        for a, v in zip(ring.arc[:-1], ring.vertices):
+        for a, v in zip(ring.arc[:-1], ring.vertices, strict=True):
             if start < a + k * L < start + length:
                 pts.append(np.asarray(v))
         k += 1
@@ -326,7 +328,7 @@ def test_path_rejects_bad_length(length):
     st.integers(0, 2),
     st.floats(0.0, 1.0, exclude_max=True),
     st.floats(0.0, 1.0),
-    st.integers(0, 2),
+    st.integers(-2, 2),
 )
 def test_path_property(ring_index, start_frac, length_frac, periods):
     obj = icropt.grasp_object(random_polygon_with_holes(5, n_outer=11, n_holes=2))
