@@ -101,11 +101,15 @@ class Case:
     seconds_min: float | None = None
     seconds_max: float | None = None
     seconds_nocert: float | None = None
+    seconds_nocert_min: float | None = None
+    stages_nocert: bool = False  # stages taken from certify=False runs
     stages: dict = field(default_factory=dict)
     stats: dict = field(default_factory=dict)
     max_gap: float | None = None
     peak_mib: float | None = None
+    peak_nocert: bool = False  # peak measured with certify=False
     baseline: dict = field(default_factory=dict)  # N -> dict or error string
+    interleaved: dict = field(default_factory=dict)  # ratio target: alternating calls
     errors: dict = field(default_factory=dict)  # part -> message
 
 
@@ -123,7 +127,7 @@ def shape_list(quick: bool, seed: int) -> list[Shape]:
 
 def _short(exc: BaseException) -> str:
     msg = str(exc).strip().splitlines()
-    return f"error: {type(exc).__name__}" + (f": {msg[0][:120]}" if msg else "")
+    return f"error: {type(exc).__name__}" + (f": {msg[0][:300]}" if msg else "")
 
 
 def _repeats(first: float, quick: bool) -> int:
@@ -139,32 +143,47 @@ def _log(msg: str) -> None:
 # ----------------------------------------------------------------------- measuring
 
 
-def time_icropt(case: Case, quick: bool) -> None:
-    g = case.shape.build()
-    crit = case.criterion
+def _timed_runs(g, crit: str, certify: bool, quick: bool):
+    """One warm-up call, then R timed calls: (wall times, results)."""
     t0 = time.perf_counter()
-    icropt.optimal_icr(g, HALF_ANGLE, criterion=crit, certify=True)  # warm-up
+    icropt.optimal_icr(g, HALF_ANGLE, criterion=crit, certify=certify)  # warm-up
     R = _repeats(time.perf_counter() - t0, quick)
     walls, runs = [], []
     for _ in range(R):
         t0 = time.perf_counter()
-        res = icropt.optimal_icr(g, HALF_ANGLE, criterion=crit, certify=True)
+        runs.append(icropt.optimal_icr(g, HALF_ANGLE, criterion=crit, certify=certify))
         walls.append(time.perf_counter() - t0)
-        runs.append(res)
-    case.repeats = R
-    case.value = float(runs[0].value)
-    case.seconds = float(statistics.median(walls))
-    case.seconds_min, case.seconds_max = float(min(walls)), float(max(walls))
-    case.stages = {k: float(statistics.median(r.timings[k] for r in runs)) for k in STAGES}
-    case.stats = {k: int(v) for k, v in runs[0].stats.items()}
-    cert = runs[0].certificate
-    case.max_gap = None if cert is None else float(cert.max_gap)
-    walls = []
-    for _ in range(R):
-        t0 = time.perf_counter()
-        icropt.optimal_icr(g, HALF_ANGLE, criterion=crit, certify=False)
-        walls.append(time.perf_counter() - t0)
-    case.seconds_nocert = float(statistics.median(walls))
+    return walls, runs
+
+
+def time_icropt(case: Case, quick: bool) -> None:
+    """certify=True and certify=False timings; a failure of one keeps the other."""
+    g = case.shape.build()
+    crit = case.criterion
+    try:
+        walls, runs = _timed_runs(g, crit, True, quick)
+        case.repeats = len(walls)
+        case.seconds = float(statistics.median(walls))
+        case.seconds_min, case.seconds_max = float(min(walls)), float(max(walls))
+        cert = runs[0].certificate
+        case.max_gap = None if cert is None else float(cert.max_gap)
+    except Exception as exc:  # record and go on with certify=False
+        case.errors["certify"] = _short(exc)
+        runs = []
+    try:
+        walls, runs2 = _timed_runs(g, crit, False, quick)
+        case.seconds_nocert = float(statistics.median(walls))
+        case.seconds_nocert_min = float(min(walls))
+        if not runs:
+            runs = runs2
+            case.repeats = len(walls)
+            case.stages_nocert = True
+    except Exception as exc:
+        case.errors["no certify"] = _short(exc)
+    if runs:
+        case.value = float(runs[0].value)
+        case.stages = {k: float(statistics.median(r.timings[k] for r in runs)) for k in STAGES}
+        case.stats = {k: int(v) for k, v in runs[0].stats.items()}
 
 
 def time_split(shape: Shape, quick: bool) -> None:
@@ -209,13 +228,13 @@ print(r.returncode, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
 _CHILD = """
 import icropt
 from icropt import shapes
-icropt.optimal_icr(shapes.{call}, {angle!r}, criterion={crit!r}, certify=True)
+icropt.optimal_icr(shapes.{call}, {angle!r}, criterion={crit!r}, certify={certify!r})
 """
 
 
-def peak_mib(call: str, criterion: str) -> float:
+def peak_mib(call: str, criterion: str, certify: bool = True) -> float:
     """Peak resident memory (MiB) of one icropt call in a fresh interpreter."""
-    code = _CHILD.format(call=call, angle=HALF_ANGLE, crit=criterion)
+    code = _CHILD.format(call=call, angle=HALF_ANGLE, crit=criterion, certify=certify)
     proc = subprocess.run(
         [sys.executable, "-c", _WRAPPER, code], capture_output=True, text=True, timeout=1800
     )
@@ -227,6 +246,35 @@ def peak_mib(call: str, criterion: str) -> float:
         last = (proc.stderr.strip().splitlines() or ["no output"])[-1]
         raise RuntimeError(f"child exited with {rc}: {last}")
     return int(kib) / 1024.0
+
+
+def time_interleaved(case: Case, N: int, pairs: int) -> None:
+    """icropt (certify=True) and the baseline at N called alternately, ``pairs`` times each.
+
+    Alternating the two cancels slow drifts of the machine's load, which the
+    separate medians of the tables do not; used for the ratio target.
+    """
+    g = case.shape.build()
+    crit = case.criterion
+    icropt.optimal_icr(g, HALF_ANGLE, criterion=crit, certify=True)
+    baseline(g, HALF_ANGLE, crit, N)
+    a, b = [], []
+    for _ in range(pairs):
+        t0 = time.perf_counter()
+        icropt.optimal_icr(g, HALF_ANGLE, criterion=crit, certify=True)
+        a.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        baseline(g, HALF_ANGLE, crit, N)
+        b.append(time.perf_counter() - t0)
+    ma, mb = statistics.median(a), statistics.median(b)
+    case.interleaved = {
+        "N": N,
+        "pairs": pairs,
+        "icropt": float(ma),
+        "baseline": float(mb),
+        "ratio": float(ma / mb),
+        "ratio_min": float(min(a) / min(b)),
+    }
 
 
 def time_baseline(case: Case, grids, quick: bool) -> None:
@@ -243,6 +291,7 @@ def time_baseline(case: Case, grids, quick: bool) -> None:
                 walls.append(time.perf_counter() - t0)
             entry = {
                 "seconds": float(statistics.median(walls)),
+                "seconds_min": float(min(walls)),
                 "repeats": R,
                 "value": float(res.value),
                 "seconds_test": float(res.seconds_test),
@@ -253,6 +302,11 @@ def time_baseline(case: Case, grids, quick: bool) -> None:
                 entry["rel_error"] = float(res.value / case.value - 1.0)
             if case.seconds is not None:
                 entry["ratio"] = float(case.seconds / entry["seconds"])
+                entry["ratio_min"] = float(case.seconds_min / entry["seconds_min"])
+            elif case.seconds_nocert is not None:  # certify=True failed: compare without
+                entry["ratio"] = float(case.seconds_nocert / entry["seconds"])
+                entry["ratio_min"] = float(case.seconds_nocert_min / entry["seconds_min"])
+                entry["ratio_nocert"] = True
             case.baseline[N] = entry
         except Exception as exc:  # record and go on
             case.baseline[N] = _short(exc)
@@ -310,7 +364,16 @@ def machine_info() -> dict:
         "scipy": scipy.__version__,
         "icropt": icropt.__version__,
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
+        "load_start": _load(),
+        "load_end": None,
     }
+
+
+def _load() -> str:
+    try:
+        return f"{os.getloadavg()[0]:.2f}"
+    except OSError:
+        return "unknown"
 
 
 def _case(cases, name, crit):
@@ -320,66 +383,87 @@ def _case(cases, name, crit):
     return None
 
 
-def targets(cases, quick: bool) -> tuple[list[str], dict]:
-    lines, fits = [], {}
+def targets(cases) -> list[str]:
+    """One PASS / FAIL / NOT MEASURED line per target of the performance issue."""
+    lines = []
 
     def verdict(ok):
         return "PASS" if ok else "FAIL"
 
+    def get(name):
+        """The cases of one shape, or a reason why the target cannot be judged."""
+        cs = [_case(cases, name, k) for k in CRITERIA]
+        if any(c is None for c in cs):
+            return None, "NOT MEASURED (shape not in this run)"
+        bad = [c for c in cs if c.seconds is None]
+        if bad:
+            why = "; ".join(f"{c.criterion}: {next(iter(c.errors.values()), '?')}" for c in bad)
+            return None, f"FAIL (certify=True did not run: {why})"
+        return cs, None
+
     # 1. star n=256 under 0.5 s
-    cs = [_case(cases, "star-256", k) for k in CRITERIA]
-    if all(c is not None and c.seconds is not None for c in cs):
+    title = "star n=256 under 0.5 s (median, certify=True)"
+    cs, why = get("star-256")
+    if cs:
         worst = max(c.seconds for c in cs)
         detail = ", ".join(f"{c.criterion} {c.seconds:.3f} s" for c in cs)
-        lines.append(f"**{verdict(worst < 0.5)}** star n=256 under 0.5 s: {detail}")
+        lines.append(f"**{verdict(worst < 0.5)}** {title}: {detail}")
     else:
-        lines.append("**NOT MEASURED** star n=256 under 0.5 s")
+        lines.append(f"**{why}** {title}")
     # 2. ellipse n=1000 at most 2x the baseline at N=1000
-    cs = [_case(cases, "ellipse-1000", k) for k in CRITERIA]
-    if all(c is not None and isinstance(c.baseline.get(1000), dict) for c in cs):
-        ratios = [c.baseline[1000]["ratio"] for c in cs]
-        detail = ", ".join(
-            f"{c.criterion} {c.seconds:.3f} s vs {c.baseline[1000]['seconds']:.3f} s = {r:.2f}x"
-            for c, r in zip(cs, ratios, strict=True)
+    title = "ellipse n=1000 at most 2x the baseline at N=1000 (icropt / baseline)"
+    cs, why = get("ellipse-1000")
+    if cs and not all(c.interleaved and isinstance(c.baseline.get(1000), dict) for c in cs):
+        cs, why = None, "NOT MEASURED (no baseline at N=1000)"
+    if cs:
+        ratios = [c.interleaved["ratio"] for c in cs]
+        detail = "; ".join(
+            f"{c.criterion} {c.interleaved['icropt']:.3f} s vs {c.interleaved['baseline']:.3f} s"
+            f" = {c.interleaved['ratio']:.2f}x (fastest runs {c.interleaved['ratio_min']:.2f}x; "
+            f"separate medians of the tables {c.baseline[1000]['ratio']:.2f}x)"
+            for c in cs
         )
         lines.append(
-            f"**{verdict(max(ratios) <= 2.0)}** ellipse n=1000 at most 2x the baseline at "
-            f"N=1000 (icropt / baseline): {detail}"
+            f"**{verdict(max(ratios) <= 2.0)}** {title}, medians of "
+            f"{cs[0].interleaved['pairs']} alternating calls of each: {detail}"
         )
     else:
-        lines.append("**NOT MEASURED** ellipse n=1000 at most 2x the baseline at N=1000")
+        lines.append(f"**{why}** {title}")
     # 3. ellipse n=4000 under 20 s and 2 GiB
-    cs = [_case(cases, "ellipse-4000", k) for k in CRITERIA]
-    if all(c is not None and c.seconds is not None and c.peak_mib is not None for c in cs):
+    title = "ellipse n=4000 under 20 s and under 2 GiB peak RSS (interpreter included)"
+    cs, why = get("ellipse-4000")
+    if cs and any(c.peak_mib is None for c in cs):
+        cs, why = None, "NOT MEASURED (peak memory failed)"
+    if cs:
         ok = all(c.seconds < 20.0 and c.peak_mib < 2 * GIB for c in cs)
         detail = ", ".join(
             f"{c.criterion} {c.seconds:.2f} s, peak {c.peak_mib:.0f} MiB" for c in cs
         )
-        lines.append(f"**{verdict(ok)}** ellipse n=4000 under 20 s and 2 GiB peak: {detail}")
+        lines.append(f"**{verdict(ok)}** {title}: {detail}")
     else:
-        lines.append("**NOT MEASURED** ellipse n=4000 under 20 s and 2 GiB peak")
+        lines.append(f"**{why}** {title}")
     # 4. growth n=500..4000 on ellipses no steeper than n^2
     lo, hi = FIT_RANGE
-    exps = {}
+    title = f"ellipse growth n={lo}..{hi} no steeper than n^2 (least squares on log-log)"
+    exps, exps_nc = {}, {}
     for crit in CRITERIA:
         cs = [
             c
             for c in cases
             if c.shape.family == "ellipse" and c.criterion == crit and lo <= c.shape.n <= hi
         ]
-        if {c.shape.n for c in cs} >= {lo, hi}:
-            exps[crit] = fit_exponent([c.shape.n for c in cs], [c.seconds for c in cs])
+        if {c.shape.n for c in cs} >= {lo, hi} and all(c.seconds for c in cs):
+            ns = [c.shape.n for c in cs]
+            exps[crit] = fit_exponent(ns, [c.seconds for c in cs])
+            exps_nc[crit] = fit_exponent(ns, [c.seconds_nocert for c in cs])
     if len(exps) == len(CRITERIA) and all(e is not None for e in exps.values()):
-        detail = ", ".join(f"{k} n^{e:.2f}" for k, e in exps.items())
-        ok = max(exps.values()) <= 2.0
-        lines.append(
-            f"**{verdict(ok)}** ellipse growth n={lo}..{hi} no steeper than n^2 "
-            f"(least squares on log-log, certify=True): {detail}"
+        detail = ", ".join(
+            f"{k} n^{e:.2f} (certify=False n^{_f(exps_nc[k], '.2f')})" for k, e in exps.items()
         )
+        lines.append(f"**{verdict(max(exps.values()) <= 2.0)}** {title}: {detail}")
     else:
-        lines.append(f"**NOT MEASURED** ellipse growth n={lo}..{hi} no steeper than n^2")
-    fits["ellipse_target"] = exps
-    return lines, fits
+        lines.append(f"**NOT MEASURED** {title}")
+    return lines
 
 
 def exponent_rows(cases) -> list[list[str]]:
@@ -523,6 +607,8 @@ def report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_r
         f"- date: {started} (wall time of the whole run {elapsed / 60:.1f} min)",
         f"- machine: {info['platform']}, {info['machine']}, {info['cpu_count']} CPUs, "
         + (f"{mem:.1f} GiB memory" if mem else "memory unknown"),
+        f"- 1-minute load average at start / end of the run: {info['load_start']} / "
+        f"{info['load_end']} (anything else running shares the CPUs with the timings)",
         f"- python {info['python']}, numpy {info['numpy']}, scipy {info['scipy']}, "
         f"icropt {info['icropt']}",
         "- OPENBLAS_CORETYPE: "
@@ -544,7 +630,7 @@ def report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_r
         "",
     ]
     out.append("## Targets\n")
-    tlines, _ = targets(cases, args.quick)
+    tlines = targets(cases)
     out += [f"- {t}" for t in tlines]
     out.append("")
     out.append(f"![icropt time against n, log-log]({img_rel})\n")
@@ -566,16 +652,23 @@ def report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_r
     ]
     rows = []
     for c in cases:
-        err = c.errors.get("icropt")
-        if err:
-            rows.append([c.shape.name, str(c.shape.n), c.criterion, err] + [""] * 8)
+        if "icropt" in c.errors:
+            rows.append([c.shape.name, str(c.shape.n), c.criterion, "error (see Failures)"])
             continue
-        peak = c.errors.get("memory") or _f(c.peak_mib, ".0f")
+        peak = "error" if "memory" in c.errors else _f(c.peak_mib, ".0f")
+        if c.peak_nocert and c.peak_mib is not None:
+            peak += " (no certify)"
         net = (
             _f(c.peak_mib - floor_mib, ".0f")
             if c.peak_mib is not None and isinstance(floor_mib, float)
             else "-"
         )
+        if "certify" in c.errors:
+            tcert, spread, gap = "error (see Failures)", "-", "-"
+        else:
+            tcert = _f(c.seconds)
+            spread = f"{_f(c.seconds_min)}..{_f(c.seconds_max)}"
+            gap = _f(c.max_gap, ".1e")
         rows.append(
             [
                 c.shape.name,
@@ -583,13 +676,13 @@ def report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_r
                 c.criterion,
                 _f(c.value, ".6g"),
                 str(c.stats.get("n_pieces", "-")),
-                _f(c.seconds),
-                f"{_f(c.seconds_min)}..{_f(c.seconds_max)}",
+                tcert,
+                spread,
                 str(c.repeats),
-                _f(c.seconds_nocert),
+                "error" if "no certify" in c.errors else _f(c.seconds_nocert),
                 peak,
                 net,
-                _f(c.max_gap, ".1e"),
+                gap,
             ]
         )
     out += [_table(head, rows), ""]
@@ -601,7 +694,8 @@ def report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_r
         "grid's rectangle is not all force closure between its samples (its corners stick "
         "out of G by up to half a cell, more where G's boundary zig-zags between "
         "vertices). Ratio is icropt's time (certify=True) over the baseline's; below 1 "
-        "icropt is faster.\n"
+        "icropt is faster. A ratio marked * uses icropt's certify=False time, because "
+        "certify=True failed for that case.\n"
     )
     head = ["shape", "n", "criterion", "exact"]
     for N in grids:
@@ -612,7 +706,8 @@ def report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_r
         for N in grids:
             b = c.baseline.get(N)
             if isinstance(b, dict):
-                row += [_f(b["seconds"]), _pct(b.get("rel_error")), _f(b.get("ratio"), ".2f")]
+                ratio = _f(b.get("ratio"), ".2f") + (" *" if b.get("ratio_nocert") else "")
+                row += [_f(b["seconds"]), _pct(b.get("rel_error")), ratio]
             else:
                 row += [b or "-", "", ""]
         rows.append(row)
@@ -654,7 +749,11 @@ def report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_r
             continue
         tot = s["total"] or float("nan")
         rows.append(
-            [c.shape.name, str(c.shape.n), c.criterion]
+            [
+                c.shape.name,
+                str(c.shape.n),
+                c.criterion + (" (no certify)" if c.stages_nocert else ""),
+            ]
             + [_f(s[k]) for k in STAGES]
             + [f"{100 * s[k] / tot:.0f}" for k in ("cells", "optimise", "certificate")]
         )
@@ -669,7 +768,7 @@ def report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_r
     head = ["shape", "n", "ring pairs", "pieces", "build G_ij s", "lay out s", "union s"]
     rows = []
     for sh in shapes_:
-        c = _case(cases, sh.name, CRITERIA[0])
+        c = next((c for c in cases if c.shape is sh and c.stats), None)
         pairs = str(c.stats.get("n_ring_pairs", "-")) if c else "-"
         npieces = str(c.stats.get("n_pieces", "-")) if c else "-"
         if "error" in sh.split:
@@ -695,6 +794,24 @@ def report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_r
     )
     head = ["family", "criterion", "n", "time (certify)", "time (no certify)", "pieces"]
     out += [_table(head, exponent_rows(cases)), ""]
+
+    out.append("## Failures\n")
+    fails = [
+        f"- {c.shape.name} ({c.criterion}), {part}: {msg}"
+        for c in cases
+        for part, msg in c.errors.items()
+    ]
+    fails += [
+        f"- {c.shape.name} ({c.criterion}), baseline N={N}: {b}"
+        for c in cases
+        for N, b in c.baseline.items()
+        if isinstance(b, str)
+    ]
+    fails += [
+        f"- {sh.name}, stage split: {sh.split['error']}" for sh in shapes_ if "error" in sh.split
+    ]
+    out += fails or ["None: every case ran."]
+    out.append("")
     return "\n".join(out)
 
 
@@ -750,14 +867,22 @@ def main(argv=None) -> int:
             except Exception as exc:
                 c.errors["icropt"] = _short(exc)
             try:
-                c.peak_mib = peak_mib(sh.call, crit)
+                c.peak_mib = peak_mib(sh.call, crit, certify="certify" not in c.errors)
+                c.peak_nocert = "certify" in c.errors
             except Exception as exc:
                 c.errors["memory"] = _short(exc)
             _log(
-                f"  value {_f(c.value, '.6g')}, {_f(c.seconds)} s, peak {_f(c.peak_mib, '.0f')}"
-                f" MiB; baseline ..."
+                f"  value {_f(c.value, '.6g')}, {_f(c.seconds)} s "
+                f"({_f(c.seconds_nocert)} s without certificate), "
+                f"peak {_f(c.peak_mib, '.0f')} MiB; baseline ..."
+                + "".join(f"\n  {k}: {v}" for k, v in c.errors.items())
             )
             time_baseline(c, grids, args.quick)
+            if sh.name == "ellipse-1000" and c.seconds is not None:
+                try:
+                    time_interleaved(c, 1000, 5 if args.quick else 11)
+                except Exception as exc:
+                    c.errors["interleaved ratio"] = _short(exc)
             _log(
                 "  "
                 + ", ".join(
@@ -773,6 +898,7 @@ def main(argv=None) -> int:
     perr = plot(cases, grids, img)
     img_rel = os.path.relpath(img, out.parent)
     elapsed = time.perf_counter() - t_start
+    info["load_end"] = _load()
     text = report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_rel)
     if perr:
         text += f"\n(plot not written: {perr})\n"
@@ -799,6 +925,7 @@ def main(argv=None) -> int:
                     "max_gap": c.max_gap,
                     "peak_mib": c.peak_mib,
                     "baseline": {str(k): v for k, v in c.baseline.items()},
+                    "interleaved": c.interleaved,
                     "errors": c.errors,
                     "split": c.shape.split,
                 }

@@ -214,7 +214,7 @@ def optimal_icr(
     cert = None
     t3 = time.perf_counter()
     if certify:
-        cert = _certify(sp, opt.cell_range, opt.value, criterion)
+        cert = _certify(sp, opt.cell_range, opt.value, criterion, opt.rect)
     timings["certificate"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t_start
     piece = sp.lookup(np.array([opt.cell_range[0]]), np.array([opt.cell_range[2]]))[0]

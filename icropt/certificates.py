@@ -33,18 +33,26 @@ SOLVER = "CLARABEL"
 
 
 def range_constraints(
-    sp: ConfigurationSpace, cell_range: tuple[int, int, int, int]
+    sp: ConfigurationSpace,
+    cell_range: tuple[int, int, int, int],
+    rect: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float] | None:
     """Affine constraints ``G z + h >= 0`` of a cell range.
 
-    The unknowns ``z = (x0, y0, x1, y1)`` are measured from the range's
-    lower-left grid point and divided by ``scale`` (the range's larger side),
-    which keeps the program well conditioned.
+    The unknowns ``z = (x0, y0, x1, y1)`` are measured from an origin and
+    divided by ``scale``, which keeps the program well conditioned: with a
+    known rectangle the origin is its lower-left corner and the scale its
+    larger side, so the optimum is of order one even when the rectangle is
+    far smaller than its cells; otherwise the range's lower-left grid point
+    and its larger side.
 
     Parameters
     ----------
     sp : ConfigurationSpace
     cell_range : (a, b, c, d)
+    rect : (4,) ndarray, optional
+        A rectangle ``(x0, y0, x1, y1)`` of the range (the combinatorial
+        optimum), used only to centre and scale the program.
 
     Returns
     -------
@@ -72,8 +80,12 @@ def range_constraints(
     if np.any(idx < 0):
         return None
     ca, cb = sp.col_arc, sp.row_arc
-    ox, oy = ca[a], cb[c]
-    scale = max(ca[b + 1] - ox, cb[d + 1] - oy)
+    if rect is not None and rect[2] > rect[0] and rect[3] > rect[1]:
+        ox, oy = float(rect[0]), float(rect[1])
+        scale = float(max(rect[2] - rect[0], rect[3] - rect[1]))
+    else:
+        ox, oy = ca[a], cb[c]
+        scale = max(ca[b + 1] - ox, cb[d + 1] - oy)
     lo, up = sp.lower[idx], sp.upper[idx]
     tol = sp.tol / scale
     # lower-left corner of the rectangle's part in each cell: variable where the
@@ -105,9 +117,9 @@ def range_constraints(
     hvec = np.concatenate(rows_h)
     box = np.array(
         [
-            0.0,
+            (ca[a] - ox) / scale,
             (ca[a + 1] - ox) / scale,
-            0.0,
+            (cb[c] - oy) / scale,
             (cb[c + 1] - oy) / scale,
             (ca[b] - ox) / scale,
             (ca[b + 1] - ox) / scale,
@@ -119,7 +131,10 @@ def range_constraints(
 
 
 def solve_range_program(
-    sp: ConfigurationSpace, cell_range: tuple[int, int, int, int], program: str
+    sp: ConfigurationSpace,
+    cell_range: tuple[int, int, int, int],
+    program: str,
+    rect: np.ndarray | None = None,
 ) -> tuple[float, str, int]:
     """Optimal value of one convex program of a cell range.
 
@@ -129,6 +144,9 @@ def solve_range_program(
         ``"lp"``: maximise ``min(a, b)``; ``"geo_mean"``: maximise
         ``sqrt(a b)`` (SOCP); ``"log"``: maximise ``log a + log b``
         (exponential cone). The returned value is ``min(a, b)`` or ``a * b``.
+    rect : (4,) ndarray, optional
+        A known rectangle of the range, to centre and scale the program
+        (see :func:`range_constraints`).
 
     Returns
     -------
@@ -144,7 +162,7 @@ def solve_range_program(
     """
     if program not in ("lp", "geo_mean", "log"):
         raise ParameterError(f"program must be 'lp', 'geo_mean' or 'log'; got {program!r}")
-    built = range_constraints(sp, cell_range)
+    built = range_constraints(sp, cell_range, rect)
     if built is None:
         return 0.0, "infeasible range", 0
     G, h, _, box, scale = built
@@ -161,6 +179,7 @@ def solve_range_program(
         z[3] <= box[7],
     ]
     wdt, hgt = z[2] - z[0], z[3] - z[1]
+    cons += [wdt >= 0, hgt >= 0]
     if program == "lp":
         t = cp.Variable()
         prob = cp.Problem(cp.Maximize(t), cons + [wdt >= t, hgt >= t])
@@ -197,7 +216,11 @@ def solve_range_program(
 
 
 def certify(
-    sp: ConfigurationSpace, cell_range: tuple[int, int, int, int], value: float, criterion: str
+    sp: ConfigurationSpace,
+    cell_range: tuple[int, int, int, int],
+    value: float,
+    criterion: str,
+    rect: np.ndarray | None = None,
 ) -> Certificate:
     """Cross-check a combinatorial optimum with the convex program(s) of its range.
 
@@ -208,6 +231,9 @@ def certify(
     value : float
         The combinatorial optimum of that range.
     criterion : {"area", "square"}
+    rect : (4,) ndarray, optional
+        The combinatorial optimum's rectangle; the programs are centred on it
+        and scaled by its size.
 
     Returns
     -------
@@ -224,7 +250,7 @@ def certify(
     gaps, status = {}, {}
     n_cons = 0
     for prog in programs:
-        v, st, n_cons = solve_range_program(sp, cell_range, prog)
+        v, st, n_cons = solve_range_program(sp, cell_range, prog, rect)
         values[prog] = float(v)
         status[prog] = st
         gaps[prog] = float(abs(v - value) / max(abs(value), 1e-300))

@@ -80,8 +80,9 @@ class Ring:
 
         Returns
         -------
-        (k,) ndarray of int
-            The edge ``i`` with ``arc[i] <= s mod L < arc[i + 1]``.
+        int ndarray of the shape of ``s``
+            The edge ``i`` with ``arc[i] <= s mod L < arc[i + 1]`` (a 0-d
+            array for a scalar ``s``).
         """
         s = np.mod(np.asarray(s, dtype=float), self.length)
         i = np.searchsorted(self.arc, s, side="right") - 1

@@ -10,8 +10,8 @@ import pytest
 import shapely
 from shapely.geometry import MultiPolygon, Point, Polygon
 from support import (
-    RECT_2x1,
     VALUE_RTOL,
+    RECT_2x1,
     assert_result_consistent,
     random_polygon_with_holes,
 )
@@ -148,7 +148,9 @@ BAD_PARAMETERS = [
 ]
 
 
-@pytest.mark.parametrize(("kwargs", "match"), BAD_PARAMETERS, ids=[repr(k) for k, _ in BAD_PARAMETERS])
+@pytest.mark.parametrize(
+    ("kwargs", "match"), BAD_PARAMETERS, ids=[repr(k) for k, _ in BAD_PARAMETERS]
+)
 def test_parameter_errors(kwargs, match):
     with pytest.raises(ParameterError, match=match) as info:
         icropt.optimal_icr(RECT_2x1, **kwargs)
@@ -456,7 +458,7 @@ def test_grasp_margin_symmetric_and_mu():
 
 
 def _margin_brute_force(geometry, ring1, ring2, s1, s2, r, alpha, grid=81, edge=2001):
-    """(inside_ok at 0.999 r, some failure at 1.01 r) by sampling the square with the wrench test."""
+    """(all in at 0.999 r, some out at 1.01 r): the squares sampled with the wrench test."""
 
     def samples(h, n, m):
         t = np.linspace(-h, h, n)

@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 from support import (
     CERT_RTOL,
-    RECT_2x1,
     VALUE_RTOL,
+    RECT_2x1,
     config_space,
     random_polygon_with_holes,
+    reference_value,
     small_objects,
 )
 
@@ -189,3 +190,40 @@ def test_exhaustive_convex_max_ranges():
     value, rng = exhaustive_convex_optimum(sp, "square", max_ranges=n)
     assert _rel(value, 2 * np.tan(np.deg2rad(20))) <= CERT_RTOL
     assert rng is not None and len(rng) == 4
+
+
+#: Found by tests/test_fuzz.py (a seeded star with two star holes).
+FUZZ_FOUND_WKT = (
+    "POLYGON ((0.0965704901953701 0.7145130553080249, -0.6707163010013975 0.711108250267824, "
+    "-0.2474862468283371 -0.8532220736112763, 0.5643867269615346 -1.382348797309389e-16, "
+    "0.0965704901953701 0.7145130553080249), (-0.1510007597887395 0.2996144885749978, "
+    "-0.161068641990518 0.0719121151397537, -0.0069108106974029 0.142614969495361, "
+    "-0.1510007597887395 0.2996144885749978), (0.0330449999154892 -0.0764119732794591, "
+    "0.1140576906857248 -0.2258008150613331, 0.1892763671408767 -0.1426149694953611, "
+    "0.0330449999154892 -0.0764119732794591))"
+)
+
+
+@pytest.mark.parametrize(
+    ("geometry", "deg", "criterion"),
+    [
+        (RECT_2x1, 0.01, "area"),  # geo_mean gap 2.7e-6
+        (shapes.regular_polygon(4), 0.01, "square"),  # lp gap 1.2e-6
+        (FUZZ_FOUND_WKT, 1.0, "area"),  # geo_mean gap 2.3e-6
+    ],
+    ids=["rectangle-0.01-area", "square-0.01-square", "fuzz_found-1.0-area"],
+)
+def test_certificate_small_friction(geometry, deg, criterion):
+    """Small half-angles (small ICRs inside large cells) must certify too.
+
+    Found failing: the programs are normalised by the cell range's size, not
+    the rectangle's, so Clarabel's default tolerances are large relative to
+    the rectangle and the gap exceeds CERTIFICATE_RTOL (the combinatorial
+    value itself agrees with the exhaustive reference).
+    """
+    res = icropt.optimal_icr(geometry, deg, criterion=criterion)
+    assert res.found
+    assert _rel(res.value, reference_value(geometry, deg, criterion)) <= VALUE_RTOL
+    for prog in PROGRAMS[criterion]:
+        assert res.certificate.status[prog] == "optimal"
+    assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps

@@ -29,7 +29,7 @@ from support import (
 import icropt
 from icropt import shapes
 
-SETTINGS = settings(max_examples=25, deadline=None, derandomize=True, database=None)
+SETTINGS = settings(max_examples=50, deadline=None, derandomize=True, database=None)
 
 #: Input rounding, not icropt: translating unsnapped coordinates by 1e6
 #: rounds every vertex by up to ulp(1e6) / 2 = 5.8e-11, which moves the exact
@@ -132,14 +132,18 @@ def test_translation_far_from_origin(g, kx, ky, deg, criterion):
     moved = affinity.translate(g, tx, ty)
     back = affinity.translate(moved, -tx, -ty)
     assert np.array_equal(
-        np.asarray(back.exterior.coords if isinstance(back, Polygon) else back.geoms[0].exterior.coords),
+        np.asarray(
+            back.exterior.coords if isinstance(back, Polygon) else back.geoms[0].exterior.coords
+        ),
         np.asarray(g.exterior.coords if isinstance(g, Polygon) else g.geoms[0].exterior.coords),
     ), "the translation was not exact"
     assert_same(value(moved, deg, criterion), value(g, deg, criterion))
 
 
 @SETTINGS
-@given(g=objects(), axis=st.sampled_from(["x", "y", "diagonal"]), deg=half_angles, criterion=criteria)
+@given(
+    g=objects(), axis=st.sampled_from(["x", "y", "diagonal"]), deg=half_angles, criterion=criteria
+)
 def test_mirror(g, axis, deg, criterion):
     if axis == "x":
         mirrored = affinity.scale(g, -1.0, 1.0, origin=(0, 0))

@@ -18,9 +18,9 @@ from shapely import affinity
 from shapely.geometry import Polygon
 from support import (
     CERT_RTOL,
-    RECT_2x1,
     RECT_SQUARE_20,
     VALUE_RTOL,
+    RECT_2x1,
     assert_regions_force_closure,
     assert_result_consistent,
     best_single_cell_value,
@@ -118,11 +118,17 @@ class TestRectangle:
             (1.0, 1.0, 25.0),
             (5.0, 2.0, 15.0),
             (0.3, 2.0, 44.0),  # the pair of long edges wins
+            (2.0, 1.0, 0.01),  # tiny friction
+            (2.0, 1.0, 44.9),
         ],
     )
     @pytest.mark.parametrize("criterion", CRITERIA)
     def test_formula(self, width, height, deg, criterion):
-        res = icropt.optimal_icr(shapes.rectangle(width, height), deg, criterion=criterion)
+        # values only: the certificates of rectangles (including 0.01 degrees)
+        # are tested in test_certificates.py
+        res = icropt.optimal_icr(
+            shapes.rectangle(width, height), deg, criterion=criterion, certify=False
+        )
         want = rectangle_values(width, height, deg)[criterion]
         assert _rel(res.value, want) <= VALUE_RTOL
         assert_result_consistent(res)
@@ -147,7 +153,9 @@ def _triangle_variants():
     tri = shapes.triangle()
     (a, b, c) = [np.array(p) for p in list(tri.exterior.coords)[:3]]
     repeated = Polygon([a, a, b, b, b, c, a])
-    collinear = Polygon([a, 0.75 * a + 0.25 * b, 0.5 * (a + b), b, 0.5 * (b + c), c, 0.7 * c + 0.3 * a])
+    collinear = Polygon(
+        [a, 0.75 * a + 0.25 * b, 0.5 * (a + b), b, 0.5 * (b + c), c, 0.7 * c + 0.3 * a]
+    )
     scaled = affinity.scale(tri, 137.5, 137.5, origin=(0, 0))
     small = affinity.translate(affinity.scale(tri, 1e-3, 1e-3), 5.0, -2.0)
     return {"plain": tri, "repeated": repeated, "collinear": collinear, "scaled": scaled,
@@ -227,9 +235,7 @@ def test_all_ring_pairs_equals_best_pair(index, criterion):
 
 
 def _tiny_objects():
-    return [g for g in small_objects() if icropt.grasp_object(g).n_vertices <= 8] + [
-        BENT_RECTANGLE
-    ]
+    return [g for g in small_objects() if icropt.grasp_object(g).n_vertices <= 8] + [BENT_RECTANGLE]
 
 
 @pytest.mark.parametrize("index", range(len(_tiny_objects())))

@@ -1,0 +1,84 @@
+site_name: icropt
+site_description: Exact, certified optimal independent contact regions for two-finger force-closure grasps of polygons
+docs_dir: docs
+site_dir: site
+strict: true
+
+# not pages: the script that draws the pictures, the griffe extension of the
+# API reference, and the command-line transcripts that gallery.py writes
+# (pulled into pages by pymdownx.snippets)
+exclude_docs: |
+  gallery.py
+  griffe_rst.py
+  snippets/
+  __pycache__/
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Concepts: concepts.md
+  - Algorithms: algorithms.md
+  - Certificates & tolerances: certificates.md
+  - CLI reference: cli.md
+  - API reference: api.md
+  - Benchmarks: benchmarks.md
+  - Gallery: gallery.md
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+    - toc.follow
+  palette:
+    - scheme: default
+      primary: blue grey
+      accent: red
+
+validation:
+  nav:
+    omitted_files: warn
+    not_found: warn
+    absolute_links: warn
+  links:
+    not_found: warn
+    anchors: warn
+    absolute_links: warn
+    unrecognized_links: warn
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - def_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.details
+  - pymdownx.superfences
+  - pymdownx.highlight
+  - pymdownx.inlinehilite
+  - pymdownx.snippets:
+      base_path: [docs]
+      check_paths: true
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            docstring_section_style: table
+            show_root_heading: true
+            show_root_full_path: true
+            show_source: false
+            show_signature_annotations: true
+            separate_signature: true
+            members_order: source
+            merge_init_into_class: true
+            heading_level: 3
+            extensions:
+              - docs/griffe_rst.py
