@@ -14,7 +14,6 @@ $(STAMP): pyproject.toml
 
 demo: $(STAMP)
 	$(BIN)/icropt solve examples/letter-a.wkt --half-angle 20 --plot demo.png
-	@echo "picture written to demo.png"
 
 test: $(STAMP)
 	$(BIN)/ruff check icropt tests benchmarks

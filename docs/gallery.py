@@ -444,7 +444,10 @@ def best_single_edge_pair(geometry, criterion: str = "area"):
             best = (float(value[k]), cells, k, rect[k])
     value, cells, k, (x0, y0, x1, y1) = best
     regions = []
-    for ring, edge, s0, s1 in ((cells.ring1, cells.i[k], x0, x1), (cells.ring2, cells.j[k], y0, y1)):
+    for ring, edge, s0, s1 in (
+        (cells.ring1, cells.i[k], x0, x1),
+        (cells.ring2, cells.j[k], y0, y1),
+    ):
         start, length = float(ring.arc[edge] + s0), float(s1 - s0)
         regions.append(
             ContactRegion(
@@ -522,7 +525,7 @@ def ellipse_at(cx: float, cy: float, rx: float, ry: float, n: int = 40) -> Polyg
 
 
 def letter_b() -> Polygon:
-    """A letter "B" with two holes, about a hundred vertices (like the paper's Fig. 5(d))."""
+    """A letter "B" with two holes and about ninety vertices (compare the paper's Fig. 5(d))."""
 
     def bowl(cx: float, cy: float, rx: float, ry: float, x_left: float):
         return unary_union([box(x_left, cy - ry, cx, cy + ry), ellipse_at(cx, cy, rx, ry)])
@@ -672,7 +675,15 @@ def cli_snippets() -> None:
     )
     transcript(
         "gspace-letter-a.txt",
-        ["gspace", "examples/letter-a.wkt", "--rings", "0", "1", "--plot", "docs/img/cli_gspace.png"],
+        [
+            "gspace",
+            "examples/letter-a.wkt",
+            "--rings",
+            "0",
+            "1",
+            "--plot",
+            "docs/img/cli_gspace.png",
+        ],
     )
     write_png((IMG / "cli_gspace.png").read_bytes(), IMG / "cli_gspace.png")
     transcript(
@@ -696,7 +707,14 @@ def cli_snippets() -> None:
     )
     transcript(
         "sweep-letter-a-plot.txt",
-        ["sweep", "examples/letter-a.wkt", "--half-angle", "5:45:5", "--plot", "docs/img/cli_sweep.png"],
+        [
+            "sweep",
+            "examples/letter-a.wkt",
+            "--half-angle",
+            "5:45:5",
+            "--plot",
+            "docs/img/cli_sweep.png",
+        ],
     )
     write_png((IMG / "cli_sweep.png").read_bytes(), IMG / "cli_sweep.png")
     transcript("solve-triangle.txt", ["solve", "example:triangle"])
@@ -709,7 +727,9 @@ def cli_snippets() -> None:
         expect=2,
         pipe=f"echo {shlex.quote(bowtie)}",
     )
-    transcript("error-angle.txt", ["solve", "examples/rectangle.wkt", "--half-angle", "95"], expect=2)
+    transcript(
+        "error-angle.txt", ["solve", "examples/rectangle.wkt", "--half-angle", "95"], expect=2
+    )
     transcript("error-missing.txt", ["solve", "no-such-file.wkt"], expect=2)
     transcript("error-example.txt", ["solve", "example:letter-z"], expect=2)
 

@@ -10,7 +10,9 @@ extension rewrites
   some page, plain code otherwise (never a warning); ``~`` keeps the last
   component as the title, and a bare name is looked up in the docstring's
   module;
-* a citation ``.. [1] text`` into a list item ``[1] text``.
+* a citation ``.. [1] text`` into a list item ``[1] text``;
+* a paragraph ending in reST's literal-block marker ``::`` into one ending in
+  ``:`` (the indented block after it is a code block in Markdown too).
 
 mkdocs.yml loads it with ``extensions: [docs/griffe_rst.py]``; the docstrings
 themselves stay numpydoc, readable by ``help()`` and by Sphinx alike.
@@ -26,6 +28,7 @@ import griffe
 
 ROLE = re.compile(r":(?:py:)?(?:func|class|meth|data|attr|mod|exc|obj|const|term):`(~?)([^`<]+)`")
 CITATION = re.compile(r"^(?P<indent>[ \t]*)\.\. \[(?P<label>[^\]]+)\][ \t]*", re.MULTILINE)
+LITERAL = re.compile(r"(?<=\S)::[ \t]*$(?=\n[ \t]*\n)", re.MULTILINE)
 
 
 def _module_path(obj: griffe.Object) -> str:
@@ -46,6 +49,7 @@ def rewrite(text: str, module: str) -> str:
         )
 
     text = ROLE.sub(role, text)
+    text = LITERAL.sub(":", text)
     return CITATION.sub(lambda m: f"{m.group('indent')}- [{m.group('label')}] ", text)
 
 

@@ -187,7 +187,15 @@ def _add_simplify(p: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The command line's argument parser (its errors raise :class:`UsageError`)."""
+    """The command line's argument parser (its errors raise :class:`UsageError`).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``icropt`` parser with the subcommands ``solve``, ``gspace`` and
+        ``sweep``; each parsed namespace carries the subcommand's handler as
+        ``func``. :func:`main` runs it and turns errors into exit statuses.
+    """
     parser = _Parser(
         prog=PROG,
         description="Exact optimal independent contact regions (ICRs) for two-finger "

@@ -5,6 +5,30 @@ Every exception raised on purpose by icropt derives from :class:`ICRError`, so
 parameter or the place in the input that is wrong. "No force-closure grasp
 exists" is an answer (an :class:`~icropt.results.ICR` with value 0), never an
 exception.
+
+The hierarchy::
+
+    ICRError
+    ├── InputError (also a ValueError): the object cannot be used
+    │   ├── ParseError: not WKT, GeoJSON, icropt's JSON form or an array
+    │   └── GeometryError: it parses, but is not a valid outline
+    │       ├── NotPolygonalError, TooFewVerticesError, NonFiniteError,
+    │       └── SelfIntersectionError, HoleOutsideShellError, OverlappingPartsError
+    ├── ParameterError (also a ValueError): an option is out of range
+    ├── TooLargeError (also a ValueError): too many edge pairs; simplify the object
+    └── SolverError (also a RuntimeError): the certificate's solver failed
+
+The command line prints any of them as one line ``icropt: error: <message>``
+and exits with status 2.
+
+Examples
+--------
+>>> import icropt
+>>> try:
+...     icropt.optimal_icr("POLYGON ((0 0, 2 2, 2 0, 0 2, 0 0))")
+... except icropt.errors.GeometryError as e:
+...     print(type(e).__name__, "-", e)
+SelfIntersectionError - ring 0 self-intersects near (1, 1) (polygon 0 exterior)
 """
 
 from __future__ import annotations

@@ -138,6 +138,19 @@ def plot_icr(result: ICR, ax: Axes | None = None, *, show_cones: bool = True) ->
     icropt.errors.ParameterError
         If ``result`` carries no geometry.
 
+    Notes
+    -----
+    O(n) artists for an object of n vertices. A result with no grasp
+    (value 0) draws the object alone, titled "no force-closure grasp". The
+    legend sits below the axes so that it never hides the object; leave room
+    for it under the axes (``layout="constrained"`` usually does). To draw the regions'
+    graspable set beside it, see :func:`plot_configuration_space`.
+
+    References
+    ----------
+    .. [1] T. Phoka et al., "Planning optimal independent contact regions for
+       two-fingered force-closure grasp of a polygon", 2007, Fig. 5 and 6.
+
     Examples
     --------
     >>> import matplotlib
@@ -256,6 +269,20 @@ def plot_configuration_space(
     icropt.errors.ICRError
         For an invalid object, ring pair or parameter (see
         :func:`icropt.graspable_set`).
+
+    Notes
+    -----
+    G is computed by :func:`icropt.graspable_set` (its cost dominates); the
+    grid has one line per vertex of each ring, so each cell is one edge pair
+    ``(E_i, E'_j)``. The axes keep equal aspect unless one ring is more than
+    three times as long as the other. When both fingers share a ring, G is
+    symmetric about the diagonal ``u = u'``.
+
+    References
+    ----------
+    .. [1] T. Phoka et al., "Planning optimal independent contact regions for
+       two-fingered force-closure grasp of a polygon", 2007, sections III-A
+       to III-C and Fig. 3 and 4.
 
     Examples
     --------

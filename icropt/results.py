@@ -20,6 +20,9 @@ __all__ = ["ContactRegion", "Certificate", "ICR"]
 class ContactRegion:
     """One finger's boundary interval.
 
+    Every contact in this interval, taken with every contact in the other
+    finger's interval, is a force-closure grasp.
+
     Attributes
     ----------
     ring : int
@@ -138,7 +141,9 @@ class ICR:
         Finger 1's and finger 2's intervals; None when no grasp exists.
     rectangle : (4,) ndarray or None
         ``(u0, u0', u1, u1')``: the rectangle in configuration space, arc
-        lengths unwrapped (``u1 - u0 = a``).
+        lengths unwrapped (``u1 - u0 = a``, ``u1' - u0' = b``). The values
+        may exceed the ring lengths: ``u0 mod L`` is ``regions[0].start`` and
+        ``u0' mod L'`` is ``regions[1].start``.
     kind : {"squeeze", "stretch"} or None
         Whether the region's grasps squeeze or stretch the object.
     certificate : Certificate or None
@@ -149,6 +154,19 @@ class ICR:
         Sizes: vertices, ring pairs, pieces, candidate ranges.
     geometry : shapely geometry
         The object, for plotting.
+    rings : tuple of dict
+        One dict per ring of the object: ``ring`` (its number), ``polygon``
+        (the part it belongs to), ``kind`` (``"exterior"`` or ``"hole"``) and
+        ``length`` (its arc length L).
+
+    Examples
+    --------
+    >>> import icropt
+    >>> res = icropt.optimal_icr("POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))", 20, certify=False)
+    >>> res.found, res.kind, [r.edges for r in res.regions]
+    (True, 'squeeze', [(1,), (3,)])
+    >>> sorted(res.to_dict())[:4]
+    ['certificate', 'criterion', 'half_angle_deg', 'kind']
     """
 
     criterion: str
@@ -167,7 +185,7 @@ class ICR:
 
     @property
     def found(self) -> bool:
-        """Whether a force-closure grasp exists."""
+        """Whether a force-closure grasp exists (``regions`` is not None)."""
         return self.regions is not None
 
     def to_dict(self) -> dict[str, Any]:

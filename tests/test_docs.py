@@ -1,0 +1,305 @@
+"""Tests of the documentation: docstrings, the README, links, examples and the site build.
+
+The pages under ``docs/`` are built by ``make docs`` (``docs/gallery.py``, then
+``mkdocs build --strict``); these tests keep them honest without redrawing the
+pictures: every public object has a docstring, the main entry points have the
+numpydoc sections the API reference relies on, every relative link and
+included transcript exists, every command-line option is documented, the
+examples on the pages run and give what the pages say, and the site builds
+with no warning.
+"""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+import importlib.util
+import inspect
+import io
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import icropt
+import icropt.force_closure
+import icropt.io
+import icropt.plotting
+import icropt.shapes
+from icropt.cli import build_parser
+
+ROOT = Path(__file__).resolve().parent.parent
+DOCS = ROOT / "docs"
+README = ROOT / "README.md"
+PAGES = sorted(DOCS.glob("*.md"))
+
+#: Modules whose public functions and classes must all have docstrings.
+MODULES = [icropt.io, icropt.force_closure, icropt.shapes, icropt.plotting]
+
+#: The entry points whose docstrings must have these numpydoc sections.
+MAIN_API = [
+    icropt.optimal_icr,
+    icropt.graspable_set,
+    icropt.grasp_margin,
+    icropt.plotting.plot_icr,
+    icropt.plotting.plot_configuration_space,
+    icropt.geometric_force_closure,
+    icropt.wrench_force_closure,
+]
+SECTIONS = ("Parameters", "Returns", "Notes", "References")
+
+#: Pages whose ``>>>`` examples run as doctests, and whose ```python blocks run.
+DOCTEST_PAGES = ["getting-started.md", "concepts.md", "certificates.md"]
+EXEC_PAGES = ["getting-started.md", "api.md"]
+
+#: Pictures that docs/gallery.py draws (benchmark plots belong to benchmarks/run.py).
+OWN_PICTURES = ("demo.png", "concept_*.png", "gallery_*.png", "cli_*.png")
+
+
+# ---------------------------------------------------------------- docstrings
+
+
+def public_members(module):
+    """Functions and classes defined in ``module`` whose names do not start with '_'."""
+    names = getattr(module, "__all__", None) or [n for n in vars(module) if not n.startswith("_")]
+    for name in names:
+        obj = getattr(module, name)
+        if (inspect.isfunction(obj) or inspect.isclass(obj)) and obj.__module__ == module.__name__:
+            yield f"{module.__name__}.{name}", obj
+
+
+def test_every_public_name_has_a_docstring():
+    missing = []
+    for name in icropt.__all__:
+        obj = getattr(icropt, name)
+        if inspect.ismodule(obj) or inspect.isclass(obj) or callable(obj):
+            if not (inspect.getdoc(obj) or "").strip():
+                missing.append(f"icropt.{name}")
+    for module in MODULES:
+        if not (inspect.getdoc(module) or "").strip():
+            missing.append(module.__name__)
+        for name, obj in public_members(module):
+            if not (inspect.getdoc(obj) or "").strip():
+                missing.append(name)
+    assert not missing, f"no docstring: {', '.join(missing)}"
+
+
+@pytest.mark.parametrize("cls", [icropt.ICR, icropt.ContactRegion, icropt.Certificate])
+def test_result_methods_and_properties_have_docstrings(cls):
+    missing = []
+    for name, member in vars(cls).items():
+        if name.startswith("_"):
+            continue
+        func = member.fget if isinstance(member, property) else member
+        if inspect.isfunction(func) and not (inspect.getdoc(func) or "").strip():
+            missing.append(f"{cls.__name__}.{name}")
+    assert not missing, f"no docstring: {', '.join(missing)}"
+
+
+@pytest.mark.parametrize("func", MAIN_API, ids=lambda f: f.__name__)
+def test_main_api_docstrings_have_numpydoc_sections(func):
+    doc = inspect.getdoc(func) or ""
+    missing = [s for s in SECTIONS if not re.search(rf"^{s}\n-{{{len(s)}}}\s*$", doc, re.M)]
+    assert not missing, f"{func.__qualname__}: no numpydoc section {', '.join(missing)}"
+    # every parameter is listed under Parameters ("a, b : float" lists two)
+    block = doc.split("\nParameters\n", 1)[1].split("\n", 1)[1]
+    block = re.split(r"\n[A-Z][A-Za-z ]+\n-+\n", block, maxsplit=1)[0]
+    listed = {
+        name.strip()
+        for line in block.splitlines()
+        if line and not line[0].isspace()
+        for name in line.split(":")[0].split(",")
+    }
+    params = set(inspect.signature(func).parameters) - {"self", "kwargs"}
+    assert params <= listed, f"{func.__qualname__}: undocumented {sorted(params - listed)}"
+
+
+# ---------------------------------------------------------------- README
+
+
+def test_readme_starts_with_make_demo_and_make_test():
+    lines = [ln.strip() for ln in README.read_text(encoding="utf-8").splitlines() if ln.strip()]
+    # the page's title ("# icropt") does not count as content
+    if lines and re.match(r"#\s", lines[0]):
+        lines = lines[1:]
+    assert "make demo" in lines[0], lines[0]
+    assert "make test" in lines[1], lines[1]
+
+
+def test_readme_picture_is_the_demo():
+    text = README.read_text(encoding="utf-8")
+    assert "](docs/img/demo.png)" in text
+    assert (DOCS / "img" / "demo.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# ---------------------------------------------------------------- links
+
+
+def without_code(text: str) -> str:
+    """Markdown text with fenced code blocks and inline code spans removed."""
+    text = re.sub(r"^(```|~~~).*?^\1[ \t]*$", "", text, flags=re.M | re.S)
+    return re.sub(r"`[^`\n]*`", "", text)
+
+
+LINK = re.compile(r"!?\[[^\]]*\]\(\s*<?([^)\s>]+)>?(?:\s+\"[^\"]*\")?\s*\)")
+
+
+def relative_links(path: Path):
+    for target in LINK.findall(without_code(path.read_text(encoding="utf-8"))):
+        if re.match(r"[a-z][a-z0-9+.-]*:", target, re.I) or target.startswith("#"):
+            continue  # http:, mailto:, ... and links within the page
+        yield target
+
+
+@pytest.mark.parametrize("path", [README, *PAGES], ids=lambda p: p.name)
+def test_relative_links_point_to_existing_files(path):
+    broken = []
+    for target in relative_links(path):
+        file = target.split("#", 1)[0].split("?", 1)[0]
+        if file and not (path.parent / file).exists():
+            broken.append(target)
+    assert not broken, f"{path.name}: links to missing files: {', '.join(broken)}"
+
+
+def test_link_checker_finds_links():
+    # guard against a regular expression that silently matches nothing
+    assert "docs/algorithms.md" in set(relative_links(README))
+    assert "img/demo.png" in set(relative_links(DOCS / "index.md"))
+
+
+@pytest.mark.parametrize("path", PAGES, ids=lambda p: p.name)
+def test_included_transcripts_exist(path):
+    text = path.read_text(encoding="utf-8")
+    missing = [s for s in re.findall(r'--8<--\s+"([^"]+)"', text) if not (DOCS / s).is_file()]
+    assert not missing, f"{path.name}: run docs/gallery.py; missing {', '.join(missing)}"
+
+
+def test_every_page_is_in_the_nav():
+    config = (ROOT / "mkdocs.yml").read_text(encoding="utf-8")
+    absent = [p.name for p in PAGES if f": {p.name}" not in config]
+    assert not absent, f"pages missing from mkdocs.yml's nav: {', '.join(absent)}"
+
+
+def test_pictures_are_small_pngs():
+    pictures = sorted({p for pattern in OWN_PICTURES for p in (DOCS / "img").glob(pattern)})
+    assert len(pictures) >= 10, "run docs/gallery.py"
+    for p in pictures:
+        data = p.read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n", p.name
+        assert len(data) < 250_000, f"{p.name} is {len(data)} bytes"
+
+
+def test_gallery_page_is_generated():
+    text = (DOCS / "gallery.md").read_text(encoding="utf-8")
+    assert "Written by docs/gallery.py" in text
+    for title in ("62 vertices", "128 vertices", "256 vertices", "with a hole", "two holes"):
+        assert title in text
+    assert text.count("](img/gallery_") == 10
+
+
+# ---------------------------------------------------------------- CLI reference
+
+
+def cli_options():
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    for name, p in sub.choices.items():
+        for action in p._actions:
+            for opt in action.option_strings:
+                if opt not in ("-h", "--help"):
+                    yield name, opt
+
+
+def test_cli_reference_documents_every_subcommand_and_option():
+    text = (DOCS / "cli.md").read_text(encoding="utf-8")
+    options = list(cli_options())
+    assert len(options) > 15
+    missing = [f"{name} {opt}" for name, opt in options if opt not in text]
+    missing += [name for name in {n for n, _ in options} if f"## `icropt {name}`" not in text]
+    assert not missing, f"docs/cli.md does not mention: {', '.join(missing)}"
+
+
+def test_cli_reference_documents_exit_statuses():
+    text = (DOCS / "cli.md").read_text(encoding="utf-8")
+    for status in ("| 0 |", "| 1 |", "| 2 |", "| 130 |"):
+        assert status in text
+    assert "icropt: error: " in text
+
+
+# ---------------------------------------------------------------- examples on the pages
+
+
+@pytest.mark.parametrize("page", DOCTEST_PAGES)
+def test_page_examples_run(page):
+    path = DOCS / page
+    parser = doctest.DocTestParser()
+    test = parser.get_doctest(path.read_text(encoding="utf-8"), {}, page, str(path), 0)
+    assert test.examples, f"{page} has no examples"
+    out = io.StringIO()
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+    result = runner.run(test, out=out.write)
+    assert result.failed == 0, out.getvalue()
+
+
+@pytest.mark.parametrize("page", EXEC_PAGES)
+def test_page_python_blocks_run(page, tmp_path, monkeypatch):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    blocks = re.findall(
+        r"^```python\n(.*?)^```", (DOCS / page).read_text(encoding="utf-8"), re.M | re.S
+    )
+    assert blocks, f"{page} has no python blocks"
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {"__name__": "__docs__"}
+    try:
+        for code in blocks:
+            exec(compile(code, f"{page} (python block)", "exec"), namespace)
+    finally:
+        plt.close("all")
+
+
+# ---------------------------------------------------------------- the site
+
+
+def mkdocs_available() -> bool:
+    for name in ("mkdocs", "material", "mkdocstrings", "mkdocstrings_handlers.python"):
+        try:
+            if importlib.util.find_spec(name) is None:
+                return False
+        except ImportError:
+            return False
+    return True
+
+
+@pytest.mark.skipif(
+    not mkdocs_available(),
+    reason="mkdocs, mkdocs-material or mkdocstrings[python] is not installed "
+    "(pip install -e '.[docs]')",
+)
+def test_mkdocs_build_strict(tmp_path):
+    site = tmp_path / "site"
+    env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}
+    proc = subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "-d", str(site)],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    log = proc.stdout + proc.stderr
+    assert proc.returncode == 0, log
+    assert "WARNING" not in log, log
+    for page in ("index.html", "gallery/index.html", "cli/index.html", "api/index.html"):
+        assert (site / page).is_file(), page
+    api = (site / "api" / "index.html").read_text(encoding="utf-8")
+    for anchor in ('id="icropt.optimal_icr"', 'id="icropt.ICR"', 'id="icropt.shapes"'):
+        assert anchor in api, anchor
+    # reST roles and citations were turned into Markdown (docs/griffe_rst.py)
+    assert ":func:" not in api and ".. [1]" not in api
