@@ -130,6 +130,32 @@ def range_constraints(
     return G, hvec, np.array([ox, oy]), box, scale
 
 
+def _presolve(G: np.ndarray, h: np.ndarray, box: np.ndarray):
+    """Fold rows with one unknown into the bounds; keep the others.
+
+    Most rows of a range constrain one corner coordinate alone (a threshold of
+    the first or last column or row); only the corner cells' lines involve two
+    unknowns. Folding is exact and leaves a program of four unknowns, eight
+    bounds and a few rows, which Clarabel solves accurately at any size.
+    Returns ``(G, h, box)`` with ``box`` as ``(lo0, hi0, lo1, hi1, ...)``.
+    """
+    box = box.copy()
+    nnz = np.count_nonzero(G, axis=1)
+    single = nnz == 1
+    for k in range(4):
+        rows = single & (G[:, k] != 0)
+        if not np.any(rows):
+            continue
+        bound = -h[rows] / G[rows, k]
+        up = G[rows, k] < 0  # g x + h >= 0 with g < 0 is an upper bound
+        if np.any(~up):
+            box[2 * k] = max(box[2 * k], float(bound[~up].max()))
+        if np.any(up):
+            box[2 * k + 1] = min(box[2 * k + 1], float(bound[up].min()))
+    keep = nnz > 1
+    return G[keep], h[keep], box
+
+
 def solve_range_program(
     sp: ConfigurationSpace,
     cell_range: tuple[int, int, int, int],
@@ -154,6 +180,7 @@ def solve_range_program(
         0 when the range is infeasible.
     status : str
     n_constraints : int
+        Affine rows of the range (before folding one-unknown rows into bounds).
 
     Raises
     ------
@@ -166,9 +193,12 @@ def solve_range_program(
     if built is None:
         return 0.0, "infeasible range", 0
     G, h, _, box, scale = built
+    n_rows = int(G.shape[0])
+    G, h, box = _presolve(G, h, box)
+    if np.any(box[0::2] > box[1::2]):
+        return 0.0, "infeasible range", 0
     z = cp.Variable(4)
     cons = [
-        G @ z + h >= 0,
         z[0] >= box[0],
         z[0] <= box[1],
         z[1] >= box[2],
@@ -178,6 +208,8 @@ def solve_range_program(
         z[3] >= box[6],
         z[3] <= box[7],
     ]
+    if G.shape[0]:
+        cons.append(G @ z + h >= 0)
     wdt, hgt = z[2] - z[0], z[3] - z[1]
     cons += [wdt >= 0, hgt >= 0]
     if program == "lp":
@@ -199,7 +231,7 @@ def solve_range_program(
         ) from exc
     status = str(prob.status)
     if status in ("infeasible", "infeasible_inaccurate"):
-        return 0.0, status, G.shape[0]
+        return 0.0, status, n_rows
     if status != "optimal" or prob.value is None:
         raise SolverError(
             f"{SOLVER} returned status {status!r} on the {program} certificate of cell "
@@ -212,7 +244,7 @@ def solve_range_program(
         value = v * v * scale * scale
     else:
         value = float(np.exp(v)) * scale * scale
-    return value, status, G.shape[0]
+    return value, status, n_rows
 
 
 def certify(
