@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import hashlib
 import json
 import os
 import platform
@@ -366,7 +367,19 @@ def machine_info() -> dict:
         "OPENBLAS_CORETYPE": os.environ.get("OPENBLAS_CORETYPE"),
         "load_start": _load(),
         "load_end": None,
+        "source_start": source_fingerprint(),
+        "source_end": None,
     }
+
+
+def source_fingerprint() -> str:
+    """Short sha256 of icropt's Python sources, to see whether they changed mid-run."""
+    root = Path(icropt.__file__).resolve().parent
+    h = hashlib.sha256()
+    for p in sorted(root.rglob("*.py")):
+        h.update(p.relative_to(root).as_posix().encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:12]
 
 
 def _load() -> str:
@@ -611,6 +624,14 @@ def report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_r
         f"{info['load_end']} (anything else running shares the CPUs with the timings)",
         f"- python {info['python']}, numpy {info['numpy']}, scipy {info['scipy']}, "
         f"icropt {info['icropt']}",
+        f"- icropt source fingerprint (sha256 of icropt/**/*.py): {info['source_start']} at the "
+        f"start, {info['source_end']} at the end"
+        + (
+            ""
+            if info["source_start"] == info["source_end"]
+            else " -- **the sources changed during the run**: in-process timings use the code "
+            "imported at the start, the memory subprocesses whatever was on disk when they ran"
+        ),
         "- OPENBLAS_CORETYPE: "
         + (f"set (`{info['OPENBLAS_CORETYPE']}`)" if info["OPENBLAS_CORETYPE"] else "not set"),
         f"- half-angle {HALF_ANGLE:g} deg, mode both; star polygons `shapes.star(n, seed="
@@ -655,7 +676,7 @@ def report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_r
         if "icropt" in c.errors:
             rows.append([c.shape.name, str(c.shape.n), c.criterion, "error (see Failures)"])
             continue
-        peak = "error" if "memory" in c.errors else _f(c.peak_mib, ".0f")
+        peak = "error" if c.peak_mib is None else _f(c.peak_mib, ".0f")
         if c.peak_nocert and c.peak_mib is not None:
             peak += " (no certify)"
         net = (
@@ -871,6 +892,11 @@ def main(argv=None) -> int:
                 c.peak_nocert = "certify" in c.errors
             except Exception as exc:
                 c.errors["memory"] = _short(exc)
+                try:  # the certificate may fail alone: measure without it
+                    c.peak_mib = peak_mib(sh.call, crit, certify=False)
+                    c.peak_nocert = True
+                except Exception as exc2:
+                    c.errors["memory (no certify)"] = _short(exc2)
             _log(
                 f"  value {_f(c.value, '.6g')}, {_f(c.seconds)} s "
                 f"({_f(c.seconds_nocert)} s without certificate), "
@@ -899,6 +925,7 @@ def main(argv=None) -> int:
     img_rel = os.path.relpath(img, out.parent)
     elapsed = time.perf_counter() - t_start
     info["load_end"] = _load()
+    info["source_end"] = source_fingerprint()
     text = report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_rel)
     if perr:
         text += f"\n(plot not written: {perr})\n"

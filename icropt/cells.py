@@ -210,12 +210,32 @@ def _clip(poly: np.ndarray, count: np.ndarray, h: np.ndarray) -> tuple[np.ndarra
     return res, np.minimum(cnt, m + 1)
 
 
-def _rotated(n: np.ndarray, alpha: float) -> tuple[np.ndarray, np.ndarray]:
-    """Unit vectors ``n`` turned by ``-alpha`` and by ``+alpha``."""
+def _edge_table(ring: Ring, alpha: float, outward: bool) -> np.ndarray:
+    """Per-edge columns used by :func:`_half_planes`, one contiguous row each.
+
+    Rows: normal (x, y), normal turned by -alpha (x, y), turned by +alpha
+    (x, y), tangent (x, y), start vertex (x, y). The normal is the inward one,
+    or the outward one when ``outward``.
+    """
+    n = -ring.normals if outward else ring.normals
     c, s = np.cos(alpha), np.sin(alpha)
-    minus = np.column_stack([c * n[:, 0] + s * n[:, 1], -s * n[:, 0] + c * n[:, 1]])
-    plus = np.column_stack([c * n[:, 0] - s * n[:, 1], s * n[:, 0] + c * n[:, 1]])
-    return minus, plus
+    nx, ny = n[:, 0], n[:, 1]
+    return np.ascontiguousarray(
+        np.stack(
+            [
+                nx,
+                ny,
+                c * nx + s * ny,
+                -s * nx + c * ny,
+                c * nx - s * ny,
+                s * nx + c * ny,
+                ring.tangents[:, 0],
+                ring.tangents[:, 1],
+                ring.vertices[:, 0],
+                ring.vertices[:, 1],
+            ]
+        )
+    )
 
 
 def _half_planes(ring1: Ring, ring2: Ring, i: np.ndarray, j: np.ndarray, alpha: float):
@@ -228,21 +248,19 @@ def _half_planes(ring1: Ring, ring2: Ring, i: np.ndarray, j: np.ndarray, alpha: 
     coefficient triples ``(A, B, C)`` of ``A s + B s2 + C`` for
     ``d(s, s2) = D + s2 t2 - s t1``; squeezing grasps have both positive.
     """
-    n1 = ring1.normals[i]
-    m2 = -ring2.normals[j]
-    minus1, plus1 = _rotated(ring1.normals, alpha)
-    minus2, plus2 = _rotated(-ring2.normals, alpha)
-    ccw = (n1[:, 0] * m2[:, 1] - n1[:, 1] * m2[:, 0]) > 0  # delta > 0
-    b1 = np.where(ccw[:, None], minus2[j], minus1[i])
-    b2 = np.where(ccw[:, None], plus1[i], plus2[j])
-    t1, t2 = ring1.tangents[i], ring2.tangents[j]
-    D = ring2.vertices[j] - ring1.vertices[i]
-
-    def cross_b(b, v):
-        return b[:, 0] * v[:, 1] - b[:, 1] * v[:, 0]
-
-    g1 = (-cross_b(b1, t1), cross_b(b1, t2), cross_b(b1, D))
-    g2 = (cross_b(b2, t1), -cross_b(b2, t2), -cross_b(b2, D))
+    e1 = _edge_table(ring1, alpha, outward=False)[:, i]
+    e2 = _edge_table(ring2, alpha, outward=True)[:, j]
+    n1x, n1y, mi1x, mi1y, pl1x, pl1y, t1x, t1y, v1x, v1y = e1
+    mx, my, mi2x, mi2y, pl2x, pl2y, t2x, t2y, v2x, v2y = e2
+    ccw = (n1x * my - n1y * mx) > 0  # delta > 0
+    b1x = np.where(ccw, mi2x, mi1x)
+    b1y = np.where(ccw, mi2y, mi1y)
+    b2x = np.where(ccw, pl1x, pl2x)
+    b2y = np.where(ccw, pl1y, pl2y)
+    dx = v2x - v1x
+    dy = v2y - v1y
+    g1 = (b1y * t1x - b1x * t1y, b1x * t2y - b1y * t2x, b1x * dy - b1y * dx)
+    g2 = (b2x * t1y - b2y * t1x, b2y * t2x - b2x * t2y, b2y * dx - b2x * dy)
     return g1, g2
 
 
@@ -279,19 +297,25 @@ def _pieces(ring1: Ring, ring2: Ring, i, j, alpha: float, kinds, tol: float):
     """Non-empty pieces among candidate pairs: ``(ij, kind, lower, upper)``."""
     g1, g2 = _half_planes(ring1, ring2, i, j, alpha)
     l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
+    # squeezing half-planes, oriented; the stretching ones are their negatives
+    # with the roles swapped: lower = -upper_squeeze, upper = -lower_squeeze
+    first_lower = (g1[0] + g1[1]) > 0
+    lo = tuple(np.where(first_lower, a, b) for a, b in zip(g1, g2, strict=True))
+    up = tuple(np.where(first_lower, b, a) for a, b in zip(g1, g2, strict=True))
+    lo_ur = lo[0] * l1 + lo[1] * l2 + lo[2]  # lower line at the upper-right corner
+    up_ur = up[0] * l1 + up[1] * l2 + up[2]
     found = []
     for kind in kinds:
-        h1 = tuple(kind * x for x in g1)
-        h2 = tuple(kind * x for x in g2)
-        first_lower = (h1[0] + h1[1]) > 0
-        lo = tuple(np.where(first_lower, a, b) for a, b in zip(h1, h2, strict=True))
-        up = tuple(np.where(first_lower, b, a) for a, b in zip(h1, h2, strict=True))
         # cheap necessary test: the lower line admits the cell's upper-right
         # corner and the upper line its lower-left corner
-        maybe = (lo[0] * l1 + lo[1] * l2 + lo[2] > tol) & (up[2] > tol)
-        sel = np.flatnonzero(maybe)
-        los = tuple(x[sel] for x in lo)
-        ups = tuple(x[sel] for x in up)
+        if kind == 1:
+            sel = np.flatnonzero((lo_ur > tol) & (up[2] > tol))
+            los = tuple(x[sel] for x in lo)
+            ups = tuple(x[sel] for x in up)
+        else:
+            sel = np.flatnonzero((-up_ur > tol) & (-lo[2] > tol))
+            los = tuple(-x[sel] for x in up)
+            ups = tuple(-x[sel] for x in lo)
         depth = _depth(los, ups, l1[sel], l2[sel])
         keep = depth > tol
         found.append((sel[keep], kind, los, ups, keep, depth[keep]))
@@ -306,13 +330,14 @@ def _pieces(ring1: Ring, ring2: Ring, i, j, alpha: float, kinds, tol: float):
         for sel, kind, los, ups, keep, depth in found
     ], strict=True)]  # fmt: skip
     pick, kind, lower, upper, depth = parts
-    # a valid object's cell meets only one half of the double cone (its edges
-    # do not cross); should rounding give both, keep the deeper piece
-    order = np.lexsort((-depth, pick))
-    pick, kind, lower, upper = pick[order], kind[order], lower[order], upper[order]
-    first = np.ones(pick.shape, dtype=bool)
-    first[1:] = pick[1:] != pick[:-1]
-    pick, kind, lower, upper = pick[first], kind[first], lower[first], upper[first]
+    if len(found) > 1:
+        # a valid object's cell meets only one half of the double cone (its
+        # edges do not cross); should rounding give both, keep the deeper piece
+        order = np.lexsort((-depth, pick))
+        pick, kind, lower, upper = pick[order], kind[order], lower[order], upper[order]
+        first = np.ones(pick.shape, dtype=bool)
+        first[1:] = pick[1:] != pick[:-1]
+        pick, kind, lower, upper = pick[first], kind[first], lower[first], upper[first]
     return np.column_stack([i[pick], j[pick]]), kind, lower, upper
 
 

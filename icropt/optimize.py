@@ -558,9 +558,14 @@ def _two_d_candidates(sp: ConfigurationSpace, thr: _Thresholds, criterion: str):
     A, B = rects[:, 0] - 1, rects[:, 1]
     C, D = rects[:, 2] - 1, rects[:, 3]
     # every candidate of a rectangle lies in its box: evaluate the rectangles
-    # themselves first, then trim only those whose box can still beat that
-    best, rect, rng, count = _best_of(sp, thr, np.column_stack([A, B, C, D]), criterion)
+    # themselves, largest box first, then trim only those whose box can still
+    # beat the best value found
     bound = _box_bound(sp, A, B, C, D, criterion)
+    order = np.argsort(-bound, kind="stable")
+    A, B, C, D, bound = A[order], B[order], C[order], D[order], bound[order]
+    best, rect, rng, count = _best_of(
+        sp, thr, np.column_stack([A, B, C, D]), criterion, bound=bound
+    )
     live = bound > best
     A, B, C, D = A[live], B[live], C[live], D[live]
     if A.shape[0] == 0:
@@ -576,24 +581,38 @@ def _two_d_candidates(sp: ConfigurationSpace, thr: _Thresholds, criterion: str):
     keep &= (d == D_) | (a == A_) | (b == B_)
     keep &= ~((a == A_) & (b == B_) & (c == C_) & (d == D_))
     cand = np.column_stack([a[keep], b[keep], c[keep], d[keep]])
-    cand = cand[_box_bound(sp, *cand.T, criterion) > best]
     cand = _unique_rows(cand, np.array([sp.ncols, sp.ncols, sp.nrows, sp.nrows]))
-    best2, rect2, rng2, count2 = _best_of(sp, thr, cand, criterion)
+    cb = _box_bound(sp, *cand.T, criterion)
+    order = np.argsort(-cb, kind="stable")
+    best2, rect2, rng2, count2 = _best_of(sp, thr, cand[order], criterion, bound=cb[order])
     if best2 > best:
         best, rect, rng = best2, rect2, rng2
     return best, rect, rng, count + count2
 
 
-def _best_of(sp, thr, cand, criterion, chunk=1 << 18):
+def _best_of(sp, thr, cand, criterion, bound=None, first=512, chunk=1 << 15):
+    """Best closed-form value over candidate ranges.
+
+    With ``bound`` (upper bounds, sorted in decreasing order) the candidates
+    are evaluated in growing chunks and the rest is dropped as soon as its
+    bound cannot beat the best value found.
+    """
     best, best_rect, best_range = -np.inf, None, None
-    for s in range(0, cand.shape[0], chunk):
-        a, b, c, d = cand[s : s + chunk].T
+    n_eval = 0
+    s, size = 0, first if bound is not None else chunk
+    while s < cand.shape[0]:
+        if bound is not None and bound[s] <= best:
+            break
+        a, b, c, d = cand[s : s + size].T
         val, rect = _evaluate(sp, thr, a, b, c, d, criterion)
+        n_eval += val.shape[0]
         k = int(np.argmax(val))
         if val[k] > best:
             best, best_rect = float(val[k]), rect[k]
             best_range = tuple(int(x) for x in cand[s + k])
-    return best, best_rect, best_range, int(cand.shape[0])
+        s += size
+        size = chunk
+    return best, best_rect, best_range, n_eval
 
 
 # ----------------------------------------------------------------------------
