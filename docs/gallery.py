@@ -55,7 +55,6 @@ from icropt.force_closure import (  # noqa: E402
     wrench_force_closure,
 )
 from icropt.geometry import grasp_object  # noqa: E402
-from icropt.optimize import solve_ranges  # noqa: E402
 from icropt.plotting import (  # noqa: E402
     FINGER_COLOURS,
     _cone,
@@ -63,6 +62,7 @@ from icropt.plotting import (  # noqa: E402
     plot_configuration_space,
     plot_icr,
 )
+from icropt.ranges import solve_ranges  # noqa: E402
 from icropt.results import ContactRegion  # noqa: E402
 
 DOCS = Path(__file__).resolve().parent

@@ -20,7 +20,8 @@ from .cspace import configuration_space, graspable_set_geometry
 from .errors import ParameterError, TooLargeError
 from .force_closure import friction_half_angle
 from .geometry import GraspObject, Ring, grasp_object
-from .optimize import CRITERIA, centred_square, optimise
+from .margin import centred_square
+from .optimize import CRITERIA, optimise
 from .results import ICR, ContactRegion
 from .tolerances import INSET_RTOL
 
@@ -334,7 +335,7 @@ def grasp_margin(
     Notes
     -----
     The L-infinity distance from the grasp to the boundary of G, computed
-    exactly (see :func:`icropt.optimize.centred_square`).
+    exactly (see :func:`icropt.margin.centred_square`).
 
     References
     ----------

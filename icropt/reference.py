@@ -2,7 +2,7 @@
 
 Two independent brute forces over *every* cell range of the extended grid:
 
-* :func:`exhaustive_optimum` -- closed form (:func:`icropt.optimize.solve_ranges`)
+* :func:`exhaustive_optimum` -- closed form (:func:`icropt.ranges.solve_ranges`)
   on every range whose grid vertices are all interior (or, one column or row
   wide, whose cells are all non-empty); O(N^4) for an N x N grid;
 * :func:`icropt.certificates.exhaustive_convex_optimum` -- a convex program on
@@ -14,7 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from .cspace import ConfigurationSpace
-from .optimize import _Thresholds, interior_vertices, range_bounds, solve_ranges
+from .ranges import Thresholds, range_bounds, solve_ranges
+from .rectangles import interior_vertices
 
 __all__ = ["feasible_ranges", "exhaustive_optimum"]
 
@@ -69,7 +70,7 @@ def exhaustive_optimum(
     n_ranges : int
         Number of ranges evaluated.
     """
-    thr = _Thresholds(sp)
+    thr = Thresholds(sp)
     vgrid = np.zeros((sp.ncols + 1, sp.nrows + 1), dtype=np.int64)
     v, w = interior_vertices(sp)
     vgrid[v, w] = 1

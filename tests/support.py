@@ -203,7 +203,7 @@ def best_single_cell_value(geometry, half_angle_deg: float, criterion: str, mode
     The exhaustive reference restricted to the ranges with ``a == b`` and
     ``c == d``: what a single-edge-pair method finds.
     """
-    from icropt.optimize import _Thresholds, range_bounds, solve_ranges
+    from icropt.ranges import Thresholds, range_bounds, solve_ranges
 
     obj = icropt.grasp_object(geometry)
     best = 0.0
@@ -211,7 +211,7 @@ def best_single_cell_value(geometry, half_angle_deg: float, criterion: str, mode
         sp = config_space(obj, pair, half_angle_deg, mode)
         if len(sp) == 0:
             continue
-        ll, lo, ur, up, ok = range_bounds(sp, _Thresholds(sp), sp.col, sp.col, sp.row, sp.row)
+        ll, lo, ur, up, ok = range_bounds(sp, Thresholds(sp), sp.col, sp.col, sp.row, sp.row)
         val, _ = solve_ranges(ll, lo, ur, up, criterion)
         val = np.where(ok, val, -np.inf)
         best = max(best, float(val.max()))

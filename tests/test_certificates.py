@@ -25,7 +25,8 @@ from icropt.certificates import (
     solve_range_program,
 )
 from icropt.errors import ParameterError
-from icropt.optimize import _Thresholds, optimise, range_bounds, solve_ranges
+from icropt.optimize import optimise
+from icropt.ranges import Thresholds, range_bounds, solve_ranges
 from icropt.reference import feasible_ranges
 
 PROGRAMS = {"square": ("lp",), "area": ("geo_mean", "log")}
@@ -147,7 +148,7 @@ def test_range_with_empty_cell_returns_zero():
 def _ranges_without_rectangle(sp):
     """Ranges of non-empty cells with constraints, but no rectangle (closed form: -inf)."""
     r = feasible_ranges(sp)
-    ll, lo, ur, up, ok = range_bounds(sp, _Thresholds(sp), *r.T)
+    ll, lo, ur, up, ok = range_bounds(sp, Thresholds(sp), *r.T)
     val, _ = solve_ranges(ll, lo, ur, up, "square")
     out = []
     for rng, v, good in zip(r, val, ok, strict=True):
