@@ -223,7 +223,9 @@ def optimal_icr(
     return ICR(
         value=float(value),
         regions=(reg1, reg2),
-        rectangle=np.array([x0, y0, x1, y1]),
+        rectangle=np.array(
+            [reg1.start, reg2.start, reg1.start + reg1.length, reg2.start + reg2.length]
+        ),
         kind=kind,
         certificate=cert,
         timings=timings,

@@ -207,7 +207,10 @@ def plot_icr(result: ICR, ax: Axes | None = None, *, show_cones: bool = True) ->
             for apex, nrm in zip((pts[0], pts[-1]), normals, strict=True):
                 _cone(ax, apex, nrm, alpha, size, colour)
     # below the axes, so that it never hides the object
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize="small")
+    # offset in font sizes, so it clears the tick labels and x label at any panel height
+    ax.legend(
+        loc="upper center", bbox_to_anchor=(0.5, 0.0), borderaxespad=3.6, ncol=2, fontsize="small"
+    )
     ax.set_title(
         f"{result.criterion} criterion, half-angle {result.half_angle_deg:.4g}°, "
         f"value {result.value:.6g}"

@@ -140,10 +140,10 @@ class ICR:
     regions : (ContactRegion, ContactRegion) or None
         Finger 1's and finger 2's intervals; None when no grasp exists.
     rectangle : (4,) ndarray or None
-        ``(u0, u0', u1, u1')``: the rectangle in configuration space, arc
-        lengths unwrapped (``u1 - u0 = a``, ``u1' - u0' = b``). The values
-        may exceed the ring lengths: ``u0 mod L`` is ``regions[0].start`` and
-        ``u0' mod L'`` is ``regions[1].start``.
+        ``(u0, u0', u1, u1')``: the rectangle in configuration space, with
+        ``u0 = regions[0].start`` in ``[0, L)``, ``u0' = regions[1].start`` in
+        ``[0, L')``, ``u1 - u0 = a`` and ``u1' - u0' = b``; ``u1`` may exceed
+        ``L`` when the region runs past the ring's first vertex.
     kind : {"squeeze", "stretch"} or None
         Whether the region's grasps squeeze or stretch the object.
     certificate : Certificate or None
