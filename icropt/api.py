@@ -27,9 +27,10 @@ from .tolerances import INSET_RTOL
 
 __all__ = ["optimal_icr", "graspable_set", "grasp_margin", "MAX_CANDIDATE_PAIRS"]
 
-#: Upper limit on candidate edge pairs over all ring pairs (about 1.5 GiB of
-#: work arrays at the peak); beyond it the object must be simplified.
 MAX_CANDIDATE_PAIRS = 30_000_000
+"""Upper limit on candidate edge pairs over all ring pairs (an ellipse of
+about 11 000 vertices); beyond it :class:`~icropt.errors.TooLargeError` asks
+for a simplified outline, so that no input exhausts memory."""
 
 
 def _check_choice(name: str, value, choices) -> None:
@@ -246,11 +247,13 @@ def graspable_set(
     Parameters
     ----------
     geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
+        The object, in any form :func:`optimal_icr` accepts.
     half_angle_deg, mu : float, optional
         Friction (see :func:`optimal_icr`).
     rings : (int, int)
         Finger 1's ring (the u axis) and finger 2's ring (the u' axis).
     mode : {"both", "squeeze", "stretch"}
+        Which grasps count (see :func:`optimal_icr`).
 
     Returns
     -------
@@ -258,6 +261,15 @@ def graspable_set(
         G over the fundamental domain ``[0, L] x [0, L']`` (no periodic copies,
         no symmetric reduction): the closure of the set of ``(u, u')`` whose
         contacts are in force closure, with adjacent pieces merged.
+
+    Raises
+    ------
+    icropt.errors.InputError
+        For an unreadable or invalid object.
+    icropt.errors.ParameterError
+        For bad friction, rings or mode.
+    icropt.errors.TooLargeError
+        When the ring pair needs more than :data:`MAX_CANDIDATE_PAIRS` edge pairs.
 
     Notes
     -----
@@ -321,11 +333,14 @@ def grasp_margin(
     Parameters
     ----------
     geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
+        The object, in any form :func:`optimal_icr` accepts.
     contact_1, contact_2 : (2,) array_like
-        The fingers' contact points, on the object's boundary.
+        The fingers' contact points, on the object's boundary (within
+        ``1e-9`` of its size).
     half_angle_deg, mu : float, optional
         Friction (see :func:`optimal_icr`).
     mode : {"both", "squeeze", "stretch"}
+        Which grasps count (see :func:`optimal_icr`).
 
     Returns
     -------
@@ -333,6 +348,13 @@ def grasp_margin(
         Half-side r of the largest square ICR centred at the grasp: both
         fingers may move by up to r along the boundary, independently, and
         the grasp stays force closure. 0 when the grasp is not force closure.
+
+    Raises
+    ------
+    icropt.errors.InputError
+        For an unreadable or invalid object.
+    icropt.errors.ParameterError
+        For bad friction or mode, or a contact that is not on the boundary.
 
     Notes
     -----

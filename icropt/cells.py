@@ -429,6 +429,11 @@ def graspable_cells(
 def piece_polygons(cells: CellSet) -> tuple[np.ndarray, np.ndarray]:
     """Vertices of every piece, in global ``(u, u2)`` coordinates.
 
+    Parameters
+    ----------
+    cells : CellSet
+        The pieces of one ring pair.
+
     Returns
     -------
     polygons : (k, 6, 2) ndarray

@@ -166,6 +166,10 @@ def solve_range_program(
 
     Parameters
     ----------
+    sp : ConfigurationSpace
+        The extended configuration space holding the range.
+    cell_range : (a, b, c, d)
+        Columns ``a..b`` and rows ``c..d``.
     program : {"lp", "geo_mean", "log"}
         ``"lp"``: maximise ``min(a, b)``; ``"geo_mean"``: maximise
         ``sqrt(a b)`` (SOCP); ``"log"``: maximise ``log a + log b``
@@ -298,7 +302,18 @@ def certify(
 
 
 def certificate_ok(cert: Certificate) -> bool:
-    """Whether every program agrees with the combinatorial value to CERTIFICATE_RTOL."""
+    """Whether a certificate confirms its optimum.
+
+    Parameters
+    ----------
+    cert : Certificate
+
+    Returns
+    -------
+    bool
+        True when every program's relative gap to the combinatorial value is at
+        most :data:`icropt.tolerances.CERTIFICATE_RTOL`.
+    """
     return cert.max_gap <= CERTIFICATE_RTOL
 
 
@@ -310,6 +325,20 @@ def exhaustive_convex_optimum(
     Enumerates every range ``[a..b] x [c..d]`` of the extended grid whose
     cells are all non-empty and solves its program with Clarabel (an LP for
     "square", the geometric-mean SOCP for "area"). Meant for small inputs.
+
+    Parameters
+    ----------
+    sp : ConfigurationSpace
+    criterion : {"area", "square"}
+    max_ranges : int
+        Refuse inputs with more ranges than this.
+
+    Returns
+    -------
+    value : float
+        The best value over all ranges (0 when none is feasible).
+    cell_range : (a, b, c, d) or None
+        The range that attains it.
 
     Raises
     ------

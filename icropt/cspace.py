@@ -47,6 +47,11 @@ class ConfigurationSpace:
         Extended column and row of each laid piece, sorted by (col, row).
     src : (m,) ndarray of int
         Index of each laid piece in ``cells``.
+    lower, upper : (m, 3) ndarray
+        The laid pieces' half-planes in local cell coordinates (see
+        :class:`~icropt.cells.CellSet`).
+    corners : (m, 4) ndarray
+        ``min(lower, upper)`` at each laid piece's corners (LL, LR, UL, UR).
     transposed : bool
         Whether the axes are swapped (finger 2 along the columns).
     """
@@ -191,6 +196,11 @@ def graspable_set_geometry(cells: CellSet):
 
     Full cells are merged into vertical runs first, then everything is
     unioned, so that the result is G with its pieces merged across edges.
+
+    Parameters
+    ----------
+    cells : CellSet
+        The pieces of one ring pair.
 
     Returns
     -------

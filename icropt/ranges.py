@@ -260,9 +260,25 @@ def absolute_half_plane(h: np.ndarray, x0: np.ndarray, y0: np.ndarray) -> np.nda
 def range_bounds(sp: ConfigurationSpace, thr: Thresholds, a, b, c, d):
     """The decoupled corner problems of cell ranges ``[a..b] x [c..d]``.
 
-    Returns ``(ll_box, lower, ur_box, upper, ok)`` for :func:`solve_ranges`;
-    ``ok`` is False where a corner cell is empty. The caller guarantees that
-    the rest of the range is feasible.
+    Parameters
+    ----------
+    sp : ConfigurationSpace
+    thr : Thresholds
+        The thresholds of ``sp``.
+    a, b, c, d : (m,) ndarray of int
+        The ranges: columns ``a..b``, rows ``c..d``.
+
+    Returns
+    -------
+    ll_box, lower, ur_box, upper : ndarray
+        The arguments of :func:`solve_ranges`.
+    ok : (m,) ndarray of bool
+        False where a corner cell is empty.
+
+    Notes
+    -----
+    O(m log k) for k pieces. The caller guarantees that the rest of each
+    range is feasible (every grid vertex strictly inside it is interior).
     """
     ia = sp.lookup(a, c)
     ib = sp.lookup(b, d)

@@ -23,6 +23,10 @@ LL, LR, UL, UR = 0, 1, 2, 3
 def interior_vertices(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray]:
     """Grid vertices contained in all four pieces around them.
 
+    Parameters
+    ----------
+    sp : ConfigurationSpace
+
     Returns
     -------
     v, w : (k,) ndarray of int

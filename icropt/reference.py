@@ -44,6 +44,11 @@ def _all_ranges(sp: ConfigurationSpace) -> np.ndarray:
 def feasible_ranges(sp: ConfigurationSpace) -> np.ndarray:
     """Every cell range whose cells are all non-empty.
 
+    Parameters
+    ----------
+    sp : ConfigurationSpace
+        A small configuration space (O(N^4) ranges for an N x N grid).
+
     Returns
     -------
     (k, 4) ndarray of int
@@ -62,6 +67,12 @@ def exhaustive_optimum(
     sp: ConfigurationSpace, criterion: str
 ) -> tuple[float, tuple[int, int, int, int] | None, int]:
     """Best rectangle over every feasible range, by the closed form.
+
+    Parameters
+    ----------
+    sp : ConfigurationSpace
+        A small configuration space.
+    criterion : {"area", "square"}
 
     Returns
     -------

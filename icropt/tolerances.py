@@ -7,22 +7,21 @@ or rotated. Angles are in radians.
 
 from __future__ import annotations
 
-#: Two consecutive vertices closer than this (times ``scale``) are one vertex.
 DUPLICATE_VERTEX_RTOL = 1e-12
+"""Two consecutive vertices closer than this (times ``scale``) are one vertex."""
 
-#: A half-plane of a piece counts as satisfied at a cell corner when it is
-#: violated by no more than this (times ``scale``); a piece thinner than this
-#: is empty.
 CORNER_RTOL = 1e-12
+"""A half-plane of a piece counts as satisfied at a cell corner when it is
+violated by no more than this (times ``scale``); a thinner piece is empty."""
 
-#: Two normals whose cones overlap by less than this angle give no grasp.
 CONE_OVERLAP_ATOL = 1e-12
+"""Two normals whose friction cones overlap by less than this angle give no grasp."""
 
-#: Each side of a returned rectangle is moved inwards by this fraction of the
-#: rectangle's side, so that every contact pair of the returned regions is
-#: strictly force closure (the exact optimum touches the boundary of G).
 INSET_RTOL = 1e-10
+"""Each side of a returned rectangle is moved inwards by this fraction of the
+rectangle's side, so that every contact pair of the returned regions is
+strictly force closure (the exact optimum touches the boundary of G)."""
 
-#: Relative gap allowed between the combinatorial optimum and its convex
-#: certificate; a larger gap is a bug.
 CERTIFICATE_RTOL = 1e-6
+"""Relative gap allowed between the combinatorial optimum and its convex
+certificate; a larger gap is a bug."""
