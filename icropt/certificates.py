@@ -156,6 +156,49 @@ def _presolve(G: np.ndarray, h: np.ndarray, box: np.ndarray):
     return G[keep], h[keep], box
 
 
+#: Rows with two unknowns left after :func:`_presolve`: only the lines of the
+#: range's corner cells (lower-left and upper-right) have two.
+_MAX_ROWS = 4
+_PROGRAMS: dict[str, tuple] = {}
+
+
+def _build(program: str, rows: int):
+    """A parametrised program: bounds ``lo <= z <= hi`` and ``G z + h >= 0``."""
+    z = cp.Variable(4)
+    lo, hi = cp.Parameter(4), cp.Parameter(4)
+    Gp, hp = cp.Parameter((rows, 4)), cp.Parameter(rows)
+    wdt, hgt = z[2] - z[0], z[3] - z[1]
+    cons = [z >= lo, z <= hi, Gp @ z + hp >= 0, wdt >= 0, hgt >= 0]
+    if program == "lp":
+        t = cp.Variable()
+        prob = cp.Problem(cp.Maximize(t), cons + [wdt >= t, hgt >= t])
+    elif program == "geo_mean":
+        prob = cp.Problem(cp.Maximize(cp.geo_mean(cp.hstack([wdt, hgt]))), cons)
+    else:
+        prob = cp.Problem(cp.Maximize(cp.log(wdt) + cp.log(hgt)), cons)
+    return prob, (lo, hi, Gp, hp)
+
+
+def _program(program: str, box: np.ndarray, G: np.ndarray, h: np.ndarray):
+    """The program with its data set; compiled once per kind and reused (DPP)."""
+    rows = G.shape[0]
+    if rows > _MAX_ROWS:  # cannot happen after _presolve; stay correct anyway
+        prob, params = _build(program, rows)
+        width = rows
+    else:
+        if program not in _PROGRAMS:
+            _PROGRAMS[program] = _build(program, _MAX_ROWS)
+        prob, params = _PROGRAMS[program]
+        width = _MAX_ROWS
+    lo, hi, Gp, hp = params
+    lo.value, hi.value = box[0::2].copy(), box[1::2].copy()
+    Gfull = np.zeros((width, 4))
+    hfull = np.ones(width)  # padding rows read 1 >= 0
+    Gfull[:rows], hfull[:rows] = G, h
+    Gp.value, hp.value = Gfull, hfull
+    return prob
+
+
 def solve_range_program(
     sp: ConfigurationSpace,
     cell_range: tuple[int, int, int, int],
@@ -201,28 +244,7 @@ def solve_range_program(
     G, h, box = _presolve(G, h, box)
     if np.any(box[0::2] > box[1::2]):
         return 0.0, "infeasible range", 0
-    z = cp.Variable(4)
-    cons = [
-        z[0] >= box[0],
-        z[0] <= box[1],
-        z[1] >= box[2],
-        z[1] <= box[3],
-        z[2] >= box[4],
-        z[2] <= box[5],
-        z[3] >= box[6],
-        z[3] <= box[7],
-    ]
-    if G.shape[0]:
-        cons.append(G @ z + h >= 0)
-    wdt, hgt = z[2] - z[0], z[3] - z[1]
-    cons += [wdt >= 0, hgt >= 0]
-    if program == "lp":
-        t = cp.Variable()
-        prob = cp.Problem(cp.Maximize(t), cons + [wdt >= t, hgt >= t])
-    elif program == "geo_mean":
-        prob = cp.Problem(cp.Maximize(cp.geo_mean(cp.hstack([wdt, hgt]))), cons)
-    else:
-        prob = cp.Problem(cp.Maximize(cp.log(wdt) + cp.log(hgt)), cons)
+    prob = _program(program, box, G, h)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
