@@ -22,6 +22,7 @@ nav:
   - CLI reference: cli.md
   - API reference: api.md
   - Benchmarks: benchmarks.md
+  - Where the time goes: performance.md
   - Gallery: gallery.md
 
 theme:
