@@ -65,12 +65,9 @@ def _region(ring: Ring, u0: float, u1: float) -> ContactRegion:
     start = float(np.mod(u0, L))
     length = float(u1 - u0)
     pts = ring.path(start, length)
-    first = int(ring.edge_at(np.array([start]))[0])
-    # edges whose interior the interval meets
-    inner = ring.arc[:-1]
-    unrolled = np.concatenate([inner + k * L for k in range(int((start + length) // L) + 2)])
-    crossed = int(np.count_nonzero((unrolled > start) & (unrolled < start + length)))
-    edges = tuple(int((first + k) % ring.n) for k in range(crossed + 1))
+    first = int(ring.edge_at(start))
+    # the path holds both ends and every vertex passed: one edge per segment
+    edges = tuple(int((first + k) % ring.n) for k in range(len(pts) - 1))
     return ContactRegion(ring=ring.index, start=start, length=length, points=pts, edges=edges)
 
 
