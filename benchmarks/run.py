@@ -680,7 +680,7 @@ def report(cases, shapes_, grids, floor_mib, info, args, started, elapsed, img_r
         if c.peak_nocert and c.peak_mib is not None:
             peak += " (no certify)"
         net = (
-            _f(c.peak_mib - floor_mib, ".0f")
+            _f(max(c.peak_mib - floor_mib, 0.0), ".0f")
             if c.peak_mib is not None and isinstance(floor_mib, float)
             else "-"
         )
