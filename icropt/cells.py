@@ -399,6 +399,9 @@ def graspable_cells(
     else:
         ij = np.concatenate(blocks[0])
         kind, lower, upper = (np.concatenate(x) for x in blocks[1:])
+    # sorted by (i, j): i runs in order already, so the stable sort is cheap
+    order = np.argsort(ij[:, 0].astype(np.int64) * ring2.n + ij[:, 1], kind="stable")
+    ij, kind, lower, upper = ij[order], kind[order], lower[order], upper[order]
     i, j = ij[:, 0], ij[:, 1]
     l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
     zero = np.zeros_like(l1)

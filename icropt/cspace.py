@@ -163,10 +163,12 @@ def configuration_space(cells: CellSet) -> ConfigurationSpace:
         cols.append(c[keep])
         rows.append(r[keep])
         srcs.append(idx[keep])
-    col = np.concatenate(cols)
-    row = np.concatenate(rows)
+    col = np.concatenate(cols).astype(np.int64)
+    row = np.concatenate(rows).astype(np.int64)
     src = np.concatenate(srcs)
-    order = np.lexsort((row, col))
+    # the pieces are sorted by (i, j), so each copy is a sorted run and the
+    # stable (merge) sort only merges a few runs
+    order = np.argsort(col * nrows + row, kind="stable")
     col, row, src = col[order], row[order], src[order]
     reps1 = ncols // n1 + 1
     reps2 = nrows // n2 + 1
@@ -182,8 +184,8 @@ def configuration_space(cells: CellSet) -> ConfigurationSpace:
         nrows=nrows,
         col_arc=col_arc,
         row_arc=row_arc,
-        col=col.astype(np.int64),
-        row=row.astype(np.int64),
+        col=col,
+        row=row,
         src=src,
         lower=cells.lower[src],
         upper=cells.upper[src],
