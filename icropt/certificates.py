@@ -86,7 +86,7 @@ def range_constraints(
     else:
         ox, oy = ca[a], cb[c]
         scale = max(ca[b + 1] - ox, cb[d + 1] - oy)
-    lo, up = sp.lower[idx], sp.upper[idx]
+    lo, up = sp.lower_of(idx), sp.upper_of(idx)
     tol = sp.tol / scale
     # lower-left corner of the rectangle's part in each cell: variable where the
     # cell is in the first column / row, else the cell's own edge

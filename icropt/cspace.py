@@ -20,6 +20,7 @@ into one shapely geometry, so that regions run across vertices.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import shapely
@@ -46,12 +47,9 @@ class ConfigurationSpace:
     col, row : (m,) ndarray of int
         Extended column and row of each laid piece, sorted by (col, row).
     src : (m,) ndarray of int
-        Index of each laid piece in ``cells``.
-    lower, upper : (m, 3) ndarray
-        The laid pieces' half-planes in local cell coordinates (see
-        :class:`~icropt.cells.CellSet`).
-    corners : (m, 4) ndarray
-        ``min(lower, upper)`` at each laid piece's corners (LL, LR, UL, UR).
+        Index of each laid piece in ``cells``; the pieces' data stays there
+        (read it with :meth:`lower_of`, :meth:`upper_of`, :meth:`corner_in`)
+        so that laying out copies moves no floating-point data.
     transposed : bool
         Whether the axes are swapped (finger 2 along the columns).
     """
@@ -64,9 +62,6 @@ class ConfigurationSpace:
     col: np.ndarray = field(repr=False)
     row: np.ndarray = field(repr=False)
     src: np.ndarray = field(repr=False)
-    lower: np.ndarray = field(repr=False)
-    upper: np.ndarray = field(repr=False)
-    corners: np.ndarray = field(repr=False)
     transposed: bool = False
 
     def __len__(self) -> int:
@@ -86,6 +81,44 @@ class ConfigurationSpace:
     def heights(self) -> np.ndarray:
         """Height of each laid piece's cell along the rows."""
         return self.row_arc[self.row + 1] - self.row_arc[self.row]
+
+    def lower_of(self, idx: np.ndarray) -> np.ndarray:
+        """Lower half-planes ``(A, B, C)`` of the laid pieces ``idx``, (k, 3)."""
+        h = self.cells.lower[self.src[idx]]
+        return h[:, [1, 0, 2]] if self.transposed else h
+
+    def upper_of(self, idx: np.ndarray) -> np.ndarray:
+        """Upper half-planes ``(A, B, C)`` of the laid pieces ``idx``, (k, 3)."""
+        h = self.cells.upper[self.src[idx]]
+        return h[:, [1, 0, 2]] if self.transposed else h
+
+    def corner_in(self, corner: int, strict: bool = False) -> np.ndarray:
+        """Whether each laid piece contains its cell's given corner, (m,) bool.
+
+        ``corner`` is 0, 1, 2, 3 for lower-left, lower-right, upper-left,
+        upper-right; closed with tolerance ``tol``, or strictly (beyond ``tol``).
+        """
+        if self.transposed:
+            corner = (0, 2, 1, 3)[corner]
+        values = self.cells.corners[:, corner]
+        inside = values > self.tol if strict else values >= -self.tol
+        return inside[self.src]
+
+    @cached_property
+    def lower(self) -> np.ndarray:
+        """Lower half-planes of all laid pieces, (m, 3) (a copy, made on first use)."""
+        return self.lower_of(np.arange(len(self)))
+
+    @cached_property
+    def upper(self) -> np.ndarray:
+        """Upper half-planes of all laid pieces, (m, 3) (a copy, made on first use)."""
+        return self.upper_of(np.arange(len(self)))
+
+    @cached_property
+    def corners(self) -> np.ndarray:
+        """``min(lower, upper)`` at each laid piece's corners (LL, LR, UL, UR), (m, 4)."""
+        order = [0, 2, 1, 3] if self.transposed else [0, 1, 2, 3]
+        return self.cells.corners[self.src][:, order]
 
     def keys(self) -> np.ndarray:
         """Sort keys ``col * nrows + row`` (ascending)."""
@@ -107,8 +140,7 @@ class ConfigurationSpace:
 
     def transpose(self) -> ConfigurationSpace:
         """The same space with the two fingers' axes swapped."""
-        order = np.lexsort((self.col, self.row))
-        swap = [0, 2, 1, 3]  # LL, LR, UL, UR -> LL, UL, LR, UR
+        order = np.argsort(self.row * self.ncols + self.col, kind="stable")
         return ConfigurationSpace(
             cells=self.cells,
             ncols=self.nrows,
@@ -118,9 +150,6 @@ class ConfigurationSpace:
             col=self.row[order],
             row=self.col[order],
             src=self.src[order],
-            lower=self.lower[order][:, [1, 0, 2]],
-            upper=self.upper[order][:, [1, 0, 2]],
-            corners=self.corners[order][:, swap],
             transposed=not self.transposed,
         )
 
@@ -187,9 +216,6 @@ def configuration_space(cells: CellSet) -> ConfigurationSpace:
         col=col,
         row=row,
         src=src,
-        lower=cells.lower[src],
-        upper=cells.upper[src],
-        corners=cells.corners[src],
     )
 
 

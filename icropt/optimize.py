@@ -61,14 +61,14 @@ class _Special:
     """Cells whose given corner is not strictly inside their piece, by row and column."""
 
     def __init__(self, sp: ConfigurationSpace):
-        tol = sp.tol
         self.ncols, self.nrows = sp.ncols, sp.nrows
         self.byrow = []
         self.bycol = []
         for corner in (LL, LR, UL, UR):
-            out = sp.corners[:, corner] <= tol
+            out = ~sp.corner_in(corner, strict=True)
             self.byrow.append(np.sort(sp.row[out] * sp.ncols + sp.col[out]))
-            self.bycol.append(np.sort(sp.col[out] * sp.nrows + sp.row[out]))
+            # the pieces are sorted by (col, row): these keys are sorted already
+            self.bycol.append(sp.col[out] * sp.nrows + sp.row[out])
 
     def along_row(self, corner, row, lo, hi):
         """(owner, col) of special cells in ``row`` with ``lo <= col <= hi``."""
@@ -278,8 +278,8 @@ def _thin_ranges(sp: ConfigurationSpace, criterion: str, lower_bound: float):
         x0lo, x1hi = x0lo[alive], x1hi[alive]
         ll_box = np.column_stack([x0lo, cb[c], ca[a + 1], cb[c + 1]])
         ur_box = np.column_stack([ca[a], cb[d], x1hi, cb[d + 1]])
-        lower = absolute_half_plane(sp.lower[s_idx], ca[a], cb[c])
-        upper = absolute_half_plane(sp.upper[c_idx], ca[a], cb[d])
+        lower = absolute_half_plane(sp.lower_of(s_idx), ca[a], cb[c])
+        upper = absolute_half_plane(sp.upper_of(c_idx), ca[a], cb[d])
         val, rect = solve_ranges(ll_box, lower, ur_box, upper, criterion)
         count += val.shape[0]
         k = int(np.argmax(val))
@@ -292,13 +292,13 @@ def _thin_ranges(sp: ConfigurationSpace, criterion: str, lower_bound: float):
         nxt = c_idx + 1
         has = nxt < n
         has[has] &= (sp.col[nxt[has]] == a[has]) & (sp.row[nxt[has]] == d[has] + 1)
-        up = sp.upper[c_idx]
+        up = sp.upper_of(c_idx)
         w_, h_ = width[c_idx], sp.heights[c_idx]
         with np.errstate(invalid="ignore", divide="ignore"):
             tx1 = ca[a] - (up[:, 1] * h_ + up[:, 2]) / up[:, 0]
         x1hi = np.where(up[:, 0] * w_ + up[:, 1] * h_ + up[:, 2] < 0, np.minimum(x1hi, tx1), x1hi)
         nx = np.where(has, nxt, 0)
-        lo = sp.lower[nx]
+        lo = sp.lower_of(nx)
         with np.errstate(invalid="ignore", divide="ignore"):
             tx0 = ca[a] - lo[:, 2] / lo[:, 0]
         x0lo = np.where(lo[:, 2] < 0, np.maximum(x0lo, tx0), x0lo)

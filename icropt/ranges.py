@@ -214,13 +214,19 @@ class Thresholds:
 
     def __init__(self, sp: ConfigurationSpace):
         tol = sp.tol
-        lo, up = sp.lower, sp.upper
         ncols, nrows = sp.ncols, sp.nrows
+        # which pieces have a cut corner does not depend on the copy or on the
+        # axes' order: decide on the fundamental pieces, then read the copies
+        cells = sp.cells
+        l1, l2 = cells.sizes
+        lo_f, up_f = cells.lower, cells.upper
+        cut_lo = lo_f[:, 2] < -tol  # lower line cuts the lower-left corner
+        cut_up = up_f[:, 0] * l1 + up_f[:, 1] * l2 + up_f[:, 2] < -tol  # upper: upper-right
+        bad_lo = np.flatnonzero(cut_lo[sp.src])
+        bad_up = np.flatnonzero(cut_up[sp.src])
         w, h = sp.widths, sp.heights
-        bad_lo = np.flatnonzero(lo[:, 2] < -tol)  # lower line cuts the lower-left corner
-        bad_up = np.flatnonzero(up[:, 0] * w + up[:, 1] * h + up[:, 2] < -tol)
-        cl, rl, L = sp.col[bad_lo], sp.row[bad_lo], lo[bad_lo]
-        cu, ru, U = sp.col[bad_up], sp.row[bad_up], up[bad_up]
+        cl, rl, L = sp.col[bad_lo], sp.row[bad_lo], sp.lower_of(bad_lo)
+        cu, ru, U = sp.col[bad_up], sp.row[bad_up], sp.upper_of(bad_up)
         with np.errstate(invalid="ignore", divide="ignore"):
             # lower line at the bottom edge -> minimal x0; at the left edge -> minimal y0
             tx0 = sp.col_arc[cl] - L[:, 2] / L[:, 0]
@@ -292,8 +298,8 @@ def range_bounds(sp: ConfigurationSpace, thr: Thresholds, a, b, c, d):
     y1hi = np.minimum(cb[d + 1], thr.y1_max(d, a, b))
     ll_box = np.column_stack([x0lo, y0lo, ca[a + 1], cb[c + 1]])
     ur_box = np.column_stack([ca[b], cb[d], x1hi, y1hi])
-    lower = absolute_half_plane(sp.lower[ia], ca[a], cb[c])
-    upper = absolute_half_plane(sp.upper[ib], ca[b], cb[d])
+    lower = absolute_half_plane(sp.lower_of(ia), ca[a], cb[c])
+    upper = absolute_half_plane(sp.upper_of(ib), ca[b], cb[d])
     return ll_box, lower, ur_box, upper, ok
 
 

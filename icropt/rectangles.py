@@ -16,7 +16,7 @@ from .cspace import ConfigurationSpace
 
 __all__ = ["interior_vertices", "maximal_rectangles", "unique_rows", "LL", "LR", "UL", "UR"]
 
-#: Corner order of :attr:`ConfigurationSpace.corners`.
+#: Corner order of :meth:`ConfigurationSpace.corner_in`.
 LL, LR, UL, UR = 0, 1, 2, 3
 
 
@@ -33,13 +33,12 @@ def interior_vertices(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray]:
         Vertex column and row (vertex ``(v, w)`` is the point
         ``(col_arc[v], row_arc[w])``), sorted by (v, w).
     """
-    tol = sp.tol
     stride = sp.nrows + 1
     common = None
     # each corner's vertex keys are sorted because the pieces are sorted by
     # (col, row); intersecting sorted runs is a linear merge
     for corner, dv, dw in ((LL, 0, 0), (LR, 1, 0), (UL, 0, 1), (UR, 1, 1)):
-        inside = sp.corners[:, corner] >= -tol
+        inside = sp.corner_in(corner)
         key = (sp.col[inside] + dv) * stride + sp.row[inside] + dw
         common = key if common is None else np.intersect1d(common, key, assume_unique=True)
     return common // stride, common % stride
@@ -59,13 +58,16 @@ def _nearest_smaller(h: np.ndarray, seg: np.ndarray, direction: int) -> np.ndarr
     same = np.zeros(n, dtype=bool)
     same[valid] = seg[nb[valid]] == seg[valid]
     p = np.where(same, nb, -1)
-    while True:
-        live = p >= 0
-        move = np.zeros(n, dtype=bool)
-        move[live] = h[p[live]] >= h[live]
-        if not np.any(move):
-            return p
-        p[move] = p[p[move]]
+    # only elements still looking move; an element that found its answer
+    # keeps it, and others may jump through it
+    active = np.flatnonzero(p >= 0)
+    while active.size:
+        q = p[active]
+        move = h[q] >= h[active]
+        active = active[move]
+        p[active] = p[q[move]]
+        active = active[p[active] >= 0]
+    return p
 
 
 def maximal_rectangles(v: np.ndarray, w: np.ndarray) -> np.ndarray:
