@@ -167,9 +167,11 @@ def candidate_pairs(
     starts = np.repeat(lo - np.concatenate([[0], np.cumsum(counts)[:-1]]), counts)
     jj = idx[np.arange(ii.shape[0]) + starts]
     # exact test: the cones overlap, i.e. angle(n_i, -n'_j) < 2 alpha - atol
+    # chord test |n_i - m_j| < 2 sin(gap / 2), accurate even for tiny angles
+    # (a cosine test would round cos(2 alpha) to 1 below alpha ~ 1e-8)
     gap = min(2 * alpha - CONE_OVERLAP_ATOL, np.pi)
-    dots = -np.einsum("ij,ij->i", ring1.normals[ii], ring2.normals[jj])
-    keep = dots > np.cos(gap) if gap > 0 else np.zeros(ii.shape, dtype=bool)
+    chord = np.hypot(*(ring1.normals[ii] + ring2.normals[jj]).T)
+    keep = chord < 2 * np.sin(gap / 2) if gap > 0 else np.zeros(ii.shape, dtype=bool)
     if ring1 is ring2:
         keep &= ii != jj
     return ii[keep], jj[keep]
@@ -297,11 +299,11 @@ def _pieces(ring1: Ring, ring2: Ring, i, j, alpha: float, kinds, tol: float):
     """Non-empty pieces among candidate pairs: ``(ij, kind, lower, upper)``."""
     g1, g2 = _half_planes(ring1, ring2, i, j, alpha)
     l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
-    # squeezing half-planes, oriented; the stretching ones are their negatives
-    # with the roles swapped: lower = -upper_squeeze, upper = -lower_squeeze
-    first_lower = (g1[0] + g1[1]) > 0
-    lo = tuple(np.where(first_lower, a, b) for a, b in zip(g1, g2, strict=True))
-    up = tuple(np.where(first_lower, b, a) for a, b in zip(g1, g2, strict=True))
+    # squeezing half-planes: g1 is the lower one (its A = b1 . n_i and
+    # B = b1 . (-n'_j) are >= cos(alpha) > 0 because b1 lies in both cones)
+    # and g2 the upper one; the stretching ones are their negatives with the
+    # roles swapped: lower = -upper_squeeze, upper = -lower_squeeze
+    lo, up = g1, g2
     lo_ur = lo[0] * l1 + lo[1] * l2 + lo[2]  # lower line at the upper-right corner
     up_ur = up[0] * l1 + up[1] * l2 + up[2]
     found = []

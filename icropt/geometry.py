@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from shapely.geometry import LineString, MultiPolygon, Polygon
 
-from .errors import ParameterError, TooFewVerticesError
-from .tolerances import DUPLICATE_VERTEX_RTOL
+from .errors import GeometryError, ParameterError, TooFewVerticesError
+from .tolerances import DUPLICATE_VERTEX_RTOL, MAX_EXTENT, MIN_SIZE
 
 __all__ = ["Ring", "GraspObject", "grasp_object"]
 
@@ -132,8 +132,6 @@ class Ring:
         inner = unrolled[(unrolled > start) & (unrolled < end)]
         s = np.concatenate([[start], inner, [end]])
         pts, _ = self.point_at(s)
-        if length > 0 and np.isclose(np.mod(end, L), 0.0, atol=0):
-            pts[-1] = self.vertices[0]
         return pts
 
     def as_linestring(self) -> LineString:
@@ -247,6 +245,13 @@ def grasp_object(geometry) -> GraspObject:
     geom = load_geometry(geometry)
     minx, miny, maxx, maxy = geom.bounds
     scale = float(np.hypot(maxx - minx, maxy - miny))
+    extent = max(abs(minx), abs(miny), abs(maxx), abs(maxy))
+    if not (MIN_SIZE <= scale and extent <= MAX_EXTENT):
+        raise GeometryError(
+            f"the object's size {scale:.3g} (coordinates up to {extent:.3g}) is outside the "
+            f"supported range [{MIN_SIZE:g}, {MAX_EXTENT:g}]; rescale the coordinates "
+            "(lengths scale with them, areas with their square)"
+        )
     polys = list(geom.geoms) if isinstance(geom, MultiPolygon) else [geom]
     rings: list[Ring] = []
     for p, poly in enumerate(polys):

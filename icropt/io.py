@@ -38,7 +38,7 @@ from .errors import (
     SelfIntersectionError,
     TooFewVerticesError,
 )
-from .tolerances import DUPLICATE_VERTEX_RTOL
+from .tolerances import DUPLICATE_VERTEX_RTOL, MAX_EXTENT, MIN_SIZE
 
 __all__ = ["geometry_to_json", "load_geometry", "read_geometry_file"]
 
@@ -551,6 +551,14 @@ def _validate(parts: _Parts, multi: bool) -> Polygon | MultiPolygon:
         scale = 0.0
     if not np.isfinite(scale):
         raise GeometryError("coordinates are too large: the bounding box overflows")
+    if nonempty:
+        extent = float(np.abs(allpts).max())
+        if extent > MAX_EXTENT or (0 < scale < MIN_SIZE):
+            raise GeometryError(
+                f"the object's size {scale:.3g} (coordinates up to {extent:.3g}) is outside "
+                f"the supported range [{MIN_SIZE:g}, {MAX_EXTENT:g}]; rescale the coordinates "
+                "(lengths scale with them, areas with their square)"
+            )
     tol = DUPLICATE_VERTEX_RTOL * scale
     for k, p, h, a in flat:
         n = _distinct_vertices(a, tol)

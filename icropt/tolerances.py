@@ -25,3 +25,11 @@ strictly force closure (the exact optimum touches the boundary of G)."""
 CERTIFICATE_RTOL = 1e-6
 """Relative gap allowed between the combinatorial optimum and its convex
 certificate; a larger gap is a bug."""
+
+MIN_SIZE = 1e-100
+"""Smallest supported object size (bounding-box diagonal): below it, products
+of lengths underflow into subnormal numbers."""
+
+MAX_EXTENT = 1e100
+"""Largest supported coordinate magnitude: beyond it, areas of configuration
+space overflow."""

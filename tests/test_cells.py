@@ -18,6 +18,7 @@ from support import (
     BOUNDARY_RTOL,
     EXACT_RTOL,
     SAMPLED_HALF_ANGLES,
+    RECT_2x1,
     contacts_on_edges,
     in_g_by_wrench,
     objects_with_holes,
@@ -578,3 +579,10 @@ def test_pieces_scale_and_translate(deg):
         pb, cb = piece_polygons(b)
         np.testing.assert_array_equal(ca, cb)
         np.testing.assert_allclose(3.0 * pa, pb, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("mu", [1e-9, 1e-10])
+def test_tiny_friction_keeps_opposite_edges(mu):
+    # the cone-overlap test must not round cos(2 alpha) to 1 (DESIGN: W tan(alpha))
+    res = icropt.optimal_icr(RECT_2x1, mu=mu, criterion="square")
+    assert res.value == pytest.approx(2 * mu, rel=1e-3)

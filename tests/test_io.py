@@ -898,3 +898,16 @@ def test_stdin_content_error(monkeypatch):
     monkeypatch.setattr(sys, "stdin", io.StringIO("LINESTRING (0 0, 1 1)"))
     with pytest.raises(NotPolygonalError, match=r"standard input: .*LineString"):
         read_geometry_file("-")
+
+
+@pytest.mark.parametrize("size", [1e-200, 1e-150, 1e150, 1e200])
+def test_sizes_outside_the_supported_range_are_rejected(size):
+    wkt = f"POLYGON ((0 0, {2 * size} 0, {2 * size} {size}, 0 {size}, 0 0))"
+    with pytest.raises(GeometryError, match="outside the supported range"):
+        load_geometry(wkt)
+
+
+@pytest.mark.parametrize("size", [1e-90, 1e90])
+def test_sizes_inside_the_supported_range_are_accepted(size):
+    wkt = f"POLYGON ((0 0, {2 * size} 0, {2 * size} {size}, 0 {size}, 0 0))"
+    assert load_geometry(wkt).area == pytest.approx(2 * size * size)
