@@ -240,7 +240,7 @@ def _edge_table(ring: Ring, alpha: float, outward: bool) -> np.ndarray:
     )
 
 
-def _half_planes(ring1: Ring, ring2: Ring, i: np.ndarray, j: np.ndarray, alpha: float):
+def _half_planes(table1: np.ndarray, table2: np.ndarray, i: np.ndarray, j: np.ndarray):
     """The two lines bounding the double cone of ``C_i cap -C'_j``, in (s, s2).
 
     With ``m = -n'_j`` at angle ``delta`` from ``n_i`` (|delta| < 2 alpha), the
@@ -249,9 +249,11 @@ def _half_planes(ring1: Ring, ring2: Ring, i: np.ndarray, j: np.ndarray, alpha: 
     ``+alpha``). Returns ``g1 = cross(b1, d)`` and ``g2 = cross(d, b2)`` as
     coefficient triples ``(A, B, C)`` of ``A s + B s2 + C`` for
     ``d(s, s2) = D + s2 t2 - s t1``; squeezing grasps have both positive.
+    ``table1`` and ``table2`` are the rings' :func:`_edge_table` (inward for
+    the first ring, outward for the second).
     """
-    e1 = _edge_table(ring1, alpha, outward=False)[:, i]
-    e2 = _edge_table(ring2, alpha, outward=True)[:, j]
+    e1 = table1[:, i]
+    e2 = table2[:, j]
     n1x, n1y, mi1x, mi1y, pl1x, pl1y, t1x, t1y, v1x, v1y = e1
     mx, my, mi2x, mi2y, pl2x, pl2y, t2x, t2y, v2x, v2y = e2
     ccw = (n1x * my - n1y * mx) > 0  # delta > 0
@@ -295,9 +297,9 @@ def _depth(lo, up, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
     return best
 
 
-def _pieces(ring1: Ring, ring2: Ring, i, j, alpha: float, kinds, tol: float):
+def _pieces(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float):
     """Non-empty pieces among candidate pairs: ``(ij, kind, lower, upper)``."""
-    g1, g2 = _half_planes(ring1, ring2, i, j, alpha)
+    g1, g2 = _half_planes(*tables, i, j)
     l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
     # squeezing half-planes: g1 is the lower one (its A = b1 . n_i and
     # B = b1 . (-n'_j) are >= cos(alpha) > 0 because b1 lies in both cones)
@@ -386,13 +388,18 @@ def graspable_cells(
     blocks: tuple[list, list, list, list] = ([], [], [], [])
     if alpha > 0:
         _, lo, hi = _windows(ring1, ring2, alpha)
+        # per-edge data, made once for all blocks
+        tables = (
+            _edge_table(ring1, alpha, outward=False),
+            _edge_table(ring2, alpha, outward=True),
+        )
         cum = np.concatenate([[0], np.cumsum(hi - lo)])
         # blocks of edges with about BLOCK_PAIRS candidate pairs each
         cuts = np.unique(np.searchsorted(cum, np.arange(0, cum[-1], BLOCK_PAIRS), side="right") - 1)
         cuts = np.concatenate([cuts, [ring1.n]])
         for e0, e1 in zip(cuts[:-1], cuts[1:], strict=True):
             i, j = candidate_pairs(ring1, ring2, alpha, slice(int(e0), int(e1)))
-            ij, kind, lower, upper = _pieces(ring1, ring2, i, j, alpha, kinds, tol)
+            ij, kind, lower, upper = _pieces(ring1, ring2, tables, i, j, kinds, tol)
             for store, part in zip(blocks, (ij, kind, lower, upper), strict=True):
                 store.append(part)
     if len(blocks[1]) == 0:

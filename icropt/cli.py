@@ -36,7 +36,9 @@ from typing import Any, NoReturn
 import numpy as np
 
 from . import __version__
+from .cells import MODES
 from .errors import ICRError
+from .optimize import CRITERIA
 
 __all__ = ["main", "build_parser", "UsageError"]
 
@@ -168,7 +170,7 @@ def _add_friction(p: argparse.ArgumentParser) -> None:
 def _add_mode(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--mode",
-        choices=("both", "squeeze", "stretch"),
+        choices=MODES,
         default="both",
         help="grasps that count: fingers pushing towards each other, away from "
         "each other, or either (default both)",
@@ -213,7 +215,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_friction(p)
     p.add_argument(
         "--criterion",
-        choices=("area", "square"),
+        choices=CRITERIA,
         default="area",
         help="maximise a*b (area) or min(a, b) (square) of the regions' lengths (default area)",
     )
