@@ -15,14 +15,13 @@ optimisers for both of its criteria.
 from __future__ import annotations
 
 from . import errors, shapes
+from ._version import __version__
 from .api import grasp_margin, graspable_set, optimal_icr
 from .errors import ICRError
 from .force_closure import geometric_force_closure, wrench_force_closure
 from .geometry import GraspObject, Ring, grasp_object
 from .io import load_geometry, read_geometry_file
 from .results import ICR, Certificate, ContactRegion
-
-__version__ = "0.1.0"
 
 __all__ = [
     "optimal_icr",

@@ -68,7 +68,10 @@ def _region(ring: Ring, u0: float, u1: float) -> ContactRegion:
     first = int(ring.edge_at(start))
     # the path holds both ends and every vertex passed: one edge per segment
     edges = tuple(int((first + k) % ring.n) for k in range(len(pts) - 1))
-    return ContactRegion(ring=ring.index, start=start, length=length, points=pts, edges=edges)
+    normals = ring.normals[[edges[0], edges[-1]]]
+    return ContactRegion(
+        ring=ring.index, start=start, length=length, points=pts, edges=edges, normals=normals
+    )
 
 
 def _rings_info(obj: GraspObject) -> tuple[dict, ...]:

@@ -19,7 +19,6 @@ from __future__ import annotations
 import time
 import warnings
 
-import cvxpy as cp  # imported with icropt, so that no solve pays for it
 import numpy as np
 
 from .cspace import ConfigurationSpace
@@ -164,6 +163,8 @@ _PROGRAMS: dict[str, tuple] = {}
 
 def _build(program: str, rows: int):
     """A parametrised program: bounds ``lo <= z <= hi`` and ``G z + h >= 0``."""
+    import cvxpy as cp  # heavy (about a second): imported only when a certificate is computed
+
     z = cp.Variable(4)
     lo, hi = cp.Parameter(4), cp.Parameter(4)
     Gp, hp = cp.Parameter((rows, 4)), cp.Parameter(rows)
@@ -244,6 +245,8 @@ def solve_range_program(
     G, h, box = _presolve(G, h, box)
     if np.any(box[0::2] > box[1::2]):
         return 0.0, "infeasible range", 0
+    import cvxpy as cp
+
     prob = _program(program, box, G, h)
     try:
         with warnings.catch_warnings():

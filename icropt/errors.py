@@ -16,10 +16,12 @@ The hierarchy::
     │       └── SelfIntersectionError, HoleOutsideShellError, OverlappingPartsError
     ├── ParameterError (also a ValueError): an option is out of range
     ├── TooLargeError (also a ValueError): too many edge pairs; simplify the object
-    └── SolverError (also a RuntimeError): the certificate's solver failed
+    └── SolverError (also a RuntimeError): a convex solver failed
+        └── CertificateError: the certificate disagrees with the exact optimum
 
 The command line prints any of them as one line ``icropt: error: <message>``
-and exits with status 2.
+and exits with status 2; solver trouble (:class:`SolverError`, which is not
+the input's fault) exits with status 3 (see :mod:`icropt.cli`).
 
 Examples
 --------
@@ -46,6 +48,7 @@ __all__ = [
     "OverlappingPartsError",
     "ParameterError",
     "SolverError",
+    "CertificateError",
     "TooLargeError",
 ]
 
@@ -96,6 +99,15 @@ class ParameterError(ICRError, ValueError):
 
 class SolverError(ICRError, RuntimeError):
     """A convex solver failed; the message names the solver and what to try next."""
+
+
+class CertificateError(SolverError):
+    """A certificate's convex program disagrees with the combinatorial optimum.
+
+    Raised instead of returning a result whose certificate gap exceeds
+    :data:`icropt.tolerances.CERTIFICATE_RTOL`; the message gives the values,
+    the cell range and what to try next.
+    """
 
 
 class TooLargeError(ICRError, ValueError):

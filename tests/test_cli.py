@@ -500,7 +500,10 @@ def test_solver_error_is_reported(capsys, monkeypatch):
 
     monkeypatch.setattr(api, "optimal_icr", fail)
     code, out, err = run(capsys, "solve", RECT)
-    assert_usage_error(code, out, err, "Clarabel failed on the LP")
+    # solver trouble is not the input's fault: its own exit status, never 2
+    assert code == cli.EXIT_SOLVER == 3, (code, err)
+    assert out == ""
+    assert err.splitlines() == ["icropt: solver error: Clarabel failed on the LP; try --no-certify"]
 
 
 def test_internal_error(capsys, monkeypatch):

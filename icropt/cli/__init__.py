@@ -1,0 +1,139 @@
+"""The ``icropt`` command line.
+
+Subcommands, one module each::
+
+    icropt solve INPUT ...    optimal ICR of one object          (icropt.cli.solve)
+    icropt gspace INPUT ...   picture of the graspable set G     (icropt.cli.gspace)
+    icropt sweep INPUT ...    values over a range of frictions   (icropt.cli.sweep)
+
+INPUT is a file holding WKT, GeoJSON or icropt's JSON form, ``-`` for standard
+input, or ``example:NAME`` for a bundled example (see
+:data:`icropt.shapes.EXAMPLES`).
+
+Exit status (also :data:`EXIT_STATUS`):
+
+* 0 -- success, including "no force-closure grasp exists";
+* 1 -- internal error (a bug), one line ``icropt: internal error: ...``;
+* 2 -- bad input or usage, one line ``icropt: error: <message>`` naming the problem;
+* 3 -- solver trouble: the certificate's convex solver failed or disagrees with
+  the exact optimum (not the input's fault; ``--no-certify`` skips the certificate);
+* 130 -- interrupted (Ctrl-C).
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import sys
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
+from .._version import __version__
+from ..errors import ICRError, SolverError
+from . import gspace, solve, sweep
+from ._common import PROG, Parser, UsageError, one_line
+
+__all__ = ["main", "build_parser", "UsageError", "EXIT_STATUS"]
+
+EXIT_OK, EXIT_INTERNAL, EXIT_USAGE, EXIT_SOLVER, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+#: Exit statuses of :func:`main` and what they mean.
+EXIT_STATUS = {
+    EXIT_OK: "success (including: no force-closure grasp exists)",
+    EXIT_INTERNAL: "internal error (a bug; please report it)",
+    EXIT_USAGE: "bad input or usage",
+    EXIT_SOLVER: "the certificate's solver failed or disagrees (rerun with --no-certify)",
+    EXIT_INTERRUPTED: "interrupted",
+}
+
+#: Subcommand modules, each with ``add_parser(subparsers)``, in the order of ``--help``.
+COMMANDS = (solve, gspace, sweep)
+
+
+def build_parser() -> Parser:
+    """The command line's argument parser (its errors raise :class:`UsageError`).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``icropt`` parser with one subcommand per module of :data:`COMMANDS`;
+        each parsed namespace carries the subcommand's handler as ``func``.
+        :func:`main` runs it and turns errors into exit statuses.
+    """
+    parser = Parser(
+        prog=PROG,
+        description="Exact optimal independent contact regions (ICRs) for two-finger "
+        "force-closure grasps of polygons.",
+    )
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    for command in COMMANDS:
+        command.add_parser(sub)
+    return parser
+
+
+def _error(message: Any, kind: str = "error") -> None:
+    print(f"{PROG}: {kind}: {one_line(message)}", file=sys.stderr)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    _error(f"{category.__name__}: {message}", kind="warning")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments, without the program name; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit status, one of :data:`EXIT_STATUS`: 0 on success, 2 for bad input
+        or usage (one line ``icropt: error: ...`` on standard error), 3 when the
+        certificate's solver fails or disagrees, 1 for an internal error, 130
+        when interrupted.
+    """
+    try:
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            parser = build_parser()
+            args = parser.parse_args(None if argv is None else list(argv))
+            if args.command is None:
+                names = ", ".join(c.__name__.rsplit(".", 1)[-1] for c in COMMANDS)
+                raise UsageError(f"no command given; use one of: {names} (see icropt --help)")
+            return int(args.func(args))
+    except UsageError as e:
+        _error(e)
+        return EXIT_USAGE
+    except SolverError as e:
+        _error(e, kind="solver error")
+        return EXIT_SOLVER
+    except ICRError as e:
+        _error(e)
+        return EXIT_USAGE
+    except SystemExit as e:  # --help, --version
+        code = e.code
+        if code is None:
+            return EXIT_OK
+        return code if isinstance(code, int) else EXIT_USAGE
+    except KeyboardInterrupt:
+        _error("interrupted", kind="error")
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # the reader went away (e.g. `icropt sweep ... | head`): stop quietly
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError, AttributeError, io.UnsupportedOperation):
+            pass
+        return EXIT_INTERNAL
+    except Exception as e:  # a bug: report it on one line
+        _error(f"{type(e).__name__}: {e}", kind="internal error")
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,290 @@
+"""Pieces shared by the subcommands: argument types, common options, input and output."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from collections.abc import Sequence
+from typing import Any, NoReturn
+
+import numpy as np
+
+from ..cells import MODES
+from ..errors import ICRError
+
+PROG = "icropt"
+#: Picture formats ``--plot`` can write, by file extension.
+PLOT_FORMATS = {".png": "png", ".svg": "svg"}
+#: Most half-angles one sweep may hold.
+MAX_SWEEP_ANGLES = 10_000
+#: Prefix of bundled example inputs.
+EXAMPLE_PREFIX = "example:"
+
+
+class UsageError(Exception):
+    """Bad usage or input found by the command line itself (exit status 2)."""
+
+
+class Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors raise :class:`UsageError` (no usage dump, no exit)."""
+
+    def error(self, message: str) -> NoReturn:
+        raise UsageError(message)
+
+
+# ---------------------------------------------------------------- argument types
+
+
+def number(text: str, what: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def half_angle(text: str) -> float:
+    value = number(text, "a number of degrees")
+    if not 0 <= value < 90:
+        raise argparse.ArgumentTypeError(f"must lie in [0, 90) degrees, got {text}")
+    return value
+
+
+def mu_value(text: str) -> float:
+    value = number(text, "a friction coefficient (a number)")
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return value
+
+
+def tolerance(text: str) -> float:
+    value = number(text, "a tolerance (a number)")
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def ring_number(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a ring number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"ring numbers start at 0, got {text}")
+    return value
+
+
+def angle_range(text: str) -> list[float]:
+    """Half-angles ``START, START+STEP, ..., STOP`` (inclusive) from ``START:STOP:STEP``."""
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"expected START:STOP:STEP (e.g. 5:45:5), got {text!r}")
+    try:
+        start, stop, step = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"START, STOP and STEP must be numbers, got {text!r}"
+        ) from None
+    if not all(math.isfinite(v) for v in (start, stop, step)):
+        raise argparse.ArgumentTypeError(f"START, STOP and STEP must be finite, got {text!r}")
+    if step <= 0:
+        raise argparse.ArgumentTypeError(f"STEP must be > 0, got {parts[2]} in {text!r}")
+    if stop < start:
+        raise argparse.ArgumentTypeError(f"STOP must not be less than START, got {text!r}")
+    n = int(math.floor((stop - start) / step + 1e-9)) + 1
+    if n > MAX_SWEEP_ANGLES:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} gives {n} half-angles (at most {MAX_SWEEP_ANGLES}); use a larger STEP"
+        )
+    angles = [float(f"{start + k * step:.12g}") for k in range(n)]
+    bad = [a for a in angles if not 0 <= a < 90]
+    if bad:
+        raise argparse.ArgumentTypeError(
+            f"every half-angle must lie in [0, 90) degrees, but {text!r} gives {bad[0]:g}"
+        )
+    return angles
+
+
+# ---------------------------------------------------------------- common options
+
+
+def add_input(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "input",
+        metavar="INPUT",
+        help="file with WKT, GeoJSON or icropt JSON; '-' for standard input; "
+        "or example:NAME (rectangle, triangle, star, ellipse, superellipse, "
+        "letter-a, letter-o, two-parts)",
+    )
+
+
+def add_friction(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--half-angle",
+        type=half_angle,
+        default=None,
+        metavar="DEG",
+        help="friction-cone half-angle in degrees, in [0, 90) (default 20)",
+    )
+    p.add_argument(
+        "--mu",
+        type=mu_value,
+        default=None,
+        metavar="MU",
+        help="friction coefficient tan(half-angle), instead of --half-angle",
+    )
+
+
+def add_mode(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--mode",
+        choices=MODES,
+        default="both",
+        help="grasps that count: fingers pushing towards each other, away from "
+        "each other, or either (default both)",
+    )
+
+
+def add_simplify(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--simplify",
+        type=tolerance,
+        default=None,
+        metavar="TOL",
+        help="simplify the outline first (shapely simplify, topology preserved) "
+        "with tolerance TOL > 0",
+    )
+
+
+# ---------------------------------------------------------------- helpers
+
+
+def one_line(text: Any) -> str:
+    return " ".join(str(text).split())
+
+
+def fmt_g(x: float, digits: int = 6) -> str:
+    return f"{float(x):.{digits}g}"
+
+
+def fmt_xy(p: np.ndarray) -> str:
+    return f"({fmt_g(p[0])}, {fmt_g(p[1])})"
+
+
+def jsonable(obj: Any) -> Any:
+    """``obj`` with numpy scalars and arrays, tuples and non-finite floats made JSON-safe."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+def friction(args: argparse.Namespace) -> tuple[float | None, float | None]:
+    """``(half_angle_deg, mu)`` from the options, refusing both at once."""
+    if args.half_angle is not None and args.mu is not None:
+        raise UsageError("--half-angle and --mu cannot be used together; give one of them")
+    if args.half_angle is None and args.mu is None:
+        return 20.0, None
+    return args.half_angle, args.mu
+
+
+def check_plot_path(path: str | None) -> str | None:
+    """The picture format of ``path``, after checking that it can be written."""
+    if path is None:
+        return None
+    ext = os.path.splitext(path)[1]
+    fmt = PLOT_FORMATS.get(ext.lower())
+    if fmt is None:
+        shown = repr(ext) if ext else "none"
+        raise UsageError(
+            f"--plot {path!r}: unsupported picture extension {shown}; use .png or .svg"
+        )
+    if os.path.isdir(path):
+        raise UsageError(f"cannot write picture {path!r}: it is a directory")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise UsageError(f"cannot write picture {path!r}: directory {folder!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise UsageError(f"cannot write picture {path!r}: directory {folder!r} is not writable")
+    return fmt
+
+
+def new_figure(widths: Sequence[float] = (1.0,)):
+    """An off-screen matplotlib Figure (no pyplot, no GUI) with panels of relative ``widths``."""
+    import matplotlib
+
+    if "matplotlib.pyplot" not in sys.modules:
+        matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    widths = [min(max(float(w), 0.6), 2.0) for w in widths]
+    width = min(1.5 + 5.0 * sum(widths), 16.0)
+    fig = Figure(figsize=(width, 6.0), layout="constrained")
+    axes = fig.subplots(1, len(widths), squeeze=False, width_ratios=widths)[0]
+    return fig, list(axes)
+
+
+def aspect(width: float, height: float) -> float:
+    return width / height if width > 0 and height > 0 else 1.0
+
+
+def save_figure(fig, path: str, fmt: str) -> None:
+    try:
+        fig.savefig(path, format=fmt, dpi=120, bbox_inches="tight")
+    except OSError as e:
+        raise UsageError(f"cannot write picture {path!r}: {one_line(e.strerror or e)}") from None
+
+
+def load_input(spec: str):
+    """The validated object named by INPUT."""
+    from ..io import load_geometry, read_geometry_file
+
+    if spec.startswith(EXAMPLE_PREFIX) and not os.path.exists(spec):
+        from ..shapes import example
+
+        return load_geometry(example(spec[len(EXAMPLE_PREFIX) :]))
+    return read_geometry_file(spec)
+
+
+def n_vertices(geom) -> int:
+    from ..geometry import grasp_object
+
+    return grasp_object(geom).n_vertices
+
+
+def simplify_input(geom, tol: float | None):
+    """``geom`` simplified with tolerance ``tol`` (validated), and a note for the output."""
+    if tol is None:
+        return geom, None
+    from shapely.geometry import MultiPolygon, Polygon
+
+    from ..io import load_geometry
+
+    n0 = n_vertices(geom)
+    out = geom.simplify(tol, preserve_topology=True)
+    if out.is_empty or not isinstance(out, (Polygon, MultiPolygon)) or out.area <= 0:
+        raise UsageError(
+            f"--simplify {tol:g} destroys the polygon (nothing is left); use a smaller tolerance"
+        )
+    try:
+        out = load_geometry(out)
+        n1 = n_vertices(out)
+    except ICRError as e:
+        raise UsageError(
+            f"--simplify {tol:g} makes the polygon invalid ({one_line(e)}); use a smaller tolerance"
+        ) from None
+    return out, f"simplified with tolerance {tol:g}: {n0} -> {n1} vertices"
