@@ -60,15 +60,15 @@ def _check_size(obj: GraspObject, pairs, alpha: float) -> None:
         )
 
 
-def _region(ring: Ring, u0: float, u1: float) -> ContactRegion:
+def _region(obj: GraspObject, ring: Ring, u0: float, u1: float) -> ContactRegion:
     L = ring.length
     start = float(np.mod(u0, L))
     length = float(u1 - u0)
-    pts = ring.path(start, length)
-    first = int(ring.edge_at(start))
-    # the path holds both ends and every vertex passed: one edge per segment
-    edges = tuple(int((first + k) % ring.n) for k in range(len(pts) - 1))
-    normals = ring.normals[[edges[0], edges[-1]]]
+    pts = obj.to_input(ring.path(start, length))
+    edges = ring.input_edges(start, length)
+    _, normals = ring.point_at(
+        np.array([start + 0.5 * length * 1e-9, start + length * (1 - 5e-10)])
+    )
     return ContactRegion(
         ring=ring.index, start=start, length=length, points=pts, edges=edges, normals=normals
     )
@@ -205,8 +205,8 @@ def optimal_icr(
     x0, y0, x1, y1 = opt.rect
     ix, iy = INSET_RTOL * (x1 - x0), INSET_RTOL * (y1 - y0)
     x0, x1, y0, y1 = x0 + ix, x1 - ix, y0 + iy, y1 - iy
-    reg1 = _region(obj.rings[r1], x0, x1)
-    reg2 = _region(obj.rings[r2], y0, y1)
+    reg1 = _region(obj, obj.rings[r1], x0, x1)
+    reg2 = _region(obj, obj.rings[r2], y0, y1)
     if r1 == r2 and reg2.start < reg1.start:
         # the fingers are interchangeable on one ring: report them in arc order
         reg1, reg2 = reg2, reg1
@@ -219,8 +219,7 @@ def optimal_icr(
         cert = _certify(sp, opt.cell_range, opt.value, criterion, opt.rect)
     timings["certificate"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t_start
-    piece = sp.lookup(np.array([opt.cell_range[0]]), np.array([opt.cell_range[2]]))[0]
-    kind = "squeeze" if sp.cells.kind[sp.src[piece]] > 0 else "stretch"
+    kind = "squeeze" if sp.kind_at(opt.cell_range[0], opt.cell_range[2]) > 0 else "stretch"
     return ICR(
         value=float(value),
         regions=(reg1, reg2),
@@ -297,7 +296,7 @@ def graspable_set(
 def _locate(obj: GraspObject, point, name: str) -> tuple[int, float]:
     """Ring and arc length of a boundary point."""
     try:
-        p = np.asarray(point, dtype=float).reshape(2)
+        p = obj.to_local(np.asarray(point, dtype=float).reshape(2))
     except (TypeError, ValueError):
         raise ParameterError(f"{name} must be a point (x, y); got {point!r}") from None
     if not np.all(np.isfinite(p)):
@@ -312,7 +311,7 @@ def _locate(obj: GraspObject, point, name: str) -> tuple[int, float]:
         if dist[k] < best[0]:
             best = (float(dist[k]), ring.index, float(ring.arc[k] + s[k]))
     dist, ring, s = best
-    if dist > 1e-9 * obj.scale:
+    if dist > 1e-9 * obj.scale:  # distance is translation invariant; p is in input coordinates
         raise ParameterError(
             f"{name} ({p[0]:.6g}, {p[1]:.6g}) is not on the object's boundary (distance {dist:.3g})"
         )

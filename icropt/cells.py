@@ -3,21 +3,27 @@
 For edge ``i`` of ring ``r`` and edge ``j`` of ring ``r2`` the configuration
 cell is ``[arc_i, arc_{i+1}] x [arc2_j, arc2_{j+1}]`` (arc length of finger 1 by
 arc length of finger 2). Its graspable piece G_ij is the cell cut by at most
-two lines (paper, section III-A). We keep each piece in the cell's local
+two lines (paper, section III-A). We keep a piece in the cell's local
 coordinates ``(s, s2) = (u - arc_i, u2 - arc2_j)`` as two half-planes
 
 * ``lower``: ``A s + B s2 + C >= 0`` with ``A, B > 0`` -- seen from a rectangle
   inside the cell it constrains only the rectangle's lower-left corner;
 * ``upper``: ``A s + B s2 + C >= 0`` with ``A, B < 0`` -- it constrains only
-  the upper-right corner (DESIGN facts 2-3),
+  the upper-right corner (``docs/algorithms.md``, section 1),
 
-and a label: the piece is ``FULL`` when the whole cell is graspable (fact 4)
-and ``PARTIAL`` otherwise. Cells whose piece is empty are not stored.
+and the values of ``min(lower, upper)`` at its four corners.
+
+On smooth, finely tessellated objects almost every non-empty cell is *full*
+(the piece is the whole cell, with a margin). Those cells are kept as *runs*:
+``(i, j0, j1)``, the full cells ``(i, j0) .. (i, j1)`` of one column, with no
+floating-point data at all. Every other non-empty cell is an *explicit* piece
+with its half-planes and corner values. So memory and most of the work grow
+with G's boundary, not with its area.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -33,35 +39,46 @@ __all__ = [
     "graspable_cells",
     "candidate_pairs",
     "count_candidate_pairs",
+    "half_planes",
     "piece_polygons",
+    "piece_extremes",
 ]
 
 MODES = ("both", "squeeze", "stretch")
 #: Candidate edge pairs processed at a time (bounds memory, keeps arrays in cache).
-BLOCK_PAIRS = 1 << 17
+BLOCK_PAIRS = 1 << 14
 FULL, PARTIAL = 2, 1
+#: Corner order of :attr:`CellSet.corners`.
+LL, LR, UL, UR = 0, 1, 2, 3
 
 
 @dataclass(frozen=True, eq=False)
 class CellSet:
-    """Non-empty graspable pieces of one ring pair, as parallel arrays.
+    """Non-empty graspable pieces of one ring pair: explicit pieces and runs of full cells.
 
     Attributes
     ----------
     ring1, ring2 : Ring
         The rings of finger 1 (u axis) and finger 2 (u2 axis).
     i, j : (k,) ndarray of int
-        Edge indices of each non-empty piece.
+        Edge indices of each explicit piece, sorted by (i, j).
     lower, upper : (k, 3) ndarray
         Half-planes ``(A, B, C)`` in local cell coordinates (module docstring).
     kind : (k,) ndarray of int8
         +1 for squeezing pieces, -1 for stretching ones.
     label : (k,) ndarray of int8
-        :data:`FULL` or :data:`PARTIAL`.
+        :data:`FULL` when the piece holds its whole cell (within ``tol``),
+        else :data:`PARTIAL`.
     corners : (k, 4) ndarray
         ``min(lower, upper)`` at the cell's corners, in the order lower-left,
         lower-right, upper-left, upper-right: a corner lies in the piece when
-        its value is >= ``-tol``.
+        its value is >= ``-tol``, strictly inside when > ``tol``.
+    run_i, run_j0, run_j1 : (r,) ndarray of int
+        Runs of *strictly* full cells (every corner value > ``tol``): cells
+        ``(run_i, run_j0) .. (run_i, run_j1)``, sorted by (i, j0); adjacent
+        runs of one column may follow each other.
+    run_kind : (r,) ndarray of int8
+        Squeeze (+1) or stretch (-1), the same along a run.
     tol : float
         Length tolerance used for the labels (relative to the object's size).
     alpha : float
@@ -79,6 +96,10 @@ class CellSet:
     kind: np.ndarray = field(repr=False)
     label: np.ndarray = field(repr=False)
     corners: np.ndarray = field(repr=False)
+    run_i: np.ndarray = field(repr=False)
+    run_j0: np.ndarray = field(repr=False)
+    run_j1: np.ndarray = field(repr=False)
+    run_kind: np.ndarray = field(repr=False)
     tol: float = 0.0
     alpha: float = 0.0
     mode: str = "both"
@@ -88,13 +109,62 @@ class CellSet:
         """Whether both fingers are on the same ring."""
         return self.ring1 is self.ring2
 
-    def __len__(self) -> int:
+    @property
+    def n_explicit(self) -> int:
+        """Number of explicit pieces."""
         return int(self.i.shape[0])
 
     @property
+    def n_full_runs(self) -> int:
+        """Number of full runs."""
+        return int(self.run_i.shape[0])
+
+    def __len__(self) -> int:
+        """Number of non-empty pieces (explicit ones plus the full cells of the runs)."""
+        return self.n_explicit + int(np.sum(self.run_j1 - self.run_j0 + 1))
+
+    @property
     def sizes(self) -> tuple[np.ndarray, np.ndarray]:
-        """Edge lengths ``(l1, l2)`` of each piece's cell."""
+        """Edge lengths ``(l1, l2)`` of each explicit piece's cell."""
         return self.ring1.edge_lengths[self.i], self.ring2.edge_lengths[self.j]
+
+    def expanded(self) -> CellSet:
+        """The same pieces with every full cell made explicit (no runs).
+
+        Meant for small inputs (tests, references, pictures): it takes memory
+        and time in proportion to the number of pieces, not to G's boundary.
+        """
+        if self.n_full_runs == 0:
+            return self
+        counts = self.run_j1 - self.run_j0 + 1
+        fi = np.repeat(self.run_i, counts)
+        offs = np.arange(fi.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
+        fj = np.repeat(self.run_j0, counts) + offs
+        fk = np.repeat(self.run_kind, counts)
+        tables = _tables(self.ring1, self.ring2, self.alpha)
+        g1, g2 = half_planes(*tables, fi, fj)
+        sq = fk > 0
+        lo = np.where(sq[:, None], np.column_stack(g1), -np.column_stack(g2))
+        up = np.where(sq[:, None], np.column_stack(g2), -np.column_stack(g1))
+        corners = _corner_values(self.ring1, self.ring2, fi, fj, lo, up)
+        i = np.concatenate([self.i, fi])
+        j = np.concatenate([self.j, fj])
+        order = np.argsort(i.astype(np.int64) * self.ring2.n + j, kind="stable")
+        empty = np.zeros(0, dtype=np.int64)
+        return replace(
+            self,
+            i=i[order],
+            j=j[order],
+            lower=np.vstack([self.lower, lo])[order],
+            upper=np.vstack([self.upper, up])[order],
+            kind=np.concatenate([self.kind, fk])[order],
+            label=np.concatenate([self.label, np.full(fi.shape, FULL, dtype=np.int8)])[order],
+            corners=np.vstack([self.corners, corners])[order],
+            run_i=empty,
+            run_j0=empty,
+            run_j1=empty,
+            run_kind=np.zeros(0, dtype=np.int8),
+        )
 
 
 def _angles(v: np.ndarray) -> np.ndarray:
@@ -115,6 +185,8 @@ def _windows(ring1: Ring, ring2: Ring, alpha: float):
     lo = np.searchsorted(ext, th1 - width, side="left")
     hi = np.searchsorted(ext, th1 + width, side="right")
     hi = np.minimum(hi, lo + n2)
+    if ring1.blocked.any():
+        hi = np.where(ring1.blocked, lo, hi)
     return idx, lo, hi
 
 
@@ -132,13 +204,14 @@ def count_candidate_pairs(ring1: Ring, ring2: Ring, alpha: float) -> int:
 
 
 def candidate_pairs(
-    ring1: Ring, ring2: Ring, alpha: float, edges: slice | None = None
+    ring1: Ring, ring2: Ring, alpha: float, edges: slice | None = None, windows=None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Edge pairs whose friction cones can oppose each other.
 
     G_ij is empty unless the inward normal of edge i and the outward normal
     of edge j are less than ``2 alpha`` apart (paper, section III-A). Sorting
     the normals by angle gives, for every i, a circular window of such j.
+    Blocked edges (outside the allowed boundary) take part in no pair.
 
     Parameters
     ----------
@@ -147,6 +220,8 @@ def candidate_pairs(
         Friction half-angle in radians.
     edges : slice, optional
         Only the edges ``i`` of ring1 in this range.
+    windows : tuple, optional
+        The result of the windows computation, when already made.
 
     Returns
     -------
@@ -157,7 +232,7 @@ def candidate_pairs(
     -----
     O(n log n' + k) time for k candidate pairs.
     """
-    idx, lo, hi = _windows(ring1, ring2, alpha)
+    idx, lo, hi = _windows(ring1, ring2, alpha) if windows is None else windows
     first = 0
     if edges is not None:
         first = edges.indices(lo.shape[0])[0]
@@ -170,50 +245,22 @@ def candidate_pairs(
     # chord test |n_i - m_j| < 2 sin(gap / 2), accurate even for tiny angles
     # (a cosine test would round cos(2 alpha) to 1 below alpha ~ 1e-8)
     gap = min(2 * alpha - CONE_OVERLAP_ATOL, np.pi)
-    chord = np.hypot(*(ring1.normals[ii] + ring2.normals[jj]).T)
-    keep = chord < 2 * np.sin(gap / 2) if gap > 0 else np.zeros(ii.shape, dtype=bool)
+    n1, n2 = ring1.normals, ring2.normals
+    cx = n1[ii, 0] + n2[jj, 0]
+    cy = n1[ii, 1] + n2[jj, 1]
+    if gap > 0:
+        keep = cx * cx + cy * cy < (2 * np.sin(gap / 2)) ** 2
+    else:
+        keep = np.zeros(ii.shape, dtype=bool)
     if ring1 is ring2:
         keep &= ii != jj
+    if ring2.blocked.any():
+        keep &= ~ring2.blocked[jj]
     return ii[keep], jj[keep]
 
 
-def _cross(ax, ay, bx, by):
-    return ax * by - ay * bx
-
-
-def _clip(poly: np.ndarray, count: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Clip convex polygons by half-planes ``h[:, 0] x + h[:, 1] y + h[:, 2] >= 0``.
-
-    Sutherland-Hodgman, vectorised over the polygons; ``poly`` is (k, m, 2)
-    with ``count`` valid vertices per row. Returns (k, m + 1, 2) and counts.
-    """
-    k, m, _ = poly.shape
-    rows = np.arange(k)
-    out = np.empty((k, 2 * m, 2))
-    ok = np.zeros((k, 2 * m), dtype=bool)
-    g = h[:, 0:1] * poly[..., 0] + h[:, 1:2] * poly[..., 1] + h[:, 2:3]
-    for a in range(m):
-        live = a < count
-        b = np.where(a + 1 < count, a + 1, 0)
-        va, vb = poly[:, a], poly[rows, b]
-        ga, gb = g[:, a], g[rows, b]
-        ina, inb = ga >= 0, gb >= 0
-        out[:, 2 * a] = va
-        ok[:, 2 * a] = live & ina
-        with np.errstate(invalid="ignore", divide="ignore"):
-            t = np.nan_to_num(ga / (ga - gb), nan=0.0, posinf=0.0, neginf=0.0)
-        out[:, 2 * a + 1] = va + t[:, None] * (vb - va)
-        ok[:, 2 * a + 1] = live & (ina != inb)
-    order = np.argsort(~ok, axis=1, kind="stable")[:, : m + 1]
-    res = np.take_along_axis(out, order[..., None], axis=1)
-    cnt = ok.sum(axis=1)
-    pad = np.arange(m + 1)[None, :] >= cnt[:, None]
-    res = np.where(pad[..., None], res[:, :1], res)
-    return res, np.minimum(cnt, m + 1)
-
-
 def _edge_table(ring: Ring, alpha: float, outward: bool) -> np.ndarray:
-    """Per-edge columns used by :func:`_half_planes`, one contiguous row each.
+    """Per-edge columns used by :func:`half_planes`, one contiguous row each.
 
     Rows: normal (x, y), normal turned by -alpha (x, y), turned by +alpha
     (x, y), tangent (x, y), start vertex (x, y). The normal is the inward one,
@@ -240,7 +287,11 @@ def _edge_table(ring: Ring, alpha: float, outward: bool) -> np.ndarray:
     )
 
 
-def _half_planes(table1: np.ndarray, table2: np.ndarray, i: np.ndarray, j: np.ndarray):
+def _tables(ring1: Ring, ring2: Ring, alpha: float):
+    return _edge_table(ring1, alpha, outward=False), _edge_table(ring2, alpha, outward=True)
+
+
+def half_planes(table1: np.ndarray, table2: np.ndarray, i: np.ndarray, j: np.ndarray):
     """The two lines bounding the double cone of ``C_i cap -C'_j``, in (s, s2).
 
     With ``m = -n'_j`` at angle ``delta`` from ``n_i`` (|delta| < 2 alpha), the
@@ -249,7 +300,7 @@ def _half_planes(table1: np.ndarray, table2: np.ndarray, i: np.ndarray, j: np.nd
     ``+alpha``). Returns ``g1 = cross(b1, d)`` and ``g2 = cross(d, b2)`` as
     coefficient triples ``(A, B, C)`` of ``A s + B s2 + C`` for
     ``d(s, s2) = D + s2 t2 - s t1``; squeezing grasps have both positive.
-    ``table1`` and ``table2`` are the rings' :func:`_edge_table` (inward for
+    ``table1`` and ``table2`` are the rings' edge tables (inward normals for
     the first ring, outward for the second).
     """
     e1 = table1[:, i]
@@ -297,43 +348,64 @@ def _depth(lo, up, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
     return best
 
 
-def _pieces(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float):
-    """Non-empty pieces among candidate pairs: ``(ij, kind, lower, upper)``."""
-    g1, g2 = _half_planes(*tables, i, j)
+def _corner_values(ring1: Ring, ring2: Ring, i, j, lower, upper) -> np.ndarray:
     l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
-    # squeezing half-planes: g1 is the lower one (its A = b1 . n_i and
-    # B = b1 . (-n'_j) are >= cos(alpha) > 0 because b1 lies in both cones)
-    # and g2 the upper one; the stretching ones are their negatives with the
-    # roles swapped: lower = -upper_squeeze, upper = -lower_squeeze
-    lo, up = g1, g2
-    lo_ur = lo[0] * l1 + lo[1] * l2 + lo[2]  # lower line at the upper-right corner
-    up_ur = up[0] * l1 + up[1] * l2 + up[2]
+    zero = np.zeros_like(l1)
+    lo_t, up_t = lower.T, upper.T
+    return np.column_stack(
+        [
+            np.minimum(_eval(lo_t, s_, s2_), _eval(up_t, s_, s2_))
+            for s_, s2_ in ((zero, zero), (l1, zero), (zero, l2), (l1, l2))
+        ]
+    )
+
+
+def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float):
+    """Pieces among one block of candidate pairs (sorted by i).
+
+    Returns the explicit pieces ``(i, j, kind, lower, upper)`` and the strictly
+    full cells ``(i, j, kind)``, both sorted by (i, j).
+    """
+    g1, g2 = half_planes(*tables, i, j)
+    l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
+    # squeezing: lower = g1 (increasing in s and s2), upper = g2 (decreasing);
+    # stretching: lower = -g2, upper = -g1. Their values at the cell's corners:
+    lo_ll = g1[2]
+    lo_ur = g1[0] * l1 + g1[1] * l2 + g1[2]
+    up_ll = g2[2]
+    up_ur = g2[0] * l1 + g2[1] * l2 + g2[2]
+    full = np.zeros(i.shape, dtype=bool)
+    fkind = np.zeros(i.shape, dtype=np.int8)
+    cand = np.zeros(i.shape, dtype=bool)
+    for kind in kinds:
+        if kind == 1:
+            strict = (lo_ll > tol) & (up_ur > tol)
+            maybe = (lo_ur > tol) & (up_ll > tol)
+        else:
+            strict = (-up_ll > tol) & (-lo_ur > tol)
+            maybe = (-up_ur > tol) & (-lo_ll > tol)
+        strict &= ~full
+        fkind = np.where(strict, np.int8(kind), fkind)
+        full |= strict
+        cand |= maybe
+    cand &= ~full
+    sel = np.flatnonzero(cand)
     found = []
     for kind in kinds:
-        # cheap necessary test: the lower line admits the cell's upper-right
-        # corner and the upper line its lower-left corner
         if kind == 1:
-            sel = np.flatnonzero((lo_ur > tol) & (up[2] > tol))
-            los = tuple(x[sel] for x in lo)
-            ups = tuple(x[sel] for x in up)
+            los = tuple(x[sel] for x in g1)
+            ups = tuple(x[sel] for x in g2)
         else:
-            sel = np.flatnonzero((-up_ur > tol) & (-lo[2] > tol))
-            los = tuple(-x[sel] for x in up)
-            ups = tuple(-x[sel] for x in lo)
+            los = tuple(-x[sel] for x in g2)
+            ups = tuple(-x[sel] for x in g1)
         depth = _depth(los, ups, l1[sel], l2[sel])
         keep = depth > tol
         found.append((sel[keep], kind, los, ups, keep, depth[keep]))
-    parts = [np.concatenate(x) for x in zip(*[
-        (
-            sel,
-            np.full(sel.shape, kind, dtype=np.int8),
-            np.column_stack([x[keep] for x in los]),
-            np.column_stack([x[keep] for x in ups]),
-            depth,
-        )
-        for sel, kind, los, ups, keep, depth in found
-    ], strict=True)]  # fmt: skip
-    pick, kind, lower, upper, depth = parts
+    pick = np.concatenate([f[0] for f in found])
+    kind = np.concatenate([np.full(f[0].shape, f[1], dtype=np.int8) for f in found])
+    lower = np.vstack([np.column_stack([x[f[4]] for x in f[2]]) for f in found])
+    upper = np.vstack([np.column_stack([x[f[4]] for x in f[3]]) for f in found])
+    depth = np.concatenate([f[5] for f in found])
     if len(found) > 1:
         # a valid object's cell meets only one half of the double cone (its
         # edges do not cross); should rounding give both, keep the deeper piece
@@ -342,7 +414,34 @@ def _pieces(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float):
         first = np.ones(pick.shape, dtype=bool)
         first[1:] = pick[1:] != pick[:-1]
         pick, kind, lower, upper = pick[first], kind[first], lower[first], upper[first]
-    return np.column_stack([i[pick], j[pick]]), kind, lower, upper
+    n2 = ring2.n
+    # sort both by (i, j); the candidates run by i already, in angle order of
+    # j, which is index order on convex stretches: a stable sort is cheap
+    key = i[pick].astype(np.int64) * n2 + j[pick]
+    order = np.argsort(key, kind="stable")
+    explicit = (i[pick][order], j[pick][order], kind[order], lower[order], upper[order])
+    fsel = np.flatnonzero(full)
+    fkey = i[fsel].astype(np.int64) * n2 + j[fsel]
+    forder = np.argsort(fkey, kind="stable")
+    fsel = fsel[forder]
+    return explicit, (i[fsel], j[fsel], fkind[fsel])
+
+
+def _runs(fi: np.ndarray, fj: np.ndarray, fk: np.ndarray):
+    """Runs of consecutive rows among full cells sorted by (i, j)."""
+    if fi.shape[0] == 0:
+        z = np.zeros(0, dtype=np.int64)
+        return z, z, z, np.zeros(0, dtype=np.int8)
+    brk = np.ones(fi.shape[0], dtype=bool)
+    brk[1:] = (fi[1:] != fi[:-1]) | (fj[1:] != fj[:-1] + 1) | (fk[1:] != fk[:-1])
+    starts = np.flatnonzero(brk)
+    ends = np.append(starts[1:], fi.shape[0]) - 1
+    return (
+        fi[starts].astype(np.int64),
+        fj[starts].astype(np.int64),
+        fj[ends].astype(np.int64),
+        fk[starts],
+    )
 
 
 def graspable_cells(
@@ -368,11 +467,13 @@ def graspable_cells(
     Notes
     -----
     O(n log n' + k) for k candidate pairs (at most n n'), every step
-    vectorised over the pairs. Each piece is exact: the cell cut by the two
-    lines of the double cone ``C_i cap -C'_j`` (Nguyen's condition), never
-    sampled. A cell meets both the squeezing and the stretching half of the
-    double cone only where its two edges cross, which a valid object rules
-    out, so each piece is one convex polygon of at most six vertices.
+    vectorised over blocks of :data:`BLOCK_PAIRS` pairs; memory in
+    proportion to the explicit pieces and runs kept, not to k. Each piece is
+    exact: the cell cut by the two lines of the double cone
+    ``C_i cap -C'_j`` (Nguyen's condition), never sampled. A cell meets both
+    the squeezing and the stretching half of the double cone only where its
+    two edges cross, which a valid object rules out, so each piece is one
+    convex polygon of at most six vertices.
 
     References
     ----------
@@ -385,42 +486,33 @@ def graspable_cells(
     ring1, ring2 = obj.rings[r1], obj.rings[r2]
     tol = CORNER_RTOL * obj.scale
     kinds = [k for k in (1, -1) if mode == "both" or (k == 1) == (mode == "squeeze")]
-    blocks: tuple[list, list, list, list] = ([], [], [], [])
+    ex: list[tuple] = []
+    fu: list[tuple] = []
     if alpha > 0:
-        _, lo, hi = _windows(ring1, ring2, alpha)
-        # per-edge data, made once for all blocks
-        tables = (
-            _edge_table(ring1, alpha, outward=False),
-            _edge_table(ring2, alpha, outward=True),
-        )
+        windows = _windows(ring1, ring2, alpha)
+        _, lo, hi = windows
+        tables = _tables(ring1, ring2, alpha)
         cum = np.concatenate([[0], np.cumsum(hi - lo)])
-        # blocks of edges with about BLOCK_PAIRS candidate pairs each
+        # blocks of whole edges with about BLOCK_PAIRS candidate pairs each
         cuts = np.unique(np.searchsorted(cum, np.arange(0, cum[-1], BLOCK_PAIRS), side="right") - 1)
         cuts = np.concatenate([cuts, [ring1.n]])
         for e0, e1 in zip(cuts[:-1], cuts[1:], strict=True):
-            i, j = candidate_pairs(ring1, ring2, alpha, slice(int(e0), int(e1)))
-            ij, kind, lower, upper = _pieces(ring1, ring2, tables, i, j, kinds, tol)
-            for store, part in zip(blocks, (ij, kind, lower, upper), strict=True):
-                store.append(part)
-    if len(blocks[1]) == 0:
-        empty = np.zeros((0, 3))
-        ij, kind, lower, upper = np.zeros((0, 2), dtype=np.intp), np.zeros(0, np.int8), empty, empty
+            i, j = candidate_pairs(ring1, ring2, alpha, slice(int(e0), int(e1)), windows)
+            if i.shape[0] == 0:
+                continue
+            explicit, full = _block(ring1, ring2, tables, i, j, kinds, tol)
+            ex.append(explicit)
+            fu.append(_runs(*full))
+    if ex:
+        i, j, kind, lower, upper = (np.concatenate(x) for x in zip(*ex, strict=True))
+        run_i, run_j0, run_j1, run_kind = (np.concatenate(x) for x in zip(*fu, strict=True))
     else:
-        ij = np.concatenate(blocks[0])
-        kind, lower, upper = (np.concatenate(x) for x in blocks[1:])
-    # sorted by (i, j): i runs in order already, so the stable sort is cheap
-    order = np.argsort(ij[:, 0].astype(np.int64) * ring2.n + ij[:, 1], kind="stable")
-    ij, kind, lower, upper = ij[order], kind[order], lower[order], upper[order]
-    i, j = ij[:, 0], ij[:, 1]
-    l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
-    zero = np.zeros_like(l1)
-    lo_t, up_t = lower.T, upper.T
-    corners = np.column_stack(
-        [
-            np.minimum(_eval(lo_t, s_, s2_), _eval(up_t, s_, s2_))
-            for s_, s2_ in ((zero, zero), (l1, zero), (zero, l2), (l1, l2))
-        ]
-    )
+        z = np.zeros(0, dtype=np.int64)
+        i, j, kind = z, z, np.zeros(0, dtype=np.int8)
+        lower = upper = np.zeros((0, 3))
+        run_i, run_j0, run_j1, run_kind = z, z, z, np.zeros(0, dtype=np.int8)
+    i, j = i.astype(np.int64), j.astype(np.int64)
+    corners = _corner_values(ring1, ring2, i, j, lower, upper)
     label = np.where(np.all(corners >= -tol, axis=1), FULL, PARTIAL).astype(np.int8)
     return CellSet(
         ring1=ring1,
@@ -432,19 +524,149 @@ def graspable_cells(
         kind=kind,
         label=label,
         corners=corners,
+        run_i=run_i,
+        run_j0=run_j0,
+        run_j1=run_j1,
+        run_kind=run_kind,
         tol=tol,
         alpha=alpha,
         mode=mode,
     )
 
 
+def _clip(poly: np.ndarray, count: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Clip convex polygons by half-planes ``h[:, 0] x + h[:, 1] y + h[:, 2] >= 0``.
+
+    Sutherland-Hodgman, vectorised over the polygons; ``poly`` is (k, m, 2)
+    with ``count`` valid vertices per row. Returns (k, m + 1, 2) and counts.
+    """
+    k, m, _ = poly.shape
+    rows = np.arange(k)
+    out = np.empty((k, 2 * m, 2))
+    ok = np.zeros((k, 2 * m), dtype=bool)
+    g = h[:, 0:1] * poly[..., 0] + h[:, 1:2] * poly[..., 1] + h[:, 2:3]
+    for a in range(m):
+        live = a < count
+        b = np.where(a + 1 < count, a + 1, 0)
+        va, vb = poly[:, a], poly[rows, b]
+        ga, gb = g[:, a], g[rows, b]
+        ina, inb = ga >= 0, gb >= 0
+        out[:, 2 * a] = va
+        ok[:, 2 * a] = live & ina
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t = np.nan_to_num(ga / (ga - gb), nan=0.0, posinf=0.0, neginf=0.0)
+        out[:, 2 * a + 1] = va + t[:, None] * (vb - va)
+        ok[:, 2 * a + 1] = live & (ina != inb)
+    order = np.argsort(~ok, axis=1, kind="stable")[:, : m + 1]
+    res = np.take_along_axis(out, order[..., None], axis=1)
+    cnt = ok.sum(axis=1)
+    pad = np.arange(m + 1)[None, :] >= cnt[:, None]
+    res = np.where(pad[..., None], res[:, :1], res)
+    return res, np.minimum(cnt, m + 1)
+
+
+def local_polygons(
+    l1: np.ndarray, l2: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices of pieces in their cells' local coordinates.
+
+    Parameters
+    ----------
+    l1, l2 : (k,) ndarray
+        Cell sizes.
+    lower, upper : (k, 3) ndarray
+        The pieces' half-planes.
+
+    Returns
+    -------
+    polygons : (k, 6, 2) ndarray
+        Counter-clockwise vertices; rows past ``counts`` repeat the first one.
+    counts : (k,) ndarray of int
+    """
+    k = l1.shape[0]
+    box = np.zeros((k, 4, 2))
+    box[:, 1, 0] = l1
+    box[:, 2, 0] = l1
+    box[:, 2, 1] = l2
+    box[:, 3, 1] = l2
+    poly, cnt = _clip(box, np.full(k, 4), lower)
+    poly, cnt = _clip(poly, cnt, upper)
+    return poly[:, :6].copy(), np.minimum(cnt, 6)
+
+
+def piece_extremes(
+    l1: np.ndarray, l2: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float
+) -> np.ndarray:
+    """Extremes of ``s2 - s`` and ``s + s2`` over pieces, in their cells' local coordinates.
+
+    Parameters
+    ----------
+    l1, l2 : (k,) ndarray
+        Cell sizes.
+    lower, upper : (k, 3) ndarray
+        The pieces' half-planes.
+    tol : float
+        Points within ``tol`` of a half-plane count as inside it.
+
+    Returns
+    -------
+    (k, 4) ndarray
+        max ``s2 - s``, min ``s2 - s``, max ``s + s2``, min ``s + s2``.
+
+    Notes
+    -----
+    O(k): a linear function is extreme at a vertex of the piece, and every
+    vertex is a box corner, a line's crossing of a box edge, or the two lines'
+    crossing: 13 candidates per piece, the feasible ones compared. Rounding
+    can only add candidates just outside, so the extremes never shrink.
+    """
+    k = l1.shape[0]
+    zero = np.zeros(k)
+    xs = [zero, l1, zero, l1]
+    ys = [zero, zero, l2, l2]
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        for h in (lower, upper):
+            A, B, C = h[:, 0], h[:, 1], h[:, 2]
+            for edge in (zero, l2):  # horizontal box edges
+                xs.append(-(B * edge + C) / A)
+                ys.append(edge)
+            for edge in (zero, l1):  # vertical box edges
+                xs.append(edge)
+                ys.append(-(A * edge + C) / B)
+        (A1, B1, C1), (A2, B2, C2) = lower.T, upper.T
+        det = A1 * B2 - A2 * B1
+        xs.append((B1 * C2 - B2 * C1) / det)
+        ys.append((A2 * C1 - A1 * C2) / det)
+    x = np.column_stack(xs)
+    y = np.column_stack(ys)
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = np.where(ok, x, 0.0), np.where(ok, y, 0.0)
+    ok &= (x >= -tol) & (x <= l1[:, None] + tol) & (y >= -tol) & (y <= l2[:, None] + tol)
+    for h in (lower, upper):
+        ok &= h[:, 0:1] * x + h[:, 1:2] * y + h[:, 2:3] >= -tol
+    d = y - x
+    t = x + y
+    out = np.column_stack(
+        [
+            np.where(ok, d, -np.inf).max(axis=1),
+            np.where(ok, d, np.inf).min(axis=1),
+            np.where(ok, t, -np.inf).max(axis=1),
+            np.where(ok, t, np.inf).min(axis=1),
+        ]
+    )
+    # a piece too thin for any candidate to pass: fall back on its cell's box
+    box = np.column_stack([l2, -l1, l1 + l2, zero])
+    return np.where(np.isfinite(out), out, box)
+
+
 def piece_polygons(cells: CellSet) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices of every piece, in global ``(u, u2)`` coordinates.
+    """Vertices of every explicit piece, in global ``(u, u2)`` arc-length coordinates.
 
     Parameters
     ----------
     cells : CellSet
-        The pieces of one ring pair.
+        The pieces of one ring pair (use :meth:`CellSet.expanded` to include
+        the full cells of its runs).
 
     Returns
     -------
@@ -458,15 +680,7 @@ def piece_polygons(cells: CellSet) -> tuple[np.ndarray, np.ndarray]:
     vectorised over the pieces).
     """
     l1, l2 = cells.sizes
-    k = len(cells)
-    box = np.zeros((k, 4, 2))
-    box[:, 1, 0] = l1
-    box[:, 2, 0] = l1
-    box[:, 2, 1] = l2
-    box[:, 3, 1] = l2
-    poly, cnt = _clip(box, np.full(k, 4), cells.lower)
-    poly, cnt = _clip(poly, cnt, cells.upper)
-    poly = poly[:, :6].copy()
+    poly, cnt = local_polygons(l1, l2, cells.lower, cells.upper)
     poly[..., 0] += cells.ring1.arc[cells.i][:, None]
     poly[..., 1] += cells.ring2.arc[cells.j][:, None]
-    return poly, np.minimum(cnt, 6)
+    return poly, cnt

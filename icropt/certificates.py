@@ -76,8 +76,11 @@ def range_constraints(
     cc, rr = np.meshgrid(cols, rows, indexing="ij")
     cc, rr = cc.ravel(), rr.ravel()
     idx = sp.lookup(cc, rr)
-    if np.any(idx < 0):
+    full = sp.full_at(cc, rr)
+    if np.any((idx < 0) & ~full):
         return None
+    # full cells hold their whole box: only the explicit pieces constrain
+    cc, rr, idx = cc[idx >= 0], rr[idx >= 0], idx[idx >= 0]
     ca, cb = sp.col_arc, sp.row_arc
     if rect is not None and rect[2] > rect[0] and rect[3] > rect[1]:
         ox, oy = float(rect[0]), float(rect[1])

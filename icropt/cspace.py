@@ -10,9 +10,12 @@ III-B):
   ``u' - u = kL``, so every rectangle in G has a copy (up to swapping the
   fingers and shifting both by a period) in the band ``0 < u' - u < L`` with
   ``u`` in ``[0, 2L]``: cells ``(c, r)`` with ``c < r < c + n``, half of the
-  extended grid.
+  extended grid. The band also holds a copy of every rectangle's mirror image
+  (the fingers swapped), so nothing is lost by searching it alone.
 
-Extended column ``c`` is edge ``c mod n``, shifted by ``(c // n) L``.
+Extended column ``c`` is edge ``c mod n``, shifted by ``(c // n) L``. Explicit
+pieces and runs of full cells are laid out separately; neither copies any
+floating-point data (each laid item points at its source in the cell set).
 :func:`graspable_set_geometry` merges the pieces of the fundamental domain
 into one shapely geometry, so that regions run across vertices.
 """
@@ -25,7 +28,7 @@ from functools import cached_property
 import numpy as np
 import shapely
 
-from .cells import FULL, CellSet, piece_polygons
+from .cells import FULL, CellSet, piece_extremes, piece_polygons
 
 __all__ = ["ConfigurationSpace", "configuration_space", "graspable_set_geometry"]
 
@@ -45,13 +48,14 @@ class ConfigurationSpace:
     row_arc : (nrows + 1,) ndarray
         Arc length of finger 2 at each extended row boundary.
     col, row : (m,) ndarray of int
-        Extended column and row of each laid piece, sorted by (col, row).
+        Extended column and row of each laid explicit piece, sorted by (col, row).
     src : (m,) ndarray of int
-        Index of each laid piece in ``cells``; the pieces' data stays there
-        (read it with :meth:`lower_of`, :meth:`upper_of`, :meth:`corner_in`)
-        so that laying out copies moves no floating-point data.
-    transposed : bool
-        Whether the axes are swapped (finger 2 along the columns).
+        Index of each laid explicit piece in ``cells``.
+    run_col, run_r0, run_r1 : (q,) ndarray of int
+        Laid runs of full cells: column ``run_col``, rows ``run_r0 .. run_r1``,
+        sorted by (col, r0).
+    run_src : (q,) ndarray of int
+        Index of each laid run in ``cells``' runs.
     """
 
     cells: CellSet
@@ -62,10 +66,19 @@ class ConfigurationSpace:
     col: np.ndarray = field(repr=False)
     row: np.ndarray = field(repr=False)
     src: np.ndarray = field(repr=False)
-    transposed: bool = False
+    run_col: np.ndarray = field(repr=False)
+    run_r0: np.ndarray = field(repr=False)
+    run_r1: np.ndarray = field(repr=False)
+    run_src: np.ndarray = field(repr=False)
 
     def __len__(self) -> int:
+        """Number of laid explicit pieces."""
         return int(self.col.shape[0])
+
+    @property
+    def n_laid(self) -> int:
+        """Number of laid non-empty cells (explicit pieces and full cells)."""
+        return len(self) + int(np.sum(self.run_r1 - self.run_r0 + 1))
 
     @property
     def tol(self) -> float:
@@ -74,84 +87,111 @@ class ConfigurationSpace:
 
     @property
     def widths(self) -> np.ndarray:
-        """Width of each laid piece's cell along the columns."""
+        """Width of each laid explicit piece's cell along the columns."""
         return self.col_arc[self.col + 1] - self.col_arc[self.col]
 
     @property
     def heights(self) -> np.ndarray:
-        """Height of each laid piece's cell along the rows."""
+        """Height of each laid explicit piece's cell along the rows."""
         return self.row_arc[self.row + 1] - self.row_arc[self.row]
 
     def lower_of(self, idx: np.ndarray) -> np.ndarray:
-        """Lower half-planes ``(A, B, C)`` of the laid pieces ``idx``, (k, 3)."""
-        h = self.cells.lower[self.src[idx]]
-        return h[:, [1, 0, 2]] if self.transposed else h
+        """Lower half-planes ``(A, B, C)`` of the laid explicit pieces ``idx``, (k, 3)."""
+        return self.cells.lower[self.src[idx]]
 
     def upper_of(self, idx: np.ndarray) -> np.ndarray:
-        """Upper half-planes ``(A, B, C)`` of the laid pieces ``idx``, (k, 3)."""
-        h = self.cells.upper[self.src[idx]]
-        return h[:, [1, 0, 2]] if self.transposed else h
+        """Upper half-planes ``(A, B, C)`` of the laid explicit pieces ``idx``, (k, 3)."""
+        return self.cells.upper[self.src[idx]]
 
     def corner_in(self, corner: int, strict: bool = False) -> np.ndarray:
-        """Whether each laid piece contains its cell's given corner, (m,) bool.
+        """Whether each laid explicit piece contains its cell's given corner, (m,) bool.
 
         ``corner`` is 0, 1, 2, 3 for lower-left, lower-right, upper-left,
         upper-right; closed with tolerance ``tol``, or strictly (beyond ``tol``).
         """
-        if self.transposed:
-            corner = (0, 2, 1, 3)[corner]
         values = self.cells.corners[:, corner]
         inside = values > self.tol if strict else values >= -self.tol
         return inside[self.src]
 
-    @cached_property
-    def lower(self) -> np.ndarray:
-        """Lower half-planes of all laid pieces, (m, 3) (a copy, made on first use)."""
-        return self.lower_of(np.arange(len(self)))
-
-    @cached_property
-    def upper(self) -> np.ndarray:
-        """Upper half-planes of all laid pieces, (m, 3) (a copy, made on first use)."""
-        return self.upper_of(np.arange(len(self)))
-
-    @cached_property
-    def corners(self) -> np.ndarray:
-        """``min(lower, upper)`` at each laid piece's corners (LL, LR, UL, UR), (m, 4)."""
-        order = [0, 2, 1, 3] if self.transposed else [0, 1, 2, 3]
-        return self.cells.corners[self.src][:, order]
-
     def keys(self) -> np.ndarray:
-        """Sort keys ``col * nrows + row`` (ascending)."""
+        """Sort keys ``col * nrows + row`` of the explicit pieces (ascending)."""
         return self.col.astype(np.int64) * self.nrows + self.row
 
+    @cached_property
+    def _keys(self) -> np.ndarray:
+        return self.keys()
+
+    @cached_property
+    def _run_keys(self) -> np.ndarray:
+        return self.run_col.astype(np.int64) * self.nrows + self.run_r0
+
     def lookup(self, col: np.ndarray, row: np.ndarray) -> np.ndarray:
-        """Index of the piece at extended ``(col, row)``, or -1 where there is none."""
+        """Index of the explicit piece at extended ``(col, row)``, or -1 where there is none."""
         col = np.asarray(col, dtype=np.int64)
         row = np.asarray(row, dtype=np.int64)
         inside = (col >= 0) & (col < self.ncols) & (row >= 0) & (row < self.nrows)
         key = col * self.nrows + row
-        keys = self.keys()
-        pos = np.searchsorted(keys, key)
-        pos = np.minimum(pos, max(len(keys) - 1, 0))
-        found = inside & (len(keys) > 0)
-        if len(keys):
-            found &= keys[pos] == key
-        return np.where(found, pos, -1)
+        keys = self._keys
+        if keys.shape[0] == 0:
+            return np.full(key.shape, -1, dtype=np.int64)
+        pos = np.minimum(np.searchsorted(keys, key), keys.shape[0] - 1)
+        return np.where(inside & (keys[pos] == key), pos, -1)
 
-    def transpose(self) -> ConfigurationSpace:
-        """The same space with the two fingers' axes swapped."""
-        order = np.argsort(self.row * self.ncols + self.col, kind="stable")
-        return ConfigurationSpace(
-            cells=self.cells,
-            ncols=self.nrows,
-            nrows=self.ncols,
-            col_arc=self.row_arc,
-            row_arc=self.col_arc,
-            col=self.row[order],
-            row=self.col[order],
-            src=self.src[order],
-            transposed=not self.transposed,
-        )
+    def full_at(self, col: np.ndarray, row: np.ndarray) -> np.ndarray:
+        """Whether extended ``(col, row)`` is a (strictly) full cell of a run."""
+        col = np.asarray(col, dtype=np.int64)
+        row = np.asarray(row, dtype=np.int64)
+        keys = self._run_keys
+        if keys.shape[0] == 0:
+            return np.zeros(np.broadcast(col, row).shape, dtype=bool)
+        inside = (col >= 0) & (col < self.ncols) & (row >= 0) & (row < self.nrows)
+        pos = np.searchsorted(keys, col * self.nrows + row, side="right") - 1
+        p = np.maximum(pos, 0)
+        return inside & (pos >= 0) & (self.run_col[p] == col) & (self.run_r1[p] >= row)
+
+    def kind_at(self, col: int, row: int) -> int:
+        """Grasp kind (+1 squeeze, -1 stretch) of the non-empty cell ``(col, row)``."""
+        k = int(self.lookup(np.array([col]), np.array([row]))[0])
+        if k >= 0:
+            return int(self.cells.kind[self.src[k]])
+        keys = self._run_keys
+        pos = int(np.searchsorted(keys, col * self.nrows + row, side="right") - 1)
+        return int(self.cells.run_kind[self.run_src[pos]])
+
+    @cached_property
+    def extremes(self) -> np.ndarray:
+        """Extremes of ``y - x`` and ``x + y`` over each laid explicit piece, (m, 4).
+
+        Columns: max ``y - x``, min ``y - x``, max ``x + y``, min ``x + y``, in
+        extended coordinates (the piece polygon's vertices attain them).
+        """
+        c = self.cells
+        l1, l2 = c.sizes
+        step = 1 << 16
+        loc = np.empty((c.n_explicit, 4))
+        for s in range(0, c.n_explicit, step):  # in blocks: 13 candidates per piece
+            e = slice(s, s + step)
+            loc[e] = piece_extremes(l1[e], l2[e], c.lower[e], c.upper[e], c.tol)
+        loc = loc[self.src]
+        x0 = self.col_arc[self.col]
+        y0 = self.row_arc[self.row]
+        return loc + np.column_stack([y0 - x0, y0 - x0, x0 + y0, x0 + y0])
+
+    def occupancy(self) -> np.ndarray:
+        """Dense ``(ncols, nrows)`` int8 grid: 0 empty, 1 explicit piece, 2 full (small spaces)."""
+        grid = np.zeros((self.ncols, self.nrows), dtype=np.int8)
+        grid[self.col, self.row] = 1
+        counts = self.run_r1 - self.run_r0 + 1
+        rc = np.repeat(self.run_col, counts)
+        offs = np.arange(rc.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
+        grid[rc, np.repeat(self.run_r0, counts) + offs] = 2
+        return grid
+
+
+def _arcs(ring, reps: int, count: int) -> np.ndarray:
+    return np.concatenate(
+        [ring.arc[:-1] + q * ring.length for q in range(reps)] + [[reps * ring.length]]
+    )[: count + 1]
 
 
 def configuration_space(cells: CellSet) -> ConfigurationSpace:
@@ -167,7 +207,8 @@ def configuration_space(cells: CellSet) -> ConfigurationSpace:
 
     Notes
     -----
-    O(k log k) for k pieces: each piece is copied to at most four places.
+    O(k log k + r log r) for k explicit pieces and r runs: each is copied to at
+    most six places (one ring) or four (two rings).
 
     References
     ----------
@@ -182,7 +223,9 @@ def configuration_space(cells: CellSet) -> ConfigurationSpace:
         ncols, nrows = 2 * n1, 2 * n2
         shifts = [(k, m) for k in (0, 1) for m in (0, 1)]
     cols, rows, srcs = [], [], []
-    idx = np.arange(len(cells))
+    rcols, r0s, r1s, rsrcs = [], [], [], []
+    idx = np.arange(cells.n_explicit)
+    ridx = np.arange(cells.n_full_runs)
     for k, m in shifts:
         c = cells.i + k * n1
         r = cells.j + m * n2
@@ -192,38 +235,49 @@ def configuration_space(cells: CellSet) -> ConfigurationSpace:
         cols.append(c[keep])
         rows.append(r[keep])
         srcs.append(idx[keep])
+        c = cells.run_i + k * n1
+        lo = cells.run_j0 + m * n2
+        hi = np.minimum(cells.run_j1 + m * n2, nrows - 1)
+        if cells.same_ring:
+            lo = np.maximum(lo, c + 1)
+            hi = np.minimum(hi, c + n1 - 1)
+        keep = (c < ncols) & (lo <= hi)
+        rcols.append(c[keep])
+        r0s.append(lo[keep])
+        r1s.append(hi[keep])
+        rsrcs.append(ridx[keep])
     col = np.concatenate(cols).astype(np.int64)
     row = np.concatenate(rows).astype(np.int64)
     src = np.concatenate(srcs)
     # the pieces are sorted by (i, j), so each copy is a sorted run and the
     # stable (merge) sort only merges a few runs
     order = np.argsort(col * nrows + row, kind="stable")
-    col, row, src = col[order], row[order], src[order]
-    reps1 = ncols // n1 + 1
-    reps2 = nrows // n2 + 1
-    col_arc = np.concatenate(
-        [r1.arc[:-1] + q * r1.length for q in range(reps1)] + [[reps1 * r1.length]]
-    )[: ncols + 1]
-    row_arc = np.concatenate(
-        [r2.arc[:-1] + q * r2.length for q in range(reps2)] + [[reps2 * r2.length]]
-    )[: nrows + 1]
+    run_col = np.concatenate(rcols).astype(np.int64)
+    run_r0 = np.concatenate(r0s).astype(np.int64)
+    run_r1 = np.concatenate(r1s).astype(np.int64)
+    run_src = np.concatenate(rsrcs)
+    rorder = np.argsort(run_col * nrows + run_r0, kind="stable")
     return ConfigurationSpace(
         cells=cells,
         ncols=ncols,
         nrows=nrows,
-        col_arc=col_arc,
-        row_arc=row_arc,
-        col=col,
-        row=row,
-        src=src,
+        col_arc=_arcs(r1, ncols // n1 + 1, ncols),
+        row_arc=_arcs(r2, nrows // n2 + 1, nrows),
+        col=col[order],
+        row=row[order],
+        src=src[order],
+        run_col=run_col[rorder],
+        run_r0=run_r0[rorder],
+        run_r1=run_r1[rorder],
+        run_src=run_src[rorder],
     )
 
 
 def graspable_set_geometry(cells: CellSet):
     """G over the fundamental domain ``[0, L] x [0, L']`` as one shapely geometry.
 
-    Full cells are merged into vertical runs first, then everything is
-    unioned, so that the result is G with its pieces merged across edges.
+    Runs of full cells become boxes, explicit pieces polygons, then everything
+    is unioned, so that the result is G with its pieces merged across edges.
 
     Parameters
     ----------
@@ -236,21 +290,22 @@ def graspable_set_geometry(cells: CellSet):
 
     Notes
     -----
-    O(k log k) for k pieces (shapely's cascaded union).
+    O(k log k) for k explicit pieces and runs (shapely's cascaded union).
     """
     if len(cells) == 0:
         return shapely.GeometryCollection()
-    full = cells.label == FULL
     geoms = []
+    a1, a2 = cells.ring1.arc, cells.ring2.arc
+    if cells.n_full_runs:
+        geoms.append(
+            shapely.box(
+                a1[cells.run_i], a2[cells.run_j0], a1[cells.run_i + 1], a2[cells.run_j1 + 1]
+            )
+        )
+    full = cells.label == FULL
     if np.any(full):
         i, j = cells.i[full], cells.j[full]
-        order = np.lexsort((j, i))
-        i, j = i[order], j[order]
-        brk = np.flatnonzero((np.diff(i) != 0) | (np.diff(j) != 1)) + 1
-        starts = np.concatenate([[0], brk])
-        ends = np.concatenate([brk, [len(i)]]) - 1
-        a1, a2 = cells.ring1.arc, cells.ring2.arc
-        geoms.append(shapely.box(a1[i[starts]], a2[j[starts]], a1[i[starts] + 1], a2[j[ends] + 1]))
+        geoms.append(shapely.box(a1[i], a2[j], a1[i + 1], a2[j + 1]))
     part = ~full
     if np.any(part):
         sub = _subset(cells, part)

@@ -5,23 +5,46 @@ of closed rings, numbered in shapely order (for each polygon its exterior, then
 its holes). Each ring is oriented with the material on its left (exterior
 counter-clockwise, holes clockwise) and its arc length starts at its first
 input coordinate.
+
+Two descriptions of each ring are kept:
+
+* the *path*: the input ring as given (repeated vertices dropped), oriented;
+  results are reported on it, in the input's own vertex numbering;
+* the *solver ring*: the path with exactly collinear consecutive edges merged
+  (within :data:`~icropt.tolerances.COLLINEAR_RTOL`), and possibly split at the
+  ends of allowed boundary intervals (:meth:`GraspObject.restricted`). Its
+  edges are the cells of the configuration space. Arc lengths are the path's,
+  so both descriptions share one parametrisation.
+
+Coordinates are *local*: far from the origin (more than
+:data:`~icropt.tolerances.CENTRE_RATIO` times its size) an object is moved to
+be centred on the origin before anything is computed, so that every predicate
+(orientation, side and cone tests) is as accurate at ``(1e9, 1e9)`` as at
+``(0, 0)``. :attr:`GraspObject.origin` is the translation; results are
+reported back in the input's coordinates.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from shapely.geometry import LineString, MultiPolygon, Polygon
 
 from .errors import GeometryError, ParameterError, TooFewVerticesError
-from .tolerances import DUPLICATE_VERTEX_RTOL, MAX_EXTENT, MIN_SIZE
+from .tolerances import (
+    CENTRE_RATIO,
+    COLLINEAR_RTOL,
+    DUPLICATE_VERTEX_RTOL,
+    MAX_EXTENT,
+    MIN_SIZE,
+)
 
 __all__ = ["Ring", "GraspObject", "grasp_object"]
 
 
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a = np.ascontiguousarray(a, dtype=float)
+def _frozen(a: np.ndarray, dtype=float) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=dtype)
     a.setflags(write=False)
     return a
 
@@ -39,16 +62,30 @@ class Ring:
     kind : {"exterior", "hole"}
         Whether the ring is a polygon's exterior or one of its holes.
     vertices : (n, 2) ndarray
-        Vertices in boundary order; edge ``i`` runs from ``vertices[i]`` to
-        ``vertices[(i + 1) % n]``.
+        Solver vertices in boundary order, in local coordinates (see the module
+        docstring); edge ``i`` runs from ``vertices[i]`` to ``vertices[(i + 1) % n]``.
     edge_lengths : (n,) ndarray
-        Length of each edge.
+        Length of each edge (arc-length difference of its ends).
     arc : (n + 1,) ndarray
         Arc length at each vertex: ``arc[0] == 0`` and ``arc[n] == length``.
     tangents : (n, 2) ndarray
         Unit edge directions.
     normals : (n, 2) ndarray
         Unit inward normals (tangents turned a quarter turn counter-clockwise).
+    blocked : (n,) ndarray of bool
+        Edges no finger may touch (outside the allowed boundary, see
+        :meth:`GraspObject.restricted`); all False by default.
+    path_vertices : (m, 2) ndarray
+        The input ring, oriented, repeated vertices dropped, local coordinates.
+    path_arc : (m + 1,) ndarray
+        Arc length at each path vertex.
+    path_ids : (m,) ndarray of int
+        Input vertex number of each path vertex (0 for the first input coordinate).
+    n_input : int
+        Number of input vertices (the closing repeat of the first not counted).
+    reversed : bool
+        Whether the input ran the other way (the path is then its reverse, from
+        the same first vertex).
     """
 
     index: int
@@ -59,10 +96,16 @@ class Ring:
     arc: np.ndarray = field(repr=False)
     tangents: np.ndarray = field(repr=False)
     normals: np.ndarray = field(repr=False)
+    blocked: np.ndarray = field(repr=False)
+    path_vertices: np.ndarray = field(repr=False)
+    path_arc: np.ndarray = field(repr=False)
+    path_ids: np.ndarray = field(repr=False)
+    n_input: int = 0
+    reversed: bool = False
 
     @property
     def n(self) -> int:
-        """Number of edges (and vertices)."""
+        """Number of solver edges (and vertices)."""
         return int(self.vertices.shape[0])
 
     @property
@@ -71,7 +114,7 @@ class Ring:
         return float(self.arc[-1])
 
     def edge_at(self, s: np.ndarray | float) -> np.ndarray:
-        """Edge index holding arc length ``s`` (taken modulo the ring length).
+        """Solver edge holding arc length ``s`` (taken modulo the ring length).
 
         Parameters
         ----------
@@ -89,7 +132,7 @@ class Ring:
         return np.clip(i, 0, self.n - 1)
 
     def point_at(self, s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
-        """Boundary points and inward normals at arc lengths ``s``.
+        """Boundary points (local coordinates) and inward normals at arc lengths ``s``.
 
         Parameters
         ----------
@@ -109,7 +152,7 @@ class Ring:
         return pts, self.normals[i]
 
     def path(self, start: float, length: float) -> np.ndarray:
-        """The boundary path from ``start`` to ``start + length``.
+        """The boundary path from ``start`` to ``start + length`` (local coordinates).
 
         Parameters
         ----------
@@ -119,47 +162,94 @@ class Ring:
         Returns
         -------
         (k, 2) ndarray
-            Its two end points and every vertex passed in between, in order.
+            Its two end points and every input vertex passed in between, in order.
         """
         if not (0 <= length <= self.length):
             raise ParameterError(f"length must lie in [0, {self.length}], got {length}")
         L = self.length
         end = start + length
         k0 = int(np.floor(start / L))
-        # vertices strictly inside (start, end), unrolled over periods
-        ks = range(k0, int(np.floor(end / L)) + 1)
-        unrolled = (self.arc[:-1][None, :] + L * np.array(list(ks))[:, None]).ravel()
+        ks = np.arange(k0, int(np.floor(end / L)) + 1)
+        unrolled = (self.path_arc[:-1][None, :] + L * ks[:, None]).ravel()
         inner = unrolled[(unrolled > start) & (unrolled < end)]
         s = np.concatenate([[start], inner, [end]])
-        pts, _ = self.point_at(s)
-        return pts
+        return self._path_points(s)
+
+    def _path_points(self, s: np.ndarray) -> np.ndarray:
+        m = self.path_vertices.shape[0]
+        t = np.mod(s, self.length)
+        k = np.clip(np.searchsorted(self.path_arc, t, side="right") - 1, 0, m - 1)
+        a = self.path_vertices[k]
+        b = self.path_vertices[(k + 1) % m]
+        span = self.path_arc[k + 1] - self.path_arc[k]
+        f = (t - self.path_arc[k]) / span
+        return a + f[:, None] * (b - a)
+
+    def input_edges(self, start: float, length: float) -> tuple[int, ...]:
+        """Input edges an arc-length interval runs along, in order.
+
+        Edge ``e`` of the input joins input vertices ``e`` and ``e + 1``.
+
+        Parameters
+        ----------
+        start, length : float
+            Arc-length interval (``length > 0``); may wrap past the origin.
+
+        Returns
+        -------
+        tuple of int
+        """
+        m = self.path_vertices.shape[0]
+        L = self.length
+        first = int(np.clip(np.searchsorted(self.path_arc, start % L, side="right") - 1, 0, m - 1))
+        end = start + length
+        k0 = int(np.floor(start / L))
+        ks = np.arange(k0, int(np.floor(end / L)) + 1)
+        unrolled = (self.path_arc[:-1][None, :] + L * ks[:, None]).ravel()
+        passed = int(np.count_nonzero((unrolled > start) & (unrolled < end)))
+        path_edges = (first + np.arange(passed + 1)) % m
+        ids = self.path_ids
+        nxt = ids[(path_edges + 1) % m]
+        if self.reversed:
+            out = nxt % self.n_input
+        else:
+            out = (np.where(path_edges + 1 == m, ids[0] + self.n_input, nxt) - 1) % self.n_input
+        return tuple(int(e) for e in out)
 
     def as_linestring(self) -> LineString:
-        """The closed ring as a shapely LineString (first vertex repeated)."""
-        return LineString(np.vstack([self.vertices, self.vertices[:1]]))
+        """The closed path as a shapely LineString (first vertex repeated), local coordinates."""
+        return LineString(np.vstack([self.path_vertices, self.path_vertices[:1]]))
 
 
 @dataclass(frozen=True, eq=False)
 class GraspObject:
-    """A validated object: its rings and its size.
+    """A validated object: its rings, its size and its placement.
 
     Attributes
     ----------
     rings : tuple of Ring
         Boundary rings in shapely order.
     geometry : shapely Polygon or MultiPolygon
-        The object as given (validated), for plotting and output.
+        The object as given (validated), in input coordinates.
     scale : float
         Diagonal of the bounding box; all tolerances are relative to it.
+    origin : (2,) ndarray
+        Input coordinates of the local origin: input = local + origin.
     """
 
     rings: tuple[Ring, ...]
     geometry: Polygon | MultiPolygon
     scale: float
+    origin: np.ndarray = field(default_factory=lambda: _frozen(np.zeros(2)), repr=False)
 
     @property
     def n_vertices(self) -> int:
-        """Total number of vertices over all rings."""
+        """Total number of input vertices over all rings."""
+        return sum(r.n_input for r in self.rings)
+
+    @property
+    def n_edges(self) -> int:
+        """Total number of solver edges over all rings (after merging collinear edges)."""
         return sum(r.n for r in self.rings)
 
     def ring_pairs(self) -> list[tuple[int, int]]:
@@ -167,56 +257,201 @@ class GraspObject:
         k = len(self.rings)
         return [(a, b) for a in range(k) for b in range(a, k)]
 
+    def to_input(self, points: np.ndarray) -> np.ndarray:
+        """Local coordinates -> input coordinates."""
+        return np.asarray(points, dtype=float) + self.origin
 
-def _clean_ring(coords: np.ndarray, scale: float, where: str) -> np.ndarray:
-    """Drop the closing vertex and repeated consecutive vertices."""
+    def to_local(self, points: np.ndarray) -> np.ndarray:
+        """Input coordinates -> local coordinates."""
+        return np.asarray(points, dtype=float) - self.origin
+
+    def restricted(self, allowed) -> GraspObject:
+        """The object with contacts allowed only on given boundary intervals.
+
+        Parameters
+        ----------
+        allowed : sequence of (k_r, 2) array_like, one per ring
+            Disjoint sorted closed arc-length intervals ``[start, end]`` with
+            ``0 <= start < end <= L`` per ring (a ring's list may be empty: no
+            contact on that ring at all).
+
+        Returns
+        -------
+        GraspObject
+            The same rings with solver edges split at every interval end that
+            falls inside an edge, and the edges outside the intervals marked
+            ``blocked``. Interval ends within
+            :data:`~icropt.tolerances.DUPLICATE_VERTEX_RTOL` of a vertex snap
+            onto it, so no edge shorter than that is created.
+
+        Notes
+        -----
+        O(n + k) per ring for n edges and k interval ends.
+        """
+        if len(allowed) != len(self.rings):
+            raise ParameterError(
+                f"allowed must hold one interval list per ring ({len(self.rings)}), "
+                f"got {len(allowed)}"
+            )
+        tol = DUPLICATE_VERTEX_RTOL * self.scale
+        rings = tuple(
+            _restrict(ring, np.asarray(a, dtype=float).reshape(-1, 2), tol)
+            for ring, a in zip(self.rings, allowed, strict=True)
+        )
+        return replace(self, rings=rings)
+
+
+def _restrict(ring: Ring, allowed: np.ndarray, tol: float) -> Ring:
+    L = ring.length
+    cuts = np.clip(allowed.ravel(), 0.0, L)
+    # snap interval ends onto nearby vertices, then split the edges at the others
+    near = np.searchsorted(ring.arc, cuts)
+    lo = ring.arc[np.clip(near - 1, 0, ring.n)]
+    hi = ring.arc[np.clip(near, 0, ring.n)]
+    snapped = np.where(cuts - lo <= tol, lo, np.where(hi - cuts <= tol, hi, cuts))
+    new = np.unique(snapped[(snapped > 0) & (snapped < L)])
+    new = new[~np.isin(new, ring.arc)]
+    arc = np.union1d(ring.arc, new)
+    edge = np.clip(np.searchsorted(ring.arc, arc[:-1], side="right") - 1, 0, ring.n - 1)
+    off = arc[:-1] - ring.arc[edge]
+    vertices = ring.vertices[edge] + off[:, None] * ring.tangents[edge]
+    vertices[off == 0] = ring.vertices[edge[off == 0]]
+    mids = 0.5 * (arc[:-1] + arc[1:])
+    ends = snapped.reshape(-1, 2)
+    if ends.shape[0]:
+        pos = np.searchsorted(ends[:, 0], mids, side="right") - 1
+        ok = (pos >= 0) & (mids < ends[np.clip(pos, 0, None), 1])
+    else:
+        ok = np.zeros(mids.shape, dtype=bool)
+    return replace(
+        ring,
+        vertices=_frozen(vertices),
+        edge_lengths=_frozen(np.diff(arc)),
+        arc=_frozen(arc),
+        tangents=_frozen(ring.tangents[edge]),
+        normals=_frozen(ring.normals[edge]),
+        blocked=_frozen(~ok | ring.blocked[edge], dtype=bool),
+    )
+
+
+def _clean_ring(coords: np.ndarray, scale: float, where: str) -> tuple[np.ndarray, np.ndarray, int]:
+    """Drop the closing vertex and repeated consecutive vertices.
+
+    Returns the kept points, their input vertex numbers and the number of input vertices.
+    """
     pts = np.asarray(coords, dtype=float)[:, :2]
     if len(pts) > 1 and np.array_equal(pts[0], pts[-1]):
         pts = pts[:-1]
+    n_input = len(pts)
     tol = DUPLICATE_VERTEX_RTOL * scale
     keep = [0]
     for k in range(1, len(pts)):
-        if np.linalg.norm(pts[k] - pts[keep[-1]]) > tol:
+        if np.hypot(*(pts[k] - pts[keep[-1]])) > tol:
             keep.append(k)
-    pts = pts[keep]
-    while len(pts) > 1 and np.linalg.norm(pts[-1] - pts[0]) <= tol:
-        pts = pts[:-1]
-    if len(pts) < 3:
-        raise TooFewVerticesError(f"{where} has fewer than three distinct vertices")
-    return pts
+    while len(keep) > 1 and np.hypot(*(pts[keep[-1]] - pts[0])) <= tol:
+        keep.pop()
+    if len(keep) < 3:
+        raise TooFewVerticesError(
+            f"{where} has fewer than three distinct vertices (vertices closer than "
+            f"{DUPLICATE_VERTEX_RTOL:g} x the object's size count as one)"
+        )
+    ids = np.asarray(keep)
+    return pts[ids], ids, n_input
 
 
 def _signed_area(pts: np.ndarray) -> float:
-    x, y = pts[:, 0], pts[:, 1]
+    """Shoelace area of local coordinates, taken about the first vertex (no cancellation)."""
+    q = pts - pts[0]
+    x, y = q[:, 0], q[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
-def _make_ring(pts: np.ndarray, index: int, polygon: int, kind: str, where: str) -> Ring:
+def _collinear_keep(pts: np.ndarray, tol: float) -> np.ndarray:
+    """Which vertices survive merging of collinear consecutive edges (vertex 0 always does).
+
+    A vertex goes when it lies within ``tol`` of the chord between its
+    neighbours, strictly between them; a run of such vertices goes only when
+    every one of them lies within ``tol`` of the chord of the run's two kept
+    neighbours, strictly between them (so merging never moves the boundary
+    by more than ``tol``).
+    """
+    n = len(pts)
+    prev = np.roll(pts, 1, axis=0)
+    nxt = np.roll(pts, -1, axis=0)
+    a, b = pts - prev, nxt - pts
+    chord = nxt - prev
+    clen = np.hypot(chord[:, 0], chord[:, 1])
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    forward = (a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]) > 0
+    cand = forward & (np.abs(cross) <= tol * clen)
+    cand[0] = False
+    if not cand.any():
+        return np.ones(n, dtype=bool)
+    # runs of candidates: each between two kept vertices
+    start = cand & ~np.roll(cand, 1)
+    run = np.cumsum(start) - 1
+    idx = np.flatnonzero(cand)
+    rid = run[idx]
+    starts = np.flatnonzero(start)
+    last = idx[np.append(rid[1:] != rid[:-1], True)]
+    p0 = pts[starts - 1]
+    p1 = pts[(last + 1) % n]
+    d = p1 - p0
+    dl = np.hypot(d[:, 0], d[:, 1])
+    q = pts[idx] - p0[rid]
+    off = np.abs(q[:, 0] * d[rid, 1] - q[:, 1] * d[rid, 0]) / dl[rid]
+    along = (q[:, 0] * d[rid, 0] + q[:, 1] * d[rid, 1]) / dl[rid]
+    ok_v = (off <= tol) & (along > 0) & (along < dl[rid])
+    ok_run = np.ones(len(starts), dtype=bool)
+    np.logical_and.at(ok_run, rid, ok_v)
+    keep = np.ones(n, dtype=bool)
+    keep[idx[ok_run[rid]]] = False
+    return keep
+
+
+def _make_ring(
+    pts: np.ndarray, ids: np.ndarray, n_input: int, index: int, polygon: int, kind: str,
+    where: str, collinear_tol: float,
+) -> Ring:  # fmt: skip
     area = _signed_area(pts)
     if area == 0.0:
         raise TooFewVerticesError(f"{where} has zero area")
     want_ccw = kind == "exterior"
-    if (area > 0) != want_ccw:
+    reversed_ = (area > 0) != want_ccw
+    if reversed_:
         # reverse, keeping the first input vertex first
         pts = np.vstack([pts[:1], pts[:0:-1]])
-    edges = np.roll(pts, -1, axis=0) - pts
-    lengths = np.hypot(edges[:, 0], edges[:, 1])
-    tangents = edges / lengths[:, None]
+        ids = np.concatenate([ids[:1], ids[:0:-1]])
+    seg = np.roll(pts, -1, axis=0) - pts
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    path_arc = np.concatenate([[0.0], np.cumsum(seg_len)])
+    keep = _collinear_keep(pts, collinear_tol) if collinear_tol > 0 else np.ones(len(pts), bool)
+    kept = np.flatnonzero(keep)
+    verts = pts[kept]
+    arc = np.concatenate([path_arc[kept], path_arc[-1:]])
+    edges = np.roll(verts, -1, axis=0) - verts
+    chord = np.hypot(edges[:, 0], edges[:, 1])
+    tangents = edges / chord[:, None]
     normals = np.column_stack([-tangents[:, 1], tangents[:, 0]])
-    arc = np.concatenate([[0.0], np.cumsum(lengths)])
     return Ring(
         index=index,
         polygon=polygon,
         kind=kind,
-        vertices=_frozen(pts),
-        edge_lengths=_frozen(lengths),
+        vertices=_frozen(verts),
+        edge_lengths=_frozen(np.diff(arc)),
         arc=_frozen(arc),
         tangents=_frozen(tangents),
         normals=_frozen(normals),
+        blocked=_frozen(np.zeros(len(verts), dtype=bool), dtype=bool),
+        path_vertices=_frozen(pts),
+        path_arc=_frozen(path_arc),
+        path_ids=_frozen(ids, dtype=np.int64),
+        n_input=int(n_input),
+        reversed=bool(reversed_),
     )
 
 
-def grasp_object(geometry) -> GraspObject:
+def grasp_object(geometry, *, merge_collinear: bool = True) -> GraspObject:
     """Build a :class:`GraspObject` from any accepted input.
 
     Parameters
@@ -224,6 +459,12 @@ def grasp_object(geometry) -> GraspObject:
     geometry : shapely Polygon or MultiPolygon, str, dict, (N, 2) array_like or GraspObject
         A shapely geometry, WKT, GeoJSON, icropt's JSON form, or the vertices
         of a simple polygon. See :func:`icropt.io.load_geometry`.
+    merge_collinear : bool
+        Merge exactly collinear consecutive edges (within
+        :data:`~icropt.tolerances.COLLINEAR_RTOL` of the object's size) into
+        one solver edge. Results do not change (beyond that tolerance) and are
+        still reported in the input's vertex numbering; pixel contours, mostly
+        collinear runs, solve several times faster.
 
     Returns
     -------
@@ -252,14 +493,18 @@ def grasp_object(geometry) -> GraspObject:
             f"supported range [{MIN_SIZE:g}, {MAX_EXTENT:g}]; rescale the coordinates "
             "(lengths scale with them, areas with their square)"
         )
+    centre = np.array([0.5 * (minx + maxx), 0.5 * (miny + maxy)])
+    origin = np.where(np.abs(centre) > CENTRE_RATIO * scale, centre, 0.0)
     polys = list(geom.geoms) if isinstance(geom, MultiPolygon) else [geom]
     rings: list[Ring] = []
+    ctol = COLLINEAR_RTOL * scale if merge_collinear else 0.0
     for p, poly in enumerate(polys):
         parts = [("exterior", poly.exterior)] + [("hole", h) for h in poly.interiors]
         for h, (kind, lr) in enumerate(parts):
             where = f"ring {len(rings)} (polygon {p} {kind}" + (
                 f" {h - 1})" if kind == "hole" else ")"
             )
-            pts = _clean_ring(np.asarray(lr.coords), scale, where)
-            rings.append(_make_ring(pts, len(rings), p, kind, where))
-    return GraspObject(rings=tuple(rings), geometry=geom, scale=scale)
+            coords = np.asarray(lr.coords)[:, :2] - origin
+            pts, ids, n_input = _clean_ring(coords, scale, where)
+            rings.append(_make_ring(pts, ids, n_input, len(rings), p, kind, where, ctol))
+    return GraspObject(rings=tuple(rings), geometry=geom, scale=scale, origin=_frozen(origin))

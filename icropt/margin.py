@@ -6,7 +6,7 @@ import numpy as np
 
 from .cspace import ConfigurationSpace
 from .ranges import Thresholds, range_bounds
-from .rectangles import interior_vertices
+from .rectangles import interior_runs
 
 __all__ = ["centred_square"]
 
@@ -19,17 +19,23 @@ def _range_of(sp: ConfigurationSpace, x0, y0, x1, y1):
     return a, b, c, d
 
 
-def _range_valid(sp: ConfigurationSpace, vkeys: np.ndarray, a: int, b: int, c: int, d: int):
+def _range_valid(sp: ConfigurationSpace, runs, a: int, b: int, c: int, d: int) -> bool:
+    """Whether the cell range holds a rectangle touching all its cells."""
     if a < 0 or c < 0 or b >= sp.ncols or d >= sp.nrows:
         return False
     if a < b and c < d:
-        vv, ww = np.meshgrid(np.arange(a + 1, b + 1), np.arange(c + 1, d + 1), indexing="ij")
-        key = vv.ravel() * (sp.nrows + 1) + ww.ravel()
-        pos = np.searchsorted(vkeys, key)
-        pos = np.minimum(pos, max(len(vkeys) - 1, 0))
-        return bool(len(vkeys) and np.all(vkeys[pos] == key))
+        # every vertex column strictly inside must hold one run covering rows c+1..d
+        v, w0, w1 = runs
+        if v.shape[0] == 0:
+            return False
+        cols = np.arange(a + 1, b + 1)
+        stride = sp.nrows + 3
+        pos = np.searchsorted(v * stride + w0, cols * stride + c + 1, side="right") - 1
+        p = np.maximum(pos, 0)
+        return bool(np.all((pos >= 0) & (v[p] == cols) & (w1[p] >= d)))
     cc, rr = np.meshgrid(np.arange(a, b + 1), np.arange(c, d + 1), indexing="ij")
-    return bool(np.all(sp.lookup(cc.ravel(), rr.ravel()) >= 0))
+    cc, rr = cc.ravel(), rr.ravel()
+    return bool(np.all((sp.lookup(cc, rr) >= 0) | sp.full_at(cc, rr)))
 
 
 def centred_square(sp: ConfigurationSpace, u: float, v: float, r_max: float) -> float:
@@ -57,10 +63,9 @@ def centred_square(sp: ConfigurationSpace, u: float, v: float, r_max: float) -> 
     Exact: the square's cell range changes only where its half-side reaches
     a cell boundary; between two such breakpoints its constraints are linear
     in the half-side. A binary search over the breakpoints finds the last
-    segment where the square still fits, O(log n) range checks of O(area).
+    segment where the square still fits, O(log n) range checks.
     """
-    v_, w_ = interior_vertices(sp)
-    vkeys = v_ * (sp.nrows + 1) + w_
+    runs = interior_runs(sp)
     thr = Thresholds(sp)
     dx = np.abs(sp.col_arc - u)
     dy = np.abs(sp.row_arc - v)
@@ -71,7 +76,7 @@ def centred_square(sp: ConfigurationSpace, u: float, v: float, r_max: float) -> 
         lo_r, hi_r = br[k], br[k + 1]
         mid = 0.5 * (lo_r + hi_r)
         a, b, c, d = _range_of(sp, u - mid, v - mid, u + mid, v + mid)
-        if not _range_valid(sp, vkeys, a, b, c, d):
+        if not _range_valid(sp, runs, a, b, c, d):
             return -1.0
         ll, lo, ur, up, ok = range_bounds(
             sp, thr, np.array([a]), np.array([b]), np.array([c]), np.array([d])

@@ -2,17 +2,24 @@
 
 The search is over *cell ranges* ``[a..b] x [c..d]`` of the extended grid (a
 rectangle's corners lie in columns a, b and rows c, d); the best rectangle of
-one range has a closed form (:mod:`icropt.ranges`). Which ranges: a range with
-``a < b`` and ``c < d`` is feasible exactly when every grid vertex strictly
-inside it is interior (:mod:`icropt.rectangles`). Let ``M = [A..B] x [C..D]``
-be any such range containing the range of an optimal, maximal rectangle R*.
-Then each side of R*'s range is either M's side, or is pinned by a cell on
-M's border whose corner is not in its piece (a corner line of R* binds there,
-or that cell blocks R* from growing); see ``docs/algorithms.md``. So the
-candidates are the maximal all-interior vertex rectangles, times a few
-special positions on their borders. Ranges one column wide or one row high,
-which contain no grid vertex, are swept separately and pruned by an upper
-bound.
+one range has a closed form (:mod:`icropt.ranges`). Which ranges
+(``docs/algorithms.md``, section 3):
+
+* ranges with ``a < b`` and ``c < d`` are feasible exactly when every grid
+  vertex strictly inside them is interior. Let ``M`` be a maximal rectangle
+  of interior vertices (:func:`icropt.rectangles.maximal_rectangles`) holding
+  an optimal, maximal rectangle's range; each side of that range is M's side
+  or is pinned by a *special* cell on M's border (a corner outside its
+  piece), and at most two sides leave M's. So the candidates are the M and
+  their one- and two-side *trims*;
+* ranges one column wide or one row high contain no grid vertex: they are
+  swept separately (:func:`_thin_columns`).
+
+Everything is searched best-first: a candidate is evaluated only while an
+upper bound on it (its box, then the diagonal bound of
+:func:`icropt.ranges.diagonal_bound`, valid for all its trims too) beats the
+best value found, so near-ties cost little and the trims of a range that
+cannot win are never formed.
 """
 
 from __future__ import annotations
@@ -21,14 +28,32 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cspace import ConfigurationSpace
+from .cells import CellSet
+from .cspace import ConfigurationSpace, configuration_space
 from .errors import ParameterError
-from .ranges import Thresholds, absolute_half_plane, evaluate_ranges, solve_ranges
-from .rectangles import LL, LR, UL, UR, interior_vertices, maximal_rectangles, unique_rows
+from .intervals import unique
+from .ranges import (
+    Thresholds,
+    absolute_half_plane,
+    box_bound,
+    evaluate_ranges,
+    sides_bound,
+    solve_ranges,
+    trim_bound,
+)
+from .rectangles import LL, LR, UL, UR, interior_runs, maximal_rectangles
 
 __all__ = ["CRITERIA", "Optimum", "optimise"]
 
 CRITERIA = ("area", "square")
+#: Candidate ranges evaluated at a time in the best-first search.
+CHUNK = 1 << 12
+#: Candidates held before the running lower bound is refreshed while collecting.
+REFRESH = 1 << 18
+#: Segments per block of the one-column sweep.
+THIN_BLOCK = 1 << 15
+#: One run in SAMPLE starts the walks that give the first lower bound.
+SAMPLE = 16
 
 
 @dataclass(frozen=True)
@@ -44,7 +69,7 @@ class Optimum:
     cell_range : (4,) tuple of int or None
         ``(a, b, c, d)``: columns a..b and rows c..d of the rectangle.
     n_candidates : int
-        Number of cell ranges evaluated.
+        Number of cell ranges evaluated in closed form.
     """
 
     value: float
@@ -53,12 +78,32 @@ class Optimum:
     n_candidates: int = 0
 
 
+class _Best:
+    """The best range found so far."""
+
+    def __init__(self, value: float = 0.0):
+        self.value = value
+        self.rect = None
+        self.range = None
+        self.count = 0
+
+    def offer(self, val: np.ndarray, rect: np.ndarray, ranges: np.ndarray) -> None:
+        self.count += int(val.shape[0])
+        if val.shape[0] == 0:
+            return
+        k = int(np.argmax(val))
+        if val[k] > self.value:
+            self.value = float(val[k])
+            self.rect = np.asarray(rect[k], dtype=float)
+            self.range = tuple(int(x) for x in ranges[k])
+
+
 # ----------------------------------------------------------------------------
-# candidate ranges from a rectangle of interior vertices
+# special border positions and trims
 
 
 class _Special:
-    """Cells whose given corner is not strictly inside their piece, by row and column."""
+    """Explicit pieces whose given corner is not strictly inside, by row and by column."""
 
     def __init__(self, sp: ConfigurationSpace):
         self.ncols, self.nrows = sp.ncols, sp.nrows
@@ -72,14 +117,26 @@ class _Special:
 
     def along_row(self, corner, row, lo, hi):
         """(owner, col) of special cells in ``row`` with ``lo <= col <= hi``."""
-        keys = self.byrow[corner]
         base = row * self.ncols
-        return _expand(keys, base + lo, base + hi + 1, self.ncols)
+        return _expand(self.byrow[corner], base + lo, base + hi + 1, self.ncols)
 
     def along_col(self, corner, col, lo, hi):
-        keys = self.bycol[corner]
+        """(owner, row) of special cells in ``col`` with ``lo <= row <= hi``."""
         base = col * self.nrows
-        return _expand(keys, base + lo, base + hi + 1, self.nrows)
+        return _expand(self.bycol[corner], base + lo, base + hi + 1, self.nrows)
+
+
+class _LazySpecial:
+    """A :class:`_Special` built on first use (trims are often never needed)."""
+
+    def __init__(self, sp: ConfigurationSpace):
+        self._sp = sp
+        self._special = None
+
+    def __getattr__(self, name):
+        if self._special is None:
+            self._special = _Special(self._sp)
+        return getattr(self._special, name)
 
 
 def _expand(keys, lo_key, hi_key, mod):
@@ -92,218 +149,347 @@ def _expand(keys, lo_key, hi_key, mod):
     return owner, keys[pos] % mod
 
 
-def _side_sets(special: _Special, A, B, C, D):
-    """Candidate positions of each side for rectangles ``[A..B] x [C..D]``."""
-    m = A.shape[0]
-    ids = np.arange(m)
+def _moves(special: _Special, A, B, C, D):
+    """Positions each side of ranges ``[A..B] x [C..D]`` may move to, other than its own.
 
-    def collect(base, extra):
-        owners = [ids] + [e[0] for e in extra]
-        vals = [base] + [e[1] for e in extra]
-        o = np.concatenate(owners)
-        x = np.concatenate(vals)
-        key = np.unique(o.astype(np.int64) * (1 << 32) + x)
-        return key >> 32, key & ((1 << 32) - 1)
-
-    s = special
-    sa = collect(
-        A,
-        [
-            s.along_row(LL, C, A + 1, B - 1),
-            _shift(s.along_row(LR, C, A, B - 2), +1),
-            _shift(s.along_row(UR, D, A, B - 2), +1),
-        ],
-    )
-    sb = collect(
-        B,
-        [
-            s.along_row(UR, D, A + 1, B - 1),
-            _shift(s.along_row(LL, C, A + 2, B), -1),
-            _shift(s.along_row(UL, D, A + 2, B), -1),
-        ],
-    )
-    sc = collect(
-        C,
-        [
-            s.along_col(LL, A, C + 1, D - 1),
-            _shift(s.along_col(UL, A, C, D - 2), +1),
-            _shift(s.along_col(UR, B, C, D - 2), +1),
-        ],
-    )
-    sd = collect(
-        D,
-        [
-            s.along_col(UR, B, C + 1, D - 1),
-            _shift(s.along_col(LL, A, C + 2, D), -1),
-            _shift(s.along_col(LR, B, C + 2, D), -1),
-        ],
-    )
-    return sa, sb, sc, sd
-
-
-def _shift(pair, k):
-    return pair[0], pair[1] + k
-
-
-def _product(sets, m):
-    """All (owner, a, b, c, d) combinations of the per-owner side sets."""
-    owner = np.arange(m)
-    cols = []
-    for o_set, v_set in sets:
-        counts = np.bincount(o_set, minlength=m)
-        starts = np.cumsum(counts) - counts
-        # repeat every current row by the owner's count for this side
-        rep = counts[owner]
-        new_owner = np.repeat(owner, rep)
-        offs = np.arange(new_owner.shape[0]) - np.repeat(np.cumsum(rep) - rep, rep)
-        vals = v_set[np.repeat(starts[owner], rep) + offs]
-        cols = [np.repeat(c, rep) for c in cols] + [vals]
-        owner = new_owner
-    return owner, cols
-
-
-def _box_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str) -> np.ndarray:
-    """Upper bound of every rectangle inside the cells ``[a..b] x [c..d]``."""
-    w = sp.col_arc[b + 1] - sp.col_arc[a]
-    h = sp.row_arc[d + 1] - sp.row_arc[c]
-    return w * h if criterion == "area" else np.minimum(w, h)
-
-
-def _two_d_candidates(sp: ConfigurationSpace, thr: Thresholds, criterion: str):
-    v, w = interior_vertices(sp)
-    rects = maximal_rectangles(v, w)
-    if rects.shape[0] == 0:
-        return -np.inf, None, None, 0
-    A, B = rects[:, 0] - 1, rects[:, 1]
-    C, D = rects[:, 2] - 1, rects[:, 3]
-    # every candidate of a rectangle lies in its box: evaluate the rectangles
-    # themselves, largest box first, then trim only those whose box can still
-    # beat the best value found
-    bound = _box_bound(sp, A, B, C, D, criterion)
-    order = np.argsort(-bound, kind="stable")
-    A, B, C, D, bound = A[order], B[order], C[order], D[order], bound[order]
-    best, rect, rng, count = _best_of(
-        sp, thr, np.column_stack([A, B, C, D]), criterion, bound=bound
-    )
-    live = bound > best
-    A, B, C, D = A[live], B[live], C[live], D[live]
-    if A.shape[0] == 0:
-        return best, rect, rng, count
-    special = _Special(sp)
-    sets = _side_sets(special, A, B, C, D)
-    owner, (a, b, c, d) = _product(sets, A.shape[0])
-    A_, B_, C_, D_ = A[owner], B[owner], C[owner], D[owner]
-    keep = (a < b) & (c < d)
-    keep &= (a == A_) | (c == C_) | (d == D_)
-    keep &= (b == B_) | (c == C_) | (d == D_)
-    keep &= (c == C_) | (a == A_) | (b == B_)
-    keep &= (d == D_) | (a == A_) | (b == B_)
-    keep &= ~((a == A_) & (b == B_) & (c == C_) & (d == D_))
-    cand = np.column_stack([a[keep], b[keep], c[keep], d[keep]])
-    cand = unique_rows(cand, np.array([sp.ncols, sp.ncols, sp.nrows, sp.nrows]))
-    cb = _box_bound(sp, *cand.T, criterion)
-    order = np.argsort(-cb, kind="stable")
-    best2, rect2, rng2, count2 = _best_of(sp, thr, cand[order], criterion, bound=cb[order])
-    if best2 > best:
-        best, rect, rng = best2, rect2, rng2
-    return best, rect, rng, count + count2
-
-
-def _best_of(sp, thr, cand, criterion, bound=None, first=512, chunk=1 << 15):
-    """Best closed-form value over candidate ranges.
-
-    With ``bound`` (upper bounds, sorted in decreasing order) the candidates
-    are evaluated in growing chunks and the rest is dropped as soon as its
-    bound cannot beat the best value found.
+    Returns four ``(owner, position)`` pairs, for the sides a, b, c, d.
     """
-    best, best_rect, best_range = -np.inf, None, None
-    n_eval = 0
-    s, size = 0, first if bound is not None else chunk
-    while s < cand.shape[0]:
-        if bound is not None and bound[s] <= best:
-            break
-        a, b, c, d = cand[s : s + size].T
-        val, rect = evaluate_ranges(sp, thr, a, b, c, d, criterion)
-        n_eval += val.shape[0]
-        k = int(np.argmax(val))
-        if val[k] > best:
-            best, best_rect = float(val[k]), rect[k]
-            best_range = tuple(int(x) for x in cand[s + k])
-        s += size
-        size = chunk
-    return best, best_rect, best_range, n_eval
+    s = special
+
+    def cat(*parts):
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+    def shift(pair, k):
+        return pair[0], pair[1] + k
+
+    ma = cat(
+        s.along_row(LL, C, A + 1, B - 1),
+        shift(s.along_row(LR, C, A, B - 2), +1),
+        shift(s.along_row(UR, D, A, B - 2), +1),
+    )
+    mb = cat(
+        s.along_row(UR, D, A + 1, B - 1),
+        shift(s.along_row(LL, C, A + 2, B), -1),
+        shift(s.along_row(UL, D, A + 2, B), -1),
+    )
+    mc = cat(
+        s.along_col(LL, A, C + 1, D - 1),
+        shift(s.along_col(UL, A, C, D - 2), +1),
+        shift(s.along_col(UR, B, C, D - 2), +1),
+    )
+    md = cat(
+        s.along_col(UR, B, C + 1, D - 1),
+        shift(s.along_col(LL, A, C + 2, D), -1),
+        shift(s.along_col(LR, B, C + 2, D), -1),
+    )
+    return ma, mb, mc, md
+
+
+def _unique_moves(pair):
+    """Sorted unique (owner, position) pairs."""
+    o, x = pair
+    if o.shape[0] == 0:
+        return o, x
+    key = unique(o.astype(np.int64) * (1 << 32) + x)
+    return key >> 32, key & ((1 << 32) - 1)
+
+
+def _pairs(p, q, m):
+    """All (owner, x, y) with x from ``p`` and y from ``q`` of the same owner."""
+    po, px = p
+    qo, qx = q
+    cq = np.bincount(qo, minlength=m)
+    sq = np.cumsum(cq) - cq
+    rep = cq[po]
+    owner = np.repeat(po, rep)
+    offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(rep) - rep, rep)
+    y = qx[np.repeat(sq[po], rep) + offs]
+    return owner, np.repeat(px, rep), y
+
+
+def _trims(special: _Special, M: np.ndarray) -> np.ndarray:
+    """Every range that moves one side, or two sides, of each M to a special position.
+
+    ``M`` is (m, 4) of ``(A, B, C, D)``. O(sum of s_i s_j) for s moves per side.
+    """
+    A, B, C, D = (M[:, k] for k in range(4))
+    m = M.shape[0]
+    moves = [_unique_moves(x) for x in _moves(special, A, B, C, D)]
+    out = []
+    for side, (o, x) in enumerate(moves):
+        r = M[o].copy()
+        r[:, side] = x
+        out.append(r)
+    for s1 in range(4):
+        for s2 in range(s1 + 1, 4):
+            o, x, y = _pairs(moves[s1], moves[s2], m)
+            r = M[o].copy()
+            r[:, s1] = x
+            r[:, s2] = y
+            out.append(r)
+    cand = np.concatenate(out) if out else np.zeros((0, 4), dtype=np.int64)
+    return cand[(cand[:, 0] < cand[:, 1]) & (cand[:, 2] < cand[:, 3])]
 
 
 # ----------------------------------------------------------------------------
-# ranges one column wide (and, transposed, one row high)
+# ranges of two or more columns and rows
 
 
-def _column_runs(sp: ConfigurationSpace) -> np.ndarray:
-    """For each piece, the arc length at the top of its column's run of pieces."""
-    col, row = sp.col, sp.row
+def _unique_ranges(sp: ConfigurationSpace, r: np.ndarray) -> np.ndarray:
+    """Unique rows of an (m, 4) array of cell ranges, via one int64 key."""
+    nc, nr = sp.ncols, sp.nrows
+    key = ((r[:, 0] * nc + r[:, 1]) * nr + r[:, 2]) * nr + r[:, 3]
+    _, first = unique(key, return_index=True)
+    return r[first]
+
+
+def _best_first(sp, thr, special, best: _Best, cand: np.ndarray, bound: np.ndarray, criterion):
+    """Evaluate candidate ranges in decreasing order of ``bound`` while it beats ``best``.
+
+    With ``special`` given, each candidate is a maximal rectangle of interior
+    vertices whose trims are formed and searched too (while their own bound,
+    and the candidate's diagonal bound, beat ``best``).
+    """
+    order = np.argsort(-bound, kind="stable")
+    cand, bound = cand[order], bound[order]
+    s = 0
+    while s < cand.shape[0] and bound[s] > best.value:
+        chunk, cb = cand[s : s + CHUNK], bound[s : s + CHUNK]
+        s += CHUNK
+        chunk = chunk[cb > best.value]
+        a, b, c, d = chunk.T
+        tight = trim_bound(sp, a, b, c, d, criterion, trims=special is not None)
+        chunk, tight = chunk[tight > best.value], tight[tight > best.value]
+        if chunk.shape[0] == 0:
+            continue
+        a, b, c, d = chunk.T
+        val, rect = evaluate_ranges(sp, thr, a, b, c, d, criterion)
+        best.offer(val, rect, chunk)
+        if special is None:
+            continue
+        live = chunk[tight > best.value]
+        if live.shape[0] == 0:
+            continue
+        trims = _trims(special, live)
+        if trims.shape[0] == 0:
+            continue
+        trims = _unique_ranges(sp, trims)
+        tb = box_bound(sp, *trims.T, criterion)
+        _best_first(sp, thr, None, best, trims, tb, criterion)
+
+
+def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str) -> None:
+    runs = interior_runs(sp)
+    if runs[0].shape[0] == 0:
+        return
+    special = _LazySpecial(sp)
+    held: list[tuple[np.ndarray, np.ndarray]] = []
+    size = 0
+    refresh = REFRESH
+    X, Y = sp.col_arc, sp.row_arc
+    area = criterion == "area"
+
+    def promising(v1, v2, w1, w2):
+        w = X[v2 + 1] - X[v1 - 1]
+        h = Y[w2 + 1] - Y[w1 - 1]
+        return (w * h if area else np.minimum(w, h)) > best.value
+
+    # a first lower bound from the walks of one run in SAMPLE: the best few of
+    # their maximal rectangles, evaluated exactly
+    sample = np.arange(runs[0].shape[0]) % SAMPLE == 0
+    top: list[tuple[np.ndarray, np.ndarray]] = []
+    for v1, v2, w1, w2 in maximal_rectangles(runs, starts=sample):
+        M = np.column_stack([v1 - 1, v2, w1 - 1, w2])
+        bnd = box_bound(sp, *M.T, criterion)
+        k = np.argsort(-bnd)[:64]
+        top.append((M[k], bnd[k]))
+    if top:
+        cand = np.concatenate([t[0] for t in top])
+        bnd = np.concatenate([t[1] for t in top])
+        k = np.argsort(-bnd)[:CHUNK]
+        val, rect = evaluate_ranges(sp, thr, *cand[k].T, criterion)
+        best.offer(val, rect, cand[k])
+    for v1, v2, w1, w2 in maximal_rectangles(runs, keep=promising):
+        if v1.shape[0] == 0:
+            continue
+        M = np.column_stack([v1 - 1, v2, w1 - 1, w2])
+        held.append((M, box_bound(sp, M[:, 0], M[:, 1], M[:, 2], M[:, 3], criterion)))
+        size += M.shape[0]
+        if size >= refresh:
+            # raise the lower bound with the most promising ranges held so far,
+            # then forget what can no longer win: memory stays bounded
+            cand = np.concatenate([h[0] for h in held])
+            bound = np.concatenate([h[1] for h in held])
+            top = np.argsort(-bound)[:CHUNK]
+            val, rect = evaluate_ranges(sp, thr, *cand[top].T, criterion)
+            best.offer(val, rect, cand[top])
+            keep = bound > best.value
+            held = [(cand[keep], bound[keep])]
+            size = int(keep.sum())
+            refresh = max(REFRESH, 4 * size)
+    if not held:
+        return
+    cand = np.concatenate([h[0] for h in held])
+    bound = np.concatenate([h[1] for h in held])
+    _best_first(sp, thr, special, best, cand, bound, criterion)
+
+
+# ----------------------------------------------------------------------------
+# ranges one column wide
+
+
+def _segments(sp: ConfigurationSpace):
+    """Non-empty cells of each column as segments: explicit pieces and runs, sorted.
+
+    Returns ``(col, r0, r1, piece)`` with ``piece`` the laid explicit piece
+    index, or -1 for a run of full cells. Both inputs are sorted by
+    (column, row): they are merged, not sorted again.
+    """
+    m, q = len(sp), sp.run_col.shape[0]
+    pos = np.searchsorted(sp._keys, sp._run_keys) + np.arange(q)
+    is_run = np.zeros(m + q, dtype=bool)
+    is_run[pos] = True
+    col = np.empty(m + q, dtype=np.int64)
+    r0 = np.empty(m + q, dtype=np.int64)
+    r1 = np.empty(m + q, dtype=np.int64)
+    piece = np.full(m + q, -1, dtype=np.int64)
+    col[is_run], r0[is_run], r1[is_run] = sp.run_col, sp.run_r0, sp.run_r1
+    col[~is_run], r0[~is_run], r1[~is_run] = sp.col, sp.row, sp.row
+    piece[~is_run] = np.arange(m)
+    return col, r0, r1, piece
+
+
+def _thin_columns(sp: ConfigurationSpace, criterion: str, best: _Best) -> None:
+    """Best rectangle among ranges one column wide, pruned by ``best``.
+
+    A range runs over consecutive segments of one column; a run of full cells
+    constrains nothing, so a range may start or end in a run only at its ends
+    (starting lower or ending higher inside a run only adds room). Every
+    segment starts a range, vectorised over all of them; each step adds the
+    next segment, updating the running bounds on x0 and x1. A range is solved
+    in closed form only while its bound beats ``best``, and a start is dropped
+    once no longer range can: besides the box, a rectangle's lower-left corner
+    lies in the start segment and its upper-right corner in the end segment,
+    so ``a + b`` is at most the spread of ``x + y`` between them (on the thin
+    slivers of spiky objects far tighter than the box).
+    """
+    col, r0, r1, piece = _segments(sp)
     n = col.shape[0]
-    brk = np.ones(n, dtype=bool)
-    brk[:-1] = (col[1:] != col[:-1]) | (row[1:] != row[:-1] + 1)
-    idx = np.where(brk, np.arange(n), n)
-    end = np.minimum.accumulate(idx[::-1])[::-1]
-    return sp.row_arc[row[end] + 1]
-
-
-def _thin_ranges(sp: ConfigurationSpace, criterion: str, lower_bound: float):
-    """Best rectangle among ranges one column wide (c <= d), pruned by a bound."""
-    n = len(sp)
-    best, best_rect, best_range, count = -np.inf, None, None, 0
     if n == 0:
-        return best, best_rect, best_range, count
-    width = sp.widths
-    run_top = _column_runs(sp)
+        return
+    # blocks of whole columns (a range never leaves its column), small enough to
+    # stay in cache
+    cuts = np.flatnonzero(col[1:] != col[:-1]) + 1
+    bounds = np.unique(
+        np.concatenate(
+            [
+                [0],
+                cuts[np.searchsorted(cuts, np.arange(THIN_BLOCK, n, THIN_BLOCK))]
+                if cuts.shape[0]
+                else [],
+                [n],
+            ]
+        ).astype(np.int64)
+    )
+    for s0, s1 in zip(bounds[:-1], bounds[1:], strict=True):
+        _thin_block(sp, criterion, best, col[s0:s1], r0[s0:s1], r1[s0:s1], piece[s0:s1])
+
+
+def _thin_block(sp, criterion, best, col, r0, r1, piece) -> None:
+    """:func:`_thin_columns` on a block of whole columns' segments."""
+    n = col.shape[0]
     ca, cb = sp.col_arc, sp.row_arc
+    nxt_ok = np.zeros(n, dtype=bool)
+    nxt_ok[:-1] = (col[1:] == col[:-1]) & (r0[1:] == r1[:-1] + 1)
+    # top of the chain of consecutive segments each one belongs to
+    brk = np.where(~nxt_ok, np.arange(n), n)
+    chain_end = np.minimum.accumulate(brk[::-1])[::-1]
+    top = cb[r1[chain_end] + 1]
+    has = piece >= 0
+    ex = np.flatnonzero(has)
+    pk = piece[ex]
+    width = ca[col + 1] - ca[col]
+    height = cb[r1 + 1] - cb[r0]
+    # extremes of x + y over each segment: min (lower-left corner), max (upper-right)
+    smin = ca[col] + cb[r0]
+    smax = ca[col + 1] + cb[r1 + 1]
+    # bounds on x0 (x1) from a segment's lower (upper) line once it lies above the
+    # start (below the end): the line at the segment's bottom (top) edge
+    tx0 = np.full(n, -np.inf)
+    tx1 = np.full(n, np.inf)
+    # lower half-planes of the start segments, absolute (a run's never binds)
+    lower_abs = np.column_stack([np.ones(n), np.ones(n), 1.0 - smin])
+    if ex.shape[0]:
+        ext = sp.extremes[pk]
+        smin[ex] = ext[:, 3]
+        smax[ex] = ext[:, 2]
+        low, upp = sp.lower_of(pk), sp.upper_of(pk)
+        w_, h_ = width[ex], height[ex]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cut = low[:, 2] < -sp.tol
+            tx0[ex] = np.where(cut, ca[col[ex]] - low[:, 2] / low[:, 0], -np.inf)
+            up_top = upp[:, 1] * h_ + upp[:, 2]
+            cut = upp[:, 0] * w_ + up_top < -sp.tol
+            tx1[ex] = np.where(cut, ca[col[ex]] - up_top / upp[:, 0], np.inf)
+        lower_abs[ex] = absolute_half_plane(low, ca[col[ex]], cb[r0[ex]])
+    # largest smax from each segment to the top of its chain (chains are contiguous)
+    ends = np.concatenate([[True], ~nxt_ok[::-1][1:]])
+    smax_ahead = _segmented_cummax(smax[::-1], ends)[::-1]
     start = np.arange(n)
     cur = start.copy()
-    x0lo = ca[sp.col]
-    x1hi = ca[sp.col + 1]
-    # thresholds of the start cell: its upper line at the top edge (for d > c)
+    x0lo = ca[col].copy()
+    x1hi = ca[col + 1].copy()
     while start.shape[0]:
-        s_idx, c_idx = start, cur
-        a = sp.col[s_idx]
-        c = sp.row[s_idx]
-        d = sp.row[c_idx]
-        height_bound = run_top[s_idx] - cb[c]
         wid = x1hi - x0lo
-        ub = wid * height_bound if criterion == "area" else np.minimum(wid, height_bound)
-        alive = (ub > lower_bound) & (wid > 0)
-        if not np.any(alive):
+        room = top[start] - cb[r0[start]]
+        ub = sides_bound(wid, room, smax_ahead[cur] - smin[start], criterion)
+        alive = (ub > best.value) & (wid > 0)
+        start, cur, x0lo, x1hi = start[alive], cur[alive], x0lo[alive], x1hi[alive]
+        if start.shape[0] == 0:
             break
-        s_idx, c_idx, a, c, d = s_idx[alive], c_idx[alive], a[alive], c[alive], d[alive]
-        x0lo, x1hi = x0lo[alive], x1hi[alive]
-        ll_box = np.column_stack([x0lo, cb[c], ca[a + 1], cb[c + 1]])
-        ur_box = np.column_stack([ca[a], cb[d], x1hi, cb[d + 1]])
-        lower = absolute_half_plane(sp.lower_of(s_idx), ca[a], cb[c])
-        upper = absolute_half_plane(sp.upper_of(c_idx), ca[a], cb[d])
-        val, rect = solve_ranges(ll_box, lower, ur_box, upper, criterion)
-        count += val.shape[0]
-        k = int(np.argmax(val))
-        if val[k] > best:
-            best, best_rect = float(val[k]), rect[k]
-            best_range = (int(a[k]), int(a[k]), int(c[k]), int(d[k]))
-            lower_bound = max(lower_bound, best)
-        # grow by one row: the current top cell's upper line now binds x1 at its
-        # top edge, the next cell's lower line binds x0 at its bottom edge
-        nxt = c_idx + 1
-        has = nxt < n
-        has[has] &= (sp.col[nxt[has]] == a[has]) & (sp.row[nxt[has]] == d[has] + 1)
-        up = sp.upper_of(c_idx)
-        w_, h_ = width[c_idx], sp.heights[c_idx]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            tx1 = ca[a] - (up[:, 1] * h_ + up[:, 2]) / up[:, 0]
-        x1hi = np.where(up[:, 0] * w_ + up[:, 1] * h_ + up[:, 2] < 0, np.minimum(x1hi, tx1), x1hi)
-        nx = np.where(has, nxt, 0)
-        lo = sp.lower_of(nx)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            tx0 = ca[a] - lo[:, 2] / lo[:, 0]
-        x0lo = np.where(lo[:, 2] < 0, np.maximum(x0lo, tx0), x0lo)
-        start, cur, x0lo, x1hi = s_idx[has], nxt[has], x0lo[has], x1hi[has]
-    return best, best_rect, best_range, count
+        # the range from start to cur: its own bound first
+        h = cb[r1[cur] + 1] - cb[r0[start]]
+        own = sides_bound(x1hi - x0lo, h, smax[cur] - smin[start], criterion)
+        ev = own > best.value
+        if ev.any():
+            s_, c_ = start[ev], cur[ev]
+            a = col[s_]
+            ll_box = np.column_stack([x0lo[ev], cb[r0[s_]], ca[a + 1], cb[r1[s_] + 1]])
+            ur_box = np.column_stack([ca[a], cb[r0[c_]], x1hi[ev], cb[r1[c_] + 1]])
+            upper_abs = _upper_abs(sp, piece[c_], a, r0[c_], r1[c_])
+            val, rect = solve_ranges(ll_box, lower_abs[s_], ur_box, upper_abs, criterion)
+            rng = np.column_stack([a, a, r0[s_], r1[c_]])
+            best.offer(val, rect, rng)
+        # grow by one segment: the current end's upper line now binds x1 at its
+        # top edge, the next segment's lower line binds x0 at its bottom edge
+        go = nxt_ok[cur]
+        start, cur, x0lo, x1hi = start[go], cur[go] + 1, x0lo[go], x1hi[go]
+        x1hi = np.minimum(x1hi, tx1[cur - 1])
+        x0lo = np.maximum(x0lo, tx0[cur])
+
+
+def _upper_abs(sp: ConfigurationSpace, piece, col, r0, r1) -> np.ndarray:
+    """Absolute upper half-planes of end segments (a run's never binds)."""
+    X, Y = sp.col_arc, sp.row_arc
+    out = np.column_stack([-np.ones(col.shape), -np.ones(col.shape), 1.0 + X[col + 1] + Y[r1 + 1]])
+    ex = np.flatnonzero(piece >= 0)
+    if ex.shape[0]:
+        out[ex] = absolute_half_plane(sp.upper_of(piece[ex]), X[col[ex]], Y[r0[ex]])
+    return out
+
+
+def _segmented_cummax(x: np.ndarray, seg_start: np.ndarray) -> np.ndarray:
+    """Running maximum of ``x`` restarting where ``seg_start`` is True."""
+    seg = np.cumsum(seg_start) - 1
+    # offset each segment above every earlier one, so one running max serves all
+    span = float(np.max(x) - np.min(x)) + 1.0 if x.shape[0] else 1.0
+    lifted = x + seg * span
+    return np.maximum.accumulate(lifted) - seg * span
+
+
+def _max_size(arc: np.ndarray) -> float:
+    """Largest cell size along one axis (a bound on any one-cell-wide range's side)."""
+    return float(np.diff(arc).max()) if arc.shape[0] > 1 else 0.0
 
 
 # ----------------------------------------------------------------------------
@@ -323,39 +509,80 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
 
     Notes
     -----
-    Let k be the number of pieces, m the number of interior grid vertices
-    and r the number of maximal rectangles of interior vertices (at most m,
-    typically far fewer). Time O(k log k + m log m + r s) where s is the
-    number of special border positions per rectangle (a few in practice),
-    plus the pruned sweep of one-column and one-row ranges, all vectorised.
+    Let p be the number of laid explicit pieces and runs, and r the number of
+    interior runs. Finding the interior runs is O((p + r) log(p + r)); the
+    walk over them costs a few array operations per (start column, end
+    column) pair of a run chain -- on a band-shaped G of width w about
+    (columns) x w, with no sorting; each maximal rectangle costs its box
+    bound, and only those whose bound beats the best value so far are
+    evaluated, with their trims, best first. The one-column sweep costs a few
+    operations per segment step while its bound beats the best value.
     """
     if criterion not in CRITERIA:
         raise ParameterError(f"criterion must be one of {', '.join(CRITERIA)}; got {criterion!r}")
-    if len(sp) == 0:
+    if sp.n_laid == 0:
         return Optimum(0.0, None, None, 0)
     thr = Thresholds(sp)
-    best, rect, rng, count = _two_d_candidates(sp, thr, criterion)
-    results = [(best, rect, rng, False)]
-    lb = max(best, 0.0)
-    for transposed in (False, True):
-        # a range one column wide is at most one cell wide and a ring long
-        thin = sp.heights if transposed else sp.widths
-        other = sp.col_arc[-1] if transposed else sp.row_arc[-1]
-        w_max = float(thin.max())
-        bound = w_max * other if criterion == "area" else w_max
-        if bound <= lb:
-            continue
-        s = sp.transpose() if transposed else sp
-        val, r, g, n = _thin_ranges(s, criterion, lb)
-        count += n
-        if val > lb:
-            lb = val
-        results.append((val, r, g, transposed))
-    val, r, g, transposed = max(results, key=lambda t: t[0])
-    if not np.isfinite(val) or val <= 0:
+    best = _Best()
+    _two_d(sp, thr, best, criterion)
+    # ranges one column wide: at most one cell wide and a ring long
+    w_max = _max_size(sp.col_arc)
+    other = float(sp.row_arc[-1])
+    bound = w_max * other if criterion == "area" else w_max
+    if bound > best.value:
+        _thin_columns(sp, criterion, best)
+    results = [(best.value, best.rect, best.range, best.count, False)]
+    # ranges one row high: the columns of the transposed space. On one ring
+    # they are mirror images of ranges one column wide, already searched.
+    if not sp.cells.same_ring:
+        h_max = _max_size(sp.row_arc)
+        other = float(sp.col_arc[-1])
+        bound = h_max * other if criterion == "area" else h_max
+        if bound > best.value:
+            tsp = configuration_space(transposed(sp.cells))
+            tbest = _Best(best.value)
+            _thin_columns(tsp, criterion, tbest)
+            if tbest.rect is not None:
+                results.append((tbest.value, tbest.rect, tbest.range, tbest.count, True))
+    val, r, g, _, flip = max(results, key=lambda t: t[0])
+    count = sum(t[3] for t in results)
+    if r is None or not np.isfinite(val) or val <= 0:
         return Optimum(0.0, None, None, count)
     r = np.asarray(r, dtype=float)
-    if transposed:
+    if flip:
         r = r[[1, 0, 3, 2]]
         g = (g[2], g[3], g[0], g[1])
     return Optimum(float(val), r, g, count)
+
+
+def transposed(cells: CellSet) -> CellSet:
+    """The pieces of the swapped ring pair (finger 2 along the columns)."""
+    from dataclasses import replace
+
+    from .cells import _runs
+
+    counts = cells.run_j1 - cells.run_j0 + 1
+    fi = np.repeat(cells.run_i, counts)
+    offs = np.arange(fi.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
+    fj = np.repeat(cells.run_j0, counts) + offs
+    fk = np.repeat(cells.run_kind, counts)
+    order = np.lexsort((fi, fj))
+    run_i, run_j0, run_j1, run_kind = _runs(fj[order], fi[order], fk[order])
+    eorder = np.lexsort((cells.i, cells.j))
+    swap = [1, 0, 2]
+    return replace(
+        cells,
+        ring1=cells.ring2,
+        ring2=cells.ring1,
+        i=cells.j[eorder],
+        j=cells.i[eorder],
+        lower=cells.lower[eorder][:, swap],
+        upper=cells.upper[eorder][:, swap],
+        kind=cells.kind[eorder],
+        label=cells.label[eorder],
+        corners=cells.corners[eorder][:, [LL, UL, LR, UR]],
+        run_i=run_i,
+        run_j0=run_j0,
+        run_j1=run_j1,
+        run_kind=run_kind,
+    )

@@ -14,9 +14,12 @@ i.e. it maximises ``dx * dy`` or ``min(dx, dy)`` over a parallelogram.
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
 from .cspace import ConfigurationSpace
+from .rangemax import RangeMax
 
 __all__ = [
     "solve_ranges",
@@ -24,6 +27,10 @@ __all__ = [
     "range_bounds",
     "evaluate_ranges",
     "absolute_half_plane",
+    "corner_half_plane",
+    "box_bound",
+    "diagonal_bound",
+    "trim_bound",
 ]
 
 
@@ -177,68 +184,65 @@ def _frontier(box: np.ndarray, h: np.ndarray, lower_left: bool):
     return p1, p2, feasible & finite
 
 
-class _RangeMax:
-    """Range maximum over sorted sparse keys (sparse table, O(1) per query)."""
-
-    def __init__(self, keys: np.ndarray, values: np.ndarray):
-        order = np.argsort(keys, kind="stable")
-        self.keys = keys[order]
-        v = values[order]
-        self.table = [v]
-        k = 1
-        while 2 * k <= len(v):
-            prev = self.table[-1]
-            self.table.append(np.maximum(prev[:-k], prev[k:]))
-            k *= 2
-
-    def query(self, lo_key: np.ndarray, hi_key: np.ndarray) -> np.ndarray:
-        """max of values with ``lo_key <= key < hi_key``; -inf when none."""
-        lo = np.searchsorted(self.keys, lo_key, side="left")
-        hi = np.searchsorted(self.keys, hi_key, side="left")
-        n = hi - lo
-        out = np.full(lo.shape, -np.inf)
-        has = n > 0
-        if not np.any(has):
-            return out
-        lvl = np.zeros(lo.shape, dtype=np.int64)
-        lvl[has] = np.floor(np.log2(n[has])).astype(np.int64)
-        for k in np.unique(lvl[has]):
-            sel = has & (lvl == k)
-            t = self.table[k]
-            out[sel] = np.maximum(t[lo[sel]], t[hi[sel] - (1 << k)])
-        return out
-
-
 class Thresholds:
-    """Non-trivial corner thresholds of the pieces of a space, for range queries."""
+    """Non-trivial corner thresholds of the explicit pieces of a space, for range queries.
+
+    Only explicit pieces can have a cut corner (full cells have none), so the
+    structures hold O(explicit pieces) values; each is built on first use.
+    """
 
     def __init__(self, sp: ConfigurationSpace):
-        tol = sp.tol
-        ncols, nrows = sp.ncols, sp.nrows
-        # which pieces have a cut corner does not depend on the copy or on the
-        # axes' order: decide on the fundamental pieces, then read the copies
+        self.sp = sp
+        self.ncols, self.nrows = sp.ncols, sp.nrows
+
+    @cached_property
+    def _lower(self):
+        sp = self.sp
         cells = sp.cells
-        l1, l2 = cells.sizes
-        lo_f, up_f = cells.lower, cells.upper
-        cut_lo = lo_f[:, 2] < -tol  # lower line cuts the lower-left corner
-        cut_up = up_f[:, 0] * l1 + up_f[:, 1] * l2 + up_f[:, 2] < -tol  # upper: upper-right
-        bad_lo = np.flatnonzero(cut_lo[sp.src])
-        bad_up = np.flatnonzero(cut_up[sp.src])
-        w, h = sp.widths, sp.heights
-        cl, rl, L = sp.col[bad_lo], sp.row[bad_lo], sp.lower_of(bad_lo)
-        cu, ru, U = sp.col[bad_up], sp.row[bad_up], sp.upper_of(bad_up)
+        cut = cells.lower[:, 2] < -sp.tol  # lower line cuts the lower-left corner
+        bad = np.flatnonzero(cut[sp.src])
+        c, r, L = sp.col[bad], sp.row[bad], sp.lower_of(bad)
         with np.errstate(invalid="ignore", divide="ignore"):
             # lower line at the bottom edge -> minimal x0; at the left edge -> minimal y0
-            tx0 = sp.col_arc[cl] - L[:, 2] / L[:, 0]
-            ty0 = sp.row_arc[rl] - L[:, 2] / L[:, 1]
+            tx0 = sp.col_arc[c] - L[:, 2] / L[:, 0]
+            ty0 = sp.row_arc[r] - L[:, 2] / L[:, 1]
+        return c, r, tx0, ty0
+
+    @cached_property
+    def _upper(self):
+        sp = self.sp
+        cells = sp.cells
+        l1, l2 = cells.sizes
+        up = cells.upper
+        cut = up[:, 0] * l1 + up[:, 1] * l2 + up[:, 2] < -sp.tol  # upper line cuts the UR corner
+        bad = np.flatnonzero(cut[sp.src])
+        c, r, U = sp.col[bad], sp.row[bad], sp.upper_of(bad)
+        w, h = sp.widths[bad], sp.heights[bad]
+        with np.errstate(invalid="ignore", divide="ignore"):
             # upper line at the top edge -> maximal x1; at the right edge -> maximal y1
-            tx1 = sp.col_arc[cu] - (U[:, 1] * h[bad_up] + U[:, 2]) / U[:, 0]
-            ty1 = sp.row_arc[ru] - (U[:, 0] * w[bad_up] + U[:, 2]) / U[:, 1]
-        self.ncols, self.nrows = ncols, nrows
-        self.tx0 = _RangeMax(cl * nrows + rl, tx0)
-        self.ty0 = _RangeMax(rl * ncols + cl, ty0)
-        self.tx1 = _RangeMax(cu * nrows + ru, -tx1)
-        self.ty1 = _RangeMax(ru * ncols + cu, -ty1)
+            tx1 = sp.col_arc[c] - (U[:, 1] * h + U[:, 2]) / U[:, 0]
+            ty1 = sp.row_arc[r] - (U[:, 0] * w + U[:, 2]) / U[:, 1]
+        return c, r, tx1, ty1
+
+    @cached_property
+    def tx0(self) -> RangeMax:
+        c, r, tx0, _ = self._lower
+        return RangeMax(c * self.nrows + r, tx0)
+
+    @cached_property
+    def ty0(self) -> RangeMax:
+        c, r, _, ty0 = self._lower
+        return RangeMax(r * self.ncols + c, ty0)
+
+    @cached_property
+    def tx1(self) -> RangeMax:
+        c, r, tx1, _ = self._upper
+        return RangeMax(c * self.nrows + r, -tx1)
+
+    @cached_property
+    def ty1(self) -> RangeMax:
+        c, r, _, ty1 = self._upper
+        return RangeMax(r * self.ncols + c, -ty1)
 
     def x0_min(self, col, r_lo, r_hi):
         """max tx0 over column ``col``, rows ``r_lo <= r < r_hi``."""
@@ -246,14 +250,17 @@ class Thresholds:
         return self.tx0.query(base + r_lo, base + r_hi)
 
     def y0_min(self, row, c_lo, c_hi):
+        """max ty0 over row ``row``, columns ``c_lo <= c < c_hi``."""
         base = row * self.ncols
         return self.ty0.query(base + c_lo, base + c_hi)
 
     def x1_max(self, col, r_lo, r_hi):
+        """min tx1 over column ``col``, rows ``r_lo <= r < r_hi``."""
         base = col * self.nrows
         return -self.tx1.query(base + r_lo, base + r_hi)
 
     def y1_max(self, row, c_lo, c_hi):
+        """min ty1 over row ``row``, columns ``c_lo <= c < c_hi``."""
         base = row * self.ncols
         return -self.ty1.query(base + c_lo, base + c_hi)
 
@@ -261,6 +268,31 @@ class Thresholds:
 def absolute_half_plane(h: np.ndarray, x0: np.ndarray, y0: np.ndarray) -> np.ndarray:
     """Half-plane in local cell coordinates -> absolute coordinates."""
     return np.column_stack([h[:, 0], h[:, 1], h[:, 2] - h[:, 0] * x0 - h[:, 1] * y0])
+
+
+def corner_half_plane(sp: ConfigurationSpace, col, row, lower_left: bool):
+    """Absolute lower (or upper) half-plane of cells ``(col, row)``, and whether each is non-empty.
+
+    A full cell of a run gets a half-plane that holds on the whole cell, so it
+    never binds (a full cell contains its whole box).
+    """
+    col = np.asarray(col, dtype=np.int64)
+    row = np.asarray(row, dtype=np.int64)
+    k = sp.lookup(col, row)
+    has = k >= 0
+    full = np.zeros(col.shape, dtype=bool)
+    full[~has] = sp.full_at(col[~has], row[~has])
+    kk = np.where(has, k, 0)
+    if len(sp):
+        h = sp.lower_of(kk) if lower_left else sp.upper_of(kk)
+    else:
+        h = np.zeros((col.shape[0], 3))
+    w = sp.col_arc[col + 1] - sp.col_arc[col]
+    t = sp.row_arc[row + 1] - sp.row_arc[row]
+    sign = 1.0 if lower_left else -1.0
+    dummy = np.column_stack([np.full(col.shape, sign), np.full(col.shape, sign), w + t + 1.0])
+    h = np.where(has[:, None], h, dummy)
+    return absolute_half_plane(h, sp.col_arc[col], sp.row_arc[row]), has | full
 
 
 def range_bounds(sp: ConfigurationSpace, thr: Thresholds, a, b, c, d):
@@ -286,20 +318,16 @@ def range_bounds(sp: ConfigurationSpace, thr: Thresholds, a, b, c, d):
     O(m log k) for k pieces. The caller guarantees that the rest of each
     range is feasible (every grid vertex strictly inside it is interior).
     """
-    ia = sp.lookup(a, c)
-    ib = sp.lookup(b, d)
-    ok = (ia >= 0) & (ib >= 0)
-    ia = np.where(ok, ia, 0)
-    ib = np.where(ok, ib, 0)
     ca, cb = sp.col_arc, sp.row_arc
+    lower, ok_l = corner_half_plane(sp, a, c, lower_left=True)
+    upper, ok_u = corner_half_plane(sp, b, d, lower_left=False)
+    ok = ok_l & ok_u
     x0lo = np.maximum(ca[a], thr.x0_min(a, c + 1, d + 1))
     y0lo = np.maximum(cb[c], thr.y0_min(c, a + 1, b + 1))
     x1hi = np.minimum(ca[b + 1], thr.x1_max(b, c, d))
     y1hi = np.minimum(cb[d + 1], thr.y1_max(d, a, b))
     ll_box = np.column_stack([x0lo, y0lo, ca[a + 1], cb[c + 1]])
     ur_box = np.column_stack([ca[b], cb[d], x1hi, y1hi])
-    lower = absolute_half_plane(sp.lower_of(ia), ca[a], cb[c])
-    upper = absolute_half_plane(sp.upper_of(ib), ca[b], cb[d])
     return ll_box, lower, ur_box, upper, ok
 
 
@@ -308,3 +336,133 @@ def evaluate_ranges(sp, thr, a, b, c, d, criterion):
     ll_box, lower, ur_box, upper, ok = range_bounds(sp, thr, a, b, c, d)
     val, rect = solve_ranges(ll_box, lower, ur_box, upper, criterion)
     return np.where(ok, val, -np.inf), rect
+
+
+def box_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str) -> np.ndarray:
+    """Upper bound of every rectangle inside the cells ``[a..b] x [c..d]``: their box."""
+    w = sp.col_arc[b + 1] - sp.col_arc[a]
+    h = sp.row_arc[d + 1] - sp.row_arc[c]
+    return w * h if criterion == "area" else np.minimum(w, h)
+
+
+def _corner_extreme(sp: ConfigurationSpace, col, row, which: int, corner_value):
+    """Extreme ``which`` (column of :attr:`ConfigurationSpace.extremes`) of cells' pieces.
+
+    Full cells attain it at a corner of their box, given by ``corner_value``.
+    """
+    k = sp.lookup(col, row)
+    has = k >= 0
+    out = np.array(corner_value, dtype=float, copy=True)
+    if np.any(has):
+        out[has] = sp.extremes[k[has], which]
+    return out
+
+
+def diagonal_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str) -> np.ndarray:
+    """Upper bound of every rectangle inside G and the cells ``[a..b] x [c..d]`` (``a < b``, ``c < d``).
+
+    Besides its box (sides at most ``W`` and ``H``), a rectangle in G has its
+    upper-left corner ``(x0, y1)`` and lower-right corner ``(x1, y0)`` in G, so
+    ``a + b = (y1 - x0) - (y0 - x1)`` is at most the spread of ``y - x`` over
+    G in the range; likewise with its other two corners and ``x + y``. Both
+    spreads are read off the range's four corner cells (every other cell lies
+    beyond a grid line that bounds it), so the bound costs O(1) per range and
+    holds for every sub-range too. On round objects, where G is a diagonal
+    band, it is nearly tight: the box alone overestimates the best rectangle
+    by a cell on every side.
+
+    Returns ``max a b`` (area) or ``min(a, b)`` (square) over ``a <= W``,
+    ``b <= H``, ``a + b <= S``.
+    """
+    X, Y = sp.col_arc, sp.row_arc
+    W = X[b + 1] - X[a]
+    H = Y[d + 1] - Y[c]
+    d1 = np.maximum.reduce(
+        [_corner_extreme(sp, a, d, 0, Y[d + 1] - X[a]), Y[d] - X[a], Y[d + 1] - X[a + 1]]
+    )
+    d0 = np.minimum.reduce(
+        [_corner_extreme(sp, b, c, 1, Y[c] - X[b + 1]), Y[c + 1] - X[b + 1], Y[c] - X[b]]
+    )
+    s1 = np.maximum.reduce(
+        [_corner_extreme(sp, b, d, 2, X[b + 1] + Y[d + 1]), X[b + 1] + Y[d], X[b] + Y[d + 1]]
+    )
+    s0 = np.minimum.reduce(
+        [_corner_extreme(sp, a, c, 3, X[a] + Y[c]), X[a + 1] + Y[c], X[a] + Y[c + 1]]
+    )
+    S = np.minimum(d1 - d0, s1 - s0)
+    return sides_bound(W, H, S, criterion)
+
+
+def sides_bound(W, H, S, criterion: str) -> np.ndarray:
+    """``max a b`` (area) or ``max min(a, b)`` (square) over ``0 <= a <= W``, ``0 <= b <= H``,
+    ``a + b <= S``."""
+    if criterion == "square":
+        return np.maximum(np.minimum(np.minimum(W, H), 0.5 * S), 0.0)
+    lo = np.maximum(S - H, 0.0)
+    hi = np.minimum(W, S)
+    x = np.clip(0.5 * S, lo, np.maximum(hi, lo))
+    val = x * (S - x)
+    return np.where(S >= W + H, W * H, np.where(hi >= lo, np.maximum(val, 0.0), 0.0))
+
+
+def _cell_thresholds(sp: ConfigurationSpace, col, row):
+    """Corner thresholds of cells ``(col, row)``: ``(tx0, ty0, tx1, ty1)`` in extended coordinates.
+
+    ``tx0``/``ty0``: where the lower line meets the cell's bottom / left edge
+    (x0 / y0 can go no lower when the cell lies above / right of the
+    rectangle's lower-left corner); ``tx1``/``ty1``: where the upper line meets
+    its top / right edge. Full and empty cells, and lines that do not cut,
+    give the cell's own edges.
+    """
+    X, Y = sp.col_arc, sp.row_arc
+    tx0, ty0 = X[col].astype(float), Y[row].astype(float)
+    tx1, ty1 = X[col + 1].astype(float), Y[row + 1].astype(float)
+    k = sp.lookup(col, row)
+    has = k >= 0
+    if np.any(has):
+        kk = k[has]
+        c, r = col[has], row[has]
+        L, U = sp.lower_of(kk), sp.upper_of(kk)
+        w = X[c + 1] - X[c]
+        h = Y[r + 1] - Y[r]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cut = L[:, 2] < -sp.tol
+            tx0[has] = np.where(cut, np.minimum(X[c] - L[:, 2] / L[:, 0], X[c + 1]), X[c])
+            ty0[has] = np.where(cut, np.minimum(Y[r] - L[:, 2] / L[:, 1], Y[r + 1]), Y[r])
+            cut = U[:, 0] * w + U[:, 1] * h + U[:, 2] < -sp.tol
+            x_top = np.maximum(X[c] - (U[:, 1] * h + U[:, 2]) / U[:, 0], X[c])
+            y_right = np.maximum(Y[r] - (U[:, 0] * w + U[:, 2]) / U[:, 1], Y[r])
+            tx1[has] = np.where(cut, x_top, X[c + 1])
+            ty1[has] = np.where(cut, y_right, Y[r + 1])
+    return tx0, ty0, tx1, ty1
+
+
+def trim_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str, trims: bool = True):
+    """Upper bound of the best rectangle of range ``[a..b] x [c..d]`` (and of its sub-ranges).
+
+    A sub-range either keeps a side or moves it inwards by at least one cell.
+    Keeping the left column and the top row keeps the top-left cell in both:
+    its lower line then bounds x0 (at its bottom edge) and its upper line y1
+    (at its right edge); likewise the bottom-right cell bounds x1 and y0. Each
+    of the 16 keep/move choices gives a box; the largest is the bound (with
+    ``trims=False``, only the all-keep box: the range's own bound).
+    ``a < b`` and ``c < d``. O(1) per range.
+    """
+    X, Y = sp.col_arc, sp.row_arc
+    tl_x0, _, _, tl_y1 = _cell_thresholds(sp, a, d)
+    _, br_y0, br_x1, _ = _cell_thresholds(sp, b, c)
+    best = None
+    choices = (True, False) if trims else (True,)
+    for ka in choices:
+        for kb in choices:
+            for kc in choices:
+                for kd in choices:
+                    x0 = (np.maximum(X[a], tl_x0) if kd else X[a]) if ka else X[a + 1]
+                    x1 = (np.minimum(X[b + 1], br_x1) if kc else X[b + 1]) if kb else X[b]
+                    y0 = (np.maximum(Y[c], br_y0) if kb else Y[c]) if kc else Y[c + 1]
+                    y1 = (np.minimum(Y[d + 1], tl_y1) if ka else Y[d + 1]) if kd else Y[d]
+                    w = np.maximum(x1 - x0, 0.0)
+                    h = np.maximum(y1 - y0, 0.0)
+                    v = w * h if criterion == "area" else np.minimum(w, h)
+                    best = v if best is None else np.maximum(best, v)
+    return best

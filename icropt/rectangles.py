@@ -4,24 +4,76 @@ A grid vertex ``(col_arc[v], row_arc[w])`` is *interior* when the four pieces
 around it contain it. A cell range ``[a..b] x [c..d]`` with ``a < b`` and
 ``c < d`` holds a rectangle touching all its cells exactly when every grid
 vertex strictly inside it is interior, so the feasible ranges are the
-all-interior rectangles of the vertex grid; :func:`maximal_rectangles` lists
-the maximal ones.
+all-interior rectangles of the vertex grid.
+
+Both are computed on *runs*: :func:`interior_runs` gives, per vertex column,
+the runs of consecutive interior vertices (from the explicit pieces and the
+runs of full cells, never cell by cell), and :func:`maximal_rectangles` walks
+them column by column. On smooth objects a column holds one or a few runs.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
+
 import numpy as np
 
 from .cspace import ConfigurationSpace
+from .intervals import intersect, merge
 
-__all__ = ["interior_vertices", "maximal_rectangles", "unique_rows", "LL", "LR", "UL", "UR"]
+__all__ = ["interior_runs", "interior_vertices", "maximal_rectangles", "LL", "LR", "UL", "UR"]
 
 #: Corner order of :meth:`ConfigurationSpace.corner_in`.
 LL, LR, UL, UR = 0, 1, 2, 3
 
 
-def interior_vertices(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray]:
-    """Grid vertices contained in all four pieces around them.
+def _edge_runs(sp: ConfigurationSpace, below: int, above: int):
+    """Per cell column c, the vertex rows w where cell (c, w-1) holds corner ``below``
+    and cell (c, w) holds corner ``above``; as a grouped interval set by column."""
+    parts_g, parts_lo, parts_hi = [], [], []
+    # inside a run of full cells every junction holds
+    inner = sp.run_r1 > sp.run_r0
+    parts_g.append(sp.run_col[inner])
+    parts_lo.append(sp.run_r0[inner] + 1)
+    parts_hi.append(sp.run_r1[inner])
+    m = len(sp)
+    if m:
+        col, row = sp.col, sp.row
+        c_below = sp.corner_in(below)
+        c_above = sp.corner_in(above)
+        # explicit pieces stacked on each other: neighbours in the sorted order
+        stacked = (col[1:] == col[:-1]) & (row[1:] == row[:-1] + 1)
+        ok = stacked & c_below[:-1] & c_above[1:]
+        parts_g.append(col[1:][ok])
+        parts_lo.append(row[1:][ok])
+        parts_hi.append(row[1:][ok])
+        # an explicit piece under (over) a full cell of a run
+        top_free = np.ones(m, dtype=bool)
+        top_free[:-1] = ~stacked
+        bot_free = np.ones(m, dtype=bool)
+        bot_free[1:] = ~stacked
+        k = np.flatnonzero(top_free & c_below)
+        k = k[sp.full_at(col[k], row[k] + 1)]
+        parts_g.append(col[k])
+        parts_lo.append(row[k] + 1)
+        parts_hi.append(row[k] + 1)
+        k = np.flatnonzero(bot_free & c_above)
+        k = k[sp.full_at(col[k], row[k] - 1)]
+        parts_g.append(col[k])
+        parts_lo.append(row[k])
+        parts_hi.append(row[k])
+    # a run's ends next to another run (runs of one column may follow each other)
+    if sp.run_col.shape[0]:
+        rc, r0 = sp.run_col, sp.run_r0
+        k = sp.full_at(rc, r0 - 1)
+        parts_g.append(rc[k])
+        parts_lo.append(r0[k])
+        parts_hi.append(r0[k])
+    return merge(np.concatenate(parts_g), np.concatenate(parts_lo), np.concatenate(parts_hi))
+
+
+def interior_runs(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Runs of interior grid vertices, per vertex column.
 
     Parameters
     ----------
@@ -29,99 +81,105 @@ def interior_vertices(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray]:
 
     Returns
     -------
-    v, w : (k,) ndarray of int
-        Vertex column and row (vertex ``(v, w)`` is the point
-        ``(col_arc[v], row_arc[w])``), sorted by (v, w).
-    """
-    stride = sp.nrows + 1
-    common = None
-    # each corner's vertex keys are sorted because the pieces are sorted by
-    # (col, row); intersecting sorted runs is a linear merge
-    for corner, dv, dw in ((LL, 0, 0), (LR, 1, 0), (UL, 0, 1), (UR, 1, 1)):
-        inside = sp.corner_in(corner)
-        key = (sp.col[inside] + dv) * stride + sp.row[inside] + dw
-        common = key if common is None else np.intersect1d(common, key, assume_unique=True)
-    return common // stride, common % stride
-
-
-def _nearest_smaller(h: np.ndarray, seg: np.ndarray, direction: int) -> np.ndarray:
-    """Index of the nearest element with smaller h in the same segment, or -1.
-
-    Pointer jumping, vectorised: every element follows the chain of its
-    neighbours' answers until it finds a smaller value.
-    """
-    n = h.shape[0]
-    idx = np.arange(n)
-    nb = idx + direction
-    valid = (nb >= 0) & (nb < n)
-    nb = np.where(valid, nb, -1)
-    same = np.zeros(n, dtype=bool)
-    same[valid] = seg[nb[valid]] == seg[valid]
-    p = np.where(same, nb, -1)
-    # only elements still looking move; an element that found its answer
-    # keeps it, and others may jump through it
-    active = np.flatnonzero(p >= 0)
-    while active.size:
-        q = p[active]
-        move = h[q] >= h[active]
-        active = active[move]
-        p[active] = p[q[move]]
-        active = active[p[active] >= 0]
-    return p
-
-
-def maximal_rectangles(v: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Maximal all-ones rectangles of a sparse binary grid.
-
-    Parameters
-    ----------
-    v, w : (k,) ndarray of int
-        Coordinates of the ones, sorted by (v, w).
-
-    Returns
-    -------
-    (r, 4) ndarray of int
-        ``(v1, v2, w1, w2)``: the rectangles ``[v1..v2] x [w1..w2]``; every
-        all-ones rectangle lies inside at least one of them.
+    v, w0, w1 : (k,) ndarray of int64
+        Vertex column ``v`` holds the interior vertices ``w0 .. w1`` (vertex
+        ``(v, w)`` is the point ``(col_arc[v], row_arc[w])``); sorted by (v, w0),
+        disjoint and not adjacent within a column.
 
     Notes
     -----
-    The histogram method: for each one, the widest rectangle whose top row is
-    that one's row and whose height is that one's downward run. O(k log k)
-    time for k ones, vectorised.
+    O((p + r) log(p + r)) for p laid explicit pieces and r laid runs: vertex
+    ``(v, w)`` is interior exactly when it is a right-edge vertex of column
+    ``v - 1`` (cells ``(v-1, w-1)`` and ``(v-1, w)`` hold their upper-right
+    and lower-right corners) and a left-edge vertex of column ``v``.
     """
+    rg, rlo, rhi = _edge_runs(sp, UR, LR)
+    lg, llo, lhi = _edge_runs(sp, UL, LL)
+    return intersect((rg + 1, rlo, rhi), (lg, llo, lhi))
+
+
+def interior_vertices(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray]:
+    """Every interior grid vertex, sorted by (v, w) (expanded from :func:`interior_runs`).
+
+    Meant for small spaces and tests: it takes memory in proportion to the
+    number of vertices.
+    """
+    v, w0, w1 = interior_runs(sp)
+    counts = w1 - w0 + 1
+    vv = np.repeat(v, counts)
+    offs = np.arange(vv.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
+    return vv, np.repeat(w0, counts) + offs
+
+
+def maximal_rectangles(
+    runs: tuple[np.ndarray, np.ndarray, np.ndarray],
+    keep: Callable[..., np.ndarray] | None = None,
+    starts: np.ndarray | None = None,
+) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """Maximal all-interior rectangles of the vertex grid, in batches.
+
+    Parameters
+    ----------
+    runs : (v, w0, w1) tuple of (k,) ndarray
+        The interior runs (:func:`interior_runs`).
+    keep : callable, optional
+        ``keep(v1, v2, w1, w2) -> bool mask``: a filter applied before the
+        (costlier) test of maximality on the left; only rectangles it keeps are
+        yielded.
+    starts : (k,) ndarray of bool, optional
+        Only the rectangles whose first column's run is one of these (all by default).
+
+    Yields
+    ------
+    v1, v2, w1, w2 : (m,) ndarray of int64
+        Rectangles ``[v1..v2] x [w1..w2]`` of interior vertices, each maximal
+        (no side can move outwards); batch ``k`` holds those ``k + 1`` columns
+        wide. Every all-interior rectangle lies inside at least one of them,
+        and each is yielded once.
+
+    Notes
+    -----
+    Every run starts a walk to the right; a walk steps into each run of the
+    next column that overlaps its rows, keeping the common rows. A walk is
+    its columns and rows; it is maximal when no run of the column before or
+    after holds all its rows. O(W log k) per step for W live walks: the total
+    is the number of (start column, end column, path) triples, which on a
+    band-shaped G of width w is about (number of columns) x w -- the number
+    of its maximal rectangles, each found with a few array operations and
+    no sorting.
+    """
+    v, w0, w1 = runs
     if v.shape[0] == 0:
-        return np.zeros((0, 4), dtype=np.int64)
-    # downward run lengths within each column (input sorted by v then w)
-    brk = np.ones(v.shape[0], dtype=bool)
-    brk[1:] = (v[1:] != v[:-1]) | (w[1:] != w[:-1] + 1)
-    start = np.maximum.accumulate(np.where(brk, np.arange(v.shape[0]), 0))
-    height = np.arange(v.shape[0]) - start + 1
-    # by rows: segments of consecutive ones
-    order = np.lexsort((v, w))
-    vv, ww, hh = v[order], w[order], height[order]
-    sbrk = np.ones(vv.shape[0], dtype=bool)
-    sbrk[1:] = (ww[1:] != ww[:-1]) | (vv[1:] != vv[:-1] + 1)
-    seg = np.cumsum(sbrk)
-    left = _nearest_smaller(hh, seg, -1)
-    right = _nearest_smaller(hh, seg, +1)
-    seg_start = np.maximum.accumulate(np.where(sbrk, np.arange(vv.shape[0]), 0))
-    ebrk = np.ones(vv.shape[0], dtype=bool)
-    ebrk[:-1] = sbrk[1:]
-    seg_end = np.minimum.accumulate(np.where(ebrk, np.arange(vv.shape[0]), vv.shape[0])[::-1])[::-1]
-    v1 = np.where(left >= 0, vv[np.maximum(left, 0)] + 1, vv[seg_start])
-    v2 = np.where(right >= 0, vv[np.maximum(right, 0)] - 1, vv[seg_end])
-    rects = np.column_stack([v1, v2, ww - hh + 1, ww])
-    top = int(max(rects.max(), 0)) + 2
-    return unique_rows(rects, np.full(4, top))
-
-
-def unique_rows(x: np.ndarray, bounds: np.ndarray) -> np.ndarray:
-    """Unique rows of a non-negative int array, via one combined int64 key."""
-    if x.shape[0] == 0:
-        return x
-    key = np.zeros(x.shape[0], dtype=np.int64)
-    for k in range(x.shape[1]):
-        key = key * int(bounds[k]) + x[:, k]
-    _, first = np.unique(key, return_index=True)
-    return x[np.sort(first)]
+        return
+    stride = int(w1.max()) + 3
+    key_lo = v * stride + w0
+    key_hi = v * stride + w1
+    n = v.shape[0]
+    first_runs = np.arange(n) if starts is None else np.flatnonzero(starts)
+    start = v[first_runs]
+    col = start.copy()
+    lo = w0[first_runs]
+    hi = w1[first_runs]
+    while start.shape[0]:
+        # successors: runs of column col + 1 overlapping [lo, hi]
+        first = np.searchsorted(key_hi, (col + 1) * stride + lo, side="left")
+        last = np.searchsorted(key_lo, (col + 1) * stride + hi, side="right")
+        count = np.maximum(last - first, 0)
+        f = np.minimum(first, n - 1)
+        grows = (count > 0) & (w0[f] <= lo) & (w1[f] >= hi) & (v[f] == col + 1)
+        emit = np.flatnonzero(~grows)
+        es, ec, el, eh = start[emit], col[emit], lo[emit], hi[emit]
+        if keep is not None:
+            k = keep(es, ec, el, eh)
+            es, ec, el, eh = es[k], ec[k], el[k], eh[k]
+        p = np.searchsorted(key_lo, (es - 1) * stride + el, side="right") - 1
+        q = np.maximum(p, 0)
+        left = (p >= 0) & (v[q] == es - 1) & (w0[q] <= el) & (w1[q] >= eh)
+        yield es[~left], ec[~left], el[~left], eh[~left]
+        owner = np.repeat(np.arange(start.shape[0]), count)
+        offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(count) - count, count)
+        nxt = np.repeat(first, count) + offs
+        start = start[owner]
+        col = col[owner] + 1
+        lo = np.maximum(lo[owner], w0[nxt])
+        hi = np.minimum(hi[owner], w1[nxt])

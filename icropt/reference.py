@@ -54,8 +54,7 @@ def feasible_ranges(sp: ConfigurationSpace) -> np.ndarray:
     (k, 4) ndarray of int
         ``(a, b, c, d)`` rows.
     """
-    act = np.zeros((sp.ncols, sp.nrows), dtype=np.int64)
-    act[sp.col, sp.row] = 1
+    act = (sp.occupancy() > 0).astype(np.int64)
     p = _prefix(act)
     r = _all_ranges(sp)
     a, b, c, d = r.T

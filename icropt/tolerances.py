@@ -10,6 +10,14 @@ from __future__ import annotations
 DUPLICATE_VERTEX_RTOL = 1e-12
 """Two consecutive vertices closer than this (times ``scale``) are one vertex."""
 
+COLLINEAR_RTOL = 1e-12
+"""Consecutive edges whose shared vertex lies within this (times ``scale``) of
+the line through its neighbours, between them, are merged into one solver edge."""
+
+CENTRE_RATIO = 8.0
+"""An object whose bounding-box centre is farther than this many times its size
+from the origin (per coordinate) is solved in coordinates centred on itself."""
+
 CORNER_RTOL = 1e-12
 """A half-plane of a piece counts as satisfied at a cell corner when it is
 violated by no more than this (times ``scale``); a thinner piece is empty."""

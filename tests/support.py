@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from shapely import affinity
-from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry import LineString, MultiPolygon, Point, Polygon
 
 import icropt
 from icropt import shapes
@@ -85,6 +85,16 @@ def assert_regions_force_closure(res: icropt.ICR, n: int = 25, seed: int = 0) ->
     p1, n1, p2, n2 = region_samples(res, n, np.random.default_rng(seed))
     ok = wrench_force_closure(p1, n1, p2, n2, alpha)
     assert ok.all(), f"{(~ok).sum()} of {ok.size} sampled contact pairs are not force closure"
+
+
+def input_rings(geometry) -> list[np.ndarray]:
+    """Input coordinates of every ring, in shapely order, without the closing vertex."""
+    polys = list(geometry.geoms) if isinstance(geometry, MultiPolygon) else [geometry]
+    out = []
+    for poly in polys:
+        for lr in [poly.exterior, *poly.interiors]:
+            out.append(np.asarray(lr.coords)[:-1, :2])
+    return out
 
 
 def implied_value(res: icropt.ICR) -> float:
@@ -387,22 +397,25 @@ def assert_result_consistent(res: icropt.ICR, n: int = 25, seed: int = 0) -> Non
         )
         pts = np.asarray(reg.points)
         assert pts.ndim == 2 and pts.shape[1] == 2 and len(pts) >= 2
-        start_pt = ring.point_at(reg.start)[0][0]
-        end_pt = ring.point_at(reg.start + reg.length)[0][0]
+        start_pt = obj.to_input(ring.point_at(reg.start)[0])[0]
+        end_pt = obj.to_input(ring.point_at(reg.start + reg.length)[0])[0]
         assert np.allclose(pts[0], start_pt, rtol=0, atol=tol)
         assert np.allclose(pts[-1], end_pt, rtol=0, atol=tol)
-        # every point in between is a ring vertex, in boundary order
+        # every point in between is an input vertex of the ring, in boundary order
+        coords = input_rings(res.geometry)[reg.ring]
         for p in pts[1:-1]:
-            assert np.min(np.hypot(*(ring.vertices - p).T)) <= tol
+            assert np.min(np.hypot(*(coords - p).T)) <= tol
         # on the boundary
-        line = ring.as_linestring()
+        line = LineString(np.vstack([coords, coords[:1]]))
         assert max(line.distance(Point(p)) for p in pts) <= tol
         assert np.isclose(reg.linestring.length, reg.length, rtol=1e-9, atol=0)
         assert np.isclose(reg.end, reg.start + reg.length)
-        # the edges it runs along: consecutive, one per path segment
+        # the input edges it runs along, one per path segment: each segment lies on its edge
         assert len(reg.edges) == len(pts) - 1
-        assert reg.edges[0] == int(ring.edge_at(np.array([reg.start]))[0])
-        for e, f in zip(reg.edges[:-1], reg.edges[1:], strict=True):
-            assert f == (e + 1) % ring.n
+        n_in = len(coords)
+        for k, e in enumerate(reg.edges):
+            edge = LineString([coords[e], coords[(e + 1) % n_in]])
+            assert edge.length > 0
+            assert edge.distance(Point(pts[k])) <= tol and edge.distance(Point(pts[k + 1])) <= tol
     if res.certificate is not None:
         assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps

@@ -1,0 +1,103 @@
+"""Sets of integer intervals per group, vectorised: merge and intersect.
+
+A *grouped interval set* is three int64 arrays ``(group, lo, hi)``: the
+inclusive integer intervals ``[lo, hi]`` of each group, sorted by
+``(group, lo)``, disjoint and not adjacent within a group. The optimiser keeps
+the interior grid vertices of each column of G this way (groups are columns,
+intervals runs of rows), so its work grows with the number of runs, not with
+the number of vertices.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["merge", "intersect", "unique"]
+
+
+def _stride(*his: np.ndarray) -> int:
+    top = max((int(h.max()) for h in his if h.shape[0]), default=0)
+    return top + 3
+
+
+def unique(x: np.ndarray, return_index: bool = False):
+    """Sorted unique values of ``x`` (and the index of each one's first occurrence).
+
+    A sort and a comparison: for large integer arrays much faster than
+    ``np.unique``, which may hash.
+    """
+    x = np.asarray(x)
+    order = np.argsort(x, kind="stable")
+    s = x[order]
+    first = np.ones(s.shape[0], dtype=bool)
+    first[1:] = s[1:] != s[:-1]
+    return (s[first], order[first]) if return_index else s[first]
+
+
+def merge(group: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """Union of intervals per group: overlapping or adjacent intervals are joined.
+
+    Parameters
+    ----------
+    group, lo, hi : (k,) ndarray of int
+        Intervals ``[lo, hi]`` (``lo <= hi``, both >= 0) in any order.
+
+    Returns
+    -------
+    group, lo, hi : ndarray of int64
+        A grouped interval set (module docstring).
+
+    Notes
+    -----
+    O(k log k): one sort, then a running maximum.
+    """
+    group, lo, hi = (np.asarray(a, dtype=np.int64) for a in (group, lo, hi))
+    if group.shape[0] == 0:
+        return group, lo, hi
+    stride = _stride(hi)
+    kl = group * stride + lo
+    order = np.argsort(kl, kind="stable")
+    kl = kl[order]
+    kh = np.maximum.accumulate((group * stride + hi)[order])
+    start = np.ones(kl.shape[0], dtype=bool)
+    start[1:] = kl[1:] > kh[:-1] + 1
+    first = np.flatnonzero(start)
+    last = np.append(first[1:], kl.shape[0]) - 1
+    g = kl[first] // stride
+    return g, kl[first] - g * stride, kh[last] - g * stride
+
+
+def intersect(a: tuple, b: tuple):
+    """Intersection of two grouped interval sets, group by group.
+
+    Parameters
+    ----------
+    a, b : (group, lo, hi) tuples of (k,) ndarray of int
+        Grouped interval sets (module docstring).
+
+    Returns
+    -------
+    group, lo, hi : ndarray of int64
+        The grouped interval set of the points in both.
+
+    Notes
+    -----
+    O((k_a + k_b) log k_b + k_out).
+    """
+    ga, la, ha = a
+    gb, lb, hb = b
+    if ga.shape[0] == 0 or gb.shape[0] == 0:
+        z = np.zeros(0, dtype=np.int64)
+        return z, z, z
+    stride = _stride(ha, hb)
+    kb_lo = gb * stride + lb
+    kb_hi = gb * stride + hb
+    first = np.searchsorted(kb_hi, ga * stride + la, side="left")
+    last = np.searchsorted(kb_lo, ga * stride + ha, side="right")
+    count = np.maximum(last - first, 0)
+    owner = np.repeat(np.arange(ga.shape[0]), count)
+    offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(count) - count, count)
+    other = np.repeat(first, count) + offs
+    lo = np.maximum(la[owner], lb[other])
+    hi = np.minimum(ha[owner], hb[other])
+    return ga[owner].astype(np.int64), lo.astype(np.int64), hi.astype(np.int64)
