@@ -216,7 +216,7 @@ def optimal_icr(
     cert = None
     t3 = time.perf_counter()
     if certify:
-        cert = _certify(sp, opt.cell_range, opt.value, criterion, opt.rect)
+        cert = _certify(sp, opt.cell_range, opt.value, criterion, opt.local)
     timings["certificate"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t_start
     kind = "squeeze" if sp.kind_at(opt.cell_range[0], opt.cell_range[2]) > 0 else "stretch"

@@ -22,9 +22,14 @@ import warnings
 import numpy as np
 
 from .cspace import ConfigurationSpace
-from .errors import ParameterError, SolverError
+from .errors import CertificateError, ParameterError, SolverError
 from .results import Certificate
 from .tolerances import CERTIFICATE_RTOL
+
+
+def one_line(text) -> str:
+    """``text`` on one line."""
+    return " ".join(str(text).split())
 
 __all__ = ["range_constraints", "solve_range_program", "certify", "exhaustive_convex_optimum"]
 
@@ -257,7 +262,8 @@ def solve_range_program(
             prob.solve(solver=SOLVER)
     except cp.error.SolverError as exc:
         raise SolverError(
-            f"{SOLVER} failed on the {program} certificate of cell range {cell_range}: {exc}; "
+            f"{SOLVER} failed on the {program} certificate of cell range {cell_range}: "
+            f"{one_line(exc)}; "
             "retry with certify=False (the combinatorial optimum does not need it) "
             "and report the input"
         ) from exc
@@ -279,12 +285,185 @@ def solve_range_program(
     return value, status, n_rows
 
 
+#: Half-width of the window around the combinatorial optimum, in units of its sides.
+WINDOW = 0.25
+_WINDOWED: dict[str, tuple] = {}
+
+
+def _build_windowed(program: str):
+    """A parametrised program in normalised variables around a known rectangle.
+
+    ``z = (xi0, eta0, xi1, eta1)``: the corners' offsets from the known ones in
+    units of its width and height, so the sides are ``1 + xi1 - xi0`` and
+    ``1 + eta1 - eta0`` times the known ones. Bounds ``lo <= z <= hi`` and
+    rows ``G z + h >= 0`` (at most two, see :func:`windowed_constraints`).
+    """
+    import cvxpy as cp
+
+    z = cp.Variable(4)
+    lo, hi = cp.Parameter(4), cp.Parameter(4)
+    Gp, hp = cp.Parameter((_MAX_ROWS, 4)), cp.Parameter(_MAX_ROWS)
+    wdt, hgt = 1 + z[2] - z[0], 1 + z[3] - z[1]
+    cons = [z >= lo, z <= hi, Gp @ z + hp >= 0]
+    if program == "lp":
+        rw, rh = cp.Parameter(nonneg=True), cp.Parameter(nonneg=True)
+        t = cp.Variable()
+        prob = cp.Problem(cp.Maximize(t), cons + [rw * wdt >= t, rh * hgt >= t])
+        params = (lo, hi, Gp, hp, rw, rh)
+    elif program == "geo_mean":
+        prob = cp.Problem(cp.Maximize(cp.geo_mean(cp.hstack([wdt, hgt]))), cons)
+        params = (lo, hi, Gp, hp)
+    else:
+        prob = cp.Problem(cp.Maximize(cp.log(wdt) + cp.log(hgt)), cons)
+        params = (lo, hi, Gp, hp)
+    return prob, params
+
+
+def windowed_constraints(sp: ConfigurationSpace, cell_range, local: np.ndarray):
+    """The range's containment constraints around a known rectangle, normalised.
+
+    Parameters
+    ----------
+    sp : ConfigurationSpace
+    cell_range : (a, b, c, d)
+    local : (4,) ndarray
+        The known rectangle: its lower-left corner in the local coordinates of
+        cell ``(a, c)``, its upper-right one in those of ``(b, d)``.
+
+    Returns
+    -------
+    G : (k, 4) ndarray
+    h : (k,) ndarray
+    box : (8,) ndarray
+        ``(lo0, hi0, lo1, hi1, ...)`` bounds of the normalised variables.
+    sides : (2,) ndarray
+        The known rectangle's width and height (the units).
+    Returns None when a cell of the range is empty or a constant constraint
+    fails.
+
+    Notes
+    -----
+    Every cell's constraint is written in that cell's own coordinates, where
+    the corner of the rectangle's part in it is a variable (first or last
+    column or row) or the cell's own edge; each row is scaled to unit size.
+    A row with one unknown becomes a bound. The variables are the corners'
+    offsets in units of the rectangle's sides and are kept within
+    :data:`WINDOW` of it: the program is concave, so the rectangle is optimal
+    over the whole range exactly when it is optimal within the window, and
+    everything is of order one however small the rectangle and its cells are
+    next to the arc lengths around them.
+    """
+    a, b, c, d = (int(x) for x in cell_range)
+    s0, t0, s1, t1 = (float(x) for x in local)
+    W = float(sp.col_span(np.array([a]), np.array([b]))[0]) + s1 - s0
+    H = float(sp.row_span(np.array([c]), np.array([d]))[0]) + t1 - t0
+    if not (W > 0 and H > 0):
+        return None
+    cc, rr = np.meshgrid(np.arange(a, b + 1), np.arange(c, d + 1), indexing="ij")
+    cc, rr = cc.ravel(), rr.ravel()
+    idx = sp.lookup(cc, rr)
+    if np.any((idx < 0) & ~sp.full_at(cc, rr)):
+        return None
+    ex = idx >= 0
+    cc, rr, idx = cc[ex], rr[ex], idx[ex]
+    lw, lh = sp.col_size(cc), sp.row_size(rr)
+    tol = sp.tol
+    rows_G, rows_h = [], []
+    for h, corner_lo in ((sp.lower_of(idx), True), (sp.upper_of(idx), False)):
+        A, B, C = h[:, 0], h[:, 1], h[:, 2]
+        if corner_lo:
+            vx, vy = cc == a, rr == c
+            fx, fy = np.zeros_like(lw), np.zeros_like(lh)
+            ox, oy, kx = s0, t0, 0
+        else:
+            vx, vy = cc == b, rr == d
+            fx, fy = lw, lh
+            ox, oy, kx = s1, t1, 2
+        # the corner's x: the variable (ox + W z_kx) or the cell's own edge fx
+        g = np.zeros((idx.shape[0], 4))
+        g[:, kx] = np.where(vx, A * W, 0.0)
+        g[:, kx + 1] = np.where(vy, B * H, 0.0)
+        const = C + np.where(vx, A * ox, A * fx) + np.where(vy, B * oy, B * fy)
+        fixed = ~vx & ~vy
+        if np.any(const[fixed] < -tol):
+            return None
+        norm = np.maximum(np.abs(g).max(axis=1), 1e-300)
+        rows_G.append(g[~fixed] / norm[~fixed, None])
+        rows_h.append(const[~fixed] / norm[~fixed])
+    G = np.vstack(rows_G)
+    hvec = np.concatenate(rows_h)
+    bounds = np.array(
+        [
+            (0.0 - s0) / W,
+            (sp.col_size(a) - s0) / W,
+            (0.0 - t0) / H,
+            (sp.row_size(c) - t0) / H,
+            (0.0 - s1) / W,
+            (sp.col_size(b) - s1) / W,
+            (0.0 - t1) / H,
+            (sp.row_size(d) - t1) / H,
+        ]
+    )
+    box = bounds.copy()
+    box[0::2] = np.maximum(bounds[0::2], -WINDOW)
+    box[1::2] = np.minimum(bounds[1::2], WINDOW)
+    return G, hvec, box, np.array([W, H])
+
+
+def _solve_windowed(program: str, box, G, h, sides, cell_range) -> tuple[float, str]:
+    import cvxpy as cp
+
+    if G.shape[0] > _MAX_ROWS:  # cannot happen after _presolve: only corner cells have two
+        raise SolverError(
+            f"the {program} certificate of cell range {cell_range} has {G.shape[0]} rows "
+            "with two unknowns; retry with certify=False and report the input"
+        )
+    if program not in _WINDOWED:
+        _WINDOWED[program] = _build_windowed(program)
+    prob, params = _WINDOWED[program]
+    lo, hi, Gp, hp = params[:4]
+    lo.value, hi.value = box[0::2].copy(), box[1::2].copy()
+    Gfull = np.zeros((_MAX_ROWS, 4))
+    hfull = np.ones(_MAX_ROWS)  # padding rows read 1 >= 0
+    Gfull[: G.shape[0]], hfull[: G.shape[0]] = G, h
+    Gp.value, hp.value = Gfull, hfull
+    W, H = sides
+    m = min(W, H)
+    if program == "lp":
+        params[4].value, params[5].value = W / m, H / m
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            prob.solve(solver=SOLVER)
+    except cp.error.SolverError as exc:
+        raise SolverError(
+            f"{SOLVER} failed on the {program} certificate of cell range {cell_range}: "
+            f"{one_line(exc)}; retry with certify=False (the exact optimum does not need it) "
+            "and report the input"
+        ) from exc
+    status = str(prob.status)
+    if status in ("infeasible", "infeasible_inaccurate"):
+        return 0.0, status
+    if status != "optimal" or prob.value is None:
+        raise SolverError(
+            f"{SOLVER} returned status {status!r} on the {program} certificate of cell "
+            f"range {cell_range}; retry with certify=False (the exact optimum does not need "
+            "it) and report the input"
+        )
+    v = float(prob.value)
+    if program == "lp":
+        return v * m, status
+    if program == "geo_mean":
+        return v * v * W * H, status
+    return float(np.exp(v)) * W * H, status
+
+
 def certify(
     sp: ConfigurationSpace,
     cell_range: tuple[int, int, int, int],
     value: float,
     criterion: str,
-    rect: np.ndarray | None = None,
+    local: np.ndarray,
 ) -> Certificate:
     """Cross-check a combinatorial optimum with the convex program(s) of its range.
 
@@ -295,38 +474,67 @@ def certify(
     value : float
         The combinatorial optimum of that range.
     criterion : {"area", "square"}
-    rect : (4,) ndarray, optional
-        The combinatorial optimum's rectangle; the programs are centred on it
-        and scaled by its size.
+    local : (4,) ndarray
+        The optimum's rectangle, its corners in their cells' local coordinates
+        (:attr:`icropt.optimize.Optimum.local`); the programs are centred on it
+        and scaled by it (:func:`windowed_constraints`).
 
     Returns
     -------
     Certificate
 
+    Raises
+    ------
+    icropt.errors.CertificateError
+        When a program's value differs from ``value`` by more than
+        :data:`~icropt.tolerances.CERTIFICATE_RTOL` (relative).
+    icropt.errors.SolverError
+        When Clarabel fails or reports anything but an optimal solution.
+
     Notes
     -----
-    One small program (two for the area): about ``2 (w + h)`` affine rows
-    for a range of w by h cells.
+    One program of four unknowns (two for the area): its rows come from the
+    explicit pieces of the range, O(w h) for a range of w by h cells, and all
+    but at most two become bounds.
     """
     t0 = time.perf_counter()
     programs = ("lp",) if criterion == "square" else ("geo_mean", "log")
     values = {"combinatorial": float(value)}
     gaps, status = {}, {}
+    built = windowed_constraints(sp, cell_range, local)
     n_cons = 0
+    if built is None:
+        for prog in programs:
+            values[prog], status[prog] = 0.0, "infeasible range"
+    else:
+        G, h, box, sides = built
+        n_cons = int(G.shape[0])
+        G, h, box = _presolve(G, h, box)
+        for prog in programs:
+            if np.any(box[0::2] > box[1::2]):
+                values[prog], status[prog] = 0.0, "infeasible range"
+            else:
+                values[prog], status[prog] = _solve_windowed(prog, box, G, h, sides, cell_range)
     for prog in programs:
-        v, st, n_cons = solve_range_program(sp, cell_range, prog, rect)
-        values[prog] = float(v)
-        status[prog] = st
-        gaps[prog] = float(abs(v - value) / max(abs(value), 1e-300))
-    return Certificate(
+        gaps[prog] = float(abs(values[prog] - value) / max(abs(value), 1e-300))
+    cert = Certificate(
         cell_range=tuple(int(x) for x in cell_range),
         values=values,
         gaps=gaps,
         status=status,
         solver=SOLVER,
-        n_constraints=int(n_cons),
+        n_constraints=n_cons,
         solve_seconds=time.perf_counter() - t0,
     )
+    if not certificate_ok(cert):
+        worst = max(gaps, key=gaps.get)
+        raise CertificateError(
+            f"the {worst} certificate of cell range {cert.cell_range} gives "
+            f"{values[worst]:.12g}, the exact optimiser {value:.12g} (relative gap "
+            f"{gaps[worst]:.2g} > {CERTIFICATE_RTOL:g}); this is a bug: please report the "
+            "input; certify=False returns the optimiser's answer unchecked"
+        )
+    return cert
 
 
 def certificate_ok(cert: Certificate) -> bool:

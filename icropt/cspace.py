@@ -47,6 +47,9 @@ class ConfigurationSpace:
         Arc length of finger 1 at each extended column boundary.
     row_arc : (nrows + 1,) ndarray
         Arc length of finger 2 at each extended row boundary.
+    col_lo, row_lo : ndarray
+        What rounding left out of ``col_arc`` and ``row_arc`` (they are the
+        sums of the edge lengths), for exact spans (:meth:`col_span`).
     col, row : (m,) ndarray of int
         Extended column and row of each laid explicit piece, sorted by (col, row).
     src : (m,) ndarray of int
@@ -70,6 +73,26 @@ class ConfigurationSpace:
     run_r0: np.ndarray = field(repr=False)
     run_r1: np.ndarray = field(repr=False)
     run_src: np.ndarray = field(repr=False)
+    col_lo: np.ndarray | None = field(default=None, repr=False)
+    row_lo: np.ndarray | None = field(default=None, repr=False)
+
+    def col_size(self, c) -> np.ndarray:
+        """Width of extended columns ``c`` (their edges' lengths)."""
+        return self.cells.ring1.edge_lengths[np.asarray(c) % self.cells.ring1.n]
+
+    def row_size(self, r) -> np.ndarray:
+        """Height of extended rows ``r`` (their edges' lengths)."""
+        return self.cells.ring2.edge_lengths[np.asarray(r) % self.cells.ring2.n]
+
+    def col_span(self, a, b) -> np.ndarray:
+        """``col_arc[b] - col_arc[a]``, accurate to the last bit even for tiny edges."""
+        X, lo = self.col_arc, self.col_lo
+        return (X[b] - X[a]) + (lo[b] - lo[a]) if lo is not None else X[b] - X[a]
+
+    def row_span(self, c, d) -> np.ndarray:
+        """``row_arc[d] - row_arc[c]``, accurate to the last bit even for tiny edges."""
+        Y, lo = self.row_arc, self.row_lo
+        return (Y[d] - Y[c]) + (lo[d] - lo[c]) if lo is not None else Y[d] - Y[c]
 
     def __len__(self) -> int:
         """Number of laid explicit pieces."""
@@ -159,12 +182,9 @@ class ConfigurationSpace:
         return int(self.cells.run_kind[self.run_src[pos]])
 
     @cached_property
-    def extremes(self) -> np.ndarray:
-        """Extremes of ``y - x`` and ``x + y`` over each laid explicit piece, (m, 4).
-
-        Columns: max ``y - x``, min ``y - x``, max ``x + y``, min ``x + y``, in
-        extended coordinates (the piece polygon's vertices attain them).
-        """
+    def local_extremes(self) -> np.ndarray:
+        """Extremes of ``y - x`` and ``x + y`` over each laid explicit piece, (m, 4),
+        in its cell's local coordinates (columns as in :attr:`extremes`)."""
         c = self.cells
         l1, l2 = c.sizes
         step = 1 << 16
@@ -172,7 +192,16 @@ class ConfigurationSpace:
         for s in range(0, c.n_explicit, step):  # in blocks: 13 candidates per piece
             e = slice(s, s + step)
             loc[e] = piece_extremes(l1[e], l2[e], c.lower[e], c.upper[e], c.tol)
-        loc = loc[self.src]
+        return loc[self.src]
+
+    @cached_property
+    def extremes(self) -> np.ndarray:
+        """Extremes of ``y - x`` and ``x + y`` over each laid explicit piece, (m, 4).
+
+        Columns: max ``y - x``, min ``y - x``, max ``x + y``, min ``x + y``, in
+        extended coordinates (the piece polygon's vertices attain them).
+        """
+        loc = self.local_extremes
         x0 = self.col_arc[self.col]
         y0 = self.row_arc[self.row]
         return loc + np.column_stack([y0 - x0, y0 - x0, x0 + y0, x0 + y0])
@@ -188,10 +217,17 @@ class ConfigurationSpace:
         return grid
 
 
-def _arcs(ring, reps: int, count: int) -> np.ndarray:
-    return np.concatenate(
-        [ring.arc[:-1] + q * ring.length for q in range(reps)] + [[reps * ring.length]]
-    )[: count + 1]
+def _arcs(ring, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Arc length at extended grid lines 0..count, as the exact sums of the edge
+    lengths split into a rounded part and its residue (``hi + lo``)."""
+    lengths = np.resize(ring.edge_lengths, count)
+    hi = np.concatenate([[0.0], np.cumsum(lengths)])
+    # the rounding error of each running sum, exactly (Knuth's two-sum)
+    prev, step = hi[:-1], lengths
+    bv = hi[1:] - prev
+    err = (prev - (hi[1:] - bv)) + (step - bv)
+    lo = np.concatenate([[0.0], np.cumsum(err)])
+    return hi, lo
 
 
 def configuration_space(cells: CellSet) -> ConfigurationSpace:
@@ -257,12 +293,16 @@ def configuration_space(cells: CellSet) -> ConfigurationSpace:
     run_r1 = np.concatenate(r1s).astype(np.int64)
     run_src = np.concatenate(rsrcs)
     rorder = np.argsort(run_col * nrows + run_r0, kind="stable")
+    col_arc, col_lo = _arcs(r1, ncols)
+    row_arc, row_lo = _arcs(r2, nrows)
     return ConfigurationSpace(
         cells=cells,
         ncols=ncols,
         nrows=nrows,
-        col_arc=_arcs(r1, ncols // n1 + 1, ncols),
-        row_arc=_arcs(r2, nrows // n2 + 1, nrows),
+        col_arc=col_arc,
+        row_arc=row_arc,
+        col_lo=col_lo,
+        row_lo=row_lo,
         col=col[order],
         row=row[order],
         src=src[order],

@@ -433,12 +433,15 @@ def _make_ring(
     chord = np.hypot(edges[:, 0], edges[:, 1])
     tangents = edges / chord[:, None]
     normals = np.column_stack([-tangents[:, 1], tangents[:, 0]])
+    # each edge's length summed from its own segments, not as a difference of arc
+    # lengths: an edge far shorter than the ring keeps its full precision
+    lengths = np.add.reduceat(seg_len, kept)
     return Ring(
         index=index,
         polygon=polygon,
         kind=kind,
         vertices=_frozen(verts),
-        edge_lengths=_frozen(np.diff(arc)),
+        edge_lengths=_frozen(lengths),
         arc=_frozen(arc),
         tangents=_frozen(tangents),
         normals=_frozen(normals),

@@ -70,6 +70,14 @@ def centred_square(sp: ConfigurationSpace, u: float, v: float, r_max: float) -> 
     dx = np.abs(sp.col_arc - u)
     dy = np.abs(sp.row_arc - v)
     br = np.unique(np.concatenate([[0.0], dx[dx < r_max], dy[dy < r_max], [r_max]]))
+    # breakpoints that differ by rounding only are one (a sliver of a segment
+    # between them would hold no square of its own)
+    tol = 8.0 * np.spacing(max(abs(u), abs(v), 1.0))
+    keep = np.concatenate([[True], np.diff(br) > tol])
+    keep[-1] = True
+    br = br[keep]
+    if br.shape[0] > 2 and br[-1] - br[-2] <= tol:
+        br = np.delete(br, -2)
 
     def bound(k):
         """Largest half-side that fits with the cell range of segment k, or -1."""
@@ -78,21 +86,24 @@ def centred_square(sp: ConfigurationSpace, u: float, v: float, r_max: float) -> 
         a, b, c, d = _range_of(sp, u - mid, v - mid, u + mid, v + mid)
         if not _range_valid(sp, runs, a, b, c, d):
             return -1.0
-        ll, lo, ur, up, ok = range_bounds(
+        ll, lo, ur, up, _, ok = range_bounds(
             sp, thr, np.array([a]), np.array([b]), np.array([c]), np.array([d])
         )
         if not ok[0]:
             return -1.0
+        # the grasp in the lower-left and in the upper-right corner cell's coordinates
+        pu, pv = u - sp.col_arc[a], v - sp.row_arc[c]
+        qu, qv = u - sp.col_arc[b], v - sp.row_arc[d]
         A, B, C = lo[0]
         A2, B2, C2 = up[0]
         with np.errstate(divide="ignore", invalid="ignore"):
             cands = [
-                u - ll[0, 0],
-                v - ll[0, 1],
-                ur[0, 2] - u,
-                ur[0, 3] - v,
-                (A * u + B * v + C) / (A + B) if A + B > 0 else np.inf,
-                (A2 * u + B2 * v + C2) / -(A2 + B2) if A2 + B2 < 0 else np.inf,
+                pu - ll[0, 0],
+                pv - ll[0, 1],
+                ur[0, 2] - qu,
+                ur[0, 3] - qv,
+                (A * pu + B * pv + C) / (A + B) if A + B > 0 else np.inf,
+                (A2 * qu + B2 * qv + C2) / -(A2 + B2) if A2 + B2 < 0 else np.inf,
                 hi_r,
             ]
         r = float(np.nanmin(cands))

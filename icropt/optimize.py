@@ -34,9 +34,9 @@ from .errors import ParameterError
 from .intervals import unique
 from .ranges import (
     Thresholds,
-    absolute_half_plane,
     box_bound,
     evaluate_ranges,
+    never_binding,
     sides_bound,
     solve_ranges,
     trim_bound,
@@ -70,12 +70,18 @@ class Optimum:
         ``(a, b, c, d)``: columns a..b and rows c..d of the rectangle.
     n_candidates : int
         Number of cell ranges evaluated in closed form.
+    local : (4,) ndarray or None
+        The same rectangle with its lower-left corner ``(x0, y0)`` in the local
+        coordinates of cell ``(a, c)`` and its upper-right one in those of cell
+        ``(b, d)``: exact even where those cells are far smaller than the
+        arc lengths around them.
     """
 
     value: float
     rect: np.ndarray | None
     cell_range: tuple[int, int, int, int] | None
     n_candidates: int = 0
+    local: np.ndarray | None = None
 
 
 class _Best:
@@ -408,58 +414,69 @@ def _thin_block(sp, criterion, best, col, r0, r1, piece) -> None:
     has = piece >= 0
     ex = np.flatnonzero(has)
     pk = piece[ex]
-    width = ca[col + 1] - ca[col]
-    height = cb[r1 + 1] - cb[r0]
-    # extremes of x + y over each segment: min (lower-left corner), max (upper-right)
-    smin = ca[col] + cb[r0]
-    smax = ca[col + 1] + cb[r1 + 1]
-    # bounds on x0 (x1) from a segment's lower (upper) line once it lies above the
-    # start (below the end): the line at the segment's bottom (top) edge
+    width = sp.col_size(col)
+    height = sp.row_span(r0, r1 + 1)
+    # extremes of x + y over each segment, in its own cell's coordinates: min
+    # (where a lower-left corner can be), max (where an upper-right one can)
+    smin = np.zeros(n)
+    smax = width + height
+    # bounds on x0 (x1), offsets in the column, from a segment's lower (upper)
+    # line once it lies above the start (below the end): the line at the
+    # segment's bottom (top) edge
     tx0 = np.full(n, -np.inf)
     tx1 = np.full(n, np.inf)
-    # lower half-planes of the start segments, absolute (a run's never binds)
-    lower_abs = np.column_stack([np.ones(n), np.ones(n), 1.0 - smin])
+    lower = never_binding(n, width, height, lower_left=True)
+    upper = never_binding(n, width, height, lower_left=False)
     if ex.shape[0]:
-        ext = sp.extremes[pk]
+        ext = sp.local_extremes[pk]
         smin[ex] = ext[:, 3]
         smax[ex] = ext[:, 2]
         low, upp = sp.lower_of(pk), sp.upper_of(pk)
         w_, h_ = width[ex], height[ex]
         with np.errstate(invalid="ignore", divide="ignore"):
             cut = low[:, 2] < -sp.tol
-            tx0[ex] = np.where(cut, ca[col[ex]] - low[:, 2] / low[:, 0], -np.inf)
+            tx0[ex] = np.where(cut, -low[:, 2] / low[:, 0], -np.inf)
             up_top = upp[:, 1] * h_ + upp[:, 2]
             cut = upp[:, 0] * w_ + up_top < -sp.tol
-            tx1[ex] = np.where(cut, ca[col[ex]] - up_top / upp[:, 0], np.inf)
-        lower_abs[ex] = absolute_half_plane(low, ca[col[ex]], cb[r0[ex]])
-    # largest smax from each segment to the top of its chain (chains are contiguous)
+            tx1[ex] = np.where(cut, -up_top / upp[:, 0], np.inf)
+        lower[ex] = low
+        upper[ex] = upp
+    # largest smax from each segment to the top of its chain (chains are
+    # contiguous), in arc length, with a margin for rounding (a bound must not shrink)
+    base = cb[r0]
+    margin = 8.0 * np.spacing(max(float(ca[-1]), float(cb[-1]), 1.0))
     ends = np.concatenate([[True], ~nxt_ok[::-1][1:]])
-    smax_ahead = _segmented_cummax(smax[::-1], ends)[::-1]
+    smax_ahead = _segmented_cummax((base + smax)[::-1], ends)[::-1] + margin
     start = np.arange(n)
     cur = start.copy()
-    x0lo = ca[col].copy()
-    x1hi = ca[col + 1].copy()
+    x0lo = np.zeros(n)
+    x1hi = width.copy()
     while start.shape[0]:
         wid = x1hi - x0lo
         room = top[start] - cb[r0[start]]
-        ub = sides_bound(wid, room, smax_ahead[cur] - smin[start], criterion)
+        ub = sides_bound(wid, room, smax_ahead[cur] - (base[start] + smin[start]), criterion)
         alive = (ub > best.value) & (wid > 0)
         start, cur, x0lo, x1hi = start[alive], cur[alive], x0lo[alive], x1hi[alive]
         if start.shape[0] == 0:
             break
-        # the range from start to cur: its own bound first
-        h = cb[r1[cur] + 1] - cb[r0[start]]
-        own = sides_bound(x1hi - x0lo, h, smax[cur] - smin[start], criterion)
+        # the range from start to cur: its own bound first, in the frames of its
+        # two end segments (exact even for tiny cells)
+        lift = np.where(cur == start, 0.0, sp.row_span(r0[start], r0[cur]))
+        h = lift + height[cur]
+        own = sides_bound(x1hi - x0lo, h, lift + smax[cur] - smin[start], criterion)
         ev = own > best.value
         if ev.any():
             s_, c_ = start[ev], cur[ev]
+            zero = np.zeros(s_.shape)
+            ll_box = np.column_stack([x0lo[ev], zero, width[s_], height[s_]])
+            ur_box = np.column_stack([zero, zero, x1hi[ev], height[c_]])
+            shift = np.column_stack([zero, lift[ev]])
+            val, rect = solve_ranges(ll_box, lower[s_], ur_box, upper[c_], criterion, shift)
+            # a segment that is a run is a block of rows: its corner may lie in any
+            # of them; name the row that holds it
+            rect, rows = _in_rows(sp, rect, r0[s_], r1[s_], r0[c_], r1[c_])
             a = col[s_]
-            ll_box = np.column_stack([x0lo[ev], cb[r0[s_]], ca[a + 1], cb[r1[s_] + 1]])
-            ur_box = np.column_stack([ca[a], cb[r0[c_]], x1hi[ev], cb[r1[c_] + 1]])
-            upper_abs = _upper_abs(sp, piece[c_], a, r0[c_], r1[c_])
-            val, rect = solve_ranges(ll_box, lower_abs[s_], ur_box, upper_abs, criterion)
-            rng = np.column_stack([a, a, r0[s_], r1[c_]])
-            best.offer(val, rect, rng)
+            best.offer(val, rect, np.column_stack([a, a, rows]))
         # grow by one segment: the current end's upper line now binds x1 at its
         # top edge, the next segment's lower line binds x0 at its bottom edge
         go = nxt_ok[cur]
@@ -468,14 +485,21 @@ def _thin_block(sp, criterion, best, col, r0, r1, piece) -> None:
         x0lo = np.maximum(x0lo, tx0[cur])
 
 
-def _upper_abs(sp: ConfigurationSpace, piece, col, r0, r1) -> np.ndarray:
-    """Absolute upper half-planes of end segments (a run's never binds)."""
-    X, Y = sp.col_arc, sp.row_arc
-    out = np.column_stack([-np.ones(col.shape), -np.ones(col.shape), 1.0 + X[col + 1] + Y[r1 + 1]])
-    ex = np.flatnonzero(piece >= 0)
-    if ex.shape[0]:
-        out[ex] = absolute_half_plane(sp.upper_of(piece[ex]), X[col[ex]], Y[r0[ex]])
-    return out
+def _in_rows(sp, rect, s0, s1, e0, e1):
+    """Corners given in their segments' frames -> in their own rows' cells.
+
+    Returns the rectangle with each corner in the local coordinates of the row
+    that holds it, and those rows ``(c, d)``.
+    """
+    Y = sp.row_arc
+    y0 = Y[s0] + rect[:, 1]
+    y1 = Y[e0] + rect[:, 3]
+    c = np.clip(np.searchsorted(Y, y0, side="right") - 1, s0, s1)
+    d = np.clip(np.searchsorted(Y, y1, side="left") - 1, e0, e1)
+    out = rect.copy()
+    out[:, 1] = rect[:, 1] - sp.row_span(s0, c)
+    out[:, 3] = rect[:, 3] - sp.row_span(e0, d)
+    return out, np.column_stack([c, d])
 
 
 def _segmented_cummax(x: np.ndarray, seg_start: np.ndarray) -> np.ndarray:
@@ -552,7 +576,10 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
     if flip:
         r = r[[1, 0, 3, 2]]
         g = (g[2], g[3], g[0], g[1])
-    return Optimum(float(val), r, g, count)
+    a, b, c, d = g
+    X, Y = sp.col_arc, sp.row_arc
+    glob = np.array([X[a] + r[0], Y[c] + r[1], X[b] + r[2], Y[d] + r[3]])
+    return Optimum(float(val), glob, g, count, r)
 
 
 def transposed(cells: CellSet) -> CellSet:

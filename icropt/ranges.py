@@ -26,8 +26,8 @@ __all__ = [
     "Thresholds",
     "range_bounds",
     "evaluate_ranges",
-    "absolute_half_plane",
     "corner_half_plane",
+    "never_binding",
     "box_bound",
     "diagonal_bound",
     "trim_bound",
@@ -40,6 +40,7 @@ def solve_ranges(
     ur_box: np.ndarray,
     upper: np.ndarray,
     criterion: str,
+    shift: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Best rectangle for each of a batch of decoupled corner problems.
 
@@ -55,13 +56,18 @@ def solve_ranges(
     upper : (m, 3) ndarray
         ``(A, B, C)`` with ``A, B <= 0`` for the upper-right corner.
     criterion : {"area", "square"}
+    shift : (m, 2) ndarray, optional
+        Origin of the upper-right corner's coordinates in the lower-left
+        corner's: with each corner in its own cell's local coordinates the
+        sides are ``shift + (x1, y1) - (x0, y0)``, and tiny cells keep their
+        full precision. Default: one frame for both.
 
     Returns
     -------
     value : (m,) ndarray
         Optimal ``dx * dy`` or ``min(dx, dy)``; ``-inf`` when infeasible.
     rect : (m, 4) ndarray
-        Optimal ``(x0, y0, x1, y1)``.
+        Optimal ``(x0, y0, x1, y1)``, each corner in its own frame.
 
     Notes
     -----
@@ -75,6 +81,7 @@ def solve_ranges(
     h1, h2, ok_h = _frontier(ur_box, upper, lower_left=False)
     ok = ok_e & ok_h
     m = ll_box.shape[0]
+    sh = np.zeros((m, 2)) if shift is None else np.asarray(shift, dtype=float)
     best = np.full(m, -np.inf)
     best_t = np.zeros(m)
     best_tau = np.zeros(m)
@@ -85,7 +92,7 @@ def solve_ranges(
         nonlocal best, best_t, best_tau
         t = np.clip(np.nan_to_num(t, nan=0.0), 0.0, 1.0)
         tau = np.clip(np.nan_to_num(tau, nan=0.0), 0.0, 1.0)
-        d = (h1 + tau[:, None] * dh) - (e1 + t[:, None] * de)
+        d = sh + ((h1 + tau[:, None] * dh) - (e1 + t[:, None] * de))
         if criterion == "area":
             v = np.where((d[:, 0] > 0) & (d[:, 1] > 0), d[:, 0] * d[:, 1], -np.inf)
         else:
@@ -102,12 +109,12 @@ def solve_ranges(
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         # edges where the lower-left corner moves (tau fixed): d = v - t * de
         for tau in (zero, one):
-            v = (h1 + tau[:, None] * dh) - e1
+            v = sh + ((h1 + tau[:, None] * dh) - e1)
             t = _edge_argmax(v, -de, criterion)
             consider(t, tau)
         # edges where the upper-right corner moves (t fixed): d = v + tau * dh
         for t in (zero, one):
-            v = h1 - (e1 + t[:, None] * de)
+            v = sh + (h1 - (e1 + t[:, None] * de))
             tau = _edge_argmax(v, dh, criterion)
             consider(t, tau)
     best = np.where(ok, best, -np.inf)
@@ -203,9 +210,10 @@ class Thresholds:
         bad = np.flatnonzero(cut[sp.src])
         c, r, L = sp.col[bad], sp.row[bad], sp.lower_of(bad)
         with np.errstate(invalid="ignore", divide="ignore"):
-            # lower line at the bottom edge -> minimal x0; at the left edge -> minimal y0
-            tx0 = sp.col_arc[c] - L[:, 2] / L[:, 0]
-            ty0 = sp.row_arc[r] - L[:, 2] / L[:, 1]
+            # lower line at the bottom edge -> minimal x0; at the left edge -> minimal
+            # y0: offsets in the cell, so that a column's (row's) are comparable
+            tx0 = -L[:, 2] / L[:, 0]
+            ty0 = -L[:, 2] / L[:, 1]
         return c, r, tx0, ty0
 
     @cached_property
@@ -217,11 +225,11 @@ class Thresholds:
         cut = up[:, 0] * l1 + up[:, 1] * l2 + up[:, 2] < -sp.tol  # upper line cuts the UR corner
         bad = np.flatnonzero(cut[sp.src])
         c, r, U = sp.col[bad], sp.row[bad], sp.upper_of(bad)
-        w, h = sp.widths[bad], sp.heights[bad]
+        w, h = l1[sp.src[bad]], l2[sp.src[bad]]
         with np.errstate(invalid="ignore", divide="ignore"):
             # upper line at the top edge -> maximal x1; at the right edge -> maximal y1
-            tx1 = sp.col_arc[c] - (U[:, 1] * h + U[:, 2]) / U[:, 0]
-            ty1 = sp.row_arc[r] - (U[:, 0] * w + U[:, 2]) / U[:, 1]
+            tx1 = -(U[:, 1] * h + U[:, 2]) / U[:, 0]
+            ty1 = -(U[:, 0] * w + U[:, 2]) / U[:, 1]
         return c, r, tx1, ty1
 
     @cached_property
@@ -245,33 +253,29 @@ class Thresholds:
         return RangeMax(r * self.ncols + c, -ty1)
 
     def x0_min(self, col, r_lo, r_hi):
-        """max tx0 over column ``col``, rows ``r_lo <= r < r_hi``."""
+        """max tx0 over column ``col``, rows ``r_lo <= r < r_hi`` (an offset in the column)."""
         base = col * self.nrows
         return self.tx0.query(base + r_lo, base + r_hi)
 
     def y0_min(self, row, c_lo, c_hi):
-        """max ty0 over row ``row``, columns ``c_lo <= c < c_hi``."""
+        """max ty0 over row ``row``, columns ``c_lo <= c < c_hi`` (an offset in the row)."""
         base = row * self.ncols
         return self.ty0.query(base + c_lo, base + c_hi)
 
     def x1_max(self, col, r_lo, r_hi):
-        """min tx1 over column ``col``, rows ``r_lo <= r < r_hi``."""
+        """min tx1 over column ``col``, rows ``r_lo <= r < r_hi`` (an offset in the column)."""
         base = col * self.nrows
         return -self.tx1.query(base + r_lo, base + r_hi)
 
     def y1_max(self, row, c_lo, c_hi):
-        """min ty1 over row ``row``, columns ``c_lo <= c < c_hi``."""
+        """min ty1 over row ``row``, columns ``c_lo <= c < c_hi`` (an offset in the row)."""
         base = row * self.ncols
         return -self.ty1.query(base + c_lo, base + c_hi)
 
 
-def absolute_half_plane(h: np.ndarray, x0: np.ndarray, y0: np.ndarray) -> np.ndarray:
-    """Half-plane in local cell coordinates -> absolute coordinates."""
-    return np.column_stack([h[:, 0], h[:, 1], h[:, 2] - h[:, 0] * x0 - h[:, 1] * y0])
-
-
 def corner_half_plane(sp: ConfigurationSpace, col, row, lower_left: bool):
-    """Absolute lower (or upper) half-plane of cells ``(col, row)``, and whether each is non-empty.
+    """Lower (or upper) half-plane of cells ``(col, row)`` in their local coordinates,
+    and whether each cell is non-empty.
 
     A full cell of a run gets a half-plane that holds on the whole cell, so it
     never binds (a full cell contains its whole box).
@@ -289,10 +293,14 @@ def corner_half_plane(sp: ConfigurationSpace, col, row, lower_left: bool):
         h = np.zeros((col.shape[0], 3))
     w = sp.col_arc[col + 1] - sp.col_arc[col]
     t = sp.row_arc[row + 1] - sp.row_arc[row]
+    h = np.where(has[:, None], h, never_binding(col.shape[0], w, t, lower_left))
+    return h, has | full
+
+
+def never_binding(m: int, w, h, lower_left: bool) -> np.ndarray:
+    """``m`` half-planes that hold on a whole ``w`` x ``h`` box (local coordinates)."""
     sign = 1.0 if lower_left else -1.0
-    dummy = np.column_stack([np.full(col.shape, sign), np.full(col.shape, sign), w + t + 1.0])
-    h = np.where(has[:, None], h, dummy)
-    return absolute_half_plane(h, sp.col_arc[col], sp.row_arc[row]), has | full
+    return np.column_stack([np.full(m, sign), np.full(m, sign), 1.0 + np.abs(w) + np.abs(h)])
 
 
 def range_bounds(sp: ConfigurationSpace, thr: Thresholds, a, b, c, d):
@@ -308,8 +316,10 @@ def range_bounds(sp: ConfigurationSpace, thr: Thresholds, a, b, c, d):
 
     Returns
     -------
-    ll_box, lower, ur_box, upper : ndarray
-        The arguments of :func:`solve_ranges`.
+    ll_box, lower, ur_box, upper, shift : ndarray
+        The arguments of :func:`solve_ranges`: the lower-left corner in the
+        local coordinates of cell ``(a, c)``, the upper-right one in those of
+        cell ``(b, d)``, and the offset between the two cells' origins.
     ok : (m,) ndarray of bool
         False where a corner cell is empty.
 
@@ -318,23 +328,31 @@ def range_bounds(sp: ConfigurationSpace, thr: Thresholds, a, b, c, d):
     O(m log k) for k pieces. The caller guarantees that the rest of each
     range is feasible (every grid vertex strictly inside it is interior).
     """
-    ca, cb = sp.col_arc, sp.row_arc
+    a, b, c, d = (np.asarray(x, dtype=np.int64) for x in (a, b, c, d))
     lower, ok_l = corner_half_plane(sp, a, c, lower_left=True)
     upper, ok_u = corner_half_plane(sp, b, d, lower_left=False)
     ok = ok_l & ok_u
-    x0lo = np.maximum(ca[a], thr.x0_min(a, c + 1, d + 1))
-    y0lo = np.maximum(cb[c], thr.y0_min(c, a + 1, b + 1))
-    x1hi = np.minimum(ca[b + 1], thr.x1_max(b, c, d))
-    y1hi = np.minimum(cb[d + 1], thr.y1_max(d, a, b))
-    ll_box = np.column_stack([x0lo, y0lo, ca[a + 1], cb[c + 1]])
-    ur_box = np.column_stack([ca[b], cb[d], x1hi, y1hi])
-    return ll_box, lower, ur_box, upper, ok
+    wa, hc = sp.col_size(a), sp.row_size(c)
+    wb, hd = sp.col_size(b), sp.row_size(d)
+    x0lo = np.maximum(0.0, thr.x0_min(a, c + 1, d + 1))
+    y0lo = np.maximum(0.0, thr.y0_min(c, a + 1, b + 1))
+    x1hi = np.minimum(wb, thr.x1_max(b, c, d))
+    y1hi = np.minimum(hd, thr.y1_max(d, a, b))
+    zero = np.zeros(a.shape)
+    ll_box = np.column_stack([x0lo, y0lo, wa, hc])
+    ur_box = np.column_stack([zero, zero, x1hi, y1hi])
+    shift = np.column_stack([sp.col_span(a, b), sp.row_span(c, d)])
+    return ll_box, lower, ur_box, upper, shift, ok
 
 
 def evaluate_ranges(sp, thr, a, b, c, d, criterion):
-    """Closed-form best value and rectangle of each range (-inf where infeasible)."""
-    ll_box, lower, ur_box, upper, ok = range_bounds(sp, thr, a, b, c, d)
-    val, rect = solve_ranges(ll_box, lower, ur_box, upper, criterion)
+    """Closed-form best value and rectangle of each range (-inf where infeasible).
+
+    The rectangle ``(x0, y0, x1, y1)`` has its lower-left corner in the local
+    coordinates of cell ``(a, c)`` and its upper-right one in those of ``(b, d)``.
+    """
+    ll_box, lower, ur_box, upper, shift, ok = range_bounds(sp, thr, a, b, c, d)
+    val, rect = solve_ranges(ll_box, lower, ur_box, upper, criterion, shift)
     return np.where(ok, val, -np.inf), rect
 
 

@@ -96,8 +96,8 @@ def exhaustive_optimum(
     best, arg = 0.0, None
     for s in range(0, r.shape[0], 1 << 18):
         a, b, c, d = r[s : s + (1 << 18)].T
-        ll, lo, ur, up, okk = range_bounds(sp, thr, a, b, c, d)
-        val, _ = solve_ranges(ll, lo, ur, up, criterion)
+        ll, lo, ur, up, shift, okk = range_bounds(sp, thr, a, b, c, d)
+        val, _ = solve_ranges(ll, lo, ur, up, criterion, shift)
         val = np.where(okk, val, -np.inf)
         k = int(np.argmax(val))
         if val[k] > best:

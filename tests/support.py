@@ -219,10 +219,11 @@ def best_single_cell_value(geometry, half_angle_deg: float, criterion: str, mode
     best = 0.0
     for pair in obj.ring_pairs():
         sp = config_space(obj, pair, half_angle_deg, mode)
-        if len(sp) == 0:
+        if sp.n_laid == 0:
             continue
-        ll, lo, ur, up, ok = range_bounds(sp, Thresholds(sp), sp.col, sp.col, sp.row, sp.row)
-        val, _ = solve_ranges(ll, lo, ur, up, criterion)
+        cols, rows = np.nonzero(sp.occupancy())
+        ll, lo, ur, up, shift, ok = range_bounds(sp, Thresholds(sp), cols, cols, rows, rows)
+        val, _ = solve_ranges(ll, lo, ur, up, criterion, shift)
         val = np.where(ok, val, -np.inf)
         best = max(best, float(val.max()))
     return best

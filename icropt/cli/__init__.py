@@ -109,7 +109,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         _error(e)
         return EXIT_USAGE
     except SolverError as e:
-        _error(e, kind="solver error")
+        # the library names its keyword; here the option is what a user can change
+        _error(str(e).replace("certify=False", "--no-certify"), kind="solver error")
         return EXIT_SOLVER
     except ICRError as e:
         _error(e)
