@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from . import errors, shapes
 from ._version import __version__
-from .api import grasp_margin, graspable_set, optimal_icr
+from .api import grasp_margin, graspable_set, optimal_icr, top_icrs
 from .errors import ICRError
 from .force_closure import geometric_force_closure, wrench_force_closure
 from .geometry import GraspObject, Ring, grasp_object
@@ -25,6 +25,7 @@ from .results import ICR, Certificate, ContactRegion
 
 __all__ = [
     "optimal_icr",
+    "top_icrs",
     "graspable_set",
     "grasp_margin",
     "plot_icr",

@@ -1,84 +1,28 @@
-"""Public entry points: :func:`optimal_icr`, :func:`graspable_set`, :func:`grasp_margin`.
+"""Public entry points: :func:`optimal_icr`, :func:`top_icrs`, :func:`graspable_set`,
+:func:`grasp_margin`.
 
 Data flows one way: input -> :class:`~icropt.geometry.GraspObject` (rings) ->
 :class:`~icropt.cells.CellSet` (pieces G_ij) ->
 :class:`~icropt.cspace.ConfigurationSpace` (G, extended) ->
 :func:`~icropt.optimize.optimise` -> :func:`~icropt.certificates.certify` ->
-:class:`~icropt.results.ICR`.
+:class:`~icropt.results.ICR`, through the stages of :mod:`icropt.pipeline`.
 """
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 
 import numpy as np
 
-from .cells import MODES, CellSet, count_candidate_pairs, graspable_cells
-from .certificates import certify as _certify
+from .cells import CellSet, graspable_cells
 from .cspace import configuration_space, graspable_set_geometry
-from .errors import ParameterError, TooLargeError
-from .force_closure import friction_half_angle
-from .geometry import GraspObject, Ring, grasp_object
+from .errors import ParameterError
+from .geometry import GraspObject, grasp_object
 from .margin import centred_square
-from .optimize import CRITERIA, optimise
-from .results import ICR, ContactRegion
-from .tolerances import INSET_RTOL
+from .pipeline import MAX_CANDIDATE_PAIRS, check_options, prepare, solve
+from .results import ICR
 
-__all__ = ["optimal_icr", "graspable_set", "grasp_margin", "MAX_CANDIDATE_PAIRS"]
-
-MAX_CANDIDATE_PAIRS = 30_000_000
-"""Upper limit on candidate edge pairs over all ring pairs (an ellipse of
-about 11 000 vertices); beyond it :class:`~icropt.errors.TooLargeError` asks
-for a simplified outline, so that no input exhausts memory."""
-
-
-def _check_choice(name: str, value, choices) -> None:
-    if not isinstance(value, str) or value not in choices:
-        raise ParameterError(f"{name} must be one of {', '.join(choices)}; got {value!r}")
-
-
-def _check_rings(obj: GraspObject, rings) -> tuple[int, int]:
-    try:
-        r1, r2 = rings
-    except (TypeError, ValueError):
-        raise ParameterError(f"rings must be a pair of ring numbers; got {rings!r}") from None
-    k = len(obj.rings)
-    for r in (r1, r2):
-        if isinstance(r, bool) or not isinstance(r, (int, np.integer)) or not (0 <= r < k):
-            raise ParameterError(f"rings must hold ring numbers in 0..{k - 1}; got {rings!r}")
-    return int(r1), int(r2)
-
-
-def _check_size(obj: GraspObject, pairs, alpha: float) -> None:
-    total = sum(count_candidate_pairs(obj.rings[a], obj.rings[b], alpha) for a, b in pairs)
-    if total > MAX_CANDIDATE_PAIRS:
-        raise TooLargeError(
-            f"the object has {obj.n_vertices} vertices and would need {total:,} candidate "
-            f"edge pairs (limit {MAX_CANDIDATE_PAIRS:,}); simplify the outline first, e.g. "
-            "with shapely's simplify(tolerance) or the CLI's --simplify TOL"
-        )
-
-
-def _region(obj: GraspObject, ring: Ring, u0: float, u1: float) -> ContactRegion:
-    L = ring.length
-    start = float(np.mod(u0, L))
-    length = float(u1 - u0)
-    pts = obj.to_input(ring.path(start, length))
-    edges = ring.input_edges(start, length)
-    _, normals = ring.point_at(
-        np.array([start + 0.5 * length * 1e-9, start + length * (1 - 5e-10)])
-    )
-    return ContactRegion(
-        ring=ring.index, start=start, length=length, points=pts, edges=edges, normals=normals
-    )
-
-
-def _rings_info(obj: GraspObject) -> tuple[dict, ...]:
-    return tuple(
-        {"ring": r.index, "polygon": r.polygon, "kind": r.kind, "length": r.length}
-        for r in obj.rings
-    )
+__all__ = ["optimal_icr", "top_icrs", "graspable_set", "grasp_margin", "MAX_CANDIDATE_PAIRS"]
 
 
 def optimal_icr(
@@ -90,6 +34,7 @@ def optimal_icr(
     mode: str = "both",
     rings: Sequence[int] | None = None,
     certify: bool = True,
+    finger_radius: float | None = None,
 ) -> ICR:
     """The optimal independent contact regions of a polygonal object.
 
@@ -114,6 +59,11 @@ def optimal_icr(
     certify : bool
         Cross-check the optimum with its convex program(s) (Clarabel). Turn
         off for batch work; the answer is the same.
+    finger_radius : float, optional
+        Fingertips are discs of this radius: contacts only where such a disc
+        touches the boundary from outside the material (from inside a hole for
+        holes), see :mod:`icropt.reach`; what it cannot reach is reported in
+        ``ICR.unreachable``. 0 or None: point fingers.
 
     Returns
     -------
@@ -127,18 +77,23 @@ def optimal_icr(
     icropt.errors.ParameterError
         For an option out of range.
     icropt.errors.TooLargeError
-        When the object needs more than :data:`MAX_CANDIDATE_PAIRS` edge pairs.
+        When the object needs more than :data:`MAX_CANDIDATE_PAIRS` edge pairs
+        or its graspable set more than
+        :data:`~icropt.pipeline.MAX_EXPLICIT_PIECES` partial pieces.
+    icropt.errors.CertificateError
+        When the certificate disagrees with the exact optimum (a bug).
     icropt.errors.SolverError
         When the certificate's solver fails.
 
     Notes
     -----
-    For n vertices the pieces take O(n^2) time in the worst case and
-    O(n log n + k) for k non-empty pieces; the exact optimiser works on the
-    grid vertices interior to G and the pieces on G's boundary (see
-    :func:`icropt.optimize.optimise`). Every returned rectangle is moved
-    inwards by a relative ``1e-10`` so that all its contact pairs are
-    strictly force closure.
+    For n vertices the pieces take O(n^2) time in the worst case, memory in
+    proportion to G's boundary; the exact optimiser works on runs of interior
+    grid vertices and on the pieces along G's boundary (see
+    :func:`icropt.optimize.optimise`). Every returned side is moved inwards
+    by a relative ``1e-10`` (and at least a few ulps of its arc lengths) so
+    that all its contact pairs are strictly force closure
+    (``docs/certificates.md``).
 
     References
     ----------
@@ -155,82 +110,91 @@ def optimal_icr(
     >>> [round(r.length, 3) for r in res.regions]
     [0.728, 0.728]
     """
-    t_start = time.perf_counter()
-    alpha = friction_half_angle(half_angle_deg, mu)
-    _check_choice("criterion", criterion, CRITERIA)
-    _check_choice("mode", mode, MODES)
-    if not isinstance(certify, (bool, np.bool_)):
-        raise ParameterError(f"certify must be True or False; got {certify!r}")
-    obj = grasp_object(geometry)
-    pairs = obj.ring_pairs() if rings is None else [_check_rings(obj, rings)]
-    _check_size(obj, pairs, alpha)
-    timings = {"geometry": time.perf_counter() - t_start, "cells": 0.0, "optimise": 0.0}
-    best = None
-    n_pieces = n_cand = 0
-    for pair in pairs:
-        t0 = time.perf_counter()
-        cells = graspable_cells(obj, pair, alpha, mode)
-        sp = configuration_space(cells)
-        t1 = time.perf_counter()
-        opt = optimise(sp, criterion)
-        t2 = time.perf_counter()
-        timings["cells"] += t1 - t0
-        timings["optimise"] += t2 - t1
-        n_pieces += len(cells)
-        n_cand += opt.n_candidates
-        if opt.rect is not None and (best is None or opt.value > best[0].value):
-            best = (opt, sp, pair)
-    deg = float(np.rad2deg(alpha))
-    stats = {
-        "n_vertices": obj.n_vertices,
-        "n_rings": len(obj.rings),
-        "n_ring_pairs": len(pairs),
-        "n_pieces": n_pieces,
-        "n_candidate_ranges": n_cand,
-    }
-    common = dict(
+    options = check_options(
+        half_angle_deg,
+        mu,
         criterion=criterion,
-        half_angle_deg=deg,
-        mu=float(np.tan(alpha)),
         mode=mode,
-        geometry=obj.geometry,
-        rings=_rings_info(obj),
-        stats=stats,
+        certify=certify,
+        rings=rings,
+        finger_radius=finger_radius,
     )
-    if best is None:
-        timings["certificate"] = 0.0
-        timings["total"] = time.perf_counter() - t_start
-        return ICR(value=0.0, regions=None, rectangle=None, timings=timings, **common)
-    opt, sp, (r1, r2) = best
-    x0, y0, x1, y1 = opt.rect
-    ix, iy = INSET_RTOL * (x1 - x0), INSET_RTOL * (y1 - y0)
-    x0, x1, y0, y1 = x0 + ix, x1 - ix, y0 + iy, y1 - iy
-    reg1 = _region(obj, obj.rings[r1], x0, x1)
-    reg2 = _region(obj, obj.rings[r2], y0, y1)
-    if r1 == r2 and reg2.start < reg1.start:
-        # the fingers are interchangeable on one ring: report them in arc order
-        reg1, reg2 = reg2, reg1
-        x0, y0, x1, y1 = y0, x0, y1, x1
-    a, b = reg1.length, reg2.length
-    value = a * b if criterion == "area" else min(a, b)
-    cert = None
-    t3 = time.perf_counter()
-    if certify:
-        cert = _certify(sp, opt.cell_range, opt.value, criterion, opt.local)
-    timings["certificate"] = time.perf_counter() - t3
-    timings["total"] = time.perf_counter() - t_start
-    kind = "squeeze" if sp.kind_at(opt.cell_range[0], opt.cell_range[2]) > 0 else "stretch"
-    return ICR(
-        value=float(value),
-        regions=(reg1, reg2),
-        rectangle=np.array(
-            [reg1.start, reg2.start, reg1.start + reg1.length, reg2.start + reg2.length]
-        ),
-        kind=kind,
-        certificate=cert,
-        timings=timings,
-        **common,
+    return solve(geometry, options)
+
+
+def top_icrs(
+    geometry,
+    k: int,
+    half_angle_deg: float | None = None,
+    *,
+    mu: float | None = None,
+    criterion: str = "area",
+    mode: str = "both",
+    rings: Sequence[int] | None = None,
+    certify: bool = True,
+    finger_radius: float | None = None,
+) -> tuple[ICR, ...]:
+    """The best ICR and up to ``k - 1`` alternative grasp sites.
+
+    The first result is :func:`optimal_icr`'s. Each next one is the best ICR
+    whose two regions overlap none of the regions already chosen (they may
+    touch at an end): exact given the previous ones. A planner that finds one
+    site blocked or unreachable takes the next.
+
+    Parameters
+    ----------
+    geometry : as for :func:`optimal_icr`
+    k : int
+        Most results wanted, >= 1.
+    half_angle_deg, mu, criterion, mode, rings, certify, finger_radius
+        As for :func:`optimal_icr`.
+
+    Returns
+    -------
+    tuple of ICR
+        In order; fewer than ``k`` when no further force-closure grasp exists
+        (never a result with value 0). Each result's ``excluded`` holds the
+        regions it had to avoid.
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        For ``k`` or an option out of range; other errors as
+        :func:`optimal_icr`.
+
+    Notes
+    -----
+    ``k`` solves, each on the object with the chosen regions taken out of the
+    boundary a finger may touch (the same mechanism as ``finger_radius``).
+
+    Examples
+    --------
+    >>> import icropt
+    >>> sites = icropt.top_icrs("POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))", 3, 20, certify=False)
+    >>> [round(s.value, 4) for s in sites]
+    [0.5299, 0.1325, 0.1325]
+    """
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+        raise ParameterError(f"k must be an integer >= 1; got {k!r}")
+    options = check_options(
+        half_angle_deg,
+        mu,
+        criterion=criterion,
+        mode=mode,
+        certify=certify,
+        rings=rings,
+        finger_radius=finger_radius,
     )
+    obj = grasp_object(geometry)
+    out: list[ICR] = []
+    taken: list = []
+    for _ in range(int(k)):
+        res = solve(obj, options, excluded=taken)
+        if not res.found:
+            break
+        out.append(res)
+        taken.extend(res.regions)
+    return tuple(out)
 
 
 def graspable_set(
@@ -285,12 +249,11 @@ def graspable_set(
     >>> g.bounds[0] >= 0 and g.bounds[2] <= 6.0
     True
     """
-    alpha = friction_half_angle(half_angle_deg, mu)
-    _check_choice("mode", mode, MODES)
-    obj = grasp_object(geometry)
-    pair = _check_rings(obj, rings)
-    _check_size(obj, [pair], alpha)
-    return graspable_set_geometry(graspable_cells(obj, pair, alpha, mode))
+    options = check_options(half_angle_deg, mu, mode=mode, rings=rings)
+    prep = prepare(geometry, options)
+    return graspable_set_geometry(
+        graspable_cells(prep.solver_obj, options.rings, options.alpha, options.mode)
+    )
 
 
 def _locate(obj: GraspObject, point, name: str) -> tuple[int, float]:
@@ -371,14 +334,14 @@ def grasp_margin(
     >>> round(icropt.grasp_margin(rect, (2, 0.5), (0, 0.5), half_angle_deg=20), 6)
     0.36397
     """
-    alpha = friction_half_angle(half_angle_deg, mu)
-    _check_choice("mode", mode, MODES)
+    options = check_options(half_angle_deg, mu, mode=mode)
+    alpha = options.alpha
     obj = grasp_object(geometry)
     r1, s1 = _locate(obj, contact_1, "contact_1")
     r2, s2 = _locate(obj, contact_2, "contact_2")
     if r1 > r2 or (r1 == r2 and s2 < s1):
         (r1, s1), (r2, s2) = (r2, s2), (r1, s1)
-    cells: CellSet = graspable_cells(obj, (r1, r2), alpha, mode)
+    cells: CellSet = graspable_cells(obj, (r1, r2), alpha, options.mode)
     sp = configuration_space(cells)
     L1, L2 = cells.ring1.length, cells.ring2.length
     if cells.same_ring:

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ParameterError, TooLargeError
 from .geometry import GraspObject, Ring
 from .tolerances import CONE_OVERLAP_ATOL, CORNER_RTOL
 
@@ -445,7 +445,12 @@ def _runs(fi: np.ndarray, fj: np.ndarray, fk: np.ndarray):
 
 
 def graspable_cells(
-    obj: GraspObject, rings: tuple[int, int], alpha: float, mode: str = "both"
+    obj: GraspObject,
+    rings: tuple[int, int],
+    alpha: float,
+    mode: str = "both",
+    *,
+    max_explicit: int | None = None,
 ) -> CellSet:
     """Every non-empty graspable piece G_ij of a ring pair.
 
@@ -459,10 +464,17 @@ def graspable_cells(
         Friction half-angle in radians, in [0, pi/2).
     mode : {"both", "squeeze", "stretch"}
         Which grasps count.
+    max_explicit : int, optional
+        Refuse to hold more explicit pieces than this (they are the memory).
 
     Returns
     -------
     CellSet
+
+    Raises
+    ------
+    icropt.errors.TooLargeError
+        As soon as the explicit pieces exceed ``max_explicit``.
 
     Notes
     -----
@@ -488,6 +500,7 @@ def graspable_cells(
     kinds = [k for k in (1, -1) if mode == "both" or (k == 1) == (mode == "squeeze")]
     ex: list[tuple] = []
     fu: list[tuple] = []
+    held = 0
     if alpha > 0:
         windows = _windows(ring1, ring2, alpha)
         _, lo, hi = windows
@@ -503,6 +516,14 @@ def graspable_cells(
             explicit, full = _block(ring1, ring2, tables, i, j, kinds, tol)
             ex.append(explicit)
             fu.append(_runs(*full))
+            held += explicit[0].shape[0]
+            if max_explicit is not None and held > max_explicit:
+                raise TooLargeError(
+                    f"the object's graspable set has more than {max_explicit:,} partial "
+                    f"pieces (rings {r1} and {r2}, after {int(e1)} of {ring1.n} edges), more "
+                    "than fit in memory; simplify the outline first, e.g. with shapely's "
+                    "simplify(tolerance) or the CLI's --simplify TOL"
+                )
     if ex:
         i, j, kind, lower, upper = (np.concatenate(x) for x in zip(*ex, strict=True))
         run_i, run_j0, run_j1, run_kind = (np.concatenate(x) for x in zip(*fu, strict=True))

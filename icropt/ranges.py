@@ -377,7 +377,7 @@ def _corner_extreme(sp: ConfigurationSpace, col, row, which: int, corner_value):
 
 
 def diagonal_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str) -> np.ndarray:
-    """Upper bound of every rectangle inside G and the cells ``[a..b] x [c..d]`` (``a < b``, ``c < d``).
+    """Upper bound of every rectangle inside G and cells ``[a..b] x [c..d]``, ``a < b``, ``c < d``.
 
     Besides its box (sides at most ``W`` and ``H``), a rectangle in G has its
     upper-left corner ``(x0, y1)`` and lower-right corner ``(x1, y0)`` in G, so

@@ -1,0 +1,397 @@
+"""The solve, as named stages shared by every entry point.
+
+:func:`icropt.optimal_icr`, :func:`icropt.top_icrs` and the batch runner all
+go through the same four stages, in one direction:
+
+1. :func:`check_options` -- every option checked once, into a frozen
+   :class:`Options`;
+2. :func:`prepare` -- the object (rings), the boundary a finger may touch
+   (fingertip radius, regions taken by earlier alternatives) and the size guard;
+3. :func:`search` -- for each ring pair, best first: the pieces G_ij, the
+   extended configuration space and the exact optimiser;
+4. :func:`build_result` -- the regions on the boundary, the certificate, the
+   :class:`~icropt.results.ICR`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import allowed as allowed_sets
+from .cells import MODES, count_candidate_pairs, graspable_cells
+from .cspace import ConfigurationSpace, configuration_space
+from .errors import ParameterError, TooLargeError
+from .force_closure import friction_half_angle
+from .geometry import GraspObject, grasp_object
+from .optimize import CRITERIA, Optimum, optimise
+from .results import ICR, BoundaryInterval, ContactRegion
+from .tolerances import INSET_RTOL
+
+__all__ = [
+    "MAX_CANDIDATE_PAIRS",
+    "MAX_EXPLICIT_PIECES",
+    "Options",
+    "Prepared",
+    "Found",
+    "check_options",
+    "prepare",
+    "search",
+    "build_result",
+    "solve",
+]
+
+MAX_CANDIDATE_PAIRS = 60_000_000
+"""Most candidate edge pairs over all ring pairs (the pieces stage takes time in
+proportion to them: about 10 s at the limit); beyond it
+:class:`~icropt.errors.TooLargeError` asks for a simplified outline."""
+
+MAX_EXPLICIT_PIECES = 3_000_000
+"""Most explicit (not full) pieces over all ring pairs: they hold the memory
+(about 300 bytes each with their copies on the extended grid, so about 1 GB at
+the limit). Full cells cost nothing: they are kept as runs."""
+
+
+@dataclass(frozen=True)
+class Options:
+    """Checked options of one solve (:func:`check_options`)."""
+
+    alpha: float
+    criterion: str = "area"
+    mode: str = "both"
+    certify: bool = True
+    rings: tuple[int, int] | None = None
+    finger_radius: float | None = None
+
+    @property
+    def half_angle_deg(self) -> float:
+        """Friction-cone half-angle in degrees."""
+        return float(np.rad2deg(self.alpha))
+
+    @property
+    def mu(self) -> float:
+        """Friction coefficient."""
+        return float(np.tan(self.alpha))
+
+
+def _check_choice(name: str, value, choices) -> None:
+    if not isinstance(value, str) or value not in choices:
+        raise ParameterError(f"{name} must be one of {', '.join(choices)}; got {value!r}")
+
+
+def _check_length(name: str, value) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"{name} must be a number or None; got {value!r}")
+    try:
+        v = float(value)
+    except OverflowError:
+        raise ParameterError(f"{name} is too large for a float; got {value!r}") from None
+    if not np.isfinite(v) or v < 0:
+        raise ParameterError(f"{name} must be finite and >= 0; got {value!r}")
+    return v
+
+
+def check_options(
+    half_angle_deg=None,
+    mu=None,
+    *,
+    criterion: str = "area",
+    mode: str = "both",
+    certify: bool = True,
+    rings=None,
+    finger_radius=None,
+) -> Options:
+    """Check every option of a solve at once.
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        Naming the first option out of range or of the wrong kind.
+    """
+    alpha = friction_half_angle(half_angle_deg, mu)
+    _check_choice("criterion", criterion, CRITERIA)
+    _check_choice("mode", mode, MODES)
+    if not isinstance(certify, (bool, np.bool_)):
+        raise ParameterError(f"certify must be True or False; got {certify!r}")
+    pair = None
+    if rings is not None:
+        try:
+            r1, r2 = rings
+        except (TypeError, ValueError):
+            raise ParameterError(f"rings must be a pair of ring numbers; got {rings!r}") from None
+        for r in (r1, r2):
+            if isinstance(r, bool) or not isinstance(r, (int, np.integer)) or r < 0:
+                raise ParameterError(f"rings must hold ring numbers >= 0; got {rings!r}")
+        pair = (int(r1), int(r2))
+    radius = _check_length("finger_radius", finger_radius)
+    return Options(
+        alpha=alpha,
+        criterion=criterion,
+        mode=mode,
+        certify=bool(certify),
+        rings=pair,
+        finger_radius=radius if radius else None,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class Prepared:
+    """The object ready to search.
+
+    Attributes
+    ----------
+    obj : GraspObject
+        The object as given (its rings whole).
+    solver_obj : GraspObject
+        The same rings with the boundary no finger may touch blocked.
+    pairs : tuple of (int, int)
+        Ring pairs to search.
+    unreachable : tuple of BoundaryInterval
+        Boundary a fingertip of the given radius cannot touch.
+    excluded : tuple of BoundaryInterval
+        Boundary taken by earlier alternatives.
+    seconds : float
+        Time spent.
+    """
+
+    obj: GraspObject
+    solver_obj: GraspObject
+    pairs: tuple[tuple[int, int], ...]
+    unreachable: tuple[BoundaryInterval, ...] = ()
+    excluded: tuple[BoundaryInterval, ...] = ()
+    seconds: float = 0.0
+
+
+def prepare(geometry, options: Options, excluded=()) -> Prepared:
+    """Stage 2: rings, allowed boundary, size guard.
+
+    Parameters
+    ----------
+    geometry : anything :func:`icropt.grasp_object` accepts
+    options : Options
+    excluded : iterable of BoundaryInterval or ContactRegion
+        Stretches no region may overlap (regions already chosen).
+
+    Raises
+    ------
+    icropt.errors.InputError, icropt.errors.ParameterError, icropt.errors.TooLargeError
+    """
+    t0 = time.perf_counter()
+    obj = grasp_object(geometry)
+    if options.rings is not None:
+        k = len(obj.rings)
+        if max(options.rings) >= k:
+            raise ParameterError(
+                f"rings must hold ring numbers in 0..{k - 1}; got {options.rings!r}"
+            )
+        pairs = (options.rings,)
+    else:
+        pairs = tuple(obj.ring_pairs())
+    allowed = allowed_sets.whole(obj)
+    unreachable: tuple[BoundaryInterval, ...] = ()
+    if options.finger_radius:
+        from .reach import reachable_intervals, unreachable_intervals
+
+        allowed = reachable_intervals(obj, options.finger_radius)
+        unreachable = allowed_sets.as_boundary_intervals(
+            obj, unreachable_intervals(obj, options.finger_radius)
+        )
+    excluded = tuple(
+        BoundaryInterval(int(e.ring), float(e.start), float(e.length)) for e in excluded
+    )
+    if excluded:
+        allowed = allowed_sets.subtract(obj, allowed, excluded)
+    solver_obj = obj if allowed_sets.is_whole(obj, allowed) else obj.restricted(allowed)
+    total = sum(
+        count_candidate_pairs(solver_obj.rings[a], solver_obj.rings[b], options.alpha)
+        for a, b in pairs
+    )
+    if total > MAX_CANDIDATE_PAIRS:
+        raise TooLargeError(
+            f"the object has {obj.n_vertices} vertices on {len(obj.rings)} rings and would "
+            f"need {total:,} candidate edge pairs (limit {MAX_CANDIDATE_PAIRS:,}); simplify "
+            "the outline first, e.g. with shapely's simplify(tolerance) or the CLI's "
+            "--simplify TOL"
+        )
+    return Prepared(
+        obj=obj,
+        solver_obj=solver_obj,
+        pairs=pairs,
+        unreachable=unreachable,
+        excluded=excluded,
+        seconds=time.perf_counter() - t0,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class Found:
+    """The best rectangle over the ring pairs searched."""
+
+    optimum: Optimum | None
+    space: ConfigurationSpace | None
+    pair: tuple[int, int] | None
+    timings: dict[str, float] = field(default_factory=dict)
+    stats: dict[str, int] = field(default_factory=dict)
+
+
+def _pair_bound(obj: GraspObject, pair, criterion: str) -> float:
+    """No rectangle of a ring pair is larger than the two rings' lengths allow."""
+    L1, L2 = obj.rings[pair[0]].length, obj.rings[pair[1]].length
+    return L1 * L2 if criterion == "area" else min(L1, L2)
+
+
+def search(prep: Prepared, options: Options) -> Found:
+    """Stage 3: the exact optimum over the ring pairs, best first.
+
+    Ring pairs are taken in decreasing order of a bound on what they can hold
+    and skipped once it cannot beat the best value found: an object with many
+    small holes costs little more than its outline.
+
+    Raises
+    ------
+    icropt.errors.TooLargeError
+        When the explicit pieces would exceed :data:`MAX_EXPLICIT_PIECES`.
+    """
+    obj = prep.solver_obj
+    timings = {"cells": 0.0, "optimise": 0.0}
+    n_pieces = n_explicit = n_cand = searched = 0
+    best: tuple[Optimum, ConfigurationSpace, tuple[int, int]] | None = None
+    order = sorted(prep.pairs, key=lambda p: -_pair_bound(obj, p, options.criterion))
+    for pair in order:
+        if best is not None and _pair_bound(obj, pair, options.criterion) <= best[0].value:
+            break
+        t0 = time.perf_counter()
+        cells = graspable_cells(
+            obj, pair, options.alpha, options.mode, max_explicit=MAX_EXPLICIT_PIECES - n_explicit
+        )
+        sp = configuration_space(cells)
+        t1 = time.perf_counter()
+        opt = optimise(sp, options.criterion)
+        t2 = time.perf_counter()
+        timings["cells"] += t1 - t0
+        timings["optimise"] += t2 - t1
+        searched += 1
+        n_pieces += len(cells)
+        n_explicit += cells.n_explicit
+        n_cand += opt.n_candidates
+        if opt.rect is not None and (best is None or opt.value > best[0].value):
+            best = (opt, sp, pair)
+    stats = {
+        "n_vertices": prep.obj.n_vertices,
+        "n_edges": obj.n_edges,
+        "n_rings": len(obj.rings),
+        "n_ring_pairs": len(prep.pairs),
+        "n_ring_pairs_searched": searched,
+        "n_pieces": n_pieces,
+        "n_explicit_pieces": n_explicit,
+        "n_candidate_ranges": n_cand,
+    }
+    if best is None:
+        return Found(None, None, None, timings, stats)
+    return Found(best[0], best[1], best[2], timings, stats)
+
+
+def _inset(side: float, arc: float) -> float:
+    """How far each end of a side moves inwards.
+
+    A relative :data:`~icropt.tolerances.INSET_RTOL` of the side, and at least
+    four ulps of the arc lengths ``arc`` where it ends, so that its ends,
+    rounded to arc lengths, still lie strictly inside the exact optimum; at
+    most an eighth of the side.
+    """
+    ulps = 4.0 * float(np.spacing(max(abs(arc), 1e-300)))
+    return float(min(max(INSET_RTOL * side, ulps), side / 8.0))
+
+
+def _region(obj: GraspObject, ring_index: int, col: int, s0: float, col_end: int, s1: float,
+            span: float, pad: float) -> ContactRegion:  # fmt: skip
+    """The region from offset ``s0`` in extended column ``col`` to ``s1`` in ``col_end``."""
+    ring = obj.rings[ring_index]
+    n, L = ring.n, ring.length
+    start = float(np.mod(ring.arc[col % n] + (s0 + pad), L))
+    length = float(span + (s1 - pad) - (s0 + pad))
+    pts = obj.to_input(ring.path(start, length))
+    edges = ring.input_edges(start, length)
+    e0, e1 = col % n, col_end % n
+    normals = ring.normals[[e0, e1]]
+    return ContactRegion(
+        ring=ring.index, start=start, length=length, points=pts, edges=edges, normals=normals
+    )
+
+
+def _rings_info(obj: GraspObject) -> tuple[dict, ...]:
+    return tuple(
+        {"ring": r.index, "polygon": r.polygon, "kind": r.kind, "length": r.length}
+        for r in obj.rings
+    )
+
+
+def build_result(prep: Prepared, options: Options, found: Found, t_start: float) -> ICR:
+    """Stage 4: regions, certificate and the result.
+
+    Each side of the optimal rectangle is moved inwards (:func:`_inset`) so that
+    every contact pair of the returned regions is strictly force closure, and
+    the value is that of the returned regions.
+    """
+    timings = {"geometry": prep.seconds, **found.timings}
+    common = dict(
+        criterion=options.criterion,
+        half_angle_deg=options.half_angle_deg,
+        mu=options.mu,
+        mode=options.mode,
+        geometry=prep.obj.geometry,
+        rings=_rings_info(prep.obj),
+        stats=found.stats,
+        finger_radius=options.finger_radius,
+        unreachable=prep.unreachable,
+        excluded=prep.excluded,
+    )
+    opt, sp = found.optimum, found.space
+    if opt is None:
+        timings["certificate"] = 0.0
+        timings["total"] = time.perf_counter() - t_start
+        return ICR(value=0.0, regions=None, rectangle=None, timings=timings, **common)
+    r1, r2 = found.pair
+    a, b, c, d = opt.cell_range
+    s0, t0, s1, t1 = (float(x) for x in opt.local)
+    span_x = float(sp.col_span(np.array([a]), np.array([b]))[0])
+    span_y = float(sp.row_span(np.array([c]), np.array([d]))[0])
+    obj = prep.solver_obj
+    L1, L2 = obj.rings[r1].length, obj.rings[r2].length
+    reg1 = _region(obj, r1, a, s0, b, s1, span_x, _inset(span_x + s1 - s0, 2 * L1))
+    reg2 = _region(obj, r2, c, t0, d, t1, span_y, _inset(span_y + t1 - t0, 2 * L2))
+    if r1 == r2 and reg2.start < reg1.start:
+        # the fingers are interchangeable on one ring: report them in arc order
+        reg1, reg2 = reg2, reg1
+    la, lb = reg1.length, reg2.length
+    value = la * lb if options.criterion == "area" else min(la, lb)
+    cert = None
+    t3 = time.perf_counter()
+    if options.certify:
+        from .certificates import certify
+
+        cert = certify(sp, opt.cell_range, opt.value, options.criterion, opt.local)
+    timings["certificate"] = time.perf_counter() - t3
+    timings["total"] = time.perf_counter() - t_start
+    kind = "squeeze" if sp.kind_at(a, c) > 0 else "stretch"
+    return ICR(
+        value=float(value),
+        regions=(reg1, reg2),
+        rectangle=np.array([reg1.start, reg2.start, reg1.start + la, reg2.start + lb]),
+        kind=kind,
+        certificate=cert,
+        timings=timings,
+        **common,
+    )
+
+
+def solve(geometry, options: Options, excluded=()) -> ICR:
+    """All four stages: the optimal ICR of ``geometry`` under ``options``."""
+    t_start = time.perf_counter()
+    prep = prepare(geometry, options, excluded)
+    found = search(prep, options)
+    return build_result(prep, options, found, t_start)
