@@ -20,7 +20,7 @@ from .api import grasp_margin, graspable_set, optimal_icr
 from .errors import ICRError
 from .force_closure import geometric_force_closure, wrench_force_closure
 from .geometry import GraspObject, Ring, grasp_object
-from .io import load_geometry, read_geometry_file
+from .readers import iter_features, load_geometry, read_geometry_file
 from .results import ICR, Certificate, ContactRegion
 
 __all__ = [
@@ -38,6 +38,7 @@ __all__ = [
     "grasp_object",
     "load_geometry",
     "read_geometry_file",
+    "iter_features",
     "geometric_force_closure",
     "wrench_force_closure",
     "errors",

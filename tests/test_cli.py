@@ -408,7 +408,7 @@ ERROR_CASES = [
     (["solve", "{blank}"], ["blank.wkt", "empty"]),
     (["solve", "{garbage}"], ["garbage.txt", "WKT"]),
     (["solve", "{badjson}"], ["bad.json", "JSON"]),
-    (["solve", "{binary}"], ["bin.wkt", "UTF-8"]),
+    (["solve", "{binary}"], ["bin.wkt", "not a text file"]),
     (["solve", "{bow}"], ["bow.wkt", "ring 0", "self-intersects"]),
     (["solve", "{line}"], ["line.wkt", "LineString"]),
     (["solve", "{hole}"], ["hole.wkt", "ring 1", "outside"]),

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 import sys
 from collections.abc import Sequence
 from typing import Any, NoReturn
@@ -12,15 +13,32 @@ from typing import Any, NoReturn
 import numpy as np
 
 from ..cells import MODES
-from ..errors import ICRError
+from ..errors import ICRError, ParameterError, TooLargeError
 
 PROG = "icropt"
 #: Picture formats ``--plot`` can write, by file extension.
 PLOT_FORMATS = {".png": "png", ".svg": "svg"}
 #: Most half-angles one sweep may hold.
 MAX_SWEEP_ANGLES = 10_000
-#: Prefix of bundled example inputs.
+#: Prefix of bundled example inputs: ``example:NAME`` never reads a file.
 EXAMPLE_PREFIX = "example:"
+#: Longest error or warning line printed (longer messages are cut).
+MAX_MESSAGE_CHARS = 500
+#: With ``--simplify``, inputs may have this many times more vertices than
+#: :data:`icropt.readers.MAX_VERTICES` (they are simplified before solving).
+SIMPLIFY_VERTEX_FACTOR = 10
+
+#: Reader options: command-line flag -> keyword of :func:`icropt.readers.read_outline`.
+READER_FLAGS = {
+    "--pixel-size": "pixel_size",
+    "--threshold": "threshold",
+    "--invert": "invert",
+    "--simplify-px": "simplify_px",
+    "--flatten-tolerance": "flatten_tolerance",
+    "--slice-z": "slice_z",
+    "--plane-origin": "plane_origin",
+    "--plane-normal": "plane_normal",
+}
 
 
 class UsageError(Exception):
@@ -68,6 +86,24 @@ def tolerance(text: str) -> float:
     return value
 
 
+def non_negative(text: str) -> float:
+    value = number(text, "a number")
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return value
+
+
+def fraction(text: str) -> float:
+    value = number(text, "a fraction of the full range (a number)")
+    if not 0 <= value < 1:
+        raise argparse.ArgumentTypeError(f"must lie in [0, 1), got {text}")
+    return value
+
+
+def finite(text: str) -> float:
+    return number(text, "a number")
+
+
 def ring_number(text: str) -> int:
     try:
         value = int(text)
@@ -113,12 +149,75 @@ def angle_range(text: str) -> list[float]:
 
 
 def add_input(p: argparse.ArgumentParser) -> None:
+    """Add INPUT and the reader options (each refused for formats it does not fit)."""
     p.add_argument(
         "input",
         metavar="INPUT",
-        help="file with WKT, GeoJSON or icropt JSON; '-' for standard input; "
+        help="file with WKT, GeoJSON or icropt JSON, an image mask (.png .jpg .tif .bmp), "
+        "SVG, DXF or a mesh (.stl .obj .ply .off); '-' for standard input; "
         "or example:NAME (rectangle, triangle, star, ellipse, superellipse, "
         "letter-a, letter-o, two-parts)",
+    )
+    g = p.add_argument_group("input options (each for some formats only)")
+    g.add_argument(
+        "--pixel-size",
+        type=tolerance,
+        default=None,
+        metavar="S",
+        help="image: length of a pixel's side (default 1)",
+    )
+    g.add_argument(
+        "--threshold",
+        type=fraction,
+        default=None,
+        metavar="T",
+        help="image: object pixels are brighter than T x the full range (default 0.5)",
+    )
+    g.add_argument(
+        "--invert",
+        action="store_const",
+        const=True,
+        default=None,
+        help="image: the object is dark on a light background",
+    )
+    g.add_argument(
+        "--simplify-px",
+        type=non_negative,
+        default=None,
+        metavar="P",
+        help="image: simplify the traced outline with tolerance P pixels "
+        "(default 0: only collinear runs merged)",
+    )
+    g.add_argument(
+        "--flatten-tolerance",
+        type=tolerance,
+        default=None,
+        metavar="T",
+        help="SVG, DXF: largest distance of curves from their chords, in drawing "
+        "units (default 0.001 x the drawing's size)",
+    )
+    g.add_argument(
+        "--slice-z",
+        type=finite,
+        default=None,
+        metavar="Z",
+        help="mesh: cut by the plane z = Z (default: the middle of the z extent)",
+    )
+    g.add_argument(
+        "--plane-origin",
+        type=finite,
+        nargs=3,
+        default=None,
+        metavar=("X", "Y", "Z"),
+        help="mesh: cut by a plane through this point (default: the box centre)",
+    )
+    g.add_argument(
+        "--plane-normal",
+        type=finite,
+        nargs=3,
+        default=None,
+        metavar=("X", "Y", "Z"),
+        help="mesh: cut by a plane with this normal (default 0 0 1)",
     )
 
 
@@ -163,8 +262,10 @@ def add_simplify(p: argparse.ArgumentParser) -> None:
 # ---------------------------------------------------------------- helpers
 
 
-def one_line(text: Any) -> str:
-    return " ".join(str(text).split())
+def one_line(text: Any, limit: int = MAX_MESSAGE_CHARS) -> str:
+    """``text`` on one line, cut to ``limit`` characters."""
+    line = " ".join(str(text).split())
+    return line if len(line) <= limit else line[: limit - 3] + "..."
 
 
 def fmt_g(x: float, digits: int = 6) -> str:
@@ -249,21 +350,65 @@ def save_figure(fig, path: str, fmt: str) -> None:
         raise UsageError(f"cannot write picture {path!r}: {one_line(e.strerror or e)}") from None
 
 
-def load_input(spec: str):
-    """The validated object named by INPUT."""
-    from ..io import load_geometry, read_geometry_file
+def reader_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The reader options given on the command line, by keyword."""
+    out = {}
+    for key in READER_FLAGS.values():
+        value = getattr(args, key, None)
+        if value is not None:
+            out[key] = value
+    return out
 
-    if spec.startswith(EXAMPLE_PREFIX) and not os.path.exists(spec):
+
+def load_input(args: argparse.Namespace):
+    """The validated object named by INPUT, read once, and a note for the output.
+
+    Applies the reader options and ``--simplify``. Returns ``(geometry, note)``,
+    the note (None or lines) saying what the reader and ``--simplify`` did.
+    """
+    from ..readers import MAX_VERTICES, load_geometry, read_outline
+
+    spec = args.input
+    options = reader_options(args)
+    tol = getattr(args, "simplify", None)
+    cap = MAX_VERTICES * (SIMPLIFY_VERTEX_FACTOR if tol is not None else 1)
+    flags = {key: flag for flag, key in READER_FLAGS.items()}
+    notes = []
+    if spec.startswith(EXAMPLE_PREFIX):
         from ..shapes import example
 
-        return load_geometry(example(spec[len(EXAMPLE_PREFIX) :]))
-    return read_geometry_file(spec)
+        if options:
+            flag = flags[next(iter(options))]
+            raise UsageError(f"{flag} does not apply to {spec} (a bundled example)")
+        geom = load_geometry(example(spec[len(EXAMPLE_PREFIX) :]))
+    else:
+        try:
+            outline = read_outline(spec, max_vertices=cap, option_names=flags, **options)
+        except ParameterError as e:
+            message = str(e)
+            for key, flag in flags.items():
+                message = re.sub(rf"\b{key}\b", flag, message)
+            raise UsageError(message) from None
+        except TooLargeError as e:
+            if tol is None:
+                raise
+            raise UsageError(
+                f"{one_line(e, 200).split(';')[0]}, even with --simplify (which reads up to "
+                f"{cap} vertices); simplify the outline with another tool first"
+            ) from None
+        geom = outline.geometry
+        if outline.note:
+            notes.append(outline.note)
+    geom, note = simplify_input(geom, tol)
+    if note:
+        notes.append(note)
+    return geom, "\n".join(notes) or None
 
 
 def n_vertices(geom) -> int:
-    from ..geometry import grasp_object
+    from ..readers import n_vertices as count
 
-    return grasp_object(geom).n_vertices
+    return count(geom)
 
 
 def simplify_input(geom, tol: float | None):
@@ -272,7 +417,7 @@ def simplify_input(geom, tol: float | None):
         return geom, None
     from shapely.geometry import MultiPolygon, Polygon
 
-    from ..io import load_geometry
+    from ..readers import load_geometry
 
     n0 = n_vertices(geom)
     out = geom.simplify(tol, preserve_topology=True)
@@ -285,6 +430,7 @@ def simplify_input(geom, tol: float | None):
         n1 = n_vertices(out)
     except ICRError as e:
         raise UsageError(
-            f"--simplify {tol:g} makes the polygon invalid ({one_line(e)}); use a smaller tolerance"
+            f"--simplify {tol:g} makes the polygon invalid ({one_line(e, 200)}); "
+            "use a smaller tolerance"
         ) from None
     return out, f"simplified with tolerance {tol:g}: {n0} -> {n1} vertices"

@@ -18,7 +18,6 @@ from ._common import (
     new_figure,
     ring_number,
     save_figure,
-    simplify_input,
 )
 
 
@@ -54,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
 
     half_angle, mu = friction(args)
     fmt = check_plot_path(args.plot)
-    geom, note = simplify_input(load_input(args.input), args.simplify)
+    geom, note = load_input(args)
     obj = grasp_object(geom)
     rings = tuple(args.rings)
     G = graspable_set(obj, half_angle, mu=mu, rings=rings, mode=args.mode)

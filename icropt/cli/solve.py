@@ -23,7 +23,6 @@ from ._common import (
     load_input,
     new_figure,
     save_figure,
-    simplify_input,
 )
 
 
@@ -131,7 +130,7 @@ def run(args: argparse.Namespace) -> int:
 
     half_angle, mu = friction(args)
     fmt = check_plot_path(args.plot)
-    geom, note = simplify_input(load_input(args.input), args.simplify)
+    geom, note = load_input(args)
     res = optimal_icr(
         geom,
         half_angle_deg=half_angle,

@@ -20,7 +20,6 @@ from ._common import (
     load_input,
     new_figure,
     save_figure,
-    simplify_input,
 )
 
 
@@ -62,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
 
     angles = args.half_angle
     fmt = check_plot_path(args.plot)
-    geom, note = simplify_input(load_input(args.input), args.simplify)
+    geom, note = load_input(args)
     obj = grasp_object(geom)
     rows = []
     for a in angles:
