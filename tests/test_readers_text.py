@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import json
+import sys
 import time
 
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely.geometry import MultiPolygon, Point, Polygon
 from support_readers import (
     GEOJSON_COLLECTION,
@@ -27,9 +30,11 @@ from support_readers import (
 
 from icropt.errors import (
     InputError,
+    NonFiniteError,
     NotPolygonalError,
     ParseError,
     SelfIntersectionError,
+    TooLargeError,
 )
 from icropt.readers import geometry_to_json, load_geometry
 
@@ -363,3 +368,222 @@ def test_messages_are_one_line():
         with pytest.raises(InputError) as info:
             load_geometry(obj)
         assert "\n" not in str(info.value)
+
+
+# ---------------------------------------------------------------------------
+# hardening: each of these failed (or crashed) before the readers subpackage
+
+#: Longest message a reader raises, and longest excerpt of the input it quotes.
+MESSAGE_CHARS = 300
+EXCERPT_CHARS = 32
+
+
+def test_nul_character_in_text_is_refused_naming_its_offset():
+    # text after a NUL byte used to be ignored (the polygon was solved)
+    with pytest.raises(ParseError, match="NUL character at offset 35"):
+        load_geometry(RECT_WKT + "\0junk")
+    with pytest.raises(ParseError, match=r"not a text file \(NUL byte at offset 35\)"):
+        load_geometry((RECT_WKT + "\0junk").encode())
+
+
+@pytest.mark.parametrize(
+    ("text", "key"),
+    [
+        (
+            '{"exterior": [[0, 0], [1, 0], [1, 1]], "exterior": [[0, 0], [2, 0], [2, 1]]}',
+            "exterior",
+        ),
+        ('{"type": "Polygon", "type": "Point", "coordinates": [[[0, 0], [1, 0], [1, 1]]]}', "type"),
+        (
+            '{"type": "Feature", "properties": {"a": 1, "a": 2},'
+            ' "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [1, 1]]]}}',
+            "a",
+        ),
+    ],
+)
+def test_duplicate_json_keys_are_refused(text, key):
+    # the last value used to win silently
+    with pytest.raises(ParseError, match=f"duplicate key '{key}'"):
+        load_geometry(text)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "GEOMETRYCOLLECTION (" * 30_000 + ")" * 30_000,  # used to crash the process (GEOS)
+        "POLYGON " + "(" * 30_000 + "0 0, 1 0, 1 1" + ")" * 30_000,
+        "MULTIPOLYGON ((((((((((0 0, 1 0, 1 1))))))))))",
+    ],
+    ids=["collection", "polygon", "ten-levels"],
+)
+def test_deeply_nested_wkt_is_refused_before_parsing(text):
+    with pytest.raises(ParseError, match="nested deeper than 8 levels"):
+        load_geometry(text)
+
+
+def test_deeply_nested_wkt_never_reaches_the_solver():
+    import icropt
+
+    with pytest.raises(ParseError, match="nested deeper"):
+        icropt.optimal_icr("GEOMETRYCOLLECTION (" * 30_000 + ")" * 30_000, 20)
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["[" * 100_000 + "]" * 100_000, '{"a": ' * 100_000 + "1" + "}" * 100_000],
+    ids=["arrays", "objects"],
+)
+def test_deeply_nested_json_is_refused_before_parsing(text):
+    with pytest.raises(ParseError, match="nested deeper than 64 levels"):
+        load_geometry(text)
+
+
+def test_deeply_nested_json_is_refused_even_with_a_high_recursion_limit():
+    # with a high limit, json's C parser could exhaust the C stack: it is never reached
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(100_000)
+    try:
+        with pytest.raises(ParseError, match="nested deeper"):
+            load_geometry("[" * 20_000 + "]" * 20_000)
+    finally:
+        sys.setrecursionlimit(old)
+
+
+@pytest.mark.parametrize(
+    ("obj", "match"),
+    [
+        ('{"type": ["Polygon"], "coordinates": []}', "'type' must be a string, got a list"),
+        ({"type": 5}, "'type' must be a string, got a number"),
+        ({"type": None}, "'type' must be a string, got null"),
+        (
+            {"type": "Feature", "geometry": {"type": {"a": 1}}},
+            "'type' must be a string, got an object",
+        ),
+        ({"type": "Feature", "geometry": [1, 2]}, "geometry must be an object, got a list"),
+        ({"type": "FeatureCollection", "features": {"a": 1}}, "'features' is an object"),
+        ({"type": "FeatureCollection", "features": [5]}, "expected a GeoJSON Feature object"),
+        ({"type": "Feature", "geometry": {"coordinates": []}}, "has no 'type'"),
+        ({"type": "Polygon", "coordinates": [5]}, "expected a list of"),
+        ({"type": "MultiPolygon", "coordinates": [5]}, "expected a list of rings, got a number"),
+        ({"exterior": RECT, "holes": [5]}, r"ring 1 \(polygon 0 hole 0\): expected a list"),
+    ],
+)
+def test_wrong_json_types_are_parse_errors(obj, match):
+    # {"type": ["Polygon"]} used to be "internal error: TypeError"
+    with pytest.raises(ParseError, match=match):
+        load_geometry(obj)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        '{"exterior": [[0, 0], [' + "1" * 5000 + ", 0], [1, 1]]}",
+        '{"exterior": [[0, 0], [-' + "1" * 5000 + ", 0], [1, 1]]}",
+        "POLYGON ((0 0, " + "1" * 5000 + " 0, 1 1, 0 0))",
+        "POLYGON ((0 0, 1e400 0, 1 1, 0 0))",
+    ],
+    ids=["json", "json-negative", "wkt", "wkt-exponent"],
+)
+def test_coordinates_too_large_for_a_float(text):
+    # a 5000-digit integer used to be "internal error: ValueError" (int-string limit)
+    with pytest.raises(NonFiniteError, match=r"vertex 1 has a coordinate too large for a float"):
+        load_geometry(text)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "POLYGON ((0 0, 2 0, 2 1, 0 1))",
+        "polygon((0 0,2 0,2 1,0 1))",
+        "MULTIPOLYGON (((0 0, 2 0, 2 1, 0 1)))",
+        '{"type": "Polygon", "coordinates": [[[0, 0], [2, 0], [2, 1], [0, 1]]]}',
+        '{"exterior": [[0, 0], [2, 0], [2, 1], [0, 1]]}',
+        "[[0, 0], [2, 0], [2, 1], [0, 1]]",
+    ],
+)
+def test_unclosed_rings_are_accepted_in_every_text_form(text):
+    # WKT used to be refused ("Points of LinearRing do not form a closed linestring")
+    geom = load_geometry(text)
+    poly = geom.geoms[0] if isinstance(geom, MultiPolygon) else geom
+    assert coords(poly.exterior) == closed(RECT)
+
+
+def test_unclosed_hole_in_wkt():
+    geom = load_geometry("POLYGON ((0 0, 4 0, 4 4, 0 4), (1 1, 1 2, 2 2, 2 1))")
+    assert coords(geom.interiors[0]) == closed(HOLE)
+
+
+@pytest.mark.parametrize(
+    "codec", ["utf-16", "utf-16-le", "utf-16-be", "utf-32", "utf-32-le", "utf-32-be"]
+)
+def test_utf16_and_utf32_text_is_decoded(codec):
+    # UTF-16 without a byte-order mark used to be "Unknown type: 'P'"
+    data = RECT_WKT.encode(codec)
+    assert_rect(load_geometry(data))
+    assert_rect(load_geometry(json.dumps(GEOJSON_FEATURE).encode(codec)))
+
+
+@pytest.mark.parametrize(
+    "obj",
+    [
+        "X" * 5000,
+        "POLYGON ((0 0, 1 " + "y" * 5000 + "))",
+        "POLYGON ((0 0, 1 0, 1 1)) " + "z" * 5000,
+        '{"type": "' + "x" * 5000 + '"}',
+        '{"' + "k" * 5000 + '": 1}',
+        {"exterior": [[0, 0], [1, 0], ["s" * 5000, 0]]},
+        {"exterior": [[0, 0], [1, 0], [[[[[[[[[[1]]]]]]]]]]]},
+        {"exterior": [[0, 0], [1, 0], [10**5000, 0]]},
+        {"type": "Polygon", "coordinates": "c" * 5000},
+        "\x1b[31m" * 500,
+    ],
+    ids=range(10),
+)
+def test_messages_quote_only_a_short_sanitised_excerpt(obj):
+    with pytest.raises(InputError) as info:
+        load_geometry(obj)
+    message = str(info.value)
+    assert len(message) <= MESSAGE_CHARS, message
+    assert "\n" not in message and "\x1b" not in message
+    for run in ("X", "y", "z", "x", "k", "s", "c"):
+        assert run * (EXCERPT_CHARS + 1) not in message, message
+
+
+@settings(max_examples=300, deadline=None, database=None, derandomize=True)
+@given(
+    st.one_of(
+        st.text(max_size=200),
+        st.text(alphabet="POLYGNMUTI ()[]{},.0123456789-eE:\"'\x00\t\n", max_size=200),
+        st.binary(max_size=200),
+    )
+)
+def test_any_text_gives_a_geometry_or_a_short_one_line_error(data):
+    try:
+        geom = load_geometry(data)
+    except (InputError, TooLargeError) as e:
+        message = str(e)
+        assert message and len(message) <= MESSAGE_CHARS and "\n" not in message, message
+    else:
+        assert isinstance(geom, (Polygon, MultiPolygon))
+
+
+def test_vertex_cap_is_checked_before_parsing_json_and_wkt():
+    n = 2_000_000  # about 24 MB of text: refused from a count, not parsed
+    json_text = '{"exterior": [' + "[0, 0], " * n + "[1, 1]]}"
+    wkt = "POLYGON ((" + "0 0, " * n + "1 1))"
+    for text in (json_text, wkt):
+        start = time.perf_counter()
+        with pytest.raises(TooLargeError, match=r"more than .*200000.*--simplify TOL"):
+            load_geometry(text)
+        assert time.perf_counter() - start < 2.0
+
+
+def test_vertex_cap_is_a_parameter():
+    pts = star(1_002).tolist()
+    with pytest.raises(TooLargeError, match="1002 vertices, more than icropt reads"):
+        load_geometry(pts, max_vertices=1_000)
+    with pytest.raises(TooLargeError, match="more than"):
+        load_geometry(json.dumps(pts), max_vertices=1_000)
+    with pytest.raises(TooLargeError, match="1003 vertices"):  # shapely closes the ring
+        load_geometry(Polygon(pts), max_vertices=1_000)
+    assert len(load_geometry(pts, max_vertices=None).exterior.coords) == 1_003

@@ -7,6 +7,7 @@ import warnings
 import numpy as np
 import pytest
 import shapely
+import shapely.affinity
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon
 from support_readers import (
     BELOW,
@@ -15,6 +16,7 @@ from support_readers import (
     RECT,
     SHELL,
     TRIANGLE,
+    TWO_PARTS_WKT,
     closed,
     star,
 )
@@ -27,6 +29,7 @@ from icropt.errors import (
     OverlappingPartsError,
     SelfIntersectionError,
     TooFewVerticesError,
+    TooLargeError,
 )
 from icropt.readers import load_geometry
 from icropt.readers import validate as readers_validate
@@ -402,3 +405,95 @@ def test_sizes_outside_the_supported_range_are_rejected(size):
 def test_sizes_inside_the_supported_range_are_accepted(size):
     wkt = f"POLYGON ((0 0, {2 * size} 0, {2 * size} {size}, 0 {size}, 0 0))"
     assert load_geometry(wkt).area == pytest.approx(2 * size * size)
+
+
+# ---------------------------------------------------------------------------
+# hardening: translation invariance, messages, validating once
+
+OFFSETS = [0.0, 1e5, 1e8, 1e9, -1e9]
+
+
+@pytest.mark.parametrize("offset", OFFSETS)
+def test_objects_far_from_the_origin_are_accepted(offset):
+    # rectangles around 1e8-1e9 used to be refused as "zero area"
+    from icropt import shapes
+
+    for obj in (shapes.rectangle(), shapes.letter_a(), shapes.two_parts(), shapes.star(62)):
+        moved = shapely.affinity.translate(obj, offset, -offset)
+        out = load_geometry(shapely.to_wkt(moved, rounding_precision=-1))
+        assert out.area == pytest.approx(obj.area, rel=1e-6)
+        assert len(shapely.get_parts(out)) == len(shapely.get_parts(obj))
+
+
+@pytest.mark.parametrize("offset", OFFSETS)
+@pytest.mark.parametrize(
+    ("ring", "error", "match"),
+    [
+        ([[0, 0], [3, 0], [0, 1], [3, 1]], SelfIntersectionError, r"self-intersects near \("),
+        ([[0, 0], [1, 1], [2, 2]], TooFewVerticesError, "zero area"),
+        ([[0, 0], [1, 0], [0, 0]], TooFewVerticesError, "fewer than three distinct"),
+    ],
+)
+def test_errors_are_found_far_from_the_origin(offset, ring, error, match):
+    moved = (np.array(ring, dtype=float) + offset).tolist()
+    with pytest.raises(error, match=match):
+        load_geometry(moved)
+
+
+@pytest.mark.parametrize("offset", OFFSETS)
+def test_hole_checks_far_from_the_origin(offset):
+    shell = (np.array(SHELL) + offset).tolist()
+    inside = (np.array(HOLE) + offset).tolist()
+    outside = (np.array([[5, 5], [6, 5], [6, 6]]) + offset).tolist()
+    assert len(load_geometry({"exterior": shell, "holes": [inside]}).interiors) == 1
+    with pytest.raises(HoleOutsideShellError, match="lies outside its shell"):
+        load_geometry({"exterior": shell, "holes": [outside]})
+
+
+def test_merged_vertices_name_the_tolerance():
+    # four distinct vertices, two pairs closer than 1e-12 x the size
+    ring = [[0, 0], [1e-13, 0], [1, 1e-13], [1, 0]]
+    with pytest.raises(
+        TooFewVerticesError,
+        match=r"\(2 found; vertices closer than 1e-12 x the object's size count as one\)$",
+    ):
+        load_geometry(ring)
+
+
+def test_plain_duplicates_do_not_mention_the_tolerance():
+    with pytest.raises(TooFewVerticesError, match=r"\(2 found\)$"):
+        load_geometry([[0, 0], [1, 0], [0, 0]])
+
+
+def test_a_validated_geometry_is_not_validated_again(monkeypatch):
+    from icropt import readers
+
+    geom = load_geometry(star(20_000))
+    calls = []
+    monkeypatch.setattr(readers, "_validate", lambda *a, **k: calls.append(a))
+    assert load_geometry(geom) is geom
+    import icropt
+
+    assert icropt.grasp_object(geom).geometry is geom
+    assert calls == []
+
+
+def test_a_valid_2d_shapely_input_is_returned_as_it_is():
+    poly = Polygon(RECT)
+    assert load_geometry(poly) is poly
+    z = shapely.force_3d(poly)
+    assert load_geometry(z) is not z and not shapely.has_z(load_geometry(z))
+
+
+def test_the_cache_still_applies_the_vertex_cap():
+    geom = load_geometry(star(2_000))
+    with pytest.raises(TooLargeError, match="2001 vertices"):
+        load_geometry(geom, max_vertices=1_000)
+
+
+def test_n_vertices_counts_distinct_vertices():
+    from icropt.readers import n_vertices
+
+    ring = [[0, 0], [1, 0], [1, 0], [2, 0], [2, 1], [0, 1], [0, 0]]
+    assert n_vertices(load_geometry(ring)) == 5
+    assert n_vertices(load_geometry(TWO_PARTS_WKT)) == 6

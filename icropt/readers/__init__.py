@@ -12,9 +12,12 @@ extension                                 reader
 ``.svg``                                  :mod:`~icropt.readers.svg`
 ``.dxf``                                  :mod:`~icropt.readers.dxf`
 ``.stl .obj .ply .off``                   :mod:`~icropt.readers.mesh` (a cross-section)
-anything else, and ``-`` (standard input) :mod:`~icropt.readers.text` (WKT, GeoJSON,
+``.wkt .json .geojson .txt``              :mod:`~icropt.readers.text` (WKT, GeoJSON,
                                           icropt's JSON form, a JSON vertex list)
 ========================================  ==========================================
+
+Other files and standard input (``-``) are recognised by their first bytes
+(PNG, JPEG, TIFF, BMP, SVG, DXF, PLY, OFF, ASCII STL), else read as text.
 
 A reader turns bytes into rings and nothing more; :mod:`~icropt.readers.validate`
 then checks them, the same way for every format, naming the ring that is
@@ -42,7 +45,14 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from ..errors import InputError, NotPolygonalError, ParameterError, ParseError, TooLargeError
+from ..errors import (
+    ICRError,
+    InputError,
+    NotPolygonalError,
+    ParameterError,
+    ParseError,
+    TooLargeError,
+)
 from . import geojson, text
 from ._raw import Raw
 from ._util import clip, excerpt, label, ring
@@ -95,6 +105,7 @@ _EXTENSIONS = {
     ".svg": "svg",
     ".dxf": "dxf",
     **dict.fromkeys((".stl", ".obj", ".ply", ".off"), "mesh"),
+    **dict.fromkeys((".wkt", ".json", ".geojson", ".txt"), "text"),
 }
 
 _ACCEPTED = (
@@ -465,7 +476,7 @@ def iter_features(
     errors: Literal["raise", "yield"] = "raise",
     max_vertices: int | None = MAX_VERTICES,
     **options: Any,
-) -> Iterator[tuple[int, str | int | float | None, Polygon | MultiPolygon | InputError]]:
+) -> Iterator[tuple[int, str | int | float | None, Polygon | MultiPolygon | ICRError]]:
     """Yield every object of an input: each feature of a FeatureCollection, validated separately.
 
     Parameters
@@ -491,9 +502,10 @@ def iter_features(
         FeatureCollection).
     name : str, int, float or None
         The feature's ``id``, else its ``properties.name``, else None.
-    geometry : shapely.Polygon, shapely.MultiPolygon or icropt.errors.InputError
+    geometry : shapely.Polygon, shapely.MultiPolygon or icropt.errors.ICRError
         The validated geometry; with ``errors="yield"``, the exception (not
-        raised) for a feature that is bad, its message starting
+        raised) for a feature that is bad (an :class:`~icropt.errors.InputError`,
+        or :class:`~icropt.errors.TooLargeError` for too many vertices), its message starting
         ``feature i: `` (e.g. ``feature 3: ring 0 self-intersects near (1, 1)
         (polygon 0 exterior)``).
 
@@ -526,10 +538,10 @@ def iter_features(
         if not isinstance(item, InputError):
             try:
                 item = _validate(*item, max_vertices=max_vertices)
-            except InputError as e:
+            except (InputError, TooLargeError) as e:
                 ctx = f"feature {i}: " if data.get("type") == "FeatureCollection" else ""
                 item = type(e)(clip(f"{ctx}{e}"))
-        if isinstance(item, InputError) and errors == "raise":
+        if isinstance(item, (InputError, TooLargeError)) and errors == "raise":
             raise item
         yield i, name, item
 

@@ -218,7 +218,7 @@ def read_image(
     positive("pixel_size", pixel_size)
     positive("simplify_px", simplify_px, allow_zero=True)
     try:
-        from PIL import Image
+        from PIL import Image, UnidentifiedImageError
     except ImportError:  # pragma: no cover - Pillow comes with matplotlib
         raise missing_extra("images", "Pillow") from None
     try:
@@ -236,6 +236,8 @@ def read_image(
         grey, full = _grey(img, bool(invert))
     except ParseError:
         raise
+    except UnidentifiedImageError:
+        raise ParseError("not an image Pillow can read (unknown or damaged file)") from None
     except (OSError, ValueError, SyntaxError, Image.DecompressionBombError) as e:
         raise ParseError(f"not an image Pillow can read ({excerpt(str(e), 60)})") from None
     value = grey / full

@@ -48,11 +48,13 @@ def nest(rings: list[np.ndarray], names: list[str]) -> Polygon | MultiPolygon:
     -----
     O(k log k + n) for k outlines of n vertices in all (STR-tree queries).
     """
-    keep = [i for i, r in enumerate(rings) if len(np.unique(r, axis=0)) >= 3]
+    # outlines whose points span an area (a bow tie does; a back-and-forth line does not)
+    keep = [
+        i
+        for i, r in enumerate(rings)
+        if len(np.unique(r, axis=0)) >= 3 and shapely.convex_hull(shapely.multipoints(r)).area > 0
+    ]
     polys = np.array([Polygon(rings[i]) for i in keep], dtype=object)
-    areas = shapely.area(polys) if len(polys) else np.zeros(0)
-    polys = polys[areas > 0]
-    keep = [i for i, a in zip(keep, areas, strict=True) if a > 0]
     if not keep:
         raise NotPolygonalError("no closed outline with an area was found")
     labels = [names[i] for i in keep]

@@ -1,0 +1,218 @@
+"""Tests of the command line's INPUT handling (icropt.cli._common): formats, options, safety."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from support_readers import RECT_VALUE_20, svg_path_data, write_png, write_svg
+
+import icropt
+from icropt.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+RECT = str(ROOT / "examples" / "rectangle.wkt")
+#: Longest error line the command line prints.
+MAX_LINE = 500
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def one_error(code, out, err) -> str:
+    assert code == 2, (code, out, err)
+    assert out == ""
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("icropt: error: "), err
+    assert len(lines[0]) <= MAX_LINE
+    return lines[0]
+
+
+def rect_png(tmp_path) -> Path:
+    m = np.zeros((114, 221), dtype=bool)
+    m[7:107, 14:214] = True
+    return write_png(tmp_path / "rect.png", m)
+
+
+# ---------------------------------------------------------------- example:NAME
+
+
+def test_example_never_reads_a_file(capsys, tmp_path, monkeypatch):
+    # a file called example:star, or a link to a secret, used to win over the example
+    secret = tmp_path / "secret.txt"
+    secret.write_text("root:$y$j9T$SECRET-HASH:19000:0:99999:7:::\n", encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    os.symlink(secret, tmp_path / "example:rectangle")
+    (tmp_path / "example:star").write_text("POINT (1 2)", encoding="utf-8")
+    code, out, err = run(capsys, "solve", "example:rectangle", "--format", "json", "--no-certify")
+    assert code == 0, err
+    assert json.loads(out)["value"] == pytest.approx(RECT_VALUE_20)
+    assert "SECRET" not in out + err
+    code, out, err = run(capsys, "solve", "example:star", "--no-certify")
+    assert code == 0 and "input: example:star (62 vertices" in out
+
+
+def test_unknown_example_echoes_no_file(capsys, tmp_path, monkeypatch):
+    secret = tmp_path / "secret.txt"
+    secret.write_text("SECRET-LINE\n", encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    os.symlink(secret, tmp_path / "example:nonesuch")
+    line = one_error(*run(capsys, "solve", "example:nonesuch"))
+    assert "unknown example 'nonesuch'" in line and "SECRET" not in line
+
+
+# ---------------------------------------------------------------- echoes and line lengths
+
+
+@pytest.mark.parametrize(
+    "content",
+    [
+        "SECRET" * 1000,
+        "POLYGON ((0 0, 1 0, " + "SECRET " * 1000 + "))",
+        '{"type": "' + "SECRET" * 1000 + '"}',
+        '{"' + "SECRET" * 1000 + '": 1}',
+        '{"exterior": [[0, 0], [1, 0], ["' + "SECRET" * 1000 + '", 1]]}',
+    ],
+)
+def test_errors_echo_only_a_short_excerpt(capsys, tmp_path, content):
+    path = tmp_path / "bad.wkt"
+    path.write_text(content, encoding="utf-8")
+    line = one_error(*run(capsys, "solve", str(path)))
+    assert line.count("SECRET") <= 6, line  # a few dozen characters at most
+
+
+def test_long_path_keeps_the_line_short(capsys, tmp_path):
+    line = one_error(*run(capsys, "solve", str(tmp_path / ("d" * 3000) / "x.wkt")))
+    assert "x.wkt': file name too long" in line
+
+
+# ---------------------------------------------------------------- formats and their options
+
+
+def test_image_input_prints_the_readers_note(capsys, tmp_path):
+    code, out, err = run(capsys, "solve", str(rect_png(tmp_path)), "--pixel-size", "0.01")
+    assert code == 0, err
+    lines = out.splitlines()
+    assert lines[0].startswith("input: ") and "(8 vertices, 1 ring)" in lines[0]
+    assert (
+        lines[1]
+        == "mask: 1 part, 0 holes, 600 -> 8 vertices (collinear runs merged, tolerance 0 px)"
+    )
+    value = float(next(ln for ln in lines if ln.startswith("value: ")).split()[1])
+    assert value == pytest.approx(RECT_VALUE_20, rel=0.01)
+
+
+def test_reader_and_simplify_notes_together(capsys, tmp_path):
+    yy, xx = np.mgrid[:120, :120]
+    path = write_png(tmp_path / "disc.png", (yy - 60) ** 2 + (xx - 60) ** 2 < 50**2)
+    code, out, err = run(
+        capsys, "solve", str(path), "--simplify-px", "0.5", "--simplify", "2", "--no-certify"
+    )
+    assert code == 0, err
+    lines = out.splitlines()
+    assert lines[1].startswith("mask: 1 part, 0 holes, ") and "tolerance 0.5 px" in lines[1]
+    assert lines[2].startswith("simplified with tolerance 2: ")
+
+
+def test_svg_input_in_every_subcommand(capsys, tmp_path):
+    a = icropt.shapes.letter_a()
+    path = str(write_svg(tmp_path / "a.svg", f'<path d="{svg_path_data(a)}"/>'))
+    code, out, err = run(capsys, "sweep", path, "--half-angle", "20:20:5", "--format", "json")
+    assert code == 0, err
+    want = icropt.optimal_icr(a, 20, certify=False).value
+    assert json.loads(out)[0]["area"] == pytest.approx(want, rel=1e-9)
+    code, out, err = run(
+        capsys, "gspace", path, "--rings", "0", "1", "--plot", str(tmp_path / "g.png")
+    )
+    assert code == 0, err
+    assert out.splitlines()[0].startswith("svg: 2 outlines from 1 path")
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        ([RECT, "--pixel-size", "2"], ["--pixel-size does not apply to", "rectangle.wkt", "image"]),
+        ([RECT, "--invert"], ["--invert does not apply"]),
+        ([RECT, "--slice-z", "1"], ["--slice-z does not apply", "a mesh only"]),
+        (["{png}", "--flatten-tolerance", "1"], ["--flatten-tolerance", "SVG and DXF"]),
+        (["example:star", "--simplify-px", "1"], ["--simplify-px does not apply to example:star"]),
+        (["{png}", "--threshold", "1"], ["--threshold", "[0, 1)"]),
+        (["{png}", "--pixel-size", "0"], ["--pixel-size", "> 0"]),
+        (["{png}", "--pixel-size", "nan"], ["--pixel-size", "finite"]),
+        (["{png}", "--simplify-px", "-1"], ["--simplify-px", ">= 0"]),
+        (["{png}", "--plane-normal", "0", "0"], ["--plane-normal"]),
+    ],
+)
+def test_options_that_do_not_fit_are_refused(capsys, tmp_path, argv, words):
+    png = str(rect_png(tmp_path))
+    argv = [a.replace("{png}", png) for a in argv]
+    line = one_error(*run(capsys, "solve", *argv))
+    for w in words:
+        assert w in line, (w, line)
+
+
+def test_mesh_option_errors_name_the_flags(capsys, tmp_path):
+    trimesh = pytest.importorskip("trimesh")
+    trimesh.creation.box(extents=(2, 1, 1)).export(tmp_path / "box.stl")
+    path = str(tmp_path / "box.stl")
+    line = one_error(*run(capsys, "solve", path, "--plane-normal", "0", "0", "0"))
+    assert "--plane-normal must not be zero" in line
+    line = one_error(*run(capsys, "solve", path, "--slice-z", "0", "--plane-normal", "0", "0", "1"))
+    assert "either --slice-z or --plane-origin/--plane-normal" in line
+    code, out, err = run(capsys, "solve", path, "--slice-z", "0.25", "--no-certify")
+    assert code == 0 and "mesh: 12 triangles cut by z = 0.25" in out
+
+
+# ---------------------------------------------------------------- read once, caps
+
+
+def test_the_input_is_validated_once(capsys, monkeypatch):
+    from icropt import readers
+
+    calls = []
+    real = readers._validate
+
+    def counting(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(readers, "_validate", counting)
+    code, _, err = run(capsys, "solve", RECT, "--no-certify")
+    assert code == 0, err
+    assert len(calls) == 1
+    calls.clear()
+    code, _, err = run(capsys, "solve", "example:star", "--simplify", "0.01", "--no-certify")
+    assert code == 0, err
+    assert len(calls) == 2  # the input, and the simplified outline
+
+
+def test_simplify_reads_more_vertices_than_the_cap(capsys, tmp_path):
+    n = 250_000  # more than MAX_VERTICES
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    r = 1 + 0.1 * np.sin(5 * t)
+    pts = np.column_stack([r * np.cos(t), r * np.sin(t)])
+    path = tmp_path / "big.wkt"
+    path.write_text("POLYGON ((" + ", ".join(f"{x:.9f} {y:.9f}" for x, y in pts) + "))")
+    line = one_error(*run(capsys, "solve", str(path)))
+    assert "250000 vertices, more than icropt reads (200000)" in line and "--simplify" in line
+    code, out, err = run(capsys, "solve", str(path), "--simplify", "0.001", "--no-certify")
+    assert code == 0, err
+    assert "simplified with tolerance 0.001: 250000 -> " in out
+
+
+def test_binary_stdin_is_refused(capsys, monkeypatch):
+    import io
+
+    class Stdin:
+        buffer = io.BufferedReader(io.BytesIO(b"\0" * 100_000))
+
+    monkeypatch.setattr(sys, "stdin", Stdin())
+    line = one_error(*run(capsys, "solve", "-"))
+    assert "cannot read standard input: not a text file (NUL byte at offset 0)" in line
