@@ -17,6 +17,7 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - Concepts: concepts.md
+  - Inputs: inputs.md
   - Algorithms: algorithms.md
   - Certificates & tolerances: certificates.md
   - CLI reference: cli.md

@@ -497,3 +497,15 @@ def test_n_vertices_counts_distinct_vertices():
     ring = [[0, 0], [1, 0], [1, 0], [2, 0], [2, 1], [0, 1], [0, 0]]
     assert n_vertices(load_geometry(ring)) == 5
     assert n_vertices(load_geometry(TWO_PARTS_WKT)) == 6
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="icropt.geometry computes ring areas on raw coordinates (cancellation at 1e8): "
+    "the reader accepts the object, grasp_object then calls it 'zero area'",
+)
+def test_solving_far_from_the_origin():
+    import icropt
+
+    moved = shapely.affinity.translate(shapely.box(0, 0, 2, 1), 1e9, 1e9)
+    assert icropt.optimal_icr(moved, 20, certify=False).value == pytest.approx(0.5298973255)

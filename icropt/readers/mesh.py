@@ -210,11 +210,15 @@ def read_mesh(
     n, u, v = plane_frame(normal)
     segments = mesh_plane(mesh, n, origin)
     if len(segments) == 0:
-        d = np.asarray(mesh.vertices) @ n - float(np.dot(origin, n))
-        raise NotPolygonalError(
-            f"{plane} does not meet the mesh (its vertices lie {float(d.min()):.6g} to "
-            f"{float(d.max()):.6g} from it along the normal)"
-        )
+        if n[2] == 1.0:
+            extent = f"its z extent is [{float(lo[2]):.6g}, {float(hi[2]):.6g}]"
+        else:
+            d = np.asarray(mesh.vertices) @ n - float(np.dot(origin, n))
+            extent = (
+                f"its vertices lie {float(d.min()):.6g} to {float(d.max()):.6g} "
+                "from it along the normal"
+            )
+        raise NotPolygonalError(f"{plane} does not meet the mesh ({extent})")
     rel = segments - (origin if n[2] != 1.0 else np.array([0.0, 0.0, 0.0]))
     flat = np.stack([rel @ u, rel @ v], axis=-1)
     rings = _loops(flat, scale)
