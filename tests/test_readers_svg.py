@@ -150,3 +150,9 @@ def test_missing_extra(tmp_path, monkeypatch):
         ParseError, match=r"reading SVG needs the optional extra: pip install 'icropt\[io\]'"
     ):
         read_geometry_file(path)
+
+
+def test_an_outline_drawn_twice_counts_once(tmp_path):
+    body = '<rect x="0" y="0" width="4" height="2"/><rect x="0" y="0" width="4" height="2"/>'
+    geom = read_geometry_file(write_svg(tmp_path / "twice.svg", body))
+    assert isinstance(geom, Polygon) and geom.area == 8.0

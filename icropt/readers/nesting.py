@@ -35,7 +35,8 @@ def nest(rings: list[np.ndarray], names: list[str]) -> Polygon | MultiPolygon:
     -------
     shapely.Polygon or shapely.MultiPolygon
         One Polygon when there is a single shell, else a MultiPolygon; shells
-        and holes in the order of ``rings``. Not yet validated.
+        and holes in the order of ``rings``; an outline given twice counts
+        once. Not yet validated.
 
     Raises
     ------
@@ -69,9 +70,21 @@ def nest(rings: list[np.ndarray], names: list[str]) -> Polygon | MultiPolygon:
                 except ValueError:
                     where = ""
             raise SelfIntersectionError(f"{labels[k]} crosses itself{where}")
-    n = len(polys)
+    # the same outline twice (a shape drawn filled and again stroked) counts once
     tree = shapely.STRtree(polys)
     a, b = tree.query(polys, predicate="intersects")
+    twin = {
+        int(j)
+        for i, j in zip(a.tolist(), b.tolist(), strict=True)
+        if i < j and shapely.equals(polys[i], polys[j])
+    }
+    if twin:
+        kept = [k for k in range(len(polys)) if k not in twin]
+        polys = polys[kept]
+        labels = [labels[k] for k in kept]
+        tree = shapely.STRtree(polys)
+        a, b = tree.query(polys, predicate="intersects")
+    n = len(polys)
     depth = np.zeros(n, dtype=int)
     parent = np.full(n, -1)
     area = shapely.area(polys)
