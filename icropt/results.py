@@ -510,7 +510,7 @@ class ICR(_Value):
                 unreachable=tuple(BoundaryInterval.from_dict(u) for u in d.get("unreachable", ())),
                 excluded=tuple(BoundaryInterval.from_dict(u) for u in d.get("excluded", ())),
             )
-        except (KeyError, TypeError, ValueError) as e:
+        except (KeyError, TypeError, ValueError, AttributeError, shapely.errors.ShapelyError) as e:
             raise ParseError(f"not an ICR document: {type(e).__name__} {e}") from None
 
     @property
