@@ -29,6 +29,7 @@ __all__ = [
     "grasp_margin",
     "plot_icr",
     "plot_configuration_space",
+    "plot_result",
     "ICR",
     "ContactRegion",
     "Certificate",
@@ -48,7 +49,7 @@ __all__ = [
 
 def __getattr__(name: str):
     # plotting imports matplotlib; load it only when asked for
-    if name in ("plot_icr", "plot_configuration_space"):
+    if name in ("plot_icr", "plot_configuration_space", "plot_result"):
         from . import plotting
 
         return getattr(plotting, name)

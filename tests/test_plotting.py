@@ -1,4 +1,4 @@
-"""Tests of icropt.plotting: the artists drawn, defaults, wrapping, files written."""
+"""Tests of icropt.plotting: the artists drawn and returned, styles, grid, inset, files."""
 
 from __future__ import annotations
 
@@ -20,7 +20,17 @@ from support import RECT_2x1, two_part_object
 import icropt
 from icropt import shapes
 from icropt.errors import ICRError, ParameterError
-from icropt.plotting import FINGER_COLOURS, plot_configuration_space, plot_icr
+from icropt.plotting import (
+    FINGER_COLOURS,
+    GRID_MIN_CELL_POINTS,
+    INSET_THRESHOLD,
+    ConfigurationSpacePlot,
+    ICRPlot,
+    ResultPlot,
+    plot_configuration_space,
+    plot_icr,
+    plot_result,
+)
 
 #: The 2x1 rectangle, its first vertex half-way up the left edge: the region on
 #: that edge runs past the ring's start, so its rectangle wraps past L.
@@ -62,10 +72,14 @@ def signed_areas(path: Path) -> list[float]:
 
 
 def test_plot_icr_artists(ax, rect_result):
-    out = plot_icr(rect_result, ax)
-    assert out is ax
+    drawn = plot_icr(rect_result, ax)
+    assert isinstance(drawn, ICRPlot) and drawn.ax is ax
     lines = finger_lines(ax)
     assert len(lines) == 2
+    assert list(drawn.regions) == lines
+    assert list(drawn.cones) == patches_of(ax, Wedge)
+    assert list(drawn.object) == patches_of(ax, PathPatch)
+    assert drawn.legend is ax.get_legend()
     assert [matplotlib.colors.to_hex(ln.get_color()) for ln in lines] == list(FINGER_COLOURS)
     for ln, reg in zip(lines, rect_result.regions, strict=True):
         np.testing.assert_allclose(ln.get_xydata(), reg.points)
@@ -152,7 +166,7 @@ def test_plot_icr_multipolygon(ax):
 
 
 def test_plot_icr_new_figure(rect_result):
-    ax = plot_icr(rect_result)
+    ax = plot_icr(rect_result).ax
     try:
         assert isinstance(ax, Axes)
         assert len(finger_lines(ax)) == 2
@@ -169,8 +183,9 @@ def test_plot_icr_needs_geometry(rect_result):
 
 
 def test_cspace_defaults_without_result(ax):
-    out = plot_configuration_space(RECT_2x1, ax=ax)
-    assert out is ax
+    drawn = plot_configuration_space(RECT_2x1, ax=ax)
+    assert isinstance(drawn, ConfigurationSpacePlot) and drawn.ax is ax
+    assert drawn.rings == (0, 0) and drawn.inset is None and drawn.rectangle == ()
     assert ax.get_xlim() == (0.0, 6.0) and ax.get_ylim() == (0.0, 6.0)
     assert ax.get_xlabel() == "u (finger 1, ring 0)"
     assert ax.get_ylabel() == "u' (finger 2, ring 0)"
@@ -178,6 +193,8 @@ def test_cspace_defaults_without_result(ax):
     assert patches_of(ax, Rectangle) == []
     g = icropt.graspable_set(RECT_2x1, 20, rings=(0, 0))
     fills = patches_of(ax, PathPatch)
+    assert list(drawn.g) == fills
+    assert drawn.graspable_set.equals(g)
     assert len(fills) == len(g.geoms)
     assert sum(sum(signed_areas(p.get_path())) for p in fills) == pytest.approx(g.area)
 
@@ -296,17 +313,306 @@ def test_cspace_bad_arguments(ax):
 
 
 def test_cspace_new_figure():
-    ax = plot_configuration_space(RECT_2x1)
+    ax = plot_configuration_space(RECT_2x1).ax
     try:
         assert isinstance(ax, Axes)
     finally:
         plt.close(ax.figure)
 
 
+# ---------------------------------------------------------------- styles
+
+
+def test_plot_icr_style_keywords(ax, rect_result):
+    drawn = plot_icr(
+        rect_result,
+        ax,
+        colors=("black", "#00ff00"),
+        object_kw={"facecolor": "wheat", "linewidth": 0.5},
+        region_kw={"linewidth": 2},
+        cone_kw={"alpha": 0.1},
+    )
+    (obj,) = drawn.object
+    assert matplotlib.colors.to_hex(obj.get_facecolor()) == matplotlib.colors.to_hex("wheat")
+    assert obj.get_linewidth() == 0.5
+    assert [ln.get_linewidth() for ln in drawn.regions] == [2, 2]
+    assert [matplotlib.colors.to_hex(ln.get_color()) for ln in drawn.regions] == [
+        "#000000",
+        "#00ff00",
+    ]
+    assert all(w.get_alpha() == 0.1 for w in drawn.cones)
+    assert matplotlib.colors.to_hex(drawn.cones[-1].get_facecolor()) == "#00ff00"
+
+
+def test_plot_icr_without_legend(ax, rect_result):
+    drawn = plot_icr(rect_result, ax, legend=False)
+    assert drawn.legend is None and ax.get_legend() is None
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"object_kw": 5},
+        {"region_kw": "thick"},
+        {"cone_kw": [1]},
+        {"colors": ("red",)},
+        {"colors": "red"},
+        {"colors": ("red", "no-such-colour")},
+    ],
+    ids=lambda kw: next(iter(kw)),
+)
+def test_plot_icr_bad_style(ax, rect_result, kw):
+    name = next(iter(kw))
+    with pytest.raises(ParameterError, match=name):
+        plot_icr(rect_result, ax, **kw)
+
+
+def test_cspace_style_keywords(ax, rect_result):
+    drawn = plot_configuration_space(
+        RECT_2x1,
+        result=rect_result,
+        ax=ax,
+        g_kw={"facecolor": "gold"},
+        grid_kw={"linewidths": 2.0},
+        rect_kw={"edgecolor": "black", "linestyle": "--"},
+    )
+    assert all(matplotlib.colors.to_hex(p.get_facecolor()) == "#ffd700" for p in drawn.g)
+    assert all(float(c.get_linewidths()[0]) == 2.0 for c in drawn.grid)
+    (rect,) = drawn.rectangle
+    assert matplotlib.colors.to_hex(rect.get_edgecolor()) == "#000000"
+    assert rect.get_linestyle() == "--" and not rect.get_fill()
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [{"g_kw": 1}, {"grid_kw": "x"}, {"rect_kw": 2.0}, {"inset": "sometimes"}, {"grid": 3}],
+    ids=lambda kw: next(iter(kw)),
+)
+def test_cspace_bad_style(ax, kw):
+    with pytest.raises(ParameterError, match=next(iter(kw))):
+        plot_configuration_space(RECT_2x1, ax=ax, **kw)
+
+
+# ---------------------------------------------------------------- grid lines
+
+
+def cell_points(ax: Axes, n_cells: int) -> float:
+    """Average width of ``n_cells`` cells across ``ax``, in points."""
+    bbox = ax.get_window_extent()
+    return 72.0 * bbox.width / ax.figure.dpi / n_cells
+
+
+def test_grid_dropped_when_cells_are_too_narrow():
+    # 400 edges across a 2-inch panel: well under GRID_MIN_CELL_POINTS per cell
+    fig, ax = plt.subplots(figsize=(2.5, 2.5))
+    try:
+        assert cell_points(ax, 400) < GRID_MIN_CELL_POINTS
+        drawn = plot_configuration_space(shapes.ellipse(400), ax=ax)
+        assert drawn.grid == ()
+        assert [c for c in ax.collections if isinstance(c, LineCollection)] == []
+        assert len(drawn.g) >= 1  # G is still drawn
+    finally:
+        plt.close(fig)
+
+
+def test_grid_kept_while_cells_are_wide_enough():
+    # 40 edges across a 6-inch panel: about 10 points per cell
+    fig, ax = plt.subplots(figsize=(7, 7))
+    try:
+        assert cell_points(ax, 40) >= GRID_MIN_CELL_POINTS
+        drawn = plot_configuration_space(shapes.ellipse(40), ax=ax)
+        assert len(drawn.grid) == 2
+        assert len(drawn.grid[0].get_segments()) == 41  # every vertex, 0 and L included
+    finally:
+        plt.close(fig)
+
+
+def test_grid_forced_on_and_off():
+    fig, (a, b) = plt.subplots(1, 2, figsize=(3, 2))
+    try:
+        on = plot_configuration_space(shapes.ellipse(200), ax=a, grid=True)
+        off = plot_configuration_space(RECT_2x1, ax=b, grid=False)
+        assert len(on.grid) == 2 and len(on.grid[1].get_segments()) == 201
+        assert off.grid == ()
+    finally:
+        plt.close(fig)
+
+
+def test_grid_is_decided_per_axis():
+    # an ellipse of 200 edges with a square hole: on a small panel only the
+    # hole's 4 cells are wide enough
+    from shapely.geometry import Polygon
+
+    hole = [(-0.2, -0.2), (-0.2, 0.2), (0.2, 0.2), (0.2, -0.2)]
+    geom = Polygon(shapes.ellipse(200).exterior.coords, [hole])
+    obj = icropt.grasp_object(geom)
+    fig, ax = plt.subplots(figsize=(2.2, 2.2))
+    try:
+        pts = cell_points(ax, 1)
+        assert pts / obj.rings[0].n < GRID_MIN_CELL_POINTS <= pts / obj.rings[1].n
+        drawn = plot_configuration_space(geom, rings=(0, 1), ax=ax)
+        (hlines,) = drawn.grid
+        ys = sorted(seg[0, 1] for seg in hlines.get_segments())
+        np.testing.assert_allclose(ys, obj.rings[1].arc)
+    finally:
+        plt.close(fig)
+
+
+# ---------------------------------------------------------------- inset
+
+
+@pytest.fixture(scope="module")
+def small_rect_result():
+    """The letter O's ring pair (0, 1): a rectangle about 2.6 % of the domain."""
+    return icropt.optimal_icr(shapes.letter_o(), 20, rings=(0, 1), certify=False)
+
+
+def relative_size(res) -> float:
+    lengths = {r["ring"]: r["length"] for r in res.rings}
+    return max(r.length / lengths[r.ring] for r in res.regions)
+
+
+def test_inset_auto_magnifies_a_small_rectangle(ax, small_rect_result):
+    assert relative_size(small_rect_result) < INSET_THRESHOLD  # the premise
+    drawn = plot_configuration_space(result=small_rect_result, ax=ax, inset="auto")
+    zoom = drawn.inset
+    assert isinstance(zoom, ConfigurationSpacePlot)
+    assert zoom.ax in ax.child_axes and drawn.indicator is not None
+    assert zoom.graspable_set is drawn.graspable_set  # G computed once
+    # the same rectangle, seen through a window a few times its size
+    assert len(zoom.rectangle) == len(drawn.rectangle) >= 1
+    for main, inner in zip(drawn.rectangle, zoom.rectangle, strict=True):
+        assert inner.get_bbox().bounds == pytest.approx(main.get_bbox().bounds)
+    # (it wraps past L: the window is around its largest piece)
+    main = max(drawn.rectangle, key=lambda r: r.get_width() * r.get_height())
+    x0, x1 = zoom.ax.get_xlim()
+    y0, y1 = zoom.ax.get_ylim()
+    bx0, by0, w, h = main.get_bbox().bounds
+    assert x0 <= bx0 and bx0 + w <= x1 and y0 <= by0 and by0 + h <= y1
+    L1, L2 = ax.get_xlim()[1], ax.get_ylim()[1]
+    zoom_factor = min(L1 / (x1 - x0), L2 / (y1 - y0))
+    assert zoom_factor > 2
+    # G at that zoom: as many patches as G has polygons
+    assert len(zoom.g) == len(drawn.g)
+    # the inset does not hide its own window (both in figure fractions, once drawn)
+    ax.figure.canvas.draw()
+    corner = zoom.ax.get_position()
+    (wx0, wy0), (wx1, wy1) = (ax.transData + ax.figure.transFigure.inverted()).transform(
+        [(x0, y0), (x1, y1)]
+    )
+    overlap_x = min(corner.x1, wx1) - max(corner.x0, wx0)
+    overlap_y = min(corner.y1, wy1) - max(corner.y0, wy0)
+    assert overlap_x <= 0 or overlap_y <= 0
+    assert zoom.ax.get_title() == "" and zoom.ax.get_xlabel() == ""
+
+
+def test_inset_auto_leaves_a_large_rectangle_alone(ax, rect_result):
+    assert relative_size(rect_result) >= INSET_THRESHOLD
+    drawn = plot_configuration_space(result=rect_result, ax=ax, inset="auto")
+    assert drawn.inset is None and drawn.indicator is None and ax.child_axes == []
+
+
+def test_inset_true_draws_one_for_any_rectangle(ax, rect_result):
+    drawn = plot_configuration_space(result=rect_result, ax=ax, inset=True)
+    assert drawn.inset is not None and len(drawn.inset.rectangle) == 1
+
+
+def test_inset_off_by_default(ax, small_rect_result):
+    assert plot_configuration_space(result=small_rect_result, ax=ax).inset is None
+
+
+def test_inset_true_needs_a_rectangle(ax):
+    with pytest.raises(ParameterError, match="inset=True"):
+        plot_configuration_space(RECT_2x1, ax=ax, inset=True)
+    res = icropt.optimal_icr(shapes.triangle(), 20)
+    with pytest.raises(ParameterError, match="inset=True"):
+        plot_configuration_space(result=res, ax=ax, inset=True)
+    assert plot_configuration_space(result=res, ax=ax, inset="auto").inset is None
+
+
+def test_inset_of_a_wrapped_rectangle(ax):
+    res = icropt.optimal_icr(RECT_WRAPPED, 20, certify=False)
+    drawn = plot_configuration_space(result=res, ax=ax, inset=True)
+    assert len(drawn.rectangle) == 2 and len(drawn.inset.rectangle) == 2
+
+
+# ---------------------------------------------------------------- plot_result
+
+
+def test_plot_result_into_an_offscreen_figure(small_rect_result):
+    from matplotlib.figure import Figure
+
+    fig = Figure(layout="constrained")
+    drawn = plot_result(small_rect_result, fig)
+    assert isinstance(drawn, ResultPlot) and drawn.figure is fig
+    left, right = fig.axes[:2]
+    assert drawn.icr.ax is left and drawn.configuration_space.ax is right
+    assert len(drawn.icr.regions) == 2
+    assert drawn.configuration_space.inset is not None  # "auto" by default
+    w, h = fig.get_size_inches()
+    assert h == 6.0 and 1.5 + 5 * 1.2 <= w <= 16.0
+
+
+def test_plot_result_options(rect_result):
+    drawn = plot_result(
+        rect_result,
+        figsize=(8, 4),
+        inset=True,
+        icr_kw={"show_cones": False},
+        configuration_space_kw={"g_kw": {"facecolor": "gold"}},
+    )
+    try:
+        assert tuple(drawn.figure.get_size_inches()) == (8.0, 4.0)
+        assert drawn.icr.cones == () and drawn.configuration_space.inset is not None
+        assert matplotlib.colors.to_hex(drawn.configuration_space.g[0].get_facecolor()) == (
+            "#ffd700"
+        )
+    finally:
+        plt.close(drawn.figure)
+
+
+def test_plot_result_no_grasp():
+    from matplotlib.figure import Figure
+
+    res = icropt.optimal_icr(shapes.triangle(), 20)
+    drawn = plot_result(res, Figure())
+    assert drawn.icr.regions == () and drawn.configuration_space.rectangle == ()
+    assert drawn.configuration_space.inset is None
+
+
+@pytest.mark.parametrize(
+    "kw, words",
+    [
+        ({"figsize": (0, 3)}, "figsize"),
+        ({"figsize": "big"}, "figsize"),
+        ({"figsize": (float("nan"), 3)}, "figsize"),
+        ({"icr_kw": 1}, "icr_kw"),
+        ({"configuration_space_kw": [1]}, "configuration_space_kw"),
+        ({"inset": "often"}, "inset"),
+    ],
+)
+def test_plot_result_bad_arguments(rect_result, kw, words):
+    from matplotlib.figure import Figure
+
+    with pytest.raises(ParameterError, match=words):
+        plot_result(rect_result, Figure(), **kw)
+
+
+def test_plot_result_needs_an_empty_figure_and_a_geometry(rect_result):
+    from matplotlib.figure import Figure
+
+    fig = Figure()
+    fig.subplots()
+    with pytest.raises(ParameterError, match="empty figure"):
+        plot_result(rect_result, fig)
+    with pytest.raises(ParameterError, match="geometry"):
+        plot_result(dataclasses.replace(rect_result, geometry=None), Figure())
+
+
 # ---------------------------------------------------------------- files
 
 
-@pytest.mark.parametrize("ext", ["png", "svg"])
+@pytest.mark.parametrize("ext", ["png", "svg", "pdf"])
 def test_savefig(tmp_path, rect_result, ext):
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
     try:
@@ -320,5 +626,7 @@ def test_savefig(tmp_path, rect_result, ext):
     assert len(data) > 1000
     if ext == "png":
         assert data.startswith(PNG_MAGIC)
+    elif ext == "pdf":
+        assert data.startswith(b"%PDF")
     else:
         assert b"<svg" in data[:2000]
