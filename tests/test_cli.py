@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -15,9 +16,11 @@ import matplotlib
 matplotlib.use("Agg")
 
 import pytest
+import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 from support import CERT_RTOL, RECT_2x1
+from support_schema import assert_valid
 
 import icropt
 from icropt import cli
@@ -28,11 +31,16 @@ EXAMPLES = ROOT / "examples"
 RECT = str(EXAMPLES / "rectangle.wkt")
 LETTER_A = str(EXAMPLES / "letter-a.wkt")
 
-#: DESIGN.md's rectangle W=2, H=1 at 20 degrees, to 7 digits, and the test tolerance.
+#: The 2 x 1 rectangle at 20 degrees ((2 tan 20°)^2, 2 tan 20°), to 7 digits, and the tolerance.
 AREA_20, SQUARE_20, SIDE_20 = 0.5298973, 0.7279405, 0.7279405
 VALUE_ATOL = 1e-6
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+#: How each picture format starts.
+MAGIC = {".png": PNG_MAGIC, ".pdf": b"%PDF-"}
+#: The rectangle with its first vertex half-way up the left edge: the square
+#: criterion's region there runs along edges 4 and then 0.
+RECT_WRAPPED = "POLYGON ((0 0.5, 0 0, 2 0, 2 1, 0 1, 0 0.5))"
 
 
 def run(capsys, *argv):
@@ -95,6 +103,10 @@ def test_solve_json_rectangle(capsys, criterion, value):
     assert code == 0, err
     assert err == ""
     d = json.loads(out)
+    assert_valid(d, "solve")
+    assert list(d)[:4] == ["schema_version", "icropt_version", "input", "simplified"]
+    assert d["schema_version"] == icropt.results.SCHEMA_VERSION
+    assert d["icropt_version"] == icropt.__version__
     assert d["criterion"] == criterion
     assert d["half_angle_deg"] == 20.0
     assert d["mode"] == "both"
@@ -118,7 +130,9 @@ def test_solve_json_matches_api(capsys):
     code, out, _ = run(capsys, "solve", LETTER_A, "--format", "json", "--no-certify")
     assert code == 0
     d = json.loads(out)
+    assert_valid(d, "solve")
     res = icropt.optimal_icr(Path(LETTER_A).read_text(), 20, certify=False)
+    assert icropt.ICR.from_dict(d) == res  # the CLI's extra keys do not disturb from_dict
     assert d["value"] == pytest.approx(res.value, rel=1e-12)
     assert d["certificate"] is None
     assert [r["kind"] for r in d["rings"]] == ["exterior", "hole"]
@@ -146,6 +160,7 @@ def test_solve_no_grasp_triangle(capsys, fmt):
         assert "no force-closure grasp exists (value 0)" in out
     else:
         d = json.loads(out)
+        assert_valid(d, "solve")
         assert d["value"] == 0.0 and d["regions"] is None and d["certificate"] is None
         assert d["input"] == "example:triangle"
 
@@ -181,6 +196,7 @@ def test_solve_simplify(capsys):
         capsys, "solve", "example:star", "--simplify", "0.05", "--format", "json", "--no-certify"
     )
     d = json.loads(out)
+    assert_valid(d, "solve")
     assert d["simplified"] == 0.05
     assert d["stats"]["n_vertices"] < 62
     assert d["value"] > 0
@@ -208,10 +224,76 @@ def test_solve_simplify_invalid_result(capsys, monkeypatch):
     assert_usage_error(code, out, err, "--simplify 0.5", "self-intersects")
 
 
+def test_solve_text_edges_as_ranges(capsys, tmp_path):
+    wrapped = tmp_path / "wrapped.wkt"
+    wrapped.write_text(RECT_WRAPPED)
+    code, out, err = run(capsys, "solve", str(wrapped), "--criterion", "square", "--no-certify")
+    assert code == 0, err
+    paths = [ln for ln in out.splitlines() if ln.startswith("  path from ")]
+    # one finger on the right edge, the other on the left edge, which the
+    # input's numbering splits into edges 4 and 0
+    shown = sorted(re.search(r"edges? [0-9, -]+$", p).group(0) for p in paths)
+    assert shown == ["edge 2", "edges 4, 0"]
+    # many edges: one range in the input's numbering
+    code, out, _ = run(capsys, "solve", "example:ellipse", "--no-certify", "--format", "json")
+    regions = json.loads(out)["regions"]
+    code, out, _ = run(capsys, "solve", "example:ellipse", "--no-certify")
+    shown = [ln.rsplit(", edges ", 1)[1] for ln in out.splitlines() if "path from" in ln]
+    assert shown == [cli._common.edge_ranges(r["edges"]) for r in regions]
+    assert all("-" in x for x in shown) and all(len(r["edges"]) > 2 for r in regions)
+
+
+@pytest.mark.parametrize(
+    "edges, text",
+    [
+        ([5], "5"),
+        ([12, 13, 14], "12-14"),
+        ([3, 7, 8, 9], "3, 7-9"),
+        ([98, 99, 0, 1, 2, 3], "98-99, 0-3"),
+        ([4, 0], "4, 0"),
+        ([8, 9], "8-9"),
+        ([], ""),
+    ],
+)
+def test_edge_ranges(edges, text):
+    assert cli._common.edge_ranges(edges) == text
+
+
+@pytest.mark.parametrize("spec", [RECT, LETTER_A, "example:two-parts", "example:triangle"])
+def test_solve_geojson(capsys, spec):
+    code, out, err = run(capsys, "solve", spec, "--format", "geojson", "--no-certify")
+    assert code == 0, err
+    assert err == ""
+    gj = json.loads(out)
+    assert_valid(gj, "solve-geojson")
+    props = gj["features"][0]["properties"]
+    assert props["schema_version"] == icropt.results.SCHEMA_VERSION
+    assert props["icropt_version"] == icropt.__version__
+    assert props["input"] == spec and props["simplified"] is None
+    # shapely reads it back: the object, then the regions lying on its boundary
+    parts = list(shapely.get_parts(shapely.from_geojson(out)))
+    geom = cli._common.load_input(spec)
+    assert parts[0].normalize().equals_exact(geom.normalize(), tolerance=0)
+    res = icropt.optimal_icr(geom, 20, certify=False)
+    assert len(parts) == (3 if res.found else 1)
+    for line, reg in zip(parts[1:], res.regions or (), strict=True):
+        assert line.geom_type == "LineString"
+        assert line.hausdorff_distance(reg.linestring) == 0.0
+        assert line.distance(parts[0].boundary) < 1e-12
+
+
+def test_solve_geojson_simplified(capsys):
+    code, out, _ = run(capsys, "solve", "example:star", "--simplify", "0.05", "--format", "geojson")
+    assert code == 0
+    gj = json.loads(out)
+    assert_valid(gj, "solve-geojson")
+    assert gj["features"][0]["properties"]["simplified"] == 0.05
+
+
 # ---------------------------------------------------------------- solve: plots
 
 
-@pytest.mark.parametrize("ext", [".png", ".svg", ".PNG"])
+@pytest.mark.parametrize("ext", [".png", ".svg", ".pdf", ".PNG", ".PDF"])
 def test_solve_plot(capsys, tmp_path, ext):
     path = tmp_path / f"pic{ext}"
     code, out, err = run(capsys, "solve", RECT, "--plot", str(path), "--no-certify")
@@ -219,10 +301,34 @@ def test_solve_plot(capsys, tmp_path, ext):
     assert err.strip() == f"picture written to {path}"
     data = path.read_bytes()
     assert len(data) > 1000
-    if ext.lower() == ".png":
-        assert data.startswith(PNG_MAGIC)
+    magic = MAGIC.get(ext.lower())
+    if magic is not None:
+        assert data.startswith(magic)
     else:
         assert b"<svg" in data[:2000]
+
+
+@pytest.mark.parametrize("ext", [".png", ".svg", ".pdf"])
+def test_solve_plot_is_reproducible(capsys, tmp_path, ext):
+    # no dates, no random ids: the same run writes the same bytes
+    first, second = tmp_path / f"a{ext}", tmp_path / f"b{ext}"
+    for path in (first, second):
+        code, _, err = run(capsys, "solve", LETTER_A, "--plot", str(path), "--no-certify")
+        assert code == 0, err
+    assert first.read_bytes() == second.read_bytes()
+
+
+def test_solve_plot_magnifies_a_small_rectangle(capsys, tmp_path, monkeypatch):
+    from icropt.cli import solve
+
+    figures = []
+    monkeypatch.setattr(solve, "save_figure", lambda fig, path, fmt: figures.append(fig))
+    for spec, insets in (("example:letter-o", 0), ("example:star", 1)):
+        code, _, err = run(capsys, "solve", spec, "--plot", str(tmp_path / "p.png"))
+        assert code == 0, err
+        left, right = figures[-1].axes[:2]
+        assert len(right.child_axes) == insets, spec
+        assert left.child_axes == []
 
 
 def test_solve_plot_json_keeps_stderr_clean(capsys, tmp_path):
@@ -286,6 +392,103 @@ def test_gspace_empty(capsys, tmp_path):
     assert code == 0, err
     assert "0 polygons, area 0" in out
     assert path.stat().st_size > 0
+
+
+def test_gspace_json(capsys):
+    code, out, err = run(capsys, "gspace", LETTER_A, "--rings", "0", "1", "--format", "json")
+    assert code == 0, err
+    assert err == ""  # no picture asked for
+    d = json.loads(out)
+    assert_valid(d, "gspace")
+    assert d["schema_version"] == icropt.results.SCHEMA_VERSION
+    assert d["icropt_version"] == icropt.__version__
+    assert (d["input"], d["simplified"], d["rings"]) == (LETTER_A, None, [0, 1])
+    assert d["half_angle_deg"] == 20.0 and d["mode"] == "both"
+    g = icropt.graspable_set(Path(LETTER_A).read_text(), 20, rings=(0, 1))
+    back = shapely.geometry.shape(d["graspable_set"])
+    assert back.equals(g) and d["area"] == pytest.approx(g.area, rel=1e-12)
+    assert d["n_polygons"] == len(g.geoms)
+    assert d["domain"] == pytest.approx([17.1035076, 2.8331050])
+
+
+def test_gspace_json_mu_and_empty(capsys, tmp_path):
+    path = tmp_path / "g.pdf"
+    code, out, err = run(
+        capsys,
+        "gspace",
+        "example:triangle",
+        "--rings",
+        "0",
+        "0",
+        "--mu",
+        "0.2",
+        "--format",
+        "json",
+        "--plot",
+        str(path),
+    )
+    assert code == 0, err
+    d = json.loads(out)
+    assert_valid(d, "gspace")
+    assert d["mu"] == pytest.approx(0.2) and d["half_angle_deg"] == pytest.approx(11.30993247)
+    assert d["n_polygons"] == 0 and d["area"] == 0.0
+    assert d["graspable_set"] == {"type": "GeometryCollection", "geometries": []}
+    assert path.read_bytes().startswith(b"%PDF-")
+
+
+def test_gspace_text_without_picture(capsys):
+    code, out, err = run(capsys, "gspace", RECT, "--rings", "0", "0")
+    assert code == 0, err
+    assert out.startswith("G for rings (0, 0): 4 polygons, area ") and err == ""
+
+
+# ---------------------------------------------------------------- standard output
+
+
+def _devnull_full() -> bool:
+    return os.path.exists("/dev/full")
+
+
+@pytest.mark.skipif(not _devnull_full(), reason="no /dev/full on this system")
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["solve", "examples/rectangle.wkt", "--no-certify"],
+        ["solve", "examples/rectangle.wkt", "--no-certify", "--format", "json"],
+        ["solve", "examples/letter-a.wkt", "--no-certify", "--format", "geojson"],
+        ["gspace", "examples/rectangle.wkt", "--rings", "0", "0", "--format", "json"],
+    ],
+    ids=lambda a: " ".join(a[:1] + a[-1:]),
+)
+def test_full_disk_is_a_clean_error(argv):
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run(
+            [sys.executable, "-m", "icropt", *argv],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            cwd=ROOT,
+            env=dict(os.environ, MPLBACKEND="Agg"),
+            timeout=120,
+        )
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.splitlines() == [
+        "icropt: error: cannot write to standard output: No space left on device"
+    ]
+
+
+def test_failed_write_in_process(capsys, monkeypatch):
+    import errno
+
+    class Full(io.StringIO):
+        def write(self, text):
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(sys, "stdout", Full())
+    code = main(["solve", RECT, "--no-certify", "--format", "json"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err == "icropt: error: cannot write to standard output: No space left on device\n"
 
 
 # ---------------------------------------------------------------- sweep
@@ -416,7 +619,8 @@ ERROR_CASES = [
     (["solve", RECT, "--simplify", "0"], ["--simplify", "> 0"]),
     (["solve", RECT, "--simplify", "-1"], ["--simplify", "> 0"]),
     (["solve", RECT, "--simplify", "x"], ["--simplify", "'x'"]),
-    (["solve", RECT, "--plot", "{tmp}/pic.pdf"], ["--plot", "'.pdf'"]),
+    (["solve", RECT, "--plot", "{tmp}/pic.eps"], ["--plot", "'.eps'", ".png, .svg or .pdf"]),
+    (["solve", RECT, "--format", "kml"], ["--format", "kml"]),
     (["solve", RECT, "--plot", "{tmp}/pic"], ["--plot", "extension"]),
     (["solve", RECT, "--plot", "{tmp}/no/such/dir/pic.png"], ["cannot write", "does not exist"]),
     (["solve", RECT, "--plot", "{tmp}"], ["--plot", "extension"]),
@@ -425,7 +629,7 @@ ERROR_CASES = [
     (["gspace", RECT, "--rings", "0", "one", "--plot", "{tmp}/g.png"], ["--rings", "'one'"]),
     (["gspace", RECT, "--rings", "0", "-1", "--plot", "{tmp}/g.png"], ["--rings"]),
     (["gspace", RECT, "--rings", "0", "3", "--plot", "{tmp}/g.png"], ["rings", "0..0"]),
-    (["gspace", RECT, "--rings", "0", "0"], ["required", "--plot"]),
+    (["gspace", RECT, "--rings", "0", "0", "--format", "geojson"], ["--format", "geojson"]),
     (["gspace", RECT, "--rings", "0", "0", "--plot", "{tmp}/g.jpg"], ["'.jpg'"]),
     (
         [

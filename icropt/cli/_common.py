@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import io
+import json
 import math
 import os
 import sys
@@ -16,7 +18,18 @@ from ..errors import ICRError
 
 PROG = "icropt"
 #: Picture formats ``--plot`` can write, by file extension.
-PLOT_FORMATS = {".png": "png", ".svg": "svg"}
+PLOT_FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
+#: Resolution of ``--plot`` pictures in PNG (SVG and PDF are vector pictures).
+PLOT_DPI = 120
+#: matplotlib ``savefig`` metadata per format: no creation date, so that the
+#: same run writes the same bytes (reproducible pictures under version control).
+PLOT_METADATA: dict[str, dict[str, Any]] = {
+    "png": {},
+    "svg": {"Date": None},
+    "pdf": {"CreationDate": None},
+}
+#: Salt of the ids in SVG pictures (matplotlib draws a random one otherwise).
+SVG_HASHSALT = "icropt"
 #: Most half-angles one sweep may hold.
 MAX_SWEEP_ANGLES = 10_000
 #: Prefix of bundled example inputs.
@@ -175,6 +188,35 @@ def fmt_xy(p: np.ndarray) -> str:
     return f"({fmt_g(p[0])}, {fmt_g(p[1])})"
 
 
+def edge_ranges(edges: Sequence[int]) -> str:
+    """Edge numbers in the order given, runs of consecutive ones shown as ``a-b``.
+
+    Parameters
+    ----------
+    edges : sequence of int
+        Edge numbers along a region, e.g. ``ContactRegion.edges``; a region
+        that wraps past a ring's last edge continues at edge 0.
+
+    Returns
+    -------
+    str
+        ``"3"``, ``"12-91"``, ``"3, 7-9"`` or ``"98-99, 0-3"`` (a wrap splits
+        the run, so the numbers stay those of the input's vertices).
+
+    Examples
+    --------
+    >>> edge_ranges([98, 99, 0, 1, 2, 3]), edge_ranges([3, 7, 8, 9]), edge_ranges([])
+    ('98-99, 0-3', '3, 7-9', '')
+    """
+    runs: list[list[int]] = []
+    for e in (int(e) for e in edges):
+        if runs and e == runs[-1][1] + 1:
+            runs[-1][1] = e
+        else:
+            runs.append([e, e])
+    return ", ".join(str(a) if a == b else f"{a}-{b}" for a, b in runs)
+
+
 def jsonable(obj: Any) -> Any:
     """``obj`` with numpy scalars and arrays, tuples and non-finite floats made JSON-safe."""
     if isinstance(obj, dict):
@@ -191,6 +233,48 @@ def jsonable(obj: Any) -> Any:
         v = float(obj)
         return v if math.isfinite(v) else None
     return obj
+
+
+def json_text(document: Any) -> str:
+    """Strict JSON (no NaN or infinity: they become null), indented by two spaces."""
+    return json.dumps(jsonable(document), indent=2, allow_nan=False)
+
+
+def _quiet_stdout() -> None:
+    """Point file descriptor 1 at the null device, so that exiting flushes nothing into it."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError, io.UnsupportedOperation):
+        pass
+
+
+def write_stdout(text: str) -> None:
+    """Write ``text`` and a newline to standard output, flushed, or fail cleanly.
+
+    Parameters
+    ----------
+    text : str
+        What to print; a final newline is added when missing.
+
+    Raises
+    ------
+    UsageError
+        ``cannot write to standard output: <reason>`` when the write or the
+        flush fails (e.g. ``> /dev/full``: "No space left on device"); the
+        unwritten rest is dropped so that exiting does not fail again.
+    BrokenPipeError
+        When the reader went away (``| head``); :func:`icropt.cli.main` stops quietly.
+    """
+    try:
+        sys.stdout.write(text if text.endswith("\n") else text + "\n")
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as e:
+        _quiet_stdout()
+        raise UsageError(f"cannot write to standard output: {one_line(e.strerror or e)}") from None
 
 
 def friction(args: argparse.Namespace) -> tuple[float | None, float | None]:
@@ -211,7 +295,7 @@ def check_plot_path(path: str | None) -> str | None:
     if fmt is None:
         shown = repr(ext) if ext else "none"
         raise UsageError(
-            f"--plot {path!r}: unsupported picture extension {shown}; use .png or .svg"
+            f"--plot {path!r}: unsupported picture extension {shown}; use .png, .svg or .pdf"
         )
     if os.path.isdir(path):
         raise UsageError(f"cannot write picture {path!r}: it is a directory")
@@ -223,17 +307,22 @@ def check_plot_path(path: str | None) -> str | None:
     return fmt
 
 
-def new_figure(widths: Sequence[float] = (1.0,)):
-    """An off-screen matplotlib Figure (no pyplot, no GUI) with panels of relative ``widths``."""
+def offscreen_figure():
+    """An empty off-screen matplotlib Figure (no pyplot, no GUI), constrained layout."""
     import matplotlib
 
     if "matplotlib.pyplot" not in sys.modules:
         matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
+    return Figure(layout="constrained")
+
+
+def new_figure(widths: Sequence[float] = (1.0,)):
+    """An off-screen matplotlib Figure (no pyplot, no GUI) with panels of relative ``widths``."""
     widths = [min(max(float(w), 0.6), 2.0) for w in widths]
-    width = min(1.5 + 5.0 * sum(widths), 16.0)
-    fig = Figure(figsize=(width, 6.0), layout="constrained")
+    fig = offscreen_figure()
+    fig.set_size_inches(min(1.5 + 5.0 * sum(widths), 16.0), 6.0)
     axes = fig.subplots(1, len(widths), squeeze=False, width_ratios=widths)[0]
     return fig, list(axes)
 
@@ -243,8 +332,18 @@ def aspect(width: float, height: float) -> float:
 
 
 def save_figure(fig, path: str, fmt: str) -> None:
+    """Write ``fig`` to ``path`` as ``fmt`` (see :data:`PLOT_FORMATS`), the same bytes every run."""
+    import matplotlib
+
     try:
-        fig.savefig(path, format=fmt, dpi=120, bbox_inches="tight")
+        with matplotlib.rc_context({"svg.hashsalt": SVG_HASHSALT}):
+            fig.savefig(
+                path,
+                format=fmt,
+                dpi=PLOT_DPI,
+                bbox_inches="tight",
+                metadata=PLOT_METADATA.get(fmt, {}),
+            )
     except OSError as e:
         raise UsageError(f"cannot write picture {path!r}: {one_line(e.strerror or e)}") from None
 

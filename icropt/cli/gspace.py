@@ -1,11 +1,15 @@
-"""``icropt gspace``: draw the graspable set G of a ring pair."""
+"""``icropt gspace``: the graspable set G of a ring pair, as a picture or as JSON."""
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+from typing import Any
 
+from .._version import __version__
 from ._common import (
+    UsageError,
     add_friction,
     add_input,
     add_mode,
@@ -14,20 +18,26 @@ from ._common import (
     check_plot_path,
     fmt_g,
     friction,
+    json_text,
     load_input,
     new_figure,
     ring_number,
     save_figure,
     simplify_input,
+    write_stdout,
 )
+
+#: Output formats of ``gspace --format``.
+FORMATS = ("text", "json")
 
 
 def add_parser(sub) -> None:
     """Register ``gspace`` on the subparsers ``sub``."""
     p = sub.add_parser(
         "gspace",
-        help="draw the graspable set G of a ring pair",
-        description="Draw the graspable set G of a ring pair in configuration space.",
+        help="the graspable set G of a ring pair (picture or JSON)",
+        description="Compute the graspable set G of a ring pair in configuration space; "
+        "draw it (--plot) and print a summary or the set itself as JSON.",
     )
     add_input(p)
     p.add_argument(
@@ -41,34 +51,112 @@ def add_parser(sub) -> None:
     add_friction(p)
     add_mode(p)
     p.add_argument(
-        "--plot", metavar="FILE", required=True, help="write the picture (.png or .svg) to FILE"
+        "--format",
+        choices=FORMATS,
+        default="text",
+        help="a one-line summary, or G as JSON with its GeoJSON geometry (default text)",
+    )
+    p.add_argument(
+        "--plot",
+        metavar="FILE",
+        default=None,
+        help="write the picture (.png, .svg or .pdf) to FILE",
     )
     add_simplify(p)
     p.set_defaults(func=run)
 
 
+def json_document(
+    G, spec: str, simplified: float | None, rings, half_angle_deg: float, mode: str, domain
+) -> dict[str, Any]:
+    """``gspace --format json``: G and what it was computed for.
+
+    Parameters
+    ----------
+    G : shapely geometry
+        The graspable set, from :func:`icropt.graspable_set`.
+    spec : str
+        INPUT as given on the command line.
+    simplified : float or None
+        The ``--simplify`` tolerance.
+    rings : (int, int)
+        The ring pair.
+    half_angle_deg : float
+        Friction-cone half-angle in degrees.
+    mode : str
+        Which grasps count.
+    domain : (float, float)
+        The ring lengths ``L`` and ``L'``.
+
+    Returns
+    -------
+    dict
+        A document of ``docs/schemas/gspace.schema.json``.
+    """
+    from shapely.geometry import mapping
+
+    from ..plotting import _polygons
+    from ..results import SCHEMA_VERSION
+
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "icropt_version": __version__,
+        "input": spec,
+        "simplified": simplified,
+        "rings": [int(r) for r in rings],
+        "half_angle_deg": float(half_angle_deg),
+        "mu": math.tan(math.radians(half_angle_deg)),
+        "mode": mode,
+        "domain": [float(x) for x in domain],
+        "n_polygons": len(_polygons(G)),
+        "area": float(G.area),
+        "graspable_set": mapping(G),
+    }
+
+
 def run(args: argparse.Namespace) -> int:
     from ..api import graspable_set
+    from ..force_closure import friction_half_angle
     from ..geometry import grasp_object
-    from ..plotting import _polygons, plot_configuration_space
 
     half_angle, mu = friction(args)
     fmt = check_plot_path(args.plot)
     geom, note = simplify_input(load_input(args.input), args.simplify)
     obj = grasp_object(geom)
     rings = tuple(args.rings)
-    G = graspable_set(obj, half_angle, mu=mu, rings=rings, mode=args.mode)
+    n = len(obj.rings)
+    if any(r >= n for r in rings):
+        raise UsageError(
+            f"--rings {rings[0]} {rings[1]}: the object has rings 0..{n - 1} "
+            f"(each polygon's exterior, then its holes)"
+        )
     L1, L2 = obj.rings[rings[0]].length, obj.rings[rings[1]].length
-    ratio = aspect(L1, L2)
-    fig, (ax,) = new_figure((ratio if 1 / 3 <= ratio <= 3 else 1.3,))
-    plot_configuration_space(obj, rings, ax=ax, half_angle_deg=half_angle, mu=mu, mode=args.mode)
-    save_figure(fig, args.plot, fmt)
-    k = len(_polygons(G))
-    if note:
-        print(note)
-    print(
-        f"G for rings ({rings[0]}, {rings[1]}): {k} polygon{'s' if k != 1 else ''}, "
-        f"area {fmt_g(G.area)}, domain {fmt_g(L1)} x {fmt_g(L2)}"
-    )
-    print(f"picture written to {args.plot}", file=sys.stderr)
+    if args.plot is not None:
+        from ..plotting import plot_configuration_space
+
+        ratio = aspect(L1, L2)
+        fig, (ax,) = new_figure((ratio if 1 / 3 <= ratio <= 3 else 1.3,))
+        drawn = plot_configuration_space(
+            obj, rings, ax=ax, half_angle_deg=half_angle, mu=mu, mode=args.mode
+        )
+        G = drawn.graspable_set
+        save_figure(fig, args.plot, fmt)
+    else:
+        G = graspable_set(obj, half_angle, mu=mu, rings=rings, mode=args.mode)
+    if args.format == "json":
+        degrees = math.degrees(friction_half_angle(half_angle, mu))
+        doc = json_document(G, args.input, args.simplify, rings, degrees, args.mode, (L1, L2))
+        write_stdout(json_text(doc))
+    else:
+        from ..plotting import _polygons
+
+        k = len(_polygons(G))
+        lines = [note] if note else []
+        lines.append(
+            f"G for rings ({rings[0]}, {rings[1]}): {k} polygon{'s' if k != 1 else ''}, "
+            f"area {fmt_g(G.area)}, domain {fmt_g(L1)} x {fmt_g(L2)}"
+        )
+        write_stdout("\n".join(lines))
+        if args.plot is not None:
+            print(f"picture written to {args.plot}", file=sys.stderr)
     return 0

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
+from typing import Any
 
 import numpy as np
 
@@ -14,17 +14,21 @@ from ._common import (
     add_input,
     add_mode,
     add_simplify,
-    aspect,
     check_plot_path,
+    edge_ranges,
     fmt_g,
     fmt_xy,
     friction,
-    jsonable,
+    json_text,
     load_input,
-    new_figure,
+    offscreen_figure,
     save_figure,
     simplify_input,
+    write_stdout,
 )
+
+#: Output formats of ``solve --format``.
+FORMATS = ("text", "json", "geojson")
 
 
 def add_parser(sub) -> None:
@@ -43,9 +47,18 @@ def add_parser(sub) -> None:
         help="maximise a*b (area) or min(a, b) (square) of the regions' lengths (default area)",
     )
     add_mode(p)
-    p.add_argument("--format", choices=("text", "json"), default="text", help="output format")
     p.add_argument(
-        "--plot", metavar="FILE", default=None, help="write a picture (.png or .svg) to FILE"
+        "--format",
+        choices=FORMATS,
+        default="text",
+        help="output format: a summary, the result as JSON, or the object and both "
+        "regions as a GeoJSON FeatureCollection (default text)",
+    )
+    p.add_argument(
+        "--plot",
+        metavar="FILE",
+        default=None,
+        help="write a picture (.png, .svg or .pdf) to FILE",
     )
     p.add_argument(
         "--no-certify",
@@ -97,10 +110,9 @@ def _solve_text(res, spec: str, note: str | None) -> str:
                 f"finger {k + 1}: {_ring_label(info)}, start {fmt_g(reg.start)}, "
                 f"end {fmt_g(end)}{wrap}, length {reg.length:.7g}"
             )
-            edges = ", ".join(str(e) for e in reg.edges)
             lines.append(
                 f"  path from {fmt_xy(pts[0])} to {fmt_xy(pts[-1])}, "
-                f"edge{'s' if len(reg.edges) != 1 else ''} {edges}"
+                f"edge{'s' if len(reg.edges) != 1 else ''} {edge_ranges(reg.edges)}"
             )
         cert = res.certificate
         if cert is None:
@@ -126,6 +138,53 @@ def _solve_text(res, spec: str, note: str | None) -> str:
     return "\n".join(lines)
 
 
+def json_document(res, spec: str, simplified: float | None) -> dict[str, Any]:
+    """``solve --format json``: ``res.to_dict()`` with the CLI's ``input`` and ``simplified``.
+
+    Parameters
+    ----------
+    res : ICR
+        The result printed.
+    spec : str
+        INPUT as given on the command line.
+    simplified : float or None
+        The ``--simplify`` tolerance.
+
+    Returns
+    -------
+    dict
+        A document of ``docs/schemas/solve.schema.json``.
+    """
+    d = res.to_dict()
+    head = {k: d.pop(k) for k in ("schema_version", "icropt_version")}
+    return {**head, "input": spec, "simplified": simplified, **d}
+
+
+def geojson_document(res, spec: str, simplified: float | None) -> dict[str, Any]:
+    """``solve --format geojson``: ``res.__geo_interface__`` with the CLI's keys.
+
+    Parameters
+    ----------
+    res : ICR
+        The result printed.
+    spec : str
+        INPUT as given on the command line.
+    simplified : float or None
+        The ``--simplify`` tolerance.
+
+    Returns
+    -------
+    dict
+        A GeoJSON FeatureCollection (``docs/schemas/solve-geojson.schema.json``):
+        the object (its properties the result's summary plus ``input`` and
+        ``simplified``), then finger 1's and finger 2's regions as LineStrings.
+    """
+    gj = res.__geo_interface__
+    obj = gj["features"][0]
+    obj["properties"] = {**obj["properties"], "input": spec, "simplified": simplified}
+    return gj
+
+
 def run(args: argparse.Namespace) -> int:
     from ..api import optimal_icr
 
@@ -141,26 +200,17 @@ def run(args: argparse.Namespace) -> int:
         certify=not args.no_certify,
     )
     if args.plot is not None:
-        from ..plotting import plot_configuration_space, plot_icr
+        from ..plotting import plot_result
 
-        minx, miny, maxx, maxy = res.geometry.bounds
-        if res.regions is None:
-            domain = 1.0
-        else:
-            lengths = {r["ring"]: r["length"] for r in res.rings}
-            domain = aspect(lengths[res.regions[0].ring], lengths[res.regions[1].ring])
-            domain = domain if 1 / 3 <= domain <= 3 else 1.3
-        fig, (left, right) = new_figure((aspect(maxx - minx, maxy - miny), domain))
-        plot_icr(res, ax=left)
-        plot_configuration_space(geom, result=res, ax=right)
+        fig = offscreen_figure()
+        plot_result(res, fig)
         save_figure(fig, args.plot, fmt)
     if args.format == "json":
-        d = res.to_dict()
-        d["input"] = args.input
-        d["simplified"] = args.simplify
-        print(json.dumps(jsonable(d), indent=2, allow_nan=False))
+        write_stdout(json_text(json_document(res, args.input, args.simplify)))
+    elif args.format == "geojson":
+        write_stdout(json_text(geojson_document(res, args.input, args.simplify)))
     else:
-        print(_solve_text(res, args.input, note))
+        write_stdout(_solve_text(res, args.input, note))
         if args.plot is not None:
             print(f"picture written to {args.plot}", file=sys.stderr)
     return 0
