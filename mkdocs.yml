@@ -5,13 +5,20 @@ site_dir: site
 strict: true
 
 # not pages: the script that draws the pictures, the griffe extension of the
-# API reference, and the command-line transcripts that gallery.py writes
-# (pulled into pages by pymdownx.snippets)
+# API reference, the mkdocs hook, and the command-line transcripts that
+# gallery.py writes (pulled into pages by pymdownx.snippets). docs/schemas/
+# is copied into the site as it is, so the JSON Schemas are published with it.
 exclude_docs: |
   gallery.py
   griffe_rst.py
+  hooks.py
   snippets/
   __pycache__/
+
+# repo_url, repo_name and the version in the footer come from the installed
+# package's metadata (pyproject.toml), set by this hook
+hooks:
+  - docs/hooks.py
 
 nav:
   - Home: index.md
@@ -27,6 +34,8 @@ nav:
 
 theme:
   name: material
+  icon:
+    repo: fontawesome/brands/github
   features:
     - navigation.sections
     - navigation.top

@@ -11,15 +11,24 @@ It writes
   --plot ...``);
 * ``docs/img/concept_*.png``: the figures of ``docs/concepts.md``;
 * ``docs/img/gallery_*.png`` and ``docs/gallery.md``: the gallery (objects in
-  the style of the paper's Fig. 5 and 6, both criteria at 20 degrees);
+  the style of the paper's Fig. 5 and 6, both criteria at 20 degrees), every
+  picture drawn by ``icropt solve --plot`` itself;
 * ``docs/img/cli_*.png`` and ``docs/snippets/*.txt``: real command-line runs
   that ``docs/getting-started.md`` and ``docs/cli.md`` include verbatim;
 * ``docs/benchmarks.md``, a placeholder, only when it does not exist yet.
 
 Every number on the pages comes from a run made here, and every region drawn is
 checked on a grid of contact pairs with both force-closure tests, so the pages
-cannot drift away from the code. Pictures are PNG at 100 dpi, reduced to a
-256-colour palette to keep them small. The whole run takes well under a minute.
+cannot drift away from the code. It uses icropt's public functions and its
+command line only.
+
+The files it writes are tracked by git, so they must not change when nothing
+changed: the same code and the same package versions write the same bytes.
+Hence the pictures carry no dates (``icropt solve --plot`` writes none) and are
+reduced to a 256-colour palette without dithering; wall-clock times, which
+differ on every run, are shown as ``…`` in the transcripts and not at all on the
+gallery page (see ``docs/benchmarks.md`` for timings). ``make docs`` then leaves
+``git status`` clean. The whole run takes well under a minute.
 """
 
 from __future__ import annotations
@@ -27,9 +36,12 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import io
+import json
 import os
+import re
 import shlex
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -38,13 +50,14 @@ import matplotlib
 matplotlib.use("Agg")
 
 import numpy as np  # noqa: E402
+import shapely.plotting  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
+from matplotlib.patches import Wedge  # noqa: E402
 from shapely.geometry import Point, Polygon, box  # noqa: E402
 from shapely.ops import unary_union  # noqa: E402
 
 import icropt  # noqa: E402
-from icropt import shapes  # noqa: E402
+from icropt import ContactRegion, grasp_object, shapes  # noqa: E402
 from icropt.cells import graspable_cells  # noqa: E402
 from icropt.cli import main as cli_main  # noqa: E402
 from icropt.force_closure import (  # noqa: E402
@@ -54,16 +67,8 @@ from icropt.force_closure import (  # noqa: E402
     geometric_force_closure,
     wrench_force_closure,
 )
-from icropt.geometry import grasp_object  # noqa: E402
-from icropt.plotting import (  # noqa: E402
-    FINGER_COLOURS,
-    _cone,
-    _fill_polygons,
-    plot_configuration_space,
-    plot_icr,
-)
+from icropt.plotting import FINGER_COLOURS, plot_configuration_space, plot_icr  # noqa: E402
 from icropt.ranges import solve_ranges  # noqa: E402
-from icropt.results import ContactRegion  # noqa: E402
 
 DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
@@ -109,12 +114,12 @@ def new_figure(nrows: int, ncols: int, size: tuple[float, float], **kw):
     return fig, axes
 
 
-def run_cli(args: list[str], stdin: str | None = None) -> tuple[int, str, str]:
-    """Run ``icropt ARGS`` in this process from the repository root."""
+def run_cli(args: list[str], stdin: str | None = None, cwd: Path = ROOT) -> tuple[int, str, str]:
+    """Run ``icropt ARGS`` in this process from ``cwd`` (default the repository root)."""
     out, err = io.StringIO(), io.StringIO()
     old_cwd, old_stdin, old_columns = os.getcwd(), sys.stdin, os.environ.get("COLUMNS")
     try:
-        os.chdir(ROOT)
+        os.chdir(cwd)
         os.environ["COLUMNS"] = "80"  # argparse wraps --help to the terminal's width
         if stdin is not None:
             sys.stdin = io.TextIOWrapper(io.BytesIO(stdin.encode()), encoding="utf-8")
@@ -130,23 +135,66 @@ def run_cli(args: list[str], stdin: str | None = None) -> tuple[int, str, str]:
     return rc, out.getvalue(), err.getvalue()
 
 
+#: What stands for a wall-clock time in the transcripts.
+ELIDED = "…"
+
+
+def steady(out: str) -> str:
+    """Command output with its wall-clock times replaced by :data:`ELIDED`.
+
+    Times are the only part of icropt's output that changes from run to run:
+    the ``time:`` line of ``solve``'s text, and in JSON the values under
+    ``timings`` and ``certificate.solve_seconds``.
+    """
+    lines = out.splitlines(keepends=True)
+    number = r"-?[0-9][0-9.e+-]*"
+    if out.lstrip().startswith("{"):
+        doc = json.loads(out)
+        keys = "|".join(map(re.escape, doc.get("timings") or {}))
+        timing = re.compile(rf'^(\s*"(?:{keys})": ){number}(,?)$')
+        seconds = re.compile(rf'^(\s*"solve_seconds": ){number}(,?)$')
+        inside = False  # in the (flat) "timings" object
+        for k, line in enumerate(lines):
+            text = line.rstrip("\n")
+            if re.match(r'^\s*"timings": \{$', text):
+                inside = True
+            elif inside and re.match(r"^\s*\}", text):
+                inside = False
+            elif inside and keys:
+                text = timing.sub(rf"\g<1>{ELIDED}\g<2>", text)
+            text = seconds.sub(rf"\g<1>{ELIDED}\g<2>", text)
+            lines[k] = text + "\n"
+        return "".join(lines)
+    return "".join(
+        re.sub(number, ELIDED, line) if line.startswith("time: ") else line for line in lines
+    )
+
+
 def transcript(
-    name: str, args: list[str], *, stdin: str | None = None, expect: int = 0, pipe: str = ""
+    name: str,
+    args: list[str],
+    *,
+    stdin: str | None = None,
+    expect: int = 0,
+    pipe: str = "",
+    cwd: Path = ROOT,
+    write: bool = True,
 ) -> str:
-    """Run the CLI and write ``$ command``, its output and exit status to a snippet."""
-    rc, out, err = run_cli(args, stdin)
+    """Run the CLI; write ``$ command``, its output and exit status to a snippet; return it."""
+    rc, out, err = run_cli(args, stdin, cwd)
     if rc != expect:
         raise SystemExit(f"icropt {' '.join(args)}: exit status {rc}, expected {expect}\n{err}")
     cmd = "icropt " + " ".join(shlex.quote(a) for a in args)
     if pipe:
         cmd = f"{pipe} | {cmd}"
-    text = f"$ {cmd}\n{out}{err}"
+    text = f"$ {cmd}\n{steady(out)}{err}"
     if not text.endswith("\n"):
         text += "\n"
     if expect != 0:
         text += f"$ echo $?\n{rc}\n"
-    (SNIPPETS / name).write_text(text, encoding="utf-8")
-    return out
+    if write:
+        (SNIPPETS / name).write_text(text, encoding="utf-8")
+    return text
 
 
 # ---------------------------------------------------------------------------
@@ -180,67 +228,6 @@ def check_result(geometry, res) -> None:
 
 
 # ---------------------------------------------------------------------------
-# a zoomed inset on small rectangles in G
-
-
-def icr_patches(ax):
-    """The ICR rectangle's pieces drawn by plot_configuration_space, as (x0, y0, x1, y1)."""
-    out = []
-    for p in ax.patches:
-        if type(p) is Rectangle and not p.get_fill():
-            x, y = p.get_xy()
-            out.append((x, y, x + p.get_width(), y + p.get_height()))
-    return out
-
-
-def zoom_inset(ax, geometry, res, rings=None, threshold: float = 0.05) -> None:
-    """Magnify the ICR rectangle in a corner of a G plot when it is small.
-
-    The inset goes to the corner (of four) that hides the least of G and
-    none of the rectangle.
-    """
-    pieces = icr_patches(ax)
-    if not pieces:
-        return
-    L1, L2 = ax.get_xlim()[1], ax.get_ylim()[1]
-    x0, y0, x1, y1 = max(pieces, key=lambda r: (r[2] - r[0]) * (r[3] - r[1]))
-    w, h = x1 - x0, y1 - y0
-    if max(w / L1, h / L2) >= threshold:
-        return
-    # a window with the plot's proportions, about four times the rectangle
-    k = 4.0 * max(w / L1, h / L2)
-    wx, wy = k * L1, k * L2
-    cx = min(max(0.5 * (x0 + x1), 0.5 * wx), L1 - 0.5 * wx)
-    cy = min(max(0.5 * (y0 + y1), 0.5 * wy), L2 - 0.5 * wy)
-    rings = (0, 0) if rings is None else rings
-    G = icropt.graspable_set(geometry, res.half_angle_deg, rings=rings, mode=res.mode)
-    size = 0.4
-    best = None
-    for fx, fy in ((0.02, 0.58), (0.58, 0.02), (0.02, 0.02), (0.58, 0.58)):
-        spot = box(fx * L1, fy * L2, (fx + size) * L1, (fy + size) * L2)
-        if spot.intersects(box(cx - wx / 2, cy - wy / 2, cx + wx / 2, cy + wy / 2)):
-            continue
-        cost = spot.intersection(G).area
-        if best is None or cost < best[0]:
-            best = (cost, fx, fy)
-    if best is None:
-        return
-    _, fx, fy = best
-    inset = ax.inset_axes([fx, fy, size, size])
-    plot_configuration_space(geometry, rings=rings, result=res, ax=inset)
-    inset.set_xlim(cx - wx / 2, cx + wx / 2)
-    inset.set_ylim(cy - wy / 2, cy + wy / 2)
-    inset.set_aspect("auto")
-    inset.set_title("")
-    inset.set_xlabel("")
-    inset.set_ylabel("")
-    # no tick labels: they would collide with the main plot's; its axes give the scale
-    inset.tick_params(labelbottom=False, labelleft=False, length=0)
-    inset.set_facecolor("white")
-    ax.indicate_inset_zoom(inset, edgecolor="black", alpha=0.8)
-
-
-# ---------------------------------------------------------------------------
 # the README's picture
 
 
@@ -258,7 +245,8 @@ def demo() -> None:
     if f"value: {res.value:.10g}" not in out:
         raise SystemExit("the CLI and icropt.optimal_icr disagree on the letter A")
     err = err.replace(str(tmp), "demo.png")
-    text = "$ icropt solve examples/letter-a.wkt --half-angle 20 --plot demo.png\n" + out + err
+    text = "$ icropt solve examples/letter-a.wkt --half-angle 20 --plot demo.png\n"
+    text += steady(out) + err
     (SNIPPETS / "solve-letter-a.txt").write_text(text, encoding="utf-8")
 
 
@@ -269,7 +257,11 @@ def demo() -> None:
 def draw_object(ax, geometry, title: str, margin: float, height: float) -> None:
     """The object alone, without axes, centred in a window ``height`` high."""
     geom = grasp_object(geometry).geometry
-    _fill_polygons(ax, geom, facecolor=OBJECT_FACE, edgecolor=OBJECT_EDGE, zorder=1)
+    ax.add_patch(
+        shapely.plotting.patch_from_polygon(
+            geom, facecolor=OBJECT_FACE, edgecolor=OBJECT_EDGE, zorder=1
+        )
+    )
     x0, y0, x1, y1 = geom.bounds
     ax.set_xlim(x0 - margin, x1 + margin)
     ax.set_ylim(0.5 * (y0 + y1 - height), 0.5 * (y0 + y1 + height))
@@ -285,6 +277,25 @@ def arrow(ax, tail, head, colour) -> None:
         xytext=tail,
         arrowprops=dict(arrowstyle="-|>", color=colour, lw=2, shrinkA=0, shrinkB=0),
         zorder=5,
+    )
+
+
+def cone(ax, apex, normal, size: float, colour) -> None:
+    """A friction cone of half-angle ALPHA at ``apex`` around ``normal``, as plot_icr draws it."""
+    theta = np.degrees(np.arctan2(normal[1], normal[0]))
+    da = np.degrees(ALPHA)
+    ax.add_patch(
+        Wedge(
+            (float(apex[0]), float(apex[1])),
+            size,
+            theta - da,
+            theta + da,
+            facecolor=colour,
+            edgecolor=colour,
+            alpha=0.35,
+            linewidth=1.0,
+            zorder=3,
+        )
     )
 
 
@@ -308,7 +319,7 @@ def draw_grasp(ax, geometry, p1, p2, size: float) -> int:
     ax.plot(*np.column_stack([p1, p2]), ls="--", color="black", lw=1, zorder=4)
     for k, (p, n) in enumerate(zip((p1, p2), normals, strict=True)):
         colour = FINGER_COLOURS[k]
-        _cone(ax, p, n, ALPHA, size, colour)
+        cone(ax, p, n, size, colour)
         # each finger pushes along its inward normal (from inside the hole when stretching)
         f = 0.6 * size * n
         arrow(ax, p - f, p, colour)
@@ -359,18 +370,19 @@ def edge_names(ax, ring, axis: str) -> None:
     sec.tick_params(length=0)
 
 
-def label_pieces(ax, geometry, rings=(0, 0), alpha: float = ALPHA) -> None:
-    """Write G_ij at every non-empty piece of a (small) ring pair."""
+def label_pieces(ax, geometry, G, rings=(0, 0)) -> None:
+    """Write G_ij at every non-empty piece of a (small) ring pair, G cut by its edge grid."""
     obj = grasp_object(geometry)
-    cells = graspable_cells(obj, tuple(rings), alpha, "both")
-    G = icropt.graspable_set(obj, np.rad2deg(alpha), rings=rings)
-    a1, a2 = cells.ring1.arc, cells.ring2.arc
-    for i, j in zip(cells.i, cells.j, strict=True):
-        piece = G.intersection(box(a1[i], a2[j], a1[i + 1], a2[j + 1]))
-        if piece.area <= 0:
-            continue
-        c = piece.representative_point()
-        ax.text(c.x, c.y, f"$G_{{{i}{j}}}$", ha="center", va="center", fontsize="small", zorder=5)
+    a1, a2 = obj.rings[rings[0]].arc, obj.rings[rings[1]].arc
+    for i in range(len(a1) - 1):
+        for j in range(len(a2) - 1):
+            piece = G.intersection(box(a1[i], a2[j], a1[i + 1], a2[j + 1]))
+            if piece.area <= 0:
+                continue
+            c = piece.representative_point()
+            ax.text(
+                c.x, c.y, f"$G_{{{i}{j}}}$", ha="center", va="center", fontsize="small", zorder=5
+            )
 
 
 def concept_rectangle_space() -> None:
@@ -399,8 +411,8 @@ def concept_rectangle_space() -> None:
     ax.set_xlim(-0.35, 2.35)
     ax.set_ylim(-0.3, 1.3)
     ax = axes[0, 1]
-    plot_configuration_space(rect, result=res, ax=ax)
-    label_pieces(ax, rect)
+    drawn = plot_configuration_space(rect, result=res, ax=ax)
+    label_pieces(ax, rect, drawn.graspable_set)
     edge_names(ax, ring, "x")
     edge_names(ax, ring, "y")
     ax.legend(loc="upper left", fontsize="small")
@@ -506,8 +518,7 @@ def concept_two_rings() -> dict:
         check_result(geom, res)
         out[rings] = res
         plot_icr(res, axes[row, 0])
-        plot_configuration_space(geom, rings=rings, result=res, ax=axes[row, 1])
-        zoom_inset(axes[row, 1], geom, res, rings)
+        plot_configuration_space(geom, rings=rings, result=res, ax=axes[row, 1], inset="auto")
         axes[row, 0].set_title(
             f"rings {rings}: {res.kind} grasps, a·b = {res.value:.4f}", fontsize="medium"
         )
@@ -537,92 +548,116 @@ def letter_b() -> Polygon:
     return icropt.load_geometry(outer.difference(holes).simplify(1e-3))
 
 
-#: (slug, title, object, how to get it: a CLI INPUT or a Python expression)
+#: (slug, title, object, INPUT of the command line, Python expression of a written input).
+#: Objects without an examples/ file or an example: name are written to NAME.json
+#: (icropt's JSON form, every float exact) in a temporary folder, and solved there.
 GALLERY = [
-    ("star-62", "star polygon, 62 vertices", lambda: shapes.star(62, seed=1), "example:star"),
+    ("star-62", "star polygon, 62 vertices", lambda: shapes.star(62, seed=1), "example:star", ""),
     (
         "star-128",
         "star polygon, 128 vertices",
         lambda: shapes.star(128, seed=1),
+        "star-128.json",
         "icropt.shapes.star(128, seed=1)",
     ),
     (
         "star-256",
         "star polygon, 256 vertices",
         lambda: shapes.star(256, seed=1),
+        "star-256.json",
         "icropt.shapes.star(256, seed=1)",
     ),
-    ("letter-a", 'letter "A" with a hole', shapes.letter_a, "examples/letter-a.wkt"),
-    ("letter-b", 'letter "B" with two holes', letter_b, "letter_b()"),
+    ("letter-a", 'letter "A" with a hole', shapes.letter_a, "examples/letter-a.wkt", ""),
+    (
+        "letter-b",
+        'letter "B" with two holes',
+        letter_b,
+        "letter-b.json",
+        "runpy.run_path('docs/gallery.py')['letter_b']()",
+    ),
 ]
+CRITERIA = ("area", "square")
 
 
 def plural(n: int, word: str) -> str:
     return f"{n} {word}{'' if n == 1 else 's'}"
 
 
-def fmt_region(reg: ContactRegion) -> str:
-    edges = ", ".join(str(e) for e in reg.edges)
-    return f"ring {reg.ring}, edge{'' if len(reg.edges) == 1 else 's'} {edges}"
-
-
-def how_to(slug: str, source: str, n: int, n_rings: int) -> list[str]:
-    """Markdown lines saying how to reproduce one gallery object's results."""
-    if not source.endswith(")"):  # a command-line INPUT
-        return [
-            "```sh",
-            f"icropt solve {source} --criterion area --plot {slug}-area.png",
-            f"icropt solve {source} --criterion square --plot {slug}-square.png",
-            "```",
-        ]
+def how_to(slug: str, source: str, expression: str, n: int, n_rings: int) -> list[str]:
+    """Markdown lines saying how to reproduce one gallery object's pictures."""
     lines = []
-    if source == "letter_b()":
+    if slug == "letter-b":
         lines = [
             f"The object ({n} vertices, {plural(n_rings, 'ring')}) is built by `letter_b()` "
             "in `docs/gallery.py`.",
             "",
         ]
-    return lines + [
-        "```python",
-        f'res = icropt.optimal_icr({source}, 20, criterion="area")  # or "square"',
-        "```",
-    ]
+    lines.append("```sh")
+    if expression:
+        imports = "json, runpy, icropt" if "runpy" in expression else "json, icropt"
+        lines.append(
+            f'python -c "import {imports}; '
+            f'print(json.dumps(icropt.io.geometry_to_json({expression})))" > {source}'
+        )
+    for criterion in CRITERIA:
+        lines.append(f"icropt solve {source} --criterion {criterion} --plot {slug}-{criterion}.png")
+    return lines + ["```"]
 
 
-def gallery() -> tuple[list[str], list[str]]:
+def solve_by_cli(geom, source: str, criterion: str, cwd: Path, picture: Path):
+    """``icropt solve SOURCE --criterion C --format json --plot PICTURE``, read back as an ICR."""
+    args = ["solve", source, "--criterion", criterion, "--format", "json", "--plot", str(picture)]
+    rc, out, err = run_cli(args, cwd=cwd)
+    if rc != 0:
+        raise SystemExit(f"icropt {' '.join(args)}: exit status {rc}\n{err}")
+    res = icropt.ICR.from_dict(json.loads(out))
+    if not res.geometry.equals_exact(icropt.load_geometry(geom), tolerance=0):
+        raise SystemExit(f"{source} is not the gallery's object")
+    check_result(geom, res)
+    return res
+
+
+def gallery(work: Path) -> tuple[list[str], list[str]]:
     rows, sections = [], []
-    for slug, title, make, source in GALLERY:
+    for slug, title, make, source, expression in GALLERY:
         geom = make()
         n = grasp_object(geom).n_vertices
         n_rings = len(grasp_object(geom).rings)
-        sec = [f"## {title[0].upper()}{title[1:]}", ""] + how_to(slug, source, n, n_rings) + [""]
+        cwd = ROOT
+        if expression:
+            cwd = work
+            (work / source).write_text(json.dumps(icropt.io.geometry_to_json(geom)))
+        heading = f"## {title[0].upper()}{title[1:]}"
+        sec = [heading, ""] + how_to(slug, source, expression, n, n_rings) + [""]
         table = [
-            "| criterion | value | a | b | finger 1 | finger 2 | kind | certificate gap | time |",
-            "| --- | ---: | ---: | ---: | --- | --- | --- | ---: | ---: |",
+            "| criterion | value | a | b | kind | certificate gap |",
+            "| --- | ---: | ---: | ---: | --- | ---: |",
         ]
-        for criterion in ("area", "square"):
-            res = icropt.optimal_icr(geom, HALF_ANGLE, criterion=criterion)
-            check_result(geom, res)
-            fig, axes = new_figure(1, 2, (11.0, 4.9), width_ratios=[1, 1.15])
-            plot_icr(res, axes[0, 0])
-            plot_configuration_space(geom, result=res, ax=axes[0, 1])
-            zoom_inset(axes[0, 1], geom, res, (res.regions[0].ring, res.regions[1].ring))
-            link = save(fig, f"gallery_{slug}_{criterion}.png")
+        runs = []
+        for criterion in CRITERIA:
+            picture = work / f"{slug}-{criterion}.png"
+            res = solve_by_cli(geom, source, criterion, cwd, picture)
+            write_png(picture.read_bytes(), IMG / f"gallery_{slug}_{criterion}.png")
             a, b = (r.length for r in res.regions)
             gap = res.certificate.max_gap
-            t = res.timings["total"]
             table.append(
-                f"| {criterion} | {res.value:.6g} | {a:.4g} | {b:.4g} | "
-                f"{fmt_region(res.regions[0])} | {fmt_region(res.regions[1])} | {res.kind} | "
-                f"{gap:.1e} | {t * 1000:.0f} ms |"
+                f"| {criterion} | {res.value:.6g} | {a:.4g} | {b:.4g} | {res.kind} | {gap:.1e} |"
             )
             rows.append(
                 f"| [{title}](#{anchor(title)}) | {n} | {criterion} | {res.value:.6g} | "
-                f"{a:.4g} × {b:.4g} | {t * 1000:.0f} ms |"
+                f"{a:.4g} × {b:.4g} | {res.kind} |"
             )
-            sec.append(f"![{title}, {criterion} criterion at {HALF_ANGLE:g}°]({link})")
+            sec.append(
+                f"![{title}, {criterion} criterion at {HALF_ANGLE:g}°]"
+                f"(img/gallery_{slug}_{criterion}.png)"
+            )
             sec.append("")
-        sections += sec + table + [""]
+            runs.append(
+                transcript("", ["solve", source, "--criterion", criterion], cwd=cwd, write=False)
+            )
+        sec += table + ["", '??? example "What `icropt solve` prints"', "", "    ```text"]
+        sec += ["    " + line if line else "" for line in "".join(runs).splitlines()]
+        sections += sec + ["    ```", ""]
     return rows, sections
 
 
@@ -633,28 +668,31 @@ def anchor(title: str) -> str:
 
 
 def write_gallery() -> None:
-    rows, sections = gallery()
+    with tempfile.TemporaryDirectory(prefix="icropt-gallery-") as work:
+        rows, sections = gallery(Path(work))
     head = f"""# Gallery
 
 <!-- Written by docs/gallery.py: edit that script, not this page. -->
 
 Objects like those of the paper's Fig. 5 (largest area `a * b`) and Fig. 6
 (largest square `min(a, b)`), every one at a friction-cone half-angle of
-{HALF_ANGLE:g}° (μ = {np.tan(ALPHA):.4f}), mode `both`. Each picture has two panels:
-the object with finger 1's region in red and finger 2's in blue, their friction
-cones drawn at the regions' ends; and the graspable set G of the regions' ring
-pair over `[0, L] x [0, L']`, with the edge grid and the optimal rectangle
-(outlined in red, in pieces when it wraps past `L` or `L'`). The star polygons
-are `icropt.shapes.star(n, seed=1)`.
+{HALF_ANGLE:g}° (μ = {np.tan(ALPHA):.4f}), mode `both`. Every picture is the one
+`icropt solve --plot` draws (reduced to 256 colours): the object with finger 1's
+region in red and finger 2's in blue, their friction cones drawn at the regions'
+ends; and the graspable set G of the regions' ring pair over `[0, L] x [0, L']`,
+with the edge grid while its cells are wide enough to see and the optimal
+rectangle (outlined in red, in pieces when it wraps past `L` or `L'`), magnified
+in an inset when it is small. The star polygons are
+`icropt.shapes.star(n, seed=1)`.
 
 Every number below comes from the run of `docs/gallery.py` that drew the
 pictures; each region drawn was checked on a grid of contact pairs with both
 force-closure tests, and every optimum agrees with its convex certificate
-within the gap shown. "time" is the wall time of `icropt.optimal_icr` with the
-certificate, on the machine that built these pages.
+within the gap shown. How long each took is on the [Benchmarks](benchmarks.md)
+page (times change from run to run; this page does not).
 
-| object | vertices | criterion | value | a × b | time |
-| --- | ---: | --- | ---: | --- | ---: |
+| object | vertices | criterion | value | a × b | kind |
+| --- | ---: | --- | ---: | --- | --- |
 """
     text = head + "\n".join(rows) + "\n\n" + "\n".join(sections)
     (DOCS / "gallery.md").write_text(text.rstrip() + "\n", encoding="utf-8")
@@ -669,6 +707,14 @@ def cli_snippets() -> None:
     for command in ("solve", "gspace", "sweep"):
         transcript(f"help-{command}.txt", [command, "--help"])
     transcript("solve-rectangle-json.txt", ["solve", "examples/rectangle.wkt", "--format", "json"])
+    transcript(
+        "solve-rectangle-geojson.txt",
+        ["solve", "examples/rectangle.wkt", "--format", "geojson", "--no-certify"],
+    )
+    transcript(
+        "gspace-rectangle-json.txt",
+        ["gspace", "examples/rectangle.wkt", "--rings", "0", "0", "--format", "json"],
+    )
     transcript(
         "solve-star-square.txt",
         ["solve", "example:star", "--criterion", "square", "--no-certify"],
