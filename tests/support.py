@@ -314,7 +314,6 @@ def star_with_holes(seed: int, n_outer: int, hole_sizes=()) -> Polygon:
     centre (or, when outside it, its pole of inaccessibility) to its boundary,
     on a circle, each inside its own disc, so the result is valid for any sizes.
     """
-    from shapely.geometry import Point
     from shapely.ops import polylabel
 
     outer = shapes.star(n_outer, seed=seed, r_min=0.4)
@@ -363,7 +362,6 @@ def assert_result_consistent(res: icropt.ICR, n: int = 25, seed: int = 0) -> Non
     ring's vertices in between, lie on the boundary, and their LineString is
     as long as the region; the certificate, when present, agrees.
     """
-    from shapely.geometry import Point
 
     from icropt.force_closure import geometric_force_closure
 

@@ -24,7 +24,7 @@ from icropt.certificates import (
     range_constraints,
     solve_range_program,
 )
-from icropt.errors import ParameterError
+from icropt.errors import CertificateError, ParameterError
 from icropt.optimize import optimise
 from icropt.ranges import Thresholds, range_bounds, solve_ranges
 from icropt.reference import feasible_ranges
@@ -70,7 +70,8 @@ def test_certificate_of_optimum(name, criterion, deg):
     assert len(cert.cell_range) == 4 and all(isinstance(x, int) for x in cert.cell_range)
     a, b, c, d = cert.cell_range
     assert a <= b and c <= d
-    assert cert.n_constraints > 0
+    # rows come from the range's partial pieces only (full cells hold their whole box)
+    assert cert.n_constraints >= 0
     assert cert.solve_seconds >= 0
     d_ = cert.to_dict()
     assert d_["max_gap"] == cert.max_gap and d_["solver"] == "CLARABEL"
@@ -107,17 +108,29 @@ def test_programs_on_optimum_range(criterion):
         sp, opt = _optimum(g, (0, 0), 25.0, criterion)
         for prog in PROGRAMS[criterion]:
             v, status, n = solve_range_program(sp, opt.cell_range, prog)
-            assert status == "optimal" and n > 0
+            assert status == "optimal" and n >= 0
             assert _rel(v, opt.value) <= CERT_RTOL, (prog, v, opt.value)
 
 
-def test_certificate_detects_a_wrong_value():
-    sp, opt = _optimum(shapes.star(9, seed=8, r_min=0.3), (0, 0), 25.0, "square")
-    good = certify(sp, opt.cell_range, opt.value, "square")
-    bad = certify(sp, opt.cell_range, opt.value * 1.01, "square")
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_certificate_detects_a_wrong_value(criterion):
+    """A certificate that disagrees is an error, never a result marked as certified."""
+    sp, opt = _optimum(shapes.star(9, seed=8, r_min=0.3), (0, 0), 25.0, criterion)
+    good = certify(sp, opt.cell_range, opt.value, criterion, opt.local)
     assert certificate_ok(good)
-    assert not certificate_ok(bad)
-    assert bad.max_gap == pytest.approx(0.01 / 1.01, rel=1e-5)
+    assert good.n_constraints > 0  # this optimum's range has partial pieces
+    with pytest.raises(CertificateError, match="relative gap") as err:
+        certify(sp, opt.cell_range, opt.value * 1.01, criterion, opt.local)
+    assert "report the input" in str(err.value) and "certify=False" in str(err.value)
+    # a rectangle that is not the range's optimum: the program finds better nearby
+    worse = opt.local.copy()
+    worse[2] -= 0.1 * (opt.rect[2] - opt.rect[0])  # the right side moved in
+    x0, y0, x1, y1 = opt.rect
+    a, b = (x1 - x0) * 0.9, y1 - y0
+    v = a * b if criterion == "area" else min(a, b)
+    if v < opt.value * (1 - 1e-5):
+        with pytest.raises(CertificateError):
+            certify(sp, opt.cell_range, v, criterion, worse)
 
 
 def test_optimum_satisfies_range_constraints():
@@ -148,8 +161,8 @@ def test_range_with_empty_cell_returns_zero():
 def _ranges_without_rectangle(sp):
     """Ranges of non-empty cells with constraints, but no rectangle (closed form: -inf)."""
     r = feasible_ranges(sp)
-    ll, lo, ur, up, ok = range_bounds(sp, Thresholds(sp), *r.T)
-    val, _ = solve_ranges(ll, lo, ur, up, "square")
+    ll, lo, ur, up, shift, ok = range_bounds(sp, Thresholds(sp), *r.T)
+    val, _ = solve_ranges(ll, lo, ur, up, "square", shift)
     out = []
     for rng, v, good in zip(r, val, ok, strict=True):
         rng = tuple(int(x) for x in rng)

@@ -272,7 +272,7 @@ def test_solve_geojson(capsys, spec):
     assert props["input"] == spec and props["simplified"] is None
     # shapely reads it back: the object, then the regions lying on its boundary
     parts = list(shapely.get_parts(shapely.from_geojson(out)))
-    geom = cli._common.load_input(spec)
+    geom, _ = cli._common.load_input(cli.build_parser().parse_args(["solve", spec]))
     assert parts[0].normalize().equals_exact(geom.normalize(), tolerance=0)
     res = icropt.optimal_icr(geom, 20, certify=False)
     assert len(parts) == (3 if res.found else 1)

@@ -499,11 +499,6 @@ def test_n_vertices_counts_distinct_vertices():
     assert n_vertices(load_geometry(TWO_PARTS_WKT)) == 6
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="icropt.geometry computes ring areas on raw coordinates (cancellation at 1e8): "
-    "the reader accepts the object, grasp_object then calls it 'zero area'",
-)
 def test_solving_far_from_the_origin():
     import icropt
 
