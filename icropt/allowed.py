@@ -108,8 +108,10 @@ def as_boundary_intervals(obj: GraspObject, sets) -> tuple[BoundaryInterval, ...
         L = ring.length
         if a.shape[0] > 1 and a[0, 0] <= 0.0 and a[-1, 1] >= L:
             # one stretch across the origin
-            a = np.vstack([a[1:-1], [[a[-1, 0], L + a[0, 1]]]]) if a.shape[0] > 2 else np.array(
-                [[a[-1, 0], L + a[0, 1]]]
+            a = (
+                np.vstack([a[1:-1], [[a[-1, 0], L + a[0, 1]]]])
+                if a.shape[0] > 2
+                else np.array([[a[-1, 0], L + a[0, 1]]])
             )
         for s, e in a:
             out.append(BoundaryInterval(ring=ring.index, start=float(s), length=float(e - s)))

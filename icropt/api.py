@@ -35,6 +35,7 @@ def optimal_icr(
     rings: Sequence[int] | None = None,
     certify: bool = True,
     finger_radius: float | None = None,
+    max_width: float | None = None,
 ) -> ICR:
     """The optimal independent contact regions of a polygonal object.
 
@@ -64,6 +65,9 @@ def optimal_icr(
         touches the boundary from outside the material (from inside a hole for
         holes), see :mod:`icropt.reach`; what it cannot reach is reported in
         ``ICR.unreachable``. 0 or None: point fingers.
+    max_width : float, optional
+        The gripper's maximum opening: every contact pair of the regions is at
+        most this far apart (:mod:`icropt.width`). None: no limit.
 
     Returns
     -------
@@ -118,6 +122,7 @@ def optimal_icr(
         certify=certify,
         rings=rings,
         finger_radius=finger_radius,
+        max_width=max_width,
     )
     return solve(geometry, options)
 
@@ -133,6 +138,7 @@ def top_icrs(
     rings: Sequence[int] | None = None,
     certify: bool = True,
     finger_radius: float | None = None,
+    max_width: float | None = None,
 ) -> tuple[ICR, ...]:
     """The best ICR and up to ``k - 1`` alternative grasp sites.
 
@@ -146,7 +152,7 @@ def top_icrs(
     geometry : as for :func:`optimal_icr`
     k : int
         Most results wanted, >= 1.
-    half_angle_deg, mu, criterion, mode, rings, certify, finger_radius
+    half_angle_deg, mu, criterion, mode, rings, certify, finger_radius, max_width
         As for :func:`optimal_icr`.
 
     Returns
@@ -184,6 +190,7 @@ def top_icrs(
         certify=certify,
         rings=rings,
         finger_radius=finger_radius,
+        max_width=max_width,
     )
     obj = grasp_object(geometry)
     out: list[ICR] = []

@@ -30,6 +30,7 @@ import numpy as np
 from .errors import ParameterError, TooLargeError
 from .geometry import GraspObject, Ring
 from .tolerances import CONE_OVERLAP_ATOL, CORNER_RTOL
+from .width import corner_margins, piece_min_distance
 
 __all__ = [
     "MODES",
@@ -85,6 +86,11 @@ class CellSet:
         Friction half-angle in radians.
     mode : str
         Grasps kept: "both", "squeeze" or "stretch".
+    max_width : float or None
+        The width limit the pieces are cut to (:mod:`icropt.width`), if any.
+    wcut : (k,) ndarray of bool or None
+        With a width limit: whether the limit may cut each explicit piece (a
+        corner is not strictly within it).
     """
 
     ring1: Ring
@@ -103,6 +109,8 @@ class CellSet:
     tol: float = 0.0
     alpha: float = 0.0
     mode: str = "both"
+    max_width: float | None = None
+    wcut: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def same_ring(self) -> bool:
@@ -160,6 +168,9 @@ class CellSet:
             kind=np.concatenate([self.kind, fk])[order],
             label=np.concatenate([self.label, np.full(fi.shape, FULL, dtype=np.int8)])[order],
             corners=np.vstack([self.corners, corners])[order],
+            wcut=None
+            if self.wcut is None
+            else np.concatenate([self.wcut, np.zeros(fi.shape, dtype=bool)])[order],
             run_i=empty,
             run_j0=empty,
             run_j1=empty,
@@ -360,11 +371,13 @@ def _corner_values(ring1: Ring, ring2: Ring, i, j, lower, upper) -> np.ndarray:
     )
 
 
-def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float):
+def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None):
     """Pieces among one block of candidate pairs (sorted by i).
 
-    Returns the explicit pieces ``(i, j, kind, lower, upper)`` and the strictly
-    full cells ``(i, j, kind)``, both sorted by (i, j).
+    Returns the explicit pieces ``(i, j, kind, lower, upper, margins)`` and the
+    strictly full cells ``(i, j, kind)``, both sorted by (i, j). With a width
+    limit, ``margins`` holds ``W - |p - p'|`` at each explicit piece's corners,
+    and a full cell is one whose corners are also strictly within the limit.
     """
     g1, g2 = half_planes(*tables, i, j)
     l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
@@ -414,12 +427,47 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float):
         first = np.ones(pick.shape, dtype=bool)
         first[1:] = pick[1:] != pick[:-1]
         pick, kind, lower, upper = pick[first], kind[first], lower[first], upper[first]
+    margins = None
+    if width is not None:
+        # a full cell with a corner beyond the width limit becomes explicit
+        fsel = np.flatnonzero(full)
+        wm_full = corner_margins(ring1, ring2, i[fsel], j[fsel], width)
+        out = ~np.all(wm_full > tol, axis=1)
+        moved = fsel[out]
+        full[moved] = False
+        sq = fkind[moved] > 0
+        g1m = np.column_stack([x[moved] for x in g1])
+        g2m = np.column_stack([x[moved] for x in g2])
+        pick = np.concatenate([pick, moved])
+        kind = np.concatenate([kind, fkind[moved]])
+        lower = np.vstack([lower, np.where(sq[:, None], g1m, -g2m)])
+        upper = np.vstack([upper, np.where(sq[:, None], g2m, -g1m)])
+        # an explicit piece stays only if some of it is within the limit
+        margins = corner_margins(ring1, ring2, i[pick], j[pick], width)
+        check = np.flatnonzero(~np.all(margins >= -tol, axis=1))
+        if check.shape[0]:
+            ii, jj = i[pick[check]], j[pick[check]]
+            poly, cnt = local_polygons(
+                ring1.edge_lengths[ii], ring2.edge_lengths[jj], lower[check], upper[check]
+            )
+            near = piece_min_distance(ring1, ring2, ii, jj, poly, cnt) <= width + tol
+            keep = np.ones(pick.shape, dtype=bool)
+            keep[check[~near]] = False
+            pick, kind, lower, upper = pick[keep], kind[keep], lower[keep], upper[keep]
+            margins = margins[keep]
     n2 = ring2.n
     # sort both by (i, j); the candidates run by i already, in angle order of
     # j, which is index order on convex stretches: a stable sort is cheap
     key = i[pick].astype(np.int64) * n2 + j[pick]
     order = np.argsort(key, kind="stable")
-    explicit = (i[pick][order], j[pick][order], kind[order], lower[order], upper[order])
+    explicit = (
+        i[pick][order],
+        j[pick][order],
+        kind[order],
+        lower[order],
+        upper[order],
+        None if margins is None else margins[order],
+    )
     fsel = np.flatnonzero(full)
     fkey = i[fsel].astype(np.int64) * n2 + j[fsel]
     forder = np.argsort(fkey, kind="stable")
@@ -451,6 +499,7 @@ def graspable_cells(
     mode: str = "both",
     *,
     max_explicit: int | None = None,
+    max_width: float | None = None,
 ) -> CellSet:
     """Every non-empty graspable piece G_ij of a ring pair.
 
@@ -466,6 +515,11 @@ def graspable_cells(
         Which grasps count.
     max_explicit : int, optional
         Refuse to hold more explicit pieces than this (they are the memory).
+    max_width : float, optional
+        The gripper's maximum opening: a piece is cut to the contact pairs at
+        most this far apart (:mod:`icropt.width`). Its corner values then also
+        hold the width margin, and a cell is full only if its corners are
+        strictly within the limit too.
 
     Returns
     -------
@@ -513,7 +567,7 @@ def graspable_cells(
             i, j = candidate_pairs(ring1, ring2, alpha, slice(int(e0), int(e1)), windows)
             if i.shape[0] == 0:
                 continue
-            explicit, full = _block(ring1, ring2, tables, i, j, kinds, tol)
+            explicit, full = _block(ring1, ring2, tables, i, j, kinds, tol, max_width)
             ex.append(explicit)
             fu.append(_runs(*full))
             held += explicit[0].shape[0]
@@ -524,17 +578,28 @@ def graspable_cells(
                     "than fit in memory; simplify the outline first, e.g. with shapely's "
                     "simplify(tolerance) or the CLI's --simplify TOL"
                 )
+    margins = None
     if ex:
-        i, j, kind, lower, upper = (np.concatenate(x) for x in zip(*ex, strict=True))
+        i, j, kind, lower, upper = (np.concatenate([e[k] for e in ex]) for k in range(5))
+        if max_width is not None:
+            margins = np.vstack([e[5] for e in ex])
         run_i, run_j0, run_j1, run_kind = (np.concatenate(x) for x in zip(*fu, strict=True))
     else:
         z = np.zeros(0, dtype=np.int64)
         i, j, kind = z, z, np.zeros(0, dtype=np.int8)
         lower = upper = np.zeros((0, 3))
         run_i, run_j0, run_j1, run_kind = z, z, z, np.zeros(0, dtype=np.int8)
+        if max_width is not None:
+            margins = np.zeros((0, 4))
     i, j = i.astype(np.int64), j.astype(np.int64)
     corners = _corner_values(ring1, ring2, i, j, lower, upper)
     label = np.where(np.all(corners >= -tol, axis=1), FULL, PARTIAL).astype(np.int8)
+    wcut = None
+    if margins is not None:
+        # the width margin joins the corner values: a corner is in the piece only
+        # if it is within the limit too
+        corners = np.minimum(corners, margins)
+        wcut = ~np.all(margins > tol, axis=1)
     return CellSet(
         ring1=ring1,
         ring2=ring2,
@@ -552,6 +617,8 @@ def graspable_cells(
         tol=tol,
         alpha=alpha,
         mode=mode,
+        max_width=max_width,
+        wcut=wcut,
     )
 
 

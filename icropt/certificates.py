@@ -31,6 +31,7 @@ def one_line(text) -> str:
     """``text`` on one line."""
     return " ".join(str(text).split())
 
+
 __all__ = ["range_constraints", "solve_range_program", "certify", "exhaustive_convex_optimum"]
 
 SOLVER = "CLARABEL"
@@ -458,6 +459,103 @@ def _solve_windowed(program: str, box, G, h, sides, cell_range) -> tuple[float, 
     return float(np.exp(v)) * W * H, status
 
 
+def _width_rows(sp: ConfigurationSpace, cell_range, local, sides, z):
+    """cvxpy constraints: every binding point of the rectangle within the width limit.
+
+    Written afresh from the rings (not with the optimiser's width module): the
+    four corners and the grid vertices on the sides, each ``|p - p'| <= W``,
+    in the windowed variables ``z`` of :func:`_build_windowed`.
+    """
+    import cvxpy as cp
+
+    a, b, c, d = (int(x) for x in cell_range)
+    s0, t0, s1, t1 = (float(x) for x in local)
+    Wx, Hy = (float(x) for x in sides)
+    r1, r2 = sp.cells.ring1, sp.cells.ring2
+    n1, n2 = r1.n, r2.n
+    limit = float(sp.cells.max_width)
+    unit = max(Wx, Hy)
+
+    def point1(col, off, var):  # a contact of finger 1 on column col at offset off + Wx z[var]
+        e = col % n1
+        base = r1.vertices[e] + off * r1.tangents[e]
+        return base, (r1.tangents[e] * Wx, var) if var is not None else None
+
+    def point2(row, off, var):
+        e = row % n2
+        base = r2.vertices[e] + off * r2.tangents[e]
+        return base, (r2.tangents[e] * Hy, var) if var is not None else None
+
+    def within(p, q):
+        (bp, vp), (bq, vq) = p, q
+        expr = (bp - bq) / unit
+        if vp is not None:
+            expr = expr + vp[0] / unit * z[vp[1]]
+        if vq is not None:
+            expr = expr - vq[0] / unit * z[vq[1]]
+        return cp.norm(expr, 2) <= limit / unit
+
+    cons = []
+    corners1 = {"x0": point1(a, s0, 0), "x1": point1(b, s1, 2)}
+    corners2 = {"y0": point2(c, t0, 1), "y1": point2(d, t1, 3)}
+    for p in corners1.values():
+        for q in corners2.values():
+            cons.append(within(p, q))
+    for j in range(c + 1, d + 1):  # vertices on the left and right sides
+        q = (r2.vertices[j % n2], None)
+        cons += [within(corners1["x0"], q), within(corners1["x1"], q)]
+    for i in range(a + 1, b + 1):  # vertices on the bottom and top sides
+        p = (r1.vertices[i % n1], None)
+        cons += [within(p, corners2["y0"]), within(p, corners2["y1"])]
+    return cons
+
+
+def _solve_windowed_width(program, box, G, h, sides, cell_range, sp, local):
+    """:func:`_solve_windowed` with the width limit's cones (built afresh each time)."""
+    import cvxpy as cp
+
+    z = cp.Variable(4)
+    wdt, hgt = 1 + z[2] - z[0], 1 + z[3] - z[1]
+    cons = [z >= box[0::2], z <= box[1::2]]
+    if G.shape[0]:
+        cons.append(G @ z + h >= 0)
+    cons += _width_rows(sp, cell_range, local, sides, z)
+    W, H = sides
+    m = min(W, H)
+    if program == "lp":
+        t = cp.Variable()
+        prob = cp.Problem(cp.Maximize(t), cons + [W / m * wdt >= t, H / m * hgt >= t])
+    elif program == "geo_mean":
+        prob = cp.Problem(cp.Maximize(cp.geo_mean(cp.hstack([wdt, hgt]))), cons)
+    else:
+        prob = cp.Problem(cp.Maximize(cp.log(wdt) + cp.log(hgt)), cons)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            prob.solve(solver=SOLVER)
+    except cp.error.SolverError as exc:
+        raise SolverError(
+            f"{SOLVER} failed on the {program} certificate of cell range {cell_range}: "
+            f"{one_line(exc)}; retry with certify=False (the exact optimum does not need it) "
+            "and report the input"
+        ) from exc
+    status = str(prob.status)
+    if status in ("infeasible", "infeasible_inaccurate"):
+        return 0.0, status
+    if status != "optimal" or prob.value is None:
+        raise SolverError(
+            f"{SOLVER} returned status {status!r} on the {program} certificate of cell "
+            f"range {cell_range}; retry with certify=False (the exact optimum does not need "
+            "it) and report the input"
+        )
+    v = float(prob.value)
+    if program == "lp":
+        return v * m, status
+    if program == "geo_mean":
+        return v * v * W * H, status
+    return float(np.exp(v)) * W * H, status
+
+
 def certify(
     sp: ConfigurationSpace,
     cell_range: tuple[int, int, int, int],
@@ -495,7 +593,8 @@ def certify(
     -----
     One program of four unknowns (two for the area): its rows come from the
     explicit pieces of the range, O(w h) for a range of w by h cells, and all
-    but at most two become bounds.
+    but at most two become bounds. With a width limit, one second-order cone
+    per corner and per grid vertex on the rectangle's sides is added.
     """
     t0 = time.perf_counter()
     programs = ("lp",) if criterion == "square" else ("geo_mean", "log")
@@ -513,6 +612,10 @@ def certify(
         for prog in programs:
             if np.any(box[0::2] > box[1::2]):
                 values[prog], status[prog] = 0.0, "infeasible range"
+            elif sp.cells.max_width is not None:
+                values[prog], status[prog] = _solve_windowed_width(
+                    prog, box, G, h, sides, cell_range, sp, local
+                )
             else:
                 values[prog], status[prog] = _solve_windowed(prog, box, G, h, sides, cell_range)
     for prog in programs:

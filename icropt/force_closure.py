@@ -57,20 +57,38 @@ def friction_half_angle(half_angle_deg: float | None = None, mu: float | None = 
     if half_angle_deg is not None and mu is not None:
         raise ParameterError("give either half_angle_deg or mu, not both")
     if mu is not None:
-        if isinstance(mu, bool) or not isinstance(mu, (int, float, np.floating, np.integer)):
-            raise ParameterError(f"mu must be a number, got {mu!r}")
-        if not np.isfinite(mu) or mu < 0:
-            raise ParameterError(f"mu must be finite and >= 0, got {mu}")
-        return float(np.arctan(mu))
+        m = real_number("mu", mu)
+        if not np.isfinite(m) or m < 0:
+            raise ParameterError(f"mu must be finite and >= 0, got {short(mu)}")
+        return float(np.arctan(m))
     if half_angle_deg is None:
         half_angle_deg = 20.0
-    if isinstance(half_angle_deg, bool) or not isinstance(
-        half_angle_deg, (int, float, np.floating, np.integer)
+    deg = real_number("half_angle_deg", half_angle_deg)
+    if not np.isfinite(deg) or not (0 <= deg < 90):
+        raise ParameterError(f"half_angle_deg must lie in [0, 90), got {short(half_angle_deg)}")
+    return float(np.deg2rad(deg))
+
+
+def short(value, limit: int = 40) -> str:
+    """A one-line ``repr`` of ``value``, cut to ``limit`` characters."""
+    text = " ".join(repr(value).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def real_number(name: str, value) -> float:
+    """``value`` as a float, or a :class:`ParameterError` naming ``name``.
+
+    Accepts Python and numpy real numbers (not bools); an integer too large
+    for a float gives inf (then refused by the caller's range check).
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+        value, (int, float, np.floating, np.integer)
     ):
-        raise ParameterError(f"half_angle_deg must be a number, got {half_angle_deg!r}")
-    if not np.isfinite(half_angle_deg) or not (0 <= half_angle_deg < 90):
-        raise ParameterError(f"half_angle_deg must lie in [0, 90), got {half_angle_deg}")
-    return float(np.deg2rad(half_angle_deg))
+        raise ParameterError(f"{name} must be a number, got {short(value)}")
+    try:
+        return float(value)
+    except OverflowError:
+        return float("inf") if value > 0 else float("-inf")
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -85,16 +85,28 @@ class Optimum:
 
 
 class _Best:
-    """The best range found so far."""
+    """The best range found so far.
 
-    def __init__(self, value: float = 0.0):
+    With a width limit, a closed-form value is only an upper bound when the
+    limit may bind on the range's border: such ranges wait in ``pending``
+    (:meth:`offer` sorts them out) until :meth:`resolve` solves their
+    programs, best bound first.
+    """
+
+    def __init__(self, value: float = 0.0, sp: ConfigurationSpace | None = None):
         self.value = value
         self.rect = None
         self.range = None
         self.count = 0
+        self.width = None if sp is None else sp.cells.max_width
+        self.touches = None
+        if self.width is not None:
+            from .width_ranges import width_touches
 
-    def offer(self, val: np.ndarray, rect: np.ndarray, ranges: np.ndarray) -> None:
-        self.count += int(val.shape[0])
+            self.touches = width_touches(sp)
+        self.pending: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def _take(self, val: np.ndarray, rect: np.ndarray, ranges: np.ndarray) -> None:
         if val.shape[0] == 0:
             return
         k = int(np.argmax(val))
@@ -102,6 +114,40 @@ class _Best:
             self.value = float(val[k])
             self.rect = np.asarray(rect[k], dtype=float)
             self.range = tuple(int(x) for x in ranges[k])
+
+    def offer(self, val: np.ndarray, rect: np.ndarray, ranges: np.ndarray) -> None:
+        self.count += int(val.shape[0])
+        if val.shape[0] == 0:
+            return
+        if self.touches is None:
+            self._take(val, rect, ranges)
+            return
+        live = val > self.value
+        val, rect, ranges = val[live], rect[live], ranges[live]
+        cut = self.touches(*ranges.T)
+        self._take(val[~cut], rect[~cut], ranges[~cut])
+        if cut.any():
+            self.pending.append((ranges[cut], val[cut]))
+
+    def resolve(self, sp: ConfigurationSpace, thr: Thresholds, criterion: str) -> None:
+        """Solve the waiting ranges' width-limited programs while their bound beats the best."""
+        if not self.pending:
+            return
+        from .width_ranges import solve_width_ranges
+
+        ranges = np.concatenate([p[0] for p in self.pending])
+        bound = np.concatenate([p[1] for p in self.pending])
+        self.pending = []
+        order = np.argsort(-bound, kind="stable")
+        ranges, bound = ranges[order], bound[order]
+        s, step = 0, 16
+        while s < ranges.shape[0] and bound[s] > self.value:
+            chunk = ranges[s : s + step][bound[s : s + step] > self.value]
+            val, rect = solve_width_ranges(sp, thr, chunk, criterion, self.width)
+            self.count += int(chunk.shape[0])
+            self._take(val, rect, chunk)
+            s += step
+            step = min(2 * step, 1024)
 
 
 # ----------------------------------------------------------------------------
@@ -547,7 +593,7 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
     if sp.n_laid == 0:
         return Optimum(0.0, None, None, 0)
     thr = Thresholds(sp)
-    best = _Best()
+    best = _Best(0.0, sp)
     _two_d(sp, thr, best, criterion)
     # ranges one column wide: at most one cell wide and a ring long
     w_max = _max_size(sp.col_arc)
@@ -555,6 +601,7 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
     bound = w_max * other if criterion == "area" else w_max
     if bound > best.value:
         _thin_columns(sp, criterion, best)
+    best.resolve(sp, thr, criterion)
     results = [(best.value, best.rect, best.range, best.count, False)]
     # ranges one row high: the columns of the transposed space. On one ring
     # they are mirror images of ranges one column wide, already searched.
@@ -564,8 +611,9 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
         bound = h_max * other if criterion == "area" else h_max
         if bound > best.value:
             tsp = configuration_space(transposed(sp.cells))
-            tbest = _Best(best.value)
+            tbest = _Best(best.value, tsp)
             _thin_columns(tsp, criterion, tbest)
+            tbest.resolve(tsp, Thresholds(tsp), criterion)
             if tbest.rect is not None:
                 results.append((tbest.value, tbest.rect, tbest.range, tbest.count, True))
     val, r, g, _, flip = max(results, key=lambda t: t[0])
@@ -608,6 +656,7 @@ def transposed(cells: CellSet) -> CellSet:
         kind=cells.kind[eorder],
         label=cells.label[eorder],
         corners=cells.corners[eorder][:, [LL, UL, LR, UR]],
+        wcut=None if cells.wcut is None else cells.wcut[eorder],
         run_i=run_i,
         run_j0=run_j0,
         run_j1=run_j1,

@@ -24,7 +24,7 @@ from . import allowed as allowed_sets
 from .cells import MODES, count_candidate_pairs, graspable_cells
 from .cspace import ConfigurationSpace, configuration_space
 from .errors import ParameterError, TooLargeError
-from .force_closure import friction_half_angle
+from .force_closure import friction_half_angle, real_number, short
 from .geometry import GraspObject, grasp_object
 from .optimize import CRITERIA, Optimum, optimise
 from .results import ICR, BoundaryInterval, ContactRegion
@@ -64,6 +64,7 @@ class Options:
     certify: bool = True
     rings: tuple[int, int] | None = None
     finger_radius: float | None = None
+    max_width: float | None = None
 
     @property
     def half_angle_deg(self) -> float:
@@ -84,14 +85,9 @@ def _check_choice(name: str, value, choices) -> None:
 def _check_length(name: str, value) -> float | None:
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ParameterError(f"{name} must be a number or None; got {value!r}")
-    try:
-        v = float(value)
-    except OverflowError:
-        raise ParameterError(f"{name} is too large for a float; got {value!r}") from None
+    v = real_number(name, value)
     if not np.isfinite(v) or v < 0:
-        raise ParameterError(f"{name} must be finite and >= 0; got {value!r}")
+        raise ParameterError(f"{name} must be a finite length >= 0 or None; got {short(value)}")
     return v
 
 
@@ -104,6 +100,7 @@ def check_options(
     certify: bool = True,
     rings=None,
     finger_radius=None,
+    max_width=None,
 ) -> Options:
     """Check every option of a solve at once.
 
@@ -128,6 +125,9 @@ def check_options(
                 raise ParameterError(f"rings must hold ring numbers >= 0; got {rings!r}")
         pair = (int(r1), int(r2))
     radius = _check_length("finger_radius", finger_radius)
+    width = _check_length("max_width", max_width)
+    if width == 0.0:
+        raise ParameterError("max_width must be > 0 (None: no limit); got 0")
     return Options(
         alpha=alpha,
         criterion=criterion,
@@ -135,6 +135,7 @@ def check_options(
         certify=bool(certify),
         rings=pair,
         finger_radius=radius if radius else None,
+        max_width=width,
     )
 
 
@@ -266,7 +267,12 @@ def search(prep: Prepared, options: Options) -> Found:
             break
         t0 = time.perf_counter()
         cells = graspable_cells(
-            obj, pair, options.alpha, options.mode, max_explicit=MAX_EXPLICIT_PIECES - n_explicit
+            obj,
+            pair,
+            options.alpha,
+            options.mode,
+            max_explicit=MAX_EXPLICIT_PIECES - n_explicit,
+            max_width=options.max_width,
         )
         sp = configuration_space(cells)
         t1 = time.perf_counter()
@@ -323,6 +329,12 @@ def _region(obj: GraspObject, ring_index: int, col: int, s0: float, col_end: int
     )
 
 
+def _widest(reg1: ContactRegion, reg2: ContactRegion) -> float:
+    """Largest distance between a contact of one region and one of the other."""
+    d = reg1.points[:, None, :] - reg2.points[None, :, :]
+    return float(np.hypot(d[..., 0], d[..., 1]).max())
+
+
 def _rings_info(obj: GraspObject) -> tuple[dict, ...]:
     return tuple(
         {"ring": r.index, "polygon": r.polygon, "kind": r.kind, "length": r.length}
@@ -347,6 +359,7 @@ def build_result(prep: Prepared, options: Options, found: Found, t_start: float)
         rings=_rings_info(prep.obj),
         stats=found.stats,
         finger_radius=options.finger_radius,
+        max_width=options.max_width,
         unreachable=prep.unreachable,
         excluded=prep.excluded,
     )
@@ -362,8 +375,19 @@ def build_result(prep: Prepared, options: Options, found: Found, t_start: float)
     span_y = float(sp.row_span(np.array([c]), np.array([d]))[0])
     obj = prep.solver_obj
     L1, L2 = obj.rings[r1].length, obj.rings[r2].length
-    reg1 = _region(obj, r1, a, s0, b, s1, span_x, _inset(span_x + s1 - s0, 2 * L1))
-    reg2 = _region(obj, r2, c, t0, d, t1, span_y, _inset(span_y + t1 - t0, 2 * L2))
+    pad1 = _inset(span_x + s1 - s0, 2 * L1)
+    pad2 = _inset(span_y + t1 - t0, 2 * L2)
+    reg1 = _region(obj, r1, a, s0, b, s1, span_x, pad1)
+    reg2 = _region(obj, r2, c, t0, d, t1, span_y, pad2)
+    if options.max_width is not None:
+        # every contact pair within the limit, checked on the regions returned (the
+        # largest distance is between two of their path points); where the
+        # program's rounding leaves a pair beyond it, shrink a little more
+        grow = 1.0
+        while _widest(reg1, reg2) > options.max_width and grow < 1e6:
+            grow *= 4.0
+            reg1 = _region(obj, r1, a, s0, b, s1, span_x, pad1 * grow)
+            reg2 = _region(obj, r2, c, t0, d, t1, span_y, pad2 * grow)
     if r1 == r2 and reg2.start < reg1.start:
         # the fingers are interchangeable on one ring: report them in arc order
         reg1, reg2 = reg2, reg1

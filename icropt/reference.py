@@ -103,3 +103,109 @@ def exhaustive_optimum(
         if val[k] > best:
             best, arg = float(val[k]), tuple(int(x) for x in r[s + k])
     return best, arg, int(r.shape[0])
+
+
+def exhaustive_width_optimum(
+    obj, rings: tuple[int, int], alpha: float, criterion: str, max_width: float,
+    mode: str = "both", max_ranges: int = 5000,
+) -> float:  # fmt: skip
+    """Ground truth with a width limit: a convex program on every range of cells.
+
+    Independent of the optimiser and of :mod:`icropt.width`: the pieces are
+    taken *without* the width limit (:meth:`icropt.cells.CellSet.expanded`),
+    and for every range of non-empty cells a cvxpy program in the rectangle's
+    four coordinates (arc lengths) asks that the part of the rectangle in each
+    cell satisfy the cell's two lines, and that every corner of every such part
+    be within ``max_width`` of the other finger's contact (the largest
+    distance over a part is at one of its corners). Meant for small objects.
+
+    Parameters
+    ----------
+    obj : GraspObject
+    rings : (int, int)
+    alpha : float
+        Friction half-angle in radians.
+    criterion : {"area", "square"}
+    max_width : float
+    mode : str
+    max_ranges : int
+        Refuse inputs with more ranges than this.
+
+    Returns
+    -------
+    float
+        The best value (0 when none).
+    """
+    import warnings
+
+    import cvxpy as cp
+
+    from .cells import graspable_cells
+    from .cspace import configuration_space
+    from .errors import ParameterError
+
+    cells = graspable_cells(obj, rings, alpha, mode).expanded()
+    sp = configuration_space(cells)
+    cand = feasible_ranges(sp)
+    if cand.shape[0] > max_ranges:
+        raise ParameterError(f"{cand.shape[0]} ranges exceed max_ranges={max_ranges}")
+    r1, r2 = cells.ring1, cells.ring2
+    X, Y = sp.col_arc, sp.row_arc
+    unit = obj.scale
+
+    def contact(ring, arc, k, u):
+        """Point at arc ``u`` (cvxpy expression or float) on extended edge ``k``."""
+        e = k % ring.n
+        return ring.vertices[e] / unit + ring.tangents[e] * ((u - arc[k]) / unit)
+
+    def add(cons, c) -> bool:
+        """Add a constraint; one without unknowns is checked now (False: it fails)."""
+        if isinstance(c, (bool, np.bool_)):
+            return bool(c)
+        cons.append(c)
+        return True
+
+    best = 0.0
+    for a, b, c, d in cand:
+        z = cp.Variable(4)  # x0, y0, x1, y1 in arc length / unit
+        x0, y0, x1, y1 = z[0] * unit, z[1] * unit, z[2] * unit, z[3] * unit
+        cons = [
+            z[0] >= X[a] / unit, z[0] <= X[a + 1] / unit,
+            z[1] >= Y[c] / unit, z[1] <= Y[c + 1] / unit,
+            z[2] >= X[b] / unit, z[2] <= X[b + 1] / unit,
+            z[3] >= Y[d] / unit, z[3] <= Y[d + 1] / unit,
+            z[2] >= z[0], z[3] >= z[1],
+        ]  # fmt: skip
+        ok = True
+        for i in range(a, b + 1):
+            for j in range(c, d + 1):
+                k = int(sp.lookup(np.array([i]), np.array([j]))[0])
+                lo, up = sp.lower_of(np.array([k]))[0], sp.upper_of(np.array([k]))[0]
+                xs = [x0 if i == a else X[i], x1 if i == b else X[i + 1]]
+                ys = [y0 if j == c else Y[j], y1 if j == d else Y[j + 1]]
+                tol = cells.tol
+                ok &= add(cons, lo[0] * (xs[0] - X[i]) + lo[1] * (ys[0] - Y[j]) + lo[2] >= -tol)
+                ok &= add(cons, up[0] * (xs[1] - X[i]) + up[1] * (ys[1] - Y[j]) + up[2] >= -tol)
+                for xx in xs:
+                    for yy in ys:
+                        p = contact(r1, X, i, xx)
+                        q = contact(r2, Y, j, yy)
+                        if isinstance(p, np.ndarray) and isinstance(q, np.ndarray):
+                            ok &= bool(np.hypot(*(p - q)) <= (max_width + tol) / unit)
+                        else:
+                            cons.append(cp.norm(p - q, 2) <= max_width / unit)
+        if not ok:
+            continue
+        w, h = z[2] - z[0], z[3] - z[1]
+        if criterion == "area":
+            prob = cp.Problem(cp.Maximize(cp.geo_mean(cp.hstack([w, h]))), cons)
+        else:
+            t = cp.Variable()
+            prob = cp.Problem(cp.Maximize(t), cons + [w >= t, h >= t])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            prob.solve(solver="CLARABEL", tol_gap_abs=1e-11, tol_gap_rel=1e-11, tol_feas=1e-11)
+        if prob.status in ("optimal", "optimal_inaccurate") and prob.value is not None:
+            v = float(prob.value)
+            best = max(best, v * v * unit * unit if criterion == "area" else v * unit)
+    return best

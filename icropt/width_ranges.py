@@ -1,0 +1,233 @@
+"""The best rectangle of a cell range within the width limit: a second-order cone program.
+
+See :mod:`icropt.width` for why the width limit keeps every piece convex and
+which points of a rectangle bind it. For a fixed cell range the rectangle's
+four corners are the unknowns; the grid vertices on its sides give intervals
+for one coordinate each, its four corners one second-order cone each (two of
+them couple the lower-left and the upper-right corner), and the criterion one
+more (area) or two linear rows (square). Clarabel solves it directly, without
+a modelling layer, in well under a millisecond.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import sparse
+
+from .cspace import ConfigurationSpace
+from .errors import SolverError
+from .ranges import Thresholds, range_bounds, solve_ranges
+from .width import segment_interval
+
+__all__ = ["width_touches", "solve_width_ranges", "WIDTH_RTOL"]
+
+#: Relative margin inside the width limit in the programs: none, the returned
+#: regions are checked and shrunk by the pipeline where rounding leaves them
+#: beyond the limit (:func:`icropt.pipeline.build_result`); the value moves by
+#: about a hundred times this margin where the limit binds.
+WIDTH_RTOL = 0.0
+
+
+class width_touches:  # noqa: N801 - a callable index, named for what it answers
+    """Whether any cell on the border of a range may be cut by the width limit.
+
+    Only explicit pieces can be cut (full cells are within W with a margin);
+    the index answers, for batches of ranges, whether a cut piece lies in the
+    first or last column or row.
+    """
+
+    def __init__(self, sp: ConfigurationSpace):
+        from .rangemax import RangeMax
+
+        cut = sp.cells.wcut[sp.src] if sp.cells.wcut is not None else np.zeros(len(sp), bool)
+        k = np.flatnonzero(cut)
+        c, r = sp.col[k], sp.row[k]
+        self.nrows, self.ncols = sp.nrows, sp.ncols
+        self.bycol = RangeMax(c * sp.nrows + r, np.ones(k.shape))
+        self.byrow = RangeMax(r * sp.ncols + c, np.ones(k.shape))
+
+    def __call__(self, a, b, c, d) -> np.ndarray:
+        hit = np.zeros(np.shape(a), dtype=bool)
+        for col in (a, b):
+            base = col * self.nrows
+            hit |= self.bycol.query(base + c, base + d + 1) > 0
+        for row in (c, d):
+            base = row * self.ncols
+            hit |= self.byrow.query(base + a, base + b + 1) > 0
+        return hit
+
+
+def _clarabel_settings():
+    import clarabel
+
+    st = clarabel.DefaultSettings()
+    st.verbose = False
+    st.tol_gap_abs = 1e-11
+    st.tol_gap_rel = 1e-11
+    st.tol_feas = 1e-11
+    st.max_iter = 200
+    return st
+
+
+def solve_width_ranges(
+    sp: ConfigurationSpace,
+    thr: Thresholds,
+    ranges: np.ndarray,
+    criterion: str,
+    width: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Exact best rectangle of each cell range within the width limit.
+
+    Parameters
+    ----------
+    sp : ConfigurationSpace
+    thr : Thresholds
+    ranges : (m, 4) ndarray of int
+        ``(a, b, c, d)`` rows.
+    criterion : {"area", "square"}
+    width : float
+        The maximum opening W.
+
+    Returns
+    -------
+    value : (m,) ndarray
+        ``-inf`` where the range holds no rectangle within W.
+    rect : (m, 4) ndarray
+        Corners in their cells' local coordinates (as :func:`icropt.ranges.evaluate_ranges`).
+
+    Raises
+    ------
+    icropt.errors.SolverError
+        When Clarabel fails on a range.
+
+    Notes
+    -----
+    One second-order cone program of five unknowns per range: the four corner
+    coordinates (offsets from the range's rectangle without the width limit,
+    in units of its larger side, so that everything is of order one) and the
+    objective's epigraph variable. Its rows: the corners' boxes and lines, the
+    intervals the grid vertices on the rectangle's sides allow, four cones
+    for the four corners' distances and one for the geometric mean (area).
+    """
+    import clarabel
+
+    a, b, c, d = (ranges[:, k].astype(np.int64) for k in range(4))
+    ll, lo, ur, up, shift, ok = range_bounds(sp, thr, a, b, c, d)
+    relaxed, rect0 = solve_ranges(ll, lo, ur, up, criterion, shift)
+    m = ranges.shape[0]
+    values = np.full(m, -np.inf)
+    rects = np.zeros((m, 4))
+    r1, r2 = sp.cells.ring1, sp.cells.ring2
+    n1, n2 = r1.n, r2.n
+    W = width * (1.0 - WIDTH_RTOL)
+    settings = _clarabel_settings()
+    for k in range(m):
+        if not ok[k] or not np.isfinite(relaxed[k]):
+            continue
+        box = np.array([ll[k, [0, 2]], ll[k, [1, 3]], ur[k, [0, 2]], ur[k, [1, 3]]])  # per var
+        # grid vertices on the rectangle's sides: one interval per variable each
+        e = [a[k] % n1, c[k] % n2, b[k] % n1, d[k] % n2]
+        rows_c = np.arange(c[k] + 1, d[k] + 1) % n2  # vertices on the left and right sides
+        cols_c = np.arange(a[k] + 1, b[k] + 1) % n1  # on the bottom and top sides
+        for var, (ring, edge, others, other_ring) in enumerate(
+            (
+                (r1, e[0], rows_c, r2),
+                (r2, e[1], cols_c, r1),
+                (r1, e[2], rows_c, r2),
+                (r2, e[3], cols_c, r1),
+            )
+        ):
+            if others.shape[0] == 0:
+                continue
+            lo_, hi_ = segment_interval(
+                ring.vertices[edge], ring.tangents[edge], other_ring.vertices[others], W
+            )
+            box[var, 0] = max(box[var, 0], float(lo_.max()))
+            box[var, 1] = min(box[var, 1], float(hi_.min()))
+        if np.any(box[:, 0] > box[:, 1]):
+            continue
+        # normalised unknowns: corner = reference + scale * z, reference the
+        # range's best rectangle without the limit, clipped into the boxes
+        ref = np.clip(rect0[k], box[:, 0], box[:, 1])
+        sx = max(float(shift[k, 0] + rect0[k, 2] - rect0[k, 0]), 1e-300)
+        sy = max(float(shift[k, 1] + rect0[k, 3] - rect0[k, 1]), 1e-300)
+        scale = max(sx, sy)
+        A_rows, b_rows, cones = [], [], []
+        # boxes: z_v >= (lo - ref)/scale and z_v <= (hi - ref)/scale
+        for v in range(4):
+            row = np.zeros(5)
+            row[v] = -1.0
+            A_rows.append(row)
+            b_rows.append(-(box[v, 0] - ref[v]) / scale)
+            row = np.zeros(5)
+            row[v] = 1.0
+            A_rows.append(row)
+            b_rows.append((box[v, 1] - ref[v]) / scale)
+        # corner lines: A x + B y + C >= 0 for (x0, y0) and (x1, y1)
+        for (iv, jv), h in (((0, 1), lo[k]), ((2, 3), up[k])):
+            row = np.zeros(5)
+            row[iv], row[jv] = -h[0] * scale, -h[1] * scale
+            rhs = h[0] * ref[iv] + h[1] * ref[jv] + h[2]
+            norm = max(abs(row[iv]), abs(row[jv]), 1e-300)
+            A_rows.append(row / norm)
+            b_rows.append(rhs / norm)
+        if criterion == "square":
+            # tau <= width and tau <= height, in units of scale
+            row = np.zeros(5)
+            row[[0, 2, 4]] = [1.0, -1.0, 1.0]
+            A_rows.append(row)
+            b_rows.append((shift[k, 0] + ref[2] - ref[0]) / scale)
+            row = np.zeros(5)
+            row[[1, 3, 4]] = [1.0, -1.0, 1.0]
+            A_rows.append(row)
+            b_rows.append((shift[k, 1] + ref[3] - ref[1]) / scale)
+        cones.append(clarabel.NonnegativeConeT(len(A_rows)))
+        # the four corners' distances: |D + x t - y t'| <= W
+        for xv, yv in ((0, 1), (2, 3), (0, 3), (2, 1)):
+            ex, ey = e[xv], e[yv]
+            D = r1.vertices[ex] - r2.vertices[ey]
+            t1, t2 = r1.tangents[ex], r2.tangents[ey]
+            base = (D + ref[xv] * t1 - ref[yv] * t2) / scale
+            # s = (W/scale, base + z_x t1 - z_y t2)
+            A_rows.append(np.zeros(5))
+            b_rows.append(W / scale)
+            for dim in (0, 1):
+                row = np.zeros(5)
+                row[xv], row[yv] = -t1[dim], t2[dim]
+                A_rows.append(row)
+                b_rows.append(base[dim])
+            cones.append(clarabel.SecondOrderConeT(3))
+        if criterion == "area":
+            # tau^2 <= w h, w = w0 + z2 - z0, h = h0 + z3 - z1: (w + h, w - h, 2 tau) in SOC
+            w0 = (shift[k, 0] + ref[2] - ref[0]) / scale
+            h0 = (shift[k, 1] + ref[3] - ref[1]) / scale
+            for coef, const in (
+                (np.array([1.0, 1.0, -1.0, -1.0, 0.0]), w0 + h0),
+                (np.array([1.0, -1.0, -1.0, 1.0, 0.0]), w0 - h0),
+                (np.array([0.0, 0.0, 0.0, 0.0, -2.0]), 0.0),
+            ):
+                A_rows.append(coef)
+                b_rows.append(const)
+            cones.append(clarabel.SecondOrderConeT(3))
+        A = sparse.csc_matrix(np.vstack(A_rows))
+        q = np.array([0.0, 0.0, 0.0, 0.0, -1.0])
+        P = sparse.csc_matrix((5, 5))
+        solver = clarabel.DefaultSolver(P, q, A, np.asarray(b_rows), cones, settings)
+        sol = solver.solve()
+        status = str(sol.status)
+        if "Infeasible" in status:
+            continue
+        if status not in ("Solved", "AlmostSolved"):
+            raise SolverError(
+                f"Clarabel returned status {status!r} on the width-limited range {tuple(ranges[k])}"
+                "; report the input (a larger max_width, or none, avoids the program)"
+            )
+        z = np.asarray(sol.x)
+        x = ref + scale * z[:4]
+        wdt = shift[k, 0] + x[2] - x[0]
+        hgt = shift[k, 1] + x[3] - x[1]
+        if wdt <= 0 or hgt <= 0:
+            continue
+        values[k] = wdt * hgt if criterion == "area" else min(wdt, hgt)
+        rects[k] = x
+    return values, rects
