@@ -19,6 +19,7 @@ nav:
   - Concepts: concepts.md
   - Algorithms: algorithms.md
   - Certificates & tolerances: certificates.md
+  - How it is tested: testing.md
   - CLI reference: cli.md
   - API reference: api.md
   - Benchmarks: benchmarks.md

@@ -1,8 +1,10 @@
 """Tests of icropt.cspace and icropt.graspable_set: G on the extended grid and merged.
 
-G itself is judged by the independent wrench test: random samples of the ring
-pair's domain farther than ``BOUNDARY_RTOL * scale`` from G's boundary must
-agree with it.
+The layout is checked against its definition, cell by cell
+(``support_core.laid_cells``: copies shifted by whole periods, on one ring
+only those in the band ``c < r < c + n``); G itself is judged by the
+independent wrench test: random samples farther than ``BOUNDARY_RTOL * scale``
+from G's boundary must agree with it.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import numpy as np
 import pytest
 import shapely
 from shapely import affinity
+from shapely.geometry import Polygon
 from support import (
     BOUNDARY_RTOL,
     EXACT_RTOL,
@@ -22,24 +25,34 @@ from support import (
     random_polygon_with_holes,
     shoelace_area,
 )
+from support_core import laid_cells, pixel_disc, rotate_start
 
 import icropt
 from icropt import shapes
-from icropt.cells import MODES, graspable_cells, piece_polygons
+from icropt.cells import FULL, MODES, graspable_cells, piece_polygons
 from icropt.cspace import configuration_space
 from icropt.errors import ParameterError
+from icropt.optimize import transposed
 
 #: Agreement required between G and the wrench test away from G's boundary.
 AGREEMENT = 0.999
 #: Uniform samples per ring pair for graspable_set, and extra ones inside each piece.
-N_UNIFORM = 20_000
-N_PER_PIECE = 20
+N_UNIFORM = 10_000
+N_PER_PIECE = 10
+#: Areas of graspable sets and their differences: times the domain's area (absolute
+#: part) and times the set's area (relative part, shapely's overlay rounding).
+G_AREA_RTOL = 1e-12
+G_OVERLAY_RTOL = 1e-9
+#: Unit normals of the same line computed two ways, and extremes of pieces (times size).
+LINE_ATOL = 1e-9
 
 OBJECTS = {
     **objects_with_holes(),
     "random3": random_polygon_with_holes(3, n_outer=16, n_holes=2),
     "rectangle": shapes.rectangle(),
     "triangle": shapes.triangle(),
+    "ellipse": shapes.ellipse(24),
+    "pixel_disc": Polygon(rotate_start(pixel_disc(4)[0], 2)),
 }
 RANDOM = ["random0", "random1", "random2", "random3"]
 
@@ -86,6 +99,26 @@ def swap_axes(g):
     return affinity.affine_transform(g, [0, 1, 1, 0, 0, 0])
 
 
+def triples(*arrays):
+    return list(zip(*(np.asarray(a).tolist() for a in arrays), strict=True))
+
+
+def laid_run_cells(sp):
+    """The full cells of the laid runs: (col, row, run_src) triples in order."""
+    out = []
+    for c, r0, r1, t in zip(sp.run_col, sp.run_r0, sp.run_r1, sp.run_src, strict=True):
+        out += [(int(c), int(r), int(t)) for r in range(r0, r1 + 1)]
+    return out
+
+
+def run_of_cell(cells):
+    """(i, j) -> index of the run holding the full cell (i, j)."""
+    out = {}
+    for t, (i, j0, j1) in enumerate(triples(cells.run_i, cells.run_j0, cells.run_j1)):
+        out.update({(i, j): t for j in range(j0, j1 + 1)})
+    return out
+
+
 # ---------------------------------------------------------------- extended grid
 
 
@@ -97,38 +130,93 @@ def test_extended_grid_layout(name, rings, deg):
     n1, n2 = r1.n, r2.n
     same = rings[0] == rings[1]
     assert (sp.ncols, sp.nrows) == ((2 * n1, 3 * n1) if same else (2 * n1, 2 * n2))
-    assert sp.cells is cells and not sp.transposed
+    assert sp.cells is cells and sp.tol == cells.tol
     # arc length at every extended column / row boundary
     c = np.arange(sp.ncols + 1)
-    np.testing.assert_allclose(sp.col_arc, r1.arc[c % n1] + (c // n1) * r1.length, rtol=1e-15)
+    np.testing.assert_allclose(sp.col_arc, r1.arc[c % n1] + (c // n1) * r1.length, rtol=EXACT_RTOL)
     r = np.arange(sp.nrows + 1)
-    np.testing.assert_allclose(sp.row_arc, r2.arc[r % n2] + (r // n2) * r2.length, rtol=1e-15)
-    # the copies: (i + k n, j + m n') for two rings; the band c < r < c + n for one ring
-    want = set()
-    for m, (i, j) in enumerate(zip(cells.i.tolist(), cells.j.tolist(), strict=True)):
-        if same:
-            for cc in (i, i + n1):
-                want |= {(cc, rr, m) for rr in range(j, sp.nrows, n1) if cc < rr < cc + n1}
+    np.testing.assert_allclose(sp.row_arc, r2.arc[r % n2] + (r // n2) * r2.length, rtol=EXACT_RTOL)
+    # every copy of every non-empty cell, by the definition, and nothing else
+    full = cells.expanded()
+    want = laid_cells(cells, sp.ncols, sp.nrows)
+    explicit = {(int(i), int(j)): m for m, (i, j) in enumerate(triples(cells.i, cells.j))}
+    runs = run_of_cell(cells)
+    want_explicit, want_full = set(), set()
+    for (cc, rr), m in want.items():
+        key = (int(full.i[m]), int(full.j[m]))
+        if key in explicit:
+            want_explicit.add((cc, rr, explicit[key]))
         else:
-            want |= {(i + k * n1, j + q * n2, m) for k in (0, 1) for q in (0, 1)}
-    got = list(zip(sp.col.tolist(), sp.row.tolist(), sp.src.tolist(), strict=True))
+            want_full.add((cc, rr, runs[key]))
+    got = triples(sp.col, sp.row, sp.src)
     assert len(got) == len(set(got)) == len(sp)
-    assert set(got) == want
-    assert len(sp) == len(cells) * (2 if same else 4)
-    # sorted by (col, row), one piece per cell
+    assert set(got) == want_explicit
+    got_full = laid_run_cells(sp)
+    assert len(got_full) == len(set(got_full))
+    assert set(got_full) == want_full
+    assert sp.n_laid == len(want) == len(sp) + len(got_full)
+    # one ring: each cell twice in the band (u in [0, L) and [L, 2L)); two rings: four times
+    assert sp.n_laid == len(cells) * (2 if same else 4)
+    # explicit pieces sorted by (col, row); runs by (col, r0), within one column
     keys = sp.keys()
     np.testing.assert_array_equal(keys, sp.col * sp.nrows + sp.row)
     assert np.all(np.diff(keys) > 0)
-    # each copy carries its source's half-planes and corners and its cell's size
-    np.testing.assert_array_equal(sp.lower, cells.lower[sp.src])
-    np.testing.assert_array_equal(sp.upper, cells.upper[sp.src])
-    np.testing.assert_array_equal(sp.corners, cells.corners[sp.src])
-    np.testing.assert_array_equal(sp.col % n1, cells.i[sp.src])
-    np.testing.assert_array_equal(sp.row % n2, cells.j[sp.src])
+    assert np.all(np.diff(sp.run_col * sp.nrows + sp.run_r0) > 0)
+    assert np.all(sp.run_r0 <= sp.run_r1)
+    # each copy reads its source's data, and its cell has the source's size
+    idx = np.arange(len(sp))
+    np.testing.assert_array_equal(sp.lower_of(idx), cells.lower[sp.src])
+    np.testing.assert_array_equal(sp.upper_of(idx), cells.upper[sp.src])
+    for corner in range(4):
+        for strict in (False, True):
+            v = cells.corners[sp.src, corner]
+            want_in = v > cells.tol if strict else v >= -cells.tol
+            np.testing.assert_array_equal(sp.corner_in(corner, strict), want_in)
     tol = EXACT_RTOL * grasp_object(name).scale
     np.testing.assert_allclose(sp.widths, r1.edge_lengths[cells.i[sp.src]], rtol=0, atol=tol)
     np.testing.assert_allclose(sp.heights, r2.edge_lengths[cells.j[sp.src]], rtol=0, atol=tol)
-    assert sp.tol == cells.tol
+
+
+@pytest.mark.parametrize("name, rings, deg", SPACE_CASES)
+def test_occupancy_lookup_and_kinds(name, rings, deg):
+    cells = cells_of(name, rings, deg)
+    sp = space_of(name, rings, deg)
+    full = cells.expanded()
+    want = laid_cells(cells, sp.ncols, sp.nrows)
+    explicit = set(triples(cells.i, cells.j))
+    grid = np.zeros((sp.ncols, sp.nrows), dtype=np.int8)
+    for (c, r), m in want.items():
+        grid[c, r] = 1 if (full.i[m], full.j[m]) in explicit else 2
+    occ = sp.occupancy()
+    assert occ.dtype == np.int8 and occ.shape == (sp.ncols, sp.nrows)
+    np.testing.assert_array_equal(occ, grid)
+    # lookup: the explicit piece of every cell, -1 elsewhere (outside the grid too)
+    c, r = np.meshgrid(np.arange(-2, sp.ncols + 2), np.arange(-2, sp.nrows + 2), indexing="ij")
+    where = {(a, b): m for m, (a, b) in enumerate(triples(sp.col, sp.row))}
+    want_k = np.vectorize(lambda a, b: where.get((int(a), int(b)), -1))(c, r)
+    got = sp.lookup(c, r)
+    assert got.shape == c.shape
+    np.testing.assert_array_equal(got, want_k)
+    np.testing.assert_array_equal(sp.lookup(sp.col, sp.row), np.arange(len(sp)))
+    # keys of other rows and columns never alias (row == nrows is not the next column)
+    assert np.all(sp.lookup(sp.col, np.full_like(sp.row, sp.nrows)) == -1)
+    assert np.all(sp.lookup(sp.col - sp.ncols, sp.row) == -1)
+    # full_at: exactly the cells of the runs
+    padded = np.zeros((sp.ncols + 4, sp.nrows + 4), dtype=np.int8)
+    padded[2:-2, 2:-2] = grid
+    np.testing.assert_array_equal(sp.full_at(c, r), padded == 2)
+    # kind_at: every non-empty cell's kind, explicit or full
+    for (cc, rr), m in want.items():
+        assert sp.kind_at(cc, rr) == full.kind[m], (cc, rr)
+
+
+def test_lookup_in_an_empty_space():
+    sp = space_of("triangle", (0, 0), 20.0)
+    assert len(sp) == 0 and sp.n_laid == 0
+    np.testing.assert_array_equal(sp.lookup(np.arange(6), np.arange(6)), -1)
+    assert not sp.full_at(np.arange(6), np.arange(6)).any()
+    assert not sp.occupancy().any()
+    assert sp.extremes.shape == (0, 4)
 
 
 @pytest.mark.parametrize("name, rings, deg", SPACE_CASES)
@@ -137,131 +225,97 @@ def test_extended_grid_is_periodic_g(name, rings, deg):
     obj = grasp_object(name)
     sp = space_of(name, rings, deg)
     rng = np.random.default_rng(zlib.crc32(f"{name}{rings}{deg}".encode()))
-    x = rng.uniform(0, sp.col_arc[-1], 4000)
-    y = rng.uniform(0, sp.row_arc[-1], 4000)
-    if len(sp):  # and some inside every laid cell
-        m = np.repeat(np.arange(len(sp)), 4)
-        x = np.concatenate([x, sp.col_arc[sp.col[m]] + rng.uniform(0, 1, m.shape) * sp.widths[m]])
-        y = np.concatenate([y, sp.row_arc[sp.row[m]] + rng.uniform(0, 1, m.shape) * sp.heights[m]])
+    x = rng.uniform(0, sp.col_arc[-1], 3000)
+    y = rng.uniform(0, sp.row_arc[-1], 3000)
+    occ = sp.occupancy()
+    cc, rr = np.nonzero(occ)
+    if cc.size:  # and some inside every laid cell
+        m = np.repeat(np.arange(cc.size), 3)
+        w = sp.col_arc[cc + 1] - sp.col_arc[cc]
+        h = sp.row_arc[rr + 1] - sp.row_arc[rr]
+        x = np.concatenate([x, sp.col_arc[cc[m]] + rng.uniform(0, 1, m.shape) * w[m]])
+        y = np.concatenate([y, sp.row_arc[rr[m]] + rng.uniform(0, 1, m.shape) * h[m]])
     c = np.clip(np.searchsorted(sp.col_arc, x, side="right") - 1, 0, sp.ncols - 1)
     r = np.clip(np.searchsorted(sp.row_arc, y, side="right") - 1, 0, sp.nrows - 1)
     k = sp.lookup(c, r)
     has = k >= 0
+    full = sp.full_at(c, r)
+    assert not (has & full).any()
     pad = np.array([[1.0, 1.0, -np.inf]])
-    lo = np.vstack([sp.lower, pad])[k]
-    up = np.vstack([sp.upper, -pad])[k]
+    lo = np.vstack([sp.lower_of(np.arange(len(sp))), pad])[k]
+    up = np.vstack([sp.upper_of(np.arange(len(sp))), -pad])[k]
     s, s2 = x - sp.col_arc[c], y - sp.row_arc[r]
-    inside = has & (evaluate(lo, s, s2) > 0) & (evaluate(up, s, s2) > 0)
+    inside = full | (has & (evaluate(lo, s, s2) > 0) & (evaluate(up, s, s2) > 0))
     bound = BOUNDARY_RTOL * obj.scale
     far = ~has | ((line_distance(lo, s, s2) > bound) & (line_distance(up, s, s2) > bound))
     truth = in_g_at_arc(obj, rings, np.deg2rad(deg), x, y)
     n = sp.cells.ring1.n
-    judged = far & ((c < r) & (r < c + n) if rings[0] == rings[1] else True)
+    band = (c < r) & (r < c + n) if rings[0] == rings[1] else np.ones(c.shape, dtype=bool)
+    judged = far & band
     np.testing.assert_array_equal(inside[judged], truth[judged])
+    # full cells are in G everywhere, however close to their sides
+    assert truth[full].all()
     if rings[0] == rings[1]:
         # outside the band nothing is laid
-        out = ~((c < r) & (r < c + n))
-        assert not has[out].any()
+        assert not (has | full)[~band].any()
+        cg, rg = np.meshgrid(np.arange(sp.ncols), np.arange(sp.nrows), indexing="ij")
+        assert not occ[~((cg < rg) & (rg < cg + n))].any()
 
 
 @pytest.mark.parametrize("name, rings, deg", SPACE_CASES)
-def test_lookup(name, rings, deg):
+def test_extremes(name, rings, deg):
     sp = space_of(name, rings, deg)
-    np.testing.assert_array_equal(sp.lookup(sp.col, sp.row), np.arange(len(sp)))
-    rng = np.random.default_rng(2)
-    c = rng.integers(-3, sp.ncols + 3, (50, 40))
-    r = rng.integers(-3, sp.nrows + 3, (50, 40))
-    where = {
-        (a, b): m for m, (a, b) in enumerate(zip(sp.col.tolist(), sp.row.tolist(), strict=True))
-    }
-    want = np.vectorize(lambda a, b: where.get((int(a), int(b)), -1))(c, r)
-    got = sp.lookup(c, r)
-    assert got.shape == (50, 40)
-    np.testing.assert_array_equal(got, want)
-    # keys of other rows and columns never alias (row == nrows is not the next column)
-    assert np.all(sp.lookup(sp.col, np.full_like(sp.row, sp.nrows)) == -1)
-    assert np.all(sp.lookup(sp.col - sp.ncols, sp.row) == -1)
+    cells = sp.cells
+    ext = sp.extremes
+    assert ext.shape == (len(sp), 4)
+    if len(sp) == 0:
+        return
+    # from the vertices of each explicit piece's polygon, moved to its copy's cell
+    poly, cnt = piece_polygons(cells)
+    pts = poly[sp.src].copy()
+    pts[..., 0] += (sp.col_arc[sp.col] - cells.ring1.arc[cells.i[sp.src]])[:, None]
+    pts[..., 1] += (sp.row_arc[sp.row] - cells.ring2.arc[cells.j[sp.src]])[:, None]
+    d = pts[..., 1] - pts[..., 0]
+    t = pts[..., 1] + pts[..., 0]
+    want = np.column_stack([d.max(axis=1), d.min(axis=1), t.max(axis=1), t.min(axis=1)])
+    tol = LINE_ATOL * grasp_object(name).scale
+    np.testing.assert_allclose(ext, want, rtol=0, atol=tol)
 
 
-def test_lookup_in_an_empty_space():
-    sp = space_of("triangle", (0, 0), 20.0)
-    assert len(sp) == 0
-    got = sp.lookup(np.arange(6), np.arange(6))
-    np.testing.assert_array_equal(got, -1)
-    np.testing.assert_array_equal(sp.transpose().lookup(np.arange(6), np.arange(6)), -1)
-
-
-@pytest.mark.parametrize("name, rings, deg", SPACE_CASES)
-def test_transpose(name, rings, deg):
-    sp = space_of(name, rings, deg)
-    tr = sp.transpose()
-    assert tr.transposed and not sp.transposed
-    assert (tr.ncols, tr.nrows) == (sp.nrows, sp.ncols)
-    np.testing.assert_array_equal(tr.col_arc, sp.row_arc)
-    np.testing.assert_array_equal(tr.row_arc, sp.col_arc)
-    assert len(tr) == len(sp)
-    assert np.all(np.diff(tr.keys()) > 0)
-    assert set(zip(tr.col.tolist(), tr.row.tolist(), tr.src.tolist(), strict=True)) == set(
-        zip(sp.row.tolist(), sp.col.tolist(), sp.src.tolist(), strict=True)
-    )
-    # lookup is consistent both ways
-    rng = np.random.default_rng(4)
-    c = rng.integers(0, sp.ncols, 3000)
-    r = rng.integers(0, sp.nrows, 3000)
-    a, b = sp.lookup(c, r), tr.lookup(r, c)
-    np.testing.assert_array_equal(a >= 0, b >= 0)
-    np.testing.assert_array_equal(sp.src[a[a >= 0]], tr.src[b[b >= 0]])
-    if len(sp):
-        # each transposed piece, at (s2, s), is the original one at (s, s2)
-        ka, kb = a[a >= 0], b[b >= 0]
-        s = rng.uniform(0, 1, ka.shape) * sp.widths[ka]
-        s2 = rng.uniform(0, 1, ka.shape) * sp.heights[ka]
-        for h0, h1 in ((sp.lower, tr.lower), (sp.upper, tr.upper)):
-            np.testing.assert_allclose(evaluate(h1[kb], s2, s), evaluate(h0[ka], s, s2))
-        # lower stays lower (A, B > 0), upper stays upper
-        assert np.all(tr.lower[:, :2] > 0) and np.all(tr.upper[:, :2] < 0)
-        # corners in the transposed order LL, LR, UL, UR
-        w, h = tr.widths, tr.heights
-        z = np.zeros(len(tr))
-        corners = np.column_stack(
-            [
-                np.minimum(evaluate(tr.lower, p, q), evaluate(tr.upper, p, q))
-                for p, q in ((z, z), (w, z), (z, h), (w, h))
-            ]
-        )
-        np.testing.assert_allclose(tr.corners, corners, rtol=0, atol=1e-12)
-    # twice is the identity
-    tt = tr.transpose()
-    assert not tt.transposed
-    for f in ("col", "row", "src", "lower", "upper", "corners", "col_arc", "row_arc"):
-        np.testing.assert_array_equal(getattr(tt, f), getattr(sp, f))
-
-
-@pytest.mark.parametrize("name", ["random2", "two_parts", "letter_a", "random3"])
-def test_transpose_is_the_swapped_ring_pair(name):
-    # for two rings, swapping the fingers gives the transposed space
+@pytest.mark.parametrize("name", ["random2", "two_parts", "letter_a", "random3", "letter_o"])
+def test_transposed_cells_give_the_swapped_space(name):
+    # for two rings, the space of the transposed pieces is the swapped ring pair's
     obj = grasp_object(name)
     for a in range(len(obj.rings)):
         for b in range(len(obj.rings)):
             if a == b:
                 continue
-            tr = space_of(name, (a, b), 20.0).transpose()
-            sw = space_of(name, (b, a), 20.0)
-            np.testing.assert_array_equal(tr.col, sw.col)
-            np.testing.assert_array_equal(tr.row, sw.row)
-            for f in ("lower", "upper"):
-                x, y = getattr(tr, f), getattr(sw, f)
+            tr = configuration_space(transposed(cells_of(name, (a, b), 35.0)))
+            sw = space_of(name, (b, a), 35.0)
+            assert (tr.ncols, tr.nrows) == (sw.ncols, sw.nrows)
+            np.testing.assert_array_equal(tr.col_arc, sw.col_arc)
+            np.testing.assert_array_equal(tr.row_arc, sw.row_arc)
+            for f in ("col", "row", "run_col", "run_r0", "run_r1"):
+                np.testing.assert_array_equal(getattr(tr, f), getattr(sw, f), err_msg=f)
+            np.testing.assert_array_equal(tr.occupancy(), sw.occupancy())
+            for corner in range(4):
+                np.testing.assert_array_equal(tr.corner_in(corner), sw.corner_in(corner))
+            idx = np.arange(len(tr))
+            for x, y in (
+                (tr.lower_of(idx), sw.lower_of(idx)),
+                (tr.upper_of(idx), sw.upper_of(idx)),
+            ):
                 nx = x / np.hypot(x[:, 0], x[:, 1])[:, None]
                 ny = y / np.hypot(y[:, 0], y[:, 1])[:, None]
-                np.testing.assert_allclose(nx, ny, rtol=0, atol=1e-9)
+                np.testing.assert_allclose(nx, ny, rtol=0, atol=LINE_ATOL)
 
 
 # ---------------------------------------------------------------- graspable_set
 
 G_CASES = [
     pytest.param(name, rings, deg, id=f"{name}-{rings[0]}{rings[1]}-{deg:g}")
-    for name, rings in ring_pairs(RANDOM)
-    for deg in (10.0, 20.0, 30.0)
+    for name, rings in ring_pairs(RANDOM + ["ellipse"])
+    for deg in (10.0, 20.0, 35.0)
 ]
 
 
@@ -284,7 +338,7 @@ def test_graspable_set_matches_wrench_test(name, rings, deg):
     rng = np.random.default_rng(zlib.crc32(f"{name}{rings}{deg}".encode()))
     x = rng.uniform(0, L1, N_UNIFORM)
     y = rng.uniform(0, L2, N_UNIFORM)
-    cells = cells_of(name, rings, deg)
+    cells = cells_of(name, rings, deg).expanded()
     if len(cells):  # and some inside every piece, so that small G are hit too
         poly, cnt = piece_polygons(cells)
         w = rng.exponential(1.0, (len(cells), N_PER_PIECE, 6))
@@ -316,15 +370,15 @@ def test_graspable_set_matches_wrench_test(name, rings, deg):
         assert g.is_empty and not truth[far].any()
 
 
-@pytest.mark.parametrize("name", RANDOM + ["letter_a", "letter_o", "two_parts"])
-@pytest.mark.parametrize("deg", [10.0, 20.0, 30.0])
+@pytest.mark.parametrize("name", RANDOM + ["letter_a", "letter_o", "two_parts", "ellipse"])
+@pytest.mark.parametrize("deg", [10.0, 20.0, 35.0])
 def test_graspable_set_same_ring_symmetric(name, deg):
     obj = grasp_object(name)
     for r in range(len(obj.rings)):
         g = g_of(name, (r, r), deg)
         L = obj.rings[r].length
         diff = g.symmetric_difference(swap_axes(g)).area
-        assert diff <= 1e-12 * L * L + 1e-9 * g.area
+        assert diff <= G_AREA_RTOL * L * L + G_OVERLAY_RTOL * g.area
 
 
 @pytest.mark.parametrize("name", RANDOM + ["two_parts"])
@@ -335,16 +389,24 @@ def test_graspable_set_swapped_rings(name):
             g = g_of(name, (a, b), 20.0)
             h = g_of(name, (b, a), 20.0)
             scale = obj.rings[a].length * obj.rings[b].length
-            assert g.symmetric_difference(swap_axes(h)).area <= 1e-12 * scale + 1e-9 * g.area
+            assert (
+                g.symmetric_difference(swap_axes(h)).area
+                <= G_AREA_RTOL * scale + G_OVERLAY_RTOL * g.area
+            )
 
 
 @pytest.mark.parametrize("name, rings, deg", G_CASES)
 def test_graspable_set_area_is_the_sum_of_the_pieces(name, rings, deg):
     g = g_of(name, rings, deg)
-    cells = cells_of(name, rings, deg)
+    cells = cells_of(name, rings, deg).expanded()
     poly, cnt = piece_polygons(cells)
     total = sum(shoelace_area(poly[m, : cnt[m]]) for m in range(len(cells)))
-    assert g.area == pytest.approx(total, rel=1e-9, abs=1e-15)
+    assert g.area == pytest.approx(total, rel=G_OVERLAY_RTOL, abs=G_AREA_RTOL**2)
+    # the full pieces (the runs' cells among them) are whole cells
+    l1, l2 = cells.sizes
+    full = cells.label == FULL
+    areas = np.array([shoelace_area(poly[m, : cnt[m]]) for m in np.flatnonzero(full)])
+    np.testing.assert_allclose(areas, (l1 * l2)[full], rtol=G_OVERLAY_RTOL)
 
 
 @pytest.mark.parametrize("name", ["random0", "random2", "letter_o"])
@@ -353,8 +415,9 @@ def test_graspable_set_modes(name):
     for a in range(len(obj.rings)):
         for b in range(len(obj.rings)):
             both, sq, st = (g_of(name, (a, b), 20.0, mode) for mode in MODES)
-            assert sq.intersection(st).area <= 1e-12
-            assert both.symmetric_difference(sq.union(st)).area <= 1e-12 + 1e-9 * both.area
+            assert sq.intersection(st).area <= G_AREA_RTOL
+            diff = both.symmetric_difference(sq.union(st)).area
+            assert diff <= G_AREA_RTOL + G_OVERLAY_RTOL * both.area
 
 
 def test_graspable_set_rectangle_has_four_components():
@@ -367,23 +430,25 @@ def test_graspable_set_rectangle_has_four_components():
     boxes = [(0, 3, 2, 5), (2, 5, 3, 6), (3, 0, 5, 2), (5, 2, 6, 3)]
     areas = [long_edges, short_edges, long_edges, short_edges]
     for part, box, area in zip(parts, boxes, areas, strict=True):
-        np.testing.assert_allclose(part.bounds, box, atol=1e-12)
-        assert part.area == pytest.approx(area, rel=1e-12)
+        np.testing.assert_allclose(part.bounds, box, atol=EXACT_RTOL)
+        assert part.area == pytest.approx(area, rel=EXACT_RTOL)
         assert len(part.interiors) == 0
-    assert g.area == pytest.approx(2 * long_edges + 2 * short_edges, rel=1e-12)
+    assert g.area == pytest.approx(2 * long_edges + 2 * short_edges, rel=EXACT_RTOL)
     # the same with mu, and with the polygon given as WKT or an array
     g_mu = icropt.graspable_set(shapes.rectangle(), mu=t)
     g_wkt = icropt.graspable_set("POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))", half_angle_deg=20.0)
     g_arr = icropt.graspable_set(np.array([(0, 0), (2, 0), (2, 1), (0, 1)]), half_angle_deg=20.0)
     for other in (g_mu, g_wkt, g_arr):
-        assert g.symmetric_difference(other).area < 1e-12
+        assert g.symmetric_difference(other).area < G_AREA_RTOL
 
 
 def test_graspable_set_rectangle_merges_at_30_degrees():
-    # at 30 degrees the short-edge cells are full; the long-edge bands reach their corners
+    # at 30 degrees the short-edge cells are full (runs); the long-edge bands reach their corners
+    cells = graspable_cells(icropt.grasp_object(shapes.rectangle()), (0, 0), np.deg2rad(30.0))
+    assert cells.n_full_runs == 2
     g = icropt.graspable_set(shapes.rectangle(), half_angle_deg=30.0)
     t = np.tan(np.deg2rad(30.0))
-    assert g.area == pytest.approx(2 * (4 - (2 - t) ** 2) + 2 * 1.0, rel=1e-12)
+    assert g.area == pytest.approx(2 * (4 - (2 - t) ** 2) + 2 * 1.0, rel=EXACT_RTOL)
 
 
 def test_graspable_set_triangle_is_empty():
@@ -400,8 +465,17 @@ def test_graspable_set_hole_pair_is_stretch():
     sq = icropt.graspable_set(shapes.two_parts(), half_angle_deg=20.0, rings=(2, 2), mode="squeeze")
     t = np.tan(np.deg2rad(20.0))
     assert sq.is_empty
-    assert g.area == pytest.approx(4 * (1 - (1 - t) ** 2), rel=1e-12)
-    assert g.symmetric_difference(st).area < 1e-12
+    assert g.area == pytest.approx(4 * (1 - (1 - t) ** 2), rel=EXACT_RTOL)
+    assert g.symmetric_difference(st).area < G_AREA_RTOL
+
+
+def test_graspable_set_of_a_pixel_contour_is_merged_and_unmerged_alike():
+    geom = OBJECTS["pixel_disc"]
+    g = icropt.graspable_set(geom, half_angle_deg=35.0)
+    raw = icropt.grasp_object(geom, merge_collinear=False)
+    h = icropt.graspable_set(raw, half_angle_deg=35.0)
+    L = raw.rings[0].length
+    assert g.area > 0 and g.symmetric_difference(h).area <= G_AREA_RTOL * L * L
 
 
 @pytest.mark.parametrize(

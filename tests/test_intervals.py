@@ -1,0 +1,120 @@
+"""Tests of icropt.intervals: grouped integer interval sets against Python sets."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from icropt.intervals import intersect, merge, unique
+
+SETTINGS = settings(max_examples=200, deadline=None, derandomize=True, database=None)
+
+#: Intervals as (group, lo, length - 1): small groups and rows, so that they overlap often.
+INTERVALS = st.lists(
+    st.tuples(st.integers(0, 4), st.integers(0, 30), st.integers(0, 6)), max_size=25
+)
+
+
+def arrays(intervals):
+    g = np.array([a for a, _, _ in intervals], dtype=np.int64)
+    lo = np.array([b for _, b, _ in intervals], dtype=np.int64)
+    hi = lo + np.array([c for _, _, c in intervals], dtype=np.int64)
+    return g, lo, hi
+
+
+def points(g, lo, hi) -> set:
+    """The (group, x) points of a list of intervals."""
+    return {(int(a), x) for a, b, c in zip(g, lo, hi, strict=True) for x in range(b, c + 1)}
+
+
+def check_grouped_set(g, lo, hi):
+    """Sorted by (group, lo), lo <= hi, disjoint and not adjacent within a group."""
+    for a in (g, lo, hi):
+        assert a.dtype == np.int64 and a.ndim == 1
+    assert g.shape == lo.shape == hi.shape
+    assert np.all(lo <= hi)
+    same = g[1:] == g[:-1]
+    assert np.all((g[1:] > g[:-1]) | same)
+    assert np.all(lo[1:][same] > hi[:-1][same] + 1)
+
+
+@SETTINGS
+@given(INTERVALS)
+def test_merge_is_the_union(intervals):
+    g, lo, hi = arrays(intervals)
+    out = merge(g, lo, hi)
+    check_grouped_set(*out)
+    assert points(*out) == points(g, lo, hi)
+    # merging a merged set changes nothing
+    again = merge(*out)
+    for a, b in zip(again, out, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+@SETTINGS
+@given(INTERVALS)
+def test_merge_ignores_the_order(intervals):
+    g, lo, hi = arrays(intervals)
+    order = np.random.default_rng(len(intervals)).permutation(len(intervals))
+    for a, b in zip(merge(g, lo, hi), merge(g[order], lo[order], hi[order]), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_merge_joins_adjacent_intervals_only_within_a_group():
+    g, lo, hi = merge(np.array([0, 0, 1, 0]), np.array([0, 4, 0, 9]), np.array([3, 7, 2, 12]))
+    np.testing.assert_array_equal(g, [0, 0, 1])
+    np.testing.assert_array_equal(lo, [0, 9, 0])
+    np.testing.assert_array_equal(hi, [7, 12, 2])
+    # the end of one group's last interval never joins the next group's first
+    g, lo, hi = merge(np.array([0, 1]), np.array([5, 0]), np.array([9, 3]))
+    np.testing.assert_array_equal(g, [0, 1])
+    np.testing.assert_array_equal(hi, [9, 3])
+
+
+def test_merge_of_nothing():
+    out = merge(np.zeros(0, int), np.zeros(0, int), np.zeros(0, int))
+    assert all(a.shape == (0,) and a.dtype == np.int64 for a in out)
+
+
+@SETTINGS
+@given(INTERVALS, INTERVALS)
+def test_intersect_is_the_intersection(a, b):
+    sa, sb = merge(*arrays(a)), merge(*arrays(b))
+    out = intersect(sa, sb)
+    check_grouped_set(*out)
+    assert points(*out) == points(*sa) & points(*sb)
+    # symmetric, and the identity on one set
+    for x, y in zip(intersect(sb, sa), out, strict=True):
+        np.testing.assert_array_equal(x, y)
+    for x, y in zip(intersect(sa, sa), sa, strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_intersect_with_nothing():
+    a = merge(np.array([0, 2]), np.array([1, 5]), np.array([4, 8]))
+    empty = tuple(np.zeros(0, dtype=np.int64) for _ in range(3))
+    for out in (intersect(a, empty), intersect(empty, a)):
+        assert all(x.shape == (0,) and x.dtype == np.int64 for x in out)
+
+
+def test_intersect_splits_across_intervals():
+    a = (np.array([0, 1]), np.array([0, 0]), np.array([10, 10]))
+    b = (np.array([0, 0, 1]), np.array([2, 6, 11]), np.array([3, 12, 12]))
+    g, lo, hi = intersect(a, b)
+    np.testing.assert_array_equal(g, [0, 0])
+    np.testing.assert_array_equal(lo, [2, 6])
+    np.testing.assert_array_equal(hi, [3, 10])
+
+
+@SETTINGS
+@given(st.lists(st.integers(-(2**40), 2**40), max_size=60), st.booleans())
+def test_unique_is_numpys(values, small):
+    x = np.array(values, dtype=np.int64)
+    if small:
+        x = x % 7
+    u, first = unique(x, return_index=True)
+    want_u, want_first = np.unique(x, return_index=True)
+    np.testing.assert_array_equal(u, want_u)
+    np.testing.assert_array_equal(first, want_first)
+    np.testing.assert_array_equal(unique(x), want_u)
