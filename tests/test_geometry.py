@@ -770,6 +770,28 @@ def test_restricted_rejects_a_wrong_number_of_lists():
         obj.restricted([[], []])
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="GraspObject.restricted does not check its intervals: unsorted ones lose all "
+    "but the first, reversed or NaN ones allow nothing, a wrong shape raises numpy's "
+    "ValueError",
+)
+@pytest.mark.parametrize(
+    "intervals",
+    [
+        [[1.0, 1.5], [0.2, 0.6]],  # not sorted
+        [[1.5, 1.0]],  # start after end
+        [[0.2, np.nan]],
+        [[0.1, 0.2, 0.3]],  # not pairs
+    ],
+    ids=["unsorted", "reversed", "nan", "shape"],
+)
+def test_restricted_rejects_bad_intervals(intervals):
+    obj = icropt.grasp_object(shapes.rectangle(2.0, 1.0))
+    with pytest.raises(ParameterError, match="allowed"):
+        obj.restricted([intervals])
+
+
 def random_intervals(rng, length: float, k: int) -> np.ndarray:
     ends = np.sort(rng.uniform(0.0, length, 2 * k))
     return ends.reshape(-1, 2)
