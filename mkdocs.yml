@@ -27,6 +27,7 @@ nav:
   - Inputs: inputs.md
   - Algorithms: algorithms.md
   - Certificates & tolerances: certificates.md
+  - How it is tested: testing.md
   - CLI reference: cli.md
   - API reference: api.md
   - Benchmarks: benchmarks.md
