@@ -81,6 +81,9 @@ class Ring:
         Arc length at each path vertex.
     path_ids : (m,) ndarray of int
         Input vertex number of each path vertex (0 for the first input coordinate).
+    path_edge_ids : (m,) ndarray of int
+        Input edge number of each path edge (the one of non-zero length between
+        repeated copies of its two end vertices).
     n_input : int
         Number of input vertices (the closing repeat of the first not counted).
     reversed : bool
@@ -100,6 +103,7 @@ class Ring:
     path_vertices: np.ndarray = field(repr=False)
     path_arc: np.ndarray = field(repr=False)
     path_ids: np.ndarray = field(repr=False)
+    path_edge_ids: np.ndarray = field(repr=False)
     n_input: int = 0
     reversed: bool = False
 
@@ -208,13 +212,7 @@ class Ring:
         unrolled = (self.path_arc[:-1][None, :] + L * ks[:, None]).ravel()
         passed = int(np.count_nonzero((unrolled > start) & (unrolled < end)))
         path_edges = (first + np.arange(passed + 1)) % m
-        ids = self.path_ids
-        nxt = ids[(path_edges + 1) % m]
-        if self.reversed:
-            out = nxt % self.n_input
-        else:
-            out = (np.where(path_edges + 1 == m, ids[0] + self.n_input, nxt) - 1) % self.n_input
-        return tuple(int(e) for e in out)
+        return tuple(int(e) for e in self.path_edge_ids[path_edges])
 
     def as_linestring(self) -> LineString:
         """The closed path as a shapely LineString (first vertex repeated), local coordinates."""
@@ -294,10 +292,29 @@ class GraspObject:
                 f"got {len(allowed)}"
             )
         tol = DUPLICATE_VERTEX_RTOL * self.scale
-        rings = tuple(
-            _restrict(ring, np.asarray(a, dtype=float).reshape(-1, 2), tol)
-            for ring, a in zip(self.rings, allowed, strict=True)
-        )
+        arrays = []
+        for ring, a in zip(self.rings, allowed, strict=True):
+            try:
+                arr = np.asarray(a, dtype=float)
+            except (TypeError, ValueError):
+                raise ParameterError(
+                    f"allowed[{ring.index}] must be an array of [start, end] intervals"
+                ) from None
+            if arr.size == 0:
+                arr = np.zeros((0, 2))
+            if arr.ndim != 2 or arr.shape[1] != 2:
+                raise ParameterError(
+                    f"allowed[{ring.index}] must be a (k, 2) array of [start, end] intervals, "
+                    f"got shape {arr.shape}"
+                )
+            if not np.all(np.isfinite(arr)):
+                raise ParameterError(f"allowed[{ring.index}] holds a non-finite arc length")
+            if np.any(arr[:, 1] <= arr[:, 0]) or np.any(arr[1:, 0] < arr[:-1, 1]):
+                raise ParameterError(
+                    f"allowed[{ring.index}] must hold disjoint sorted intervals with start < end"
+                )
+            arrays.append(arr)
+        rings = tuple(_restrict(ring, a, tol) for ring, a in zip(self.rings, arrays, strict=True))
         return replace(self, rings=rings)
 
 
@@ -311,6 +328,9 @@ def _restrict(ring: Ring, allowed: np.ndarray, tol: float) -> Ring:
     snapped = np.where(cuts - lo <= tol, lo, np.where(hi - cuts <= tol, hi, cuts))
     new = np.unique(snapped[(snapped > 0) & (snapped < L)])
     new = new[~np.isin(new, ring.arc)]
+    if new.shape[0] > 1:
+        # cuts closer than tol to each other are one: no edge shorter than that
+        new = new[np.concatenate([[True], np.diff(new) > tol])]
     arc = np.union1d(ring.arc, new)
     edge = np.clip(np.searchsorted(ring.arc, arc[:-1], side="right") - 1, 0, ring.n - 1)
     off = arc[:-1] - ring.arc[edge]
@@ -334,16 +354,19 @@ def _restrict(ring: Ring, allowed: np.ndarray, tol: float) -> Ring:
     )
 
 
-def _clean_ring(coords: np.ndarray, scale: float, where: str) -> tuple[np.ndarray, np.ndarray, int]:
+def _clean_ring(coords: np.ndarray, scale: float, where: str):
     """Drop the closing vertex and repeated consecutive vertices.
 
-    Returns the kept points, their input vertex numbers and the number of input vertices.
+    Returns the kept points, their input vertex numbers, the number of input
+    vertices, and for each kept vertex the input edge (of non-zero length)
+    from it to the next kept one, in input order.
     """
     pts = np.asarray(coords, dtype=float)[:, :2]
     if len(pts) > 1 and np.array_equal(pts[0], pts[-1]):
         pts = pts[:-1]
     n_input = len(pts)
     tol = DUPLICATE_VERTEX_RTOL * scale
+    step = np.hypot(*(np.roll(pts, -1, axis=0) - pts).T)
     keep = [0]
     for k in range(1, len(pts)):
         if np.hypot(*(pts[k] - pts[keep[-1]])) > tol:
@@ -356,7 +379,14 @@ def _clean_ring(coords: np.ndarray, scale: float, where: str) -> tuple[np.ndarra
             f"{DUPLICATE_VERTEX_RTOL:g} x the object's size count as one)"
         )
     ids = np.asarray(keep)
-    return pts[ids], ids, n_input
+    # between two kept vertices the input may repeat either of them: its edge is
+    # the longest input edge in between (the others join copies of one vertex)
+    nxt = np.append(ids[1:], ids[0] + n_input)
+    pair_edge = ids.copy()
+    for k in np.flatnonzero(nxt - ids > 1):
+        span = np.arange(ids[k], nxt[k]) % n_input
+        pair_edge[k] = span[int(np.argmax(step[span]))]
+    return pts[ids], ids, n_input, pair_edge
 
 
 def _signed_area(pts: np.ndarray) -> float:
@@ -410,18 +440,22 @@ def _collinear_keep(pts: np.ndarray, tol: float) -> np.ndarray:
 
 
 def _make_ring(
-    pts: np.ndarray, ids: np.ndarray, n_input: int, index: int, polygon: int, kind: str,
-    where: str, collinear_tol: float,
+    pts: np.ndarray, ids: np.ndarray, n_input: int, pair_edge: np.ndarray, index: int,
+    polygon: int, kind: str, where: str, collinear_tol: float,
 ) -> Ring:  # fmt: skip
     area = _signed_area(pts)
     if area == 0.0:
         raise TooFewVerticesError(f"{where} has zero area")
     want_ccw = kind == "exterior"
     reversed_ = (area > 0) != want_ccw
+    edge_ids = pair_edge
     if reversed_:
-        # reverse, keeping the first input vertex first
-        pts = np.vstack([pts[:1], pts[:0:-1]])
-        ids = np.concatenate([ids[:1], ids[:0:-1]])
+        # reverse, keeping the first input vertex first; the path edge from kept
+        # vertex q to q - 1 is the input pair (q - 1, q)
+        order = np.concatenate([[0], np.arange(len(pts) - 1, 0, -1)])
+        pts = pts[order]
+        ids = ids[order]
+        edge_ids = pair_edge[np.roll(order, -1)]
     seg = np.roll(pts, -1, axis=0) - pts
     seg_len = np.hypot(seg[:, 0], seg[:, 1])
     path_arc = np.concatenate([[0.0], np.cumsum(seg_len)])
@@ -449,6 +483,7 @@ def _make_ring(
         path_vertices=_frozen(pts),
         path_arc=_frozen(path_arc),
         path_ids=_frozen(ids, dtype=np.int64),
+        path_edge_ids=_frozen(edge_ids, dtype=np.int64),
         n_input=int(n_input),
         reversed=bool(reversed_),
     )
@@ -508,6 +543,8 @@ def grasp_object(geometry, *, merge_collinear: bool = True) -> GraspObject:
                 f" {h - 1})" if kind == "hole" else ")"
             )
             coords = np.asarray(lr.coords)[:, :2] - origin
-            pts, ids, n_input = _clean_ring(coords, scale, where)
-            rings.append(_make_ring(pts, ids, n_input, len(rings), p, kind, where, ctol))
+            pts, ids, n_input, pair_edge = _clean_ring(coords, scale, where)
+            rings.append(
+                _make_ring(pts, ids, n_input, pair_edge, len(rings), p, kind, where, ctol)
+            )
     return GraspObject(rings=tuple(rings), geometry=geom, scale=scale, origin=_frozen(origin))

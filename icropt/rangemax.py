@@ -45,11 +45,13 @@ class RangeMax:
 
     def query(self, lo_key: np.ndarray, hi_key: np.ndarray) -> np.ndarray:
         """Maximum over keys ``lo_key <= key < hi_key``, elementwise; -inf when none."""
-        lo = np.searchsorted(self.keys, lo_key, side="left") + self.size
-        hi = np.searchsorted(self.keys, hi_key, side="left") + self.size
-        out = np.full(np.shape(lo), -np.inf)
+        lo_key, hi_key = np.broadcast_arrays(np.asarray(lo_key), np.asarray(hi_key))
+        shape = lo_key.shape
+        lo = np.searchsorted(self.keys, lo_key.ravel(), side="left") + self.size
+        hi = np.searchsorted(self.keys, hi_key.ravel(), side="left") + self.size
+        out = np.full(lo.shape, -np.inf)
         if self.keys.shape[0] == 0:
-            return out
+            return out.reshape(shape)
         live = np.flatnonzero(lo < hi)
         lo, hi = lo[live], hi[live]
         res = np.full(live.shape, -np.inf)
@@ -68,4 +70,4 @@ class RangeMax:
                 out[live[done]] = res[done]
                 keep = ~done
                 live, lo, hi, res = live[keep], lo[keep], hi[keep], res[keep]
-        return out
+        return out.reshape(shape)

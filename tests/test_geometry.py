@@ -249,7 +249,12 @@ def test_arc_tangents_normals(index, merge):
         v = np.asarray(ring.vertices)
         np.testing.assert_array_equal(v, p[kept_path_index(ring)])
         assert ring.arc.shape == (ring.n + 1,) and ring.arc[0] == 0.0
-        np.testing.assert_array_equal(ring.edge_lengths, np.diff(ring.arc))
+        # each edge's length is summed from its own path segments (full precision
+        # for tiny edges), the arc lengths from all of them: equal up to rounding
+        np.testing.assert_allclose(ring.edge_lengths, np.diff(ring.arc), rtol=0, atol=tol)
+        seg = np.hypot(*np.diff(np.vstack([p, p[:1]]), axis=0).T)
+        k = kept_path_index(ring)
+        np.testing.assert_array_equal(ring.edge_lengths, np.add.reduceat(seg, k))
         edges = np.roll(v, -1, axis=0) - v
         lengths = np.hypot(edges[:, 0], edges[:, 1])
         np.testing.assert_allclose(ring.edge_lengths, lengths, rtol=0, atol=tol)
@@ -500,11 +505,6 @@ def test_input_edges_skip_repeated_vertices():
     assert check_input_edges(obj, ring, coords, 0.0, ring.length) == (0, 2, 3, 4, 5)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="Ring.input_edges reports the zero-length input edge between the two copies of "
-    "a repeated vertex of a ring given the other way round (clockwise exterior)",
-)
 def test_input_edges_reversed_ring_with_a_repeated_vertex():
     coords = np.array([(0, 0), (0, 2), (2, 2), (2, 2), (2, 0)], dtype=float)
     obj = icropt.grasp_object(Polygon(coords))
@@ -514,11 +514,6 @@ def test_input_edges_reversed_ring_with_a_repeated_vertex():
     assert check_input_edges(obj, ring, coords, 0.0, ring.length) == (4, 3, 1, 0)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="Ring.input_edges reports the zero-length closing edge when the input's last "
-    "vertex repeats its first one",
-)
 def test_input_edges_last_vertex_repeats_the_first():
     coords = np.array([(0, 0), (2, 0), (2, 2), (0, 2), (0, 0)], dtype=float)
     obj = icropt.grasp_object(Polygon([*coords, coords[0]]))
@@ -770,12 +765,6 @@ def test_restricted_rejects_a_wrong_number_of_lists():
         obj.restricted([[], []])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="GraspObject.restricted does not check its intervals: unsorted ones lose all "
-    "but the first, reversed or NaN ones allow nothing, a wrong shape raises numpy's "
-    "ValueError",
-)
 @pytest.mark.parametrize(
     "intervals",
     [

@@ -64,11 +64,6 @@ def test_empty_and_reversed_ranges_are_minus_infinity():
     np.testing.assert_array_equal(got, [8.0, 3.0, 8.0, -np.inf, -np.inf, -np.inf])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="RangeMax.query is documented elementwise but indexes its queries with "
-    "flatnonzero: 2-D query arrays raise IndexError",
-)
 def test_query_keeps_the_shape_of_2d_queries():
     rm = RangeMax(np.array([3, 1, 2, 5]), np.array([1.0, 7.0, 3.0, 2.0]))
     got = rm.query(np.array([[0, 2], [5, 6]]), np.array([[10, 4], [6, 9]]))
