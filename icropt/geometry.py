@@ -544,7 +544,5 @@ def grasp_object(geometry, *, merge_collinear: bool = True) -> GraspObject:
             )
             coords = np.asarray(lr.coords)[:, :2] - origin
             pts, ids, n_input, pair_edge = _clean_ring(coords, scale, where)
-            rings.append(
-                _make_ring(pts, ids, n_input, pair_edge, len(rings), p, kind, where, ctol)
-            )
+            rings.append(_make_ring(pts, ids, n_input, pair_edge, len(rings), p, kind, where, ctol))
     return GraspObject(rings=tuple(rings), geometry=geom, scale=scale, origin=_frozen(origin))
