@@ -14,12 +14,18 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .cells import CellSet, graspable_cells
+from .cells import CellSet, count_candidate_pairs, graspable_cells
 from .cspace import configuration_space, graspable_set_geometry
-from .errors import ParameterError
+from .errors import ParameterError, TooLargeError
 from .geometry import GraspObject, grasp_object
 from .margin import centred_square
-from .pipeline import MAX_CANDIDATE_PAIRS, check_options, prepare, solve
+from .pipeline import (
+    MAX_CANDIDATE_PAIRS,
+    MAX_EXPLICIT_PIECES,
+    check_options,
+    prepare,
+    solve,
+)
 from .results import ICR
 
 __all__ = ["optimal_icr", "top_icrs", "graspable_set", "grasp_margin", "MAX_CANDIDATE_PAIRS"]
@@ -258,9 +264,19 @@ def graspable_set(
     """
     options = check_options(half_angle_deg, mu, mode=mode, rings=rings)
     prep = prepare(geometry, options)
-    return graspable_set_geometry(
-        graspable_cells(prep.solver_obj, options.rings, options.alpha, options.mode)
+    obj = prep.solver_obj
+    r1, r2 = (obj.rings[r] for r in options.rings)
+    total = count_candidate_pairs(r1, r2, options.alpha)
+    if total > MAX_CANDIDATE_PAIRS:
+        raise TooLargeError(
+            f"rings {options.rings} would need {total:,} candidate edge pairs (limit "
+            f"{MAX_CANDIDATE_PAIRS:,}); simplify the outline first, e.g. with shapely's "
+            "simplify(tolerance) or the CLI's --simplify TOL"
+        )
+    cells = graspable_cells(
+        obj, options.rings, options.alpha, options.mode, max_explicit=MAX_EXPLICIT_PIECES
     )
+    return graspable_set_geometry(cells)
 
 
 def _locate(obj: GraspObject, point, name: str) -> tuple[int, float]:

@@ -40,6 +40,7 @@ __all__ = [
     "graspable_cells",
     "candidate_pairs",
     "count_candidate_pairs",
+    "candidate_area",
     "half_planes",
     "piece_polygons",
     "piece_extremes",
@@ -212,6 +213,26 @@ def count_candidate_pairs(ring1: Ring, ring2: Ring, alpha: float) -> int:
         return 0
     _, lo, hi = _windows(ring1, ring2, alpha)
     return int(np.sum(hi - lo))
+
+
+def candidate_area(ring1: Ring, ring2: Ring, alpha: float) -> float:
+    """Total area of the cells of all candidate pairs: no rectangle in G is larger.
+
+    O(n log n'): per edge of ring1, the lengths of its angular window of ring2's
+    edges, from prefix sums (no pair is formed). An upper bound on G's area,
+    hence on every rectangle of the ring pair (a rectangle shorter than the
+    rings never overlaps itself across the periods).
+    """
+    if alpha <= 0:
+        return 0.0
+    idx, lo, hi = _windows(ring1, ring2, alpha)
+    lengths = ring2.edge_lengths[idx]
+    if ring2.blocked.any():
+        lengths = np.where(ring2.blocked[idx], 0.0, lengths)
+    cum = np.concatenate([[0.0], np.cumsum(lengths)])
+    per_edge = cum[hi] - cum[lo]
+    l1 = np.where(ring1.blocked, 0.0, ring1.edge_lengths)
+    return float(np.dot(l1, per_edge))
 
 
 def candidate_pairs(
@@ -514,7 +535,8 @@ def graspable_cells(
     mode : {"both", "squeeze", "stretch"}
         Which grasps count.
     max_explicit : int, optional
-        Refuse to hold more explicit pieces than this (they are the memory).
+        Refuse to hold more than this many explicit pieces, counting a run of
+        full cells as a third of one (they are the memory).
     max_width : float, optional
         The gripper's maximum opening: a piece is cut to the contact pairs at
         most this far apart (:mod:`icropt.width`). Its corner values then also
@@ -570,7 +592,8 @@ def graspable_cells(
             explicit, full = _block(ring1, ring2, tables, i, j, kinds, tol, max_width)
             ex.append(explicit)
             fu.append(_runs(*full))
-            held += explicit[0].shape[0]
+            # a run costs about a third of an explicit piece (no half-planes)
+            held += explicit[0].shape[0] + fu[-1][0].shape[0] // 3
             if max_explicit is not None and held > max_explicit:
                 raise TooLargeError(
                     f"the object's graspable set has more than {max_explicit:,} partial "

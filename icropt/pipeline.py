@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import allowed as allowed_sets
-from .cells import MODES, count_candidate_pairs, graspable_cells
+from .cells import MODES, candidate_area, count_candidate_pairs, graspable_cells
 from .cspace import ConfigurationSpace, configuration_space
 from .errors import ParameterError, TooLargeError
 from .force_closure import friction_half_angle, real_number, short
@@ -49,9 +49,10 @@ proportion to them: about 10 s at the limit); beyond it
 :class:`~icropt.errors.TooLargeError` asks for a simplified outline."""
 
 MAX_EXPLICIT_PIECES = 3_000_000
-"""Most explicit (not full) pieces over all ring pairs: they hold the memory
-(about 300 bytes each with their copies on the extended grid, so about 1 GB at
-the limit). Full cells cost nothing: they are kept as runs."""
+"""Most explicit (not full) pieces over all ring pairs, a run of full cells
+counting as a third of one: they hold the memory (about 300 bytes per explicit
+piece with its copies on the extended grid, so about 1 GB at the limit). On
+smooth objects full cells come in long runs and cost next to nothing."""
 
 
 @dataclass(frozen=True)
@@ -168,7 +169,7 @@ class Prepared:
 
 
 def prepare(geometry, options: Options, excluded=()) -> Prepared:
-    """Stage 2: rings, allowed boundary, size guard.
+    """Stage 2: rings and allowed boundary.
 
     Parameters
     ----------
@@ -207,17 +208,6 @@ def prepare(geometry, options: Options, excluded=()) -> Prepared:
     if excluded:
         allowed = allowed_sets.subtract(obj, allowed, excluded)
     solver_obj = obj if allowed_sets.is_whole(obj, allowed) else obj.restricted(allowed)
-    total = sum(
-        count_candidate_pairs(solver_obj.rings[a], solver_obj.rings[b], options.alpha)
-        for a, b in pairs
-    )
-    if total > MAX_CANDIDATE_PAIRS:
-        raise TooLargeError(
-            f"the object has {obj.n_vertices} vertices on {len(obj.rings)} rings and would "
-            f"need {total:,} candidate edge pairs (limit {MAX_CANDIDATE_PAIRS:,}); simplify "
-            "the outline first, e.g. with shapely's simplify(tolerance) or the CLI's "
-            "--simplify TOL"
-        )
     return Prepared(
         obj=obj,
         solver_obj=solver_obj,
@@ -239,10 +229,18 @@ class Found:
     stats: dict[str, int] = field(default_factory=dict)
 
 
-def _pair_bound(obj: GraspObject, pair, criterion: str) -> float:
-    """No rectangle of a ring pair is larger than the two rings' lengths allow."""
-    L1, L2 = obj.rings[pair[0]].length, obj.rings[pair[1]].length
-    return L1 * L2 if criterion == "area" else min(L1, L2)
+def _pair_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float:
+    """No rectangle of a ring pair is larger than its rings, nor than its candidate cells.
+
+    The area of the cells of every candidate edge pair bounds G's area
+    (:func:`icropt.cells.candidate_area`), hence any rectangle in it: an object
+    with many small holes has many ring pairs, most of which hold little.
+    """
+    r1, r2 = obj.rings[pair[0]], obj.rings[pair[1]]
+    area = candidate_area(r1, r2, alpha)
+    if criterion == "area":
+        return min(r1.length * r2.length, area)
+    return min(r1.length, r2.length, float(np.sqrt(area)))
 
 
 def search(prep: Prepared, options: Options) -> Found:
@@ -255,16 +253,40 @@ def search(prep: Prepared, options: Options) -> Found:
     Raises
     ------
     icropt.errors.TooLargeError
-        When the explicit pieces would exceed :data:`MAX_EXPLICIT_PIECES`.
+        When the ring pairs searched would need more than
+        :data:`MAX_CANDIDATE_PAIRS` candidate edge pairs, or their explicit
+        pieces exceed :data:`MAX_EXPLICIT_PIECES` (checked as they are made,
+        so that the work and memory spent before the error are bounded too).
     """
     obj = prep.solver_obj
     timings = {"cells": 0.0, "optimise": 0.0}
     n_pieces = n_explicit = n_cand = searched = 0
     best: tuple[Optimum, ConfigurationSpace, tuple[int, int]] | None = None
-    order = sorted(prep.pairs, key=lambda p: -_pair_bound(obj, p, options.criterion))
-    for pair in order:
-        if best is not None and _pair_bound(obj, pair, options.criterion) <= best[0].value:
+    # ring pairs best first: the rings' lengths bound what a pair can hold (cheap,
+    # for all pairs), the area of its candidate cells more tightly (for the pairs
+    # that pass the first)
+    crit = options.criterion
+    lengths = np.array([r.length for r in obj.rings])
+    pairs = list(prep.pairs)
+    L1, L2 = lengths[[p[0] for p in pairs]], lengths[[p[1] for p in pairs]]
+    cheap = L1 * L2 if crit == "area" else np.minimum(L1, L2)
+    order = np.argsort(-cheap, kind="stable")
+    candidates = 0
+    for k in order:
+        pair = pairs[k]
+        if best is not None and cheap[k] <= best[0].value:
             break
+        if best is not None and _pair_bound(obj, pair, options.alpha, crit) <= best[0].value:
+            continue
+        # the work of a pair grows with its candidate edge pairs: bound the total
+        candidates += count_candidate_pairs(obj.rings[pair[0]], obj.rings[pair[1]], options.alpha)
+        if candidates > MAX_CANDIDATE_PAIRS:
+            raise TooLargeError(
+                f"the object has {prep.obj.n_vertices} vertices on {len(obj.rings)} rings and "
+                f"would need more than {MAX_CANDIDATE_PAIRS:,} candidate edge pairs; simplify "
+                "the outline first, e.g. with shapely's simplify(tolerance) or the CLI's "
+                "--simplify TOL"
+            )
         t0 = time.perf_counter()
         cells = graspable_cells(
             obj,
@@ -282,7 +304,7 @@ def search(prep: Prepared, options: Options) -> Found:
         timings["optimise"] += t2 - t1
         searched += 1
         n_pieces += len(cells)
-        n_explicit += cells.n_explicit
+        n_explicit += cells.n_explicit + cells.n_full_runs // 3
         n_cand += opt.n_candidates
         if opt.rect is not None and (best is None or opt.value > best[0].value):
             best = (opt, sp, pair)
