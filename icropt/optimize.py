@@ -295,46 +295,66 @@ def _unique_ranges(sp: ConfigurationSpace, r: np.ndarray) -> np.ndarray:
     return r[first]
 
 
-def _best_first(sp, thr, special, best: _Best, cand: np.ndarray, bound: np.ndarray, criterion):
+def _best_first(sp, thr, best: _Best, cand: np.ndarray, bound: np.ndarray, criterion,
+                trims: bool = False) -> list[tuple[np.ndarray, np.ndarray]]:  # fmt: skip
     """Evaluate candidate ranges in decreasing order of ``bound`` while it beats ``best``.
 
-    With ``special`` given, each candidate is a maximal rectangle of interior
-    vertices whose trims are formed and searched too (while their own bound,
-    and the candidate's diagonal bound, beat ``best``).
+    With ``trims``, each candidate is a maximal rectangle of interior vertices,
+    and its trims may beat it: the candidates whose trim bound
+    (:func:`icropt.ranges.trim_bound`) still beats ``best`` after their own
+    evaluation are returned, with that bound, for :func:`_trim_best_first`.
     """
     order = np.argsort(-bound, kind="stable")
     cand, bound = cand[order], bound[order]
+    live: list[tuple[np.ndarray, np.ndarray]] = []
     s = 0
     while s < cand.shape[0] and bound[s] > best.value:
         chunk, cb = cand[s : s + CHUNK], bound[s : s + CHUNK]
         s += CHUNK
         chunk = chunk[cb > best.value]
         a, b, c, d = chunk.T
-        tight = trim_bound(sp, a, b, c, d, criterion, trims=special is not None)
+        tight = trim_bound(sp, a, b, c, d, criterion, trims=trims)
         chunk, tight = chunk[tight > best.value], tight[tight > best.value]
         if chunk.shape[0] == 0:
             continue
         a, b, c, d = chunk.T
         val, rect = evaluate_ranges(sp, thr, a, b, c, d, criterion)
         best.offer(val, rect, chunk)
-        if special is None:
-            continue
-        live = chunk[tight > best.value]
-        if live.shape[0] == 0:
-            continue
-        trims = _trims(special, live)
-        if trims.shape[0] == 0:
-            continue
-        trims = _unique_ranges(sp, trims)
-        tb = box_bound(sp, *trims.T, criterion)
-        _best_first(sp, thr, None, best, trims, tb, criterion)
+        if trims:
+            keep = tight > best.value
+            if keep.any():
+                live.append((chunk[keep], tight[keep]))
+    return live
 
 
-def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str) -> None:
+def _trim_best_first(sp, thr, special, best: _Best, live, criterion) -> None:
+    """The trims of maximal rectangles whose trim bound beats ``best``, best bound first."""
+    if not live:
+        return
+    cand = np.concatenate([x[0] for x in live])
+    bound = np.concatenate([x[1] for x in live])
+    order = np.argsort(-bound, kind="stable")
+    cand, bound = cand[order], bound[order]
+    s = 0
+    while s < cand.shape[0] and bound[s] > best.value:
+        chunk = cand[s : s + CHUNK][bound[s : s + CHUNK] > best.value]
+        s += CHUNK
+        tr = _trims(special, chunk)
+        if tr.shape[0] == 0:
+            continue
+        tr = _unique_ranges(sp, tr)
+        _best_first(sp, thr, best, tr, box_bound(sp, *tr.T, criterion), criterion)
+
+
+def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str):
+    """Maximal rectangles of interior vertices, evaluated best first (their trims later).
+
+    Returns the rectangles whose trims may still beat ``best``
+    (:func:`_trim_best_first`).
+    """
     runs = interior_runs(sp)
     if runs[0].shape[0] == 0:
-        return
-    special = _LazySpecial(sp)
+        return []
     held: list[tuple[np.ndarray, np.ndarray]] = []
     size = 0
     refresh = REFRESH
@@ -380,10 +400,10 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str)
             size = int(keep.sum())
             refresh = max(REFRESH, 4 * size)
     if not held:
-        return
+        return []
     cand = np.concatenate([h[0] for h in held])
     bound = np.concatenate([h[1] for h in held])
-    _best_first(sp, thr, special, best, cand, bound, criterion)
+    return _best_first(sp, thr, best, cand, bound, criterion, trims=True)
 
 
 # ----------------------------------------------------------------------------
@@ -594,13 +614,15 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
         return Optimum(0.0, None, None, 0)
     thr = Thresholds(sp)
     best = _Best(0.0, sp)
-    _two_d(sp, thr, best, criterion)
-    # ranges one column wide: at most one cell wide and a ring long
+    live = _two_d(sp, thr, best, criterion)
+    # ranges one column wide: at most one cell wide and a ring long. Before the
+    # trims: on spiky objects they are where the best value is, and it prunes them
     w_max = _max_size(sp.col_arc)
     other = float(sp.row_arc[-1])
     bound = w_max * other if criterion == "area" else w_max
     if bound > best.value:
         _thin_columns(sp, criterion, best)
+    _trim_best_first(sp, thr, _LazySpecial(sp), best, live, criterion)
     best.resolve(sp, thr, criterion)
     results = [(best.value, best.rect, best.range, best.count, False)]
     # ranges one row high: the columns of the transposed space. On one ring
