@@ -43,7 +43,7 @@ __all__ = [
     "candidate_area",
     "half_planes",
     "piece_polygons",
-    "piece_extremes",
+    "piece_sums",
 ]
 
 MODES = ("both", "squeeze", "stretch")
@@ -381,15 +381,17 @@ def _depth(lo, up, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
 
 
 def _corner_values(ring1: Ring, ring2: Ring, i, j, lower, upper) -> np.ndarray:
-    l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
-    zero = np.zeros_like(l1)
-    lo_t, up_t = lower.T, upper.T
-    return np.column_stack(
-        [
-            np.minimum(_eval(lo_t, s_, s2_), _eval(up_t, s_, s2_))
-            for s_, s2_ in ((zero, zero), (l1, zero), (zero, l2), (l1, l2))
-        ]
-    )
+    return _local_corner_values(ring1.edge_lengths[i], ring2.edge_lengths[j], lower, upper)
+
+
+def _local_corner_values(l1, l2, lower, upper) -> np.ndarray:
+    """``min(lower, upper)`` at the cells' corners LL, LR, UL, UR, (k, 4)."""
+    out = np.empty((l1.shape[0], 4))
+    for h, first in ((lower, True), (upper, False)):
+        A, B, C = h[:, 0], h[:, 1], h[:, 2]
+        for col, v in enumerate((C, A * l1 + C, B * l2 + C, A * l1 + B * l2 + C)):
+            out[:, col] = v if first else np.minimum(out[:, col], v)
+    return out
 
 
 def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None):
@@ -410,7 +412,7 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
     up_ur = g2[0] * l1 + g2[1] * l2 + g2[2]
     full = np.zeros(i.shape, dtype=bool)
     fkind = np.zeros(i.shape, dtype=np.int8)
-    cand = np.zeros(i.shape, dtype=bool)
+    maybes = []
     for kind in kinds:
         if kind == 1:
             strict = (lo_ll > tol) & (up_ur > tol)
@@ -421,11 +423,11 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
         strict &= ~full
         fkind = np.where(strict, np.int8(kind), fkind)
         full |= strict
-        cand |= maybe
-    cand &= ~full
-    sel = np.flatnonzero(cand)
+        maybes.append(maybe)
     found = []
-    for kind in kinds:
+    for kind, maybe in zip(kinds, maybes, strict=True):
+        # only where this half of the double cone may reach into the cell
+        sel = np.flatnonzero(maybe & ~full)
         if kind == 1:
             los = tuple(x[sel] for x in g1)
             ups = tuple(x[sel] for x in g2)
@@ -435,19 +437,30 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
         depth = _depth(los, ups, l1[sel], l2[sel])
         keep = depth > tol
         found.append((sel[keep], kind, los, ups, keep, depth[keep]))
+    if len(found) > 1:
+        # a valid object's cell meets only one half of the double cone (its
+        # edges do not cross); should rounding give both, keep the deeper piece
+        # (the first kind's on a tie)
+        (p1, *_, d1), (p2, *_, d2) = found
+        where1 = np.full(i.shape, -1, dtype=np.int64)
+        where1[p1] = np.arange(p1.shape[0])
+        k2 = np.flatnonzero(where1[p2] >= 0)
+        if k2.shape[0]:
+            k1 = where1[p2[k2]]
+            second_wins = d2[k2] > d1[k1]
+            drops = []
+            for f, k in zip(found, (k1[second_wins], k2[~second_wins]), strict=True):
+                keep = np.ones(f[0].shape[0], dtype=bool)
+                keep[k] = False
+                whole = np.flatnonzero(f[4])
+                mask = f[4].copy()
+                mask[whole[~keep]] = False
+                drops.append((f[0][keep], f[1], f[2], f[3], mask, f[5][keep]))
+            found = drops
     pick = np.concatenate([f[0] for f in found])
     kind = np.concatenate([np.full(f[0].shape, f[1], dtype=np.int8) for f in found])
     lower = np.vstack([np.column_stack([x[f[4]] for x in f[2]]) for f in found])
     upper = np.vstack([np.column_stack([x[f[4]] for x in f[3]]) for f in found])
-    depth = np.concatenate([f[5] for f in found])
-    if len(found) > 1:
-        # a valid object's cell meets only one half of the double cone (its
-        # edges do not cross); should rounding give both, keep the deeper piece
-        order = np.lexsort((-depth, pick))
-        pick, kind, lower, upper = pick[order], kind[order], lower[order], upper[order]
-        first = np.ones(pick.shape, dtype=bool)
-        first[1:] = pick[1:] != pick[:-1]
-        pick, kind, lower, upper = pick[first], kind[first], lower[first], upper[first]
     margins = None
     if width is not None:
         # a full cell with a corner beyond the width limit becomes explicit
@@ -481,13 +494,15 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
     # j, which is index order on convex stretches: a stable sort is cheap
     key = i[pick].astype(np.int64) * n2 + j[pick]
     order = np.argsort(key, kind="stable")
+    lower, upper = lower[order], upper[order]
     explicit = (
         i[pick][order],
         j[pick][order],
         kind[order],
-        lower[order],
-        upper[order],
+        lower,
+        upper,
         None if margins is None else margins[order],
+        _local_corner_values(l1[pick][order], l2[pick][order], lower, upper),
     )
     fsel = np.flatnonzero(full)
     fkey = i[fsel].astype(np.int64) * n2 + j[fsel]
@@ -615,7 +630,7 @@ def graspable_cells(
         if max_width is not None:
             margins = np.zeros((0, 4))
     i, j = i.astype(np.int64), j.astype(np.int64)
-    corners = _corner_values(ring1, ring2, i, j, lower, upper)
+    corners = np.vstack([e[6] for e in ex]) if ex else np.zeros((0, 4))
     label = np.where(np.all(corners >= -tol, axis=1), FULL, PARTIAL).astype(np.int8)
     wcut = None
     if margins is not None:
@@ -705,10 +720,10 @@ def local_polygons(
     return poly[:, :6].copy(), np.minimum(cnt, 6)
 
 
-def piece_extremes(
+def piece_sums(
     l1: np.ndarray, l2: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float
 ) -> np.ndarray:
-    """Extremes of ``s2 - s`` and ``s + s2`` over pieces, in their cells' local coordinates.
+    """Extremes of ``s + s2`` over pieces, in their cells' local coordinates.
 
     Parameters
     ----------
@@ -721,8 +736,8 @@ def piece_extremes(
 
     Returns
     -------
-    (k, 4) ndarray
-        max ``s2 - s``, min ``s2 - s``, max ``s + s2``, min ``s + s2``.
+    (k, 2) ndarray
+        max ``s + s2`` and min ``s + s2``.
 
     Notes
     -----
@@ -732,42 +747,42 @@ def piece_extremes(
     can only add candidates just outside, so the extremes never shrink.
     """
     k = l1.shape[0]
-    zero = np.zeros(k)
-    xs = [zero, l1, zero, l1]
-    ys = [zero, zero, l2, l2]
+    x = np.zeros((k, 13))
+    y = np.zeros((k, 13))
+    x[:, 1] = x[:, 3] = l1
+    y[:, 2] = y[:, 3] = l2
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        col = 4
         for h in (lower, upper):
             A, B, C = h[:, 0], h[:, 1], h[:, 2]
-            for edge in (zero, l2):  # horizontal box edges
-                xs.append(-(B * edge + C) / A)
-                ys.append(edge)
-            for edge in (zero, l1):  # vertical box edges
-                xs.append(edge)
-                ys.append(-(A * edge + C) / B)
+            # horizontal box edges y = 0 and y = l2, vertical ones x = 0 and x = l1
+            x[:, col] = -C / A
+            x[:, col + 1] = -(B * l2 + C) / A
+            y[:, col + 1] = l2
+            y[:, col + 2] = -C / B
+            x[:, col + 3] = l1
+            y[:, col + 3] = -(A * l1 + C) / B
+            col += 4
         (A1, B1, C1), (A2, B2, C2) = lower.T, upper.T
         det = A1 * B2 - A2 * B1
-        xs.append((B1 * C2 - B2 * C1) / det)
-        ys.append((A2 * C1 - A1 * C2) / det)
-    x = np.column_stack(xs)
-    y = np.column_stack(ys)
+        x[:, 12] = (B1 * C2 - B2 * C1) / det
+        y[:, 12] = (A2 * C1 - A1 * C2) / det
     ok = np.isfinite(x) & np.isfinite(y)
-    x, y = np.where(ok, x, 0.0), np.where(ok, y, 0.0)
+    x[~ok] = 0.0
+    y[~ok] = 0.0
     ok &= (x >= -tol) & (x <= l1[:, None] + tol) & (y >= -tol) & (y <= l2[:, None] + tol)
     for h in (lower, upper):
         ok &= h[:, 0:1] * x + h[:, 1:2] * y + h[:, 2:3] >= -tol
-    d = y - x
     t = x + y
-    out = np.column_stack(
-        [
-            np.where(ok, d, -np.inf).max(axis=1),
-            np.where(ok, d, np.inf).min(axis=1),
-            np.where(ok, t, -np.inf).max(axis=1),
-            np.where(ok, t, np.inf).min(axis=1),
-        ]
-    )
+    out = np.empty((k, 2))
+    out[:, 0] = np.where(ok, t, -np.inf).max(axis=1)
+    out[:, 1] = np.where(ok, t, np.inf).min(axis=1)
     # a piece too thin for any candidate to pass: fall back on its cell's box
-    box = np.column_stack([l2, -l1, l1 + l2, zero])
-    return np.where(np.isfinite(out), out, box)
+    bad = ~np.isfinite(out)
+    if bad.any():
+        box = np.column_stack([l1 + l2, np.zeros(k)])
+        out[bad] = box[bad]
+    return out
 
 
 def piece_polygons(cells: CellSet) -> tuple[np.ndarray, np.ndarray]:

@@ -28,7 +28,7 @@ from functools import cached_property
 import numpy as np
 import shapely
 
-from .cells import FULL, CellSet, piece_extremes, piece_polygons
+from .cells import FULL, CellSet, piece_polygons, piece_sums
 
 __all__ = ["ConfigurationSpace", "configuration_space", "graspable_set_geometry"]
 
@@ -182,29 +182,22 @@ class ConfigurationSpace:
         return int(self.cells.run_kind[self.run_src[pos]])
 
     @cached_property
-    def local_extremes(self) -> np.ndarray:
-        """Extremes of ``y - x`` and ``x + y`` over each laid explicit piece, (m, 4),
-        in its cell's local coordinates (columns as in :attr:`extremes`)."""
+    def sums(self) -> np.ndarray:
+        """max and min of ``x + y`` over each explicit piece of :attr:`cells`, (k, 2),
+        in its cell's local coordinates (index with :attr:`src` for laid pieces)."""
         c = self.cells
         l1, l2 = c.sizes
         step = 1 << 16
-        loc = np.empty((c.n_explicit, 4))
+        out = np.empty((c.n_explicit, 2))
         for s in range(0, c.n_explicit, step):  # in blocks: 13 candidates per piece
             e = slice(s, s + step)
-            loc[e] = piece_extremes(l1[e], l2[e], c.lower[e], c.upper[e], c.tol)
-        return loc[self.src]
+            out[e] = piece_sums(l1[e], l2[e], c.lower[e], c.upper[e], c.tol)
+        return out
 
     @cached_property
-    def extremes(self) -> np.ndarray:
-        """Extremes of ``y - x`` and ``x + y`` over each laid explicit piece, (m, 4).
-
-        Columns: max ``y - x``, min ``y - x``, max ``x + y``, min ``x + y``, in
-        extended coordinates (the piece polygon's vertices attain them).
-        """
-        loc = self.local_extremes
-        x0 = self.col_arc[self.col]
-        y0 = self.row_arc[self.row]
-        return loc + np.column_stack([y0 - x0, y0 - x0, x0 + y0, x0 + y0])
+    def row_major(self) -> np.ndarray:
+        """Permutation of the laid explicit pieces sorted by (row, column), (m,)."""
+        return np.argsort(self.row * self.ncols + self.col, kind="stable")
 
     def occupancy(self) -> np.ndarray:
         """Dense ``(ncols, nrows)`` int8 grid: 0 empty, 1 explicit piece, 2 full (small spaces)."""
@@ -262,15 +255,16 @@ def configuration_space(cells: CellSet) -> ConfigurationSpace:
     rcols, r0s, r1s, rsrcs = [], [], [], []
     idx = np.arange(cells.n_explicit)
     ridx = np.arange(cells.n_full_runs)
+    if cells.same_ring:
+        col, row, src = _laid_one_ring(cells)
     for k, m in shifts:
-        c = cells.i + k * n1
-        r = cells.j + m * n2
-        keep = (c < ncols) & (r < nrows)
-        if cells.same_ring:
-            keep &= (c < r) & (r < c + n1)
-        cols.append(c[keep])
-        rows.append(r[keep])
-        srcs.append(idx[keep])
+        if not cells.same_ring:
+            c = cells.i + k * n1
+            r = cells.j + m * n2
+            keep = (c < ncols) & (r < nrows)
+            cols.append(c[keep])
+            rows.append(r[keep])
+            srcs.append(idx[keep])
         c = cells.run_i + k * n1
         lo = cells.run_j0 + m * n2
         hi = np.minimum(cells.run_j1 + m * n2, nrows - 1)
@@ -282,12 +276,14 @@ def configuration_space(cells: CellSet) -> ConfigurationSpace:
         r0s.append(lo[keep])
         r1s.append(hi[keep])
         rsrcs.append(ridx[keep])
-    col = np.concatenate(cols).astype(np.int64)
-    row = np.concatenate(rows).astype(np.int64)
-    src = np.concatenate(srcs)
-    # the pieces are sorted by (i, j), so each copy is a sorted run and the
-    # stable (merge) sort only merges a few runs
-    order = np.argsort(col * nrows + row, kind="stable")
+    if not cells.same_ring:
+        col = np.concatenate(cols).astype(np.int64, copy=False)
+        row = np.concatenate(rows).astype(np.int64, copy=False)
+        src = np.concatenate(srcs)
+        # the pieces are sorted by (i, j), so each copy is a sorted run and the
+        # stable (merge) sort only merges a few runs
+        order = np.argsort(col * nrows + row, kind="stable")
+        col, row, src = col[order], row[order], src[order]
     run_col = np.concatenate(rcols).astype(np.int64)
     run_r0 = np.concatenate(r0s).astype(np.int64)
     run_r1 = np.concatenate(r1s).astype(np.int64)
@@ -303,14 +299,35 @@ def configuration_space(cells: CellSet) -> ConfigurationSpace:
         row_arc=row_arc,
         col_lo=col_lo,
         row_lo=row_lo,
-        col=col[order],
-        row=row[order],
-        src=src[order],
+        col=col,
+        row=row,
+        src=src,
         run_col=run_col[rorder],
         run_r0=run_r0[rorder],
         run_r1=run_r1[rorder],
         run_src=run_src[rorder],
     )
+
+
+def _laid_one_ring(cells: CellSet) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The two copies of each explicit piece of one ring, sorted by (col, row).
+
+    Piece ``(i, j)``, ``i != j``, lies in the band ``c < r < c + n`` at
+    ``(i, j)`` or ``(i, j + n)`` (as ``j > i`` or not), and again a period
+    further, at ``(i + n, j + n)`` or ``(i + n, j + 2 n)``.
+    """
+    n = cells.ring1.n
+    i, j = cells.i, cells.j
+    keep = np.flatnonzero(i != j)
+    i, j = i[keep], j[keep]
+    below = j < i
+    # in each column the pieces above the diagonal come first: a stable sort of
+    # (column, below) moves the run below it after them (the rest is sorted)
+    order = np.argsort(2 * i + below, kind="stable")
+    i, j, below, keep = i[order], j[order], below[order], keep[order]
+    row = j + n * below
+    col = np.concatenate([i, i + n])
+    return col, np.concatenate([row, row + n]), np.concatenate([keep, keep])
 
 
 def graspable_set_geometry(cells: CellSet):

@@ -16,8 +16,8 @@ one range has a closed form (:mod:`icropt.ranges`). Which ranges
   swept separately (:func:`_thin_columns`).
 
 Everything is searched best-first: a candidate is evaluated only while an
-upper bound on it (its box, then the diagonal bound of
-:func:`icropt.ranges.diagonal_bound`, valid for all its trims too) beats the
+upper bound on it (its box, then the trim bound of
+:func:`icropt.ranges.trim_bound`, valid for all its trims too) beats the
 best value found, so near-ties cost little and the trims of a range that
 cannot win are never formed.
 """
@@ -33,6 +33,8 @@ from .cspace import ConfigurationSpace, configuration_space
 from .errors import ParameterError
 from .intervals import unique
 from .ranges import (
+    DIRECT_MIN,
+    DIRECT_PER_QUERY,
     Thresholds,
     box_bound,
     evaluate_ranges,
@@ -155,40 +157,76 @@ class _Best:
 
 
 class _Special:
-    """Explicit pieces whose given corner is not strictly inside, by row and by column."""
+    """Explicit pieces whose given corner is not strictly inside, by row and by column.
+
+    Short queries (the usual case: a few cells) read the pieces directly;
+    long ones use sorted keys of each corner's special pieces, built on
+    first use.
+    """
 
     def __init__(self, sp: ConfigurationSpace):
+        self.sp = sp
         self.ncols, self.nrows = sp.ncols, sp.nrows
-        self.byrow = []
-        self.bycol = []
-        for corner in (LL, LR, UL, UR):
-            out = ~sp.corner_in(corner, strict=True)
-            self.byrow.append(np.sort(sp.row[out] * sp.ncols + sp.col[out]))
-            # the pieces are sorted by (col, row): these keys are sorted already
-            self.bycol.append(sp.col[out] * sp.nrows + sp.row[out])
+        self._out = {}
+        self._byrow = {}
+        self._bycol = {}
+
+    def out(self, corner: int) -> np.ndarray:
+        """Whether each explicit piece of the cells is special at ``corner``, (k,) bool."""
+        if corner not in self._out:
+            c = self.sp.cells
+            self._out[corner] = ~(c.corners[:, corner] > c.tol)
+        return self._out[corner]
+
+    def byrow(self, corner: int) -> np.ndarray:
+        if corner not in self._byrow:
+            sp = self.sp
+            rm = sp.row_major
+            by_row = rm[self.out(corner)[sp.src[rm]]]  # row-major order: sorted keys
+            self._byrow[corner] = sp.row[by_row] * sp.ncols + sp.col[by_row]
+        return self._byrow[corner]
+
+    def bycol(self, corner: int) -> np.ndarray:
+        if corner not in self._bycol:
+            sp = self.sp
+            sel = np.flatnonzero(self.out(corner)[sp.src])  # (col, row) order: sorted keys
+            self._bycol[corner] = sp.col[sel] * sp.nrows + sp.row[sel]
+        return self._bycol[corner]
+
+    def _short(self, lo, hi) -> bool:
+        total = int(np.maximum(hi - lo + 1, 0).sum())
+        return total <= DIRECT_PER_QUERY * lo.shape[0] + DIRECT_MIN
 
     def along_row(self, corner, row, lo, hi):
         """(owner, col) of special cells in ``row`` with ``lo <= col <= hi``."""
-        base = row * self.ncols
-        return _expand(self.byrow[corner], base + lo, base + hi + 1, self.ncols)
+        if not self._short(lo, hi):
+            base = row * self.ncols
+            return _expand(self.byrow(corner), base + lo, base + hi + 1, self.ncols)
+        owner, col = _spread(lo, hi)
+        p = self.sp.lookup(col, row[owner])
+        ok = p >= 0
+        ok[ok] = self.out(corner)[self.sp.src[p[ok]]]
+        return owner[ok], col[ok]
 
     def along_col(self, corner, col, lo, hi):
         """(owner, row) of special cells in ``col`` with ``lo <= row <= hi``."""
-        base = col * self.nrows
-        return _expand(self.bycol[corner], base + lo, base + hi + 1, self.nrows)
+        if not self._short(lo, hi):
+            base = col * self.nrows
+            return _expand(self.bycol(corner), base + lo, base + hi + 1, self.nrows)
+        sp = self.sp
+        keys = sp._keys
+        first = np.searchsorted(keys, col * self.nrows + lo)
+        last = np.searchsorted(keys, col * self.nrows + hi + 1)
+        owner, p = _spread(first, last - 1)
+        ok = self.out(corner)[sp.src[p]]
+        return owner[ok], sp.row[p[ok]]
 
 
-class _LazySpecial:
-    """A :class:`_Special` built on first use (trims are often never needed)."""
-
-    def __init__(self, sp: ConfigurationSpace):
-        self._sp = sp
-        self._special = None
-
-    def __getattr__(self, name):
-        if self._special is None:
-            self._special = _Special(self._sp)
-        return getattr(self._special, name)
+def _spread(lo, hi):
+    """``(owner, k)`` for every ``lo[owner] <= k <= hi[owner]``."""
+    n = np.maximum(hi - lo + 1, 0)
+    owner = np.repeat(np.arange(lo.shape[0]), n)
+    return owner, np.repeat(lo, n) + (np.arange(owner.shape[0]) - np.repeat(np.cumsum(n) - n, n))
 
 
 def _expand(keys, lo_key, hi_key, mod):
@@ -355,6 +393,9 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str)
     runs = interior_runs(sp)
     if runs[0].shape[0] == 0:
         return []
+    # rectangles whose first column is n1 or more are translates (by a period) of
+    # rectangles whose first column is less: start there only
+    first = runs[0] <= sp.cells.ring1.n
     held: list[tuple[np.ndarray, np.ndarray]] = []
     size = 0
     refresh = REFRESH
@@ -368,7 +409,7 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str)
 
     # a first lower bound from the walks of one run in SAMPLE: the best few of
     # their maximal rectangles, evaluated exactly
-    sample = np.arange(runs[0].shape[0]) % SAMPLE == 0
+    sample = (np.arange(runs[0].shape[0]) % SAMPLE == 0) & first
     top: list[tuple[np.ndarray, np.ndarray]] = []
     for v1, v2, w1, w2 in maximal_rectangles(runs, starts=sample):
         M = np.column_stack([v1 - 1, v2, w1 - 1, w2])
@@ -381,7 +422,7 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str)
         k = np.argsort(-bnd)[:CHUNK]
         val, rect = evaluate_ranges(sp, thr, *cand[k].T, criterion)
         best.offer(val, rect, cand[k])
-    for v1, v2, w1, w2 in maximal_rectangles(runs, keep=promising):
+    for v1, v2, w1, w2 in maximal_rectangles(runs, keep=promising, starts=first):
         if v1.shape[0] == 0:
             continue
         M = np.column_stack([v1 - 1, v2, w1 - 1, w2])
@@ -417,16 +458,20 @@ def _segments(sp: ConfigurationSpace):
     index, or -1 for a run of full cells. Both inputs are sorted by
     (column, row): they are merged, not sorted again.
     """
-    m, q = len(sp), sp.run_col.shape[0]
-    pos = np.searchsorted(sp._keys, sp._run_keys) + np.arange(q)
+    # columns n1 .. 2 n1 - 1 repeat columns 0 .. n1 - 1 (shifted up by a period on
+    # one ring): their ranges are translates of ranges already swept
+    n1 = sp.cells.ring1.n
+    m = int(np.searchsorted(sp.col, n1))
+    q = int(np.searchsorted(sp.run_col, n1))
+    pos = np.searchsorted(sp._keys[:m], sp._run_keys[:q]) + np.arange(q)
     is_run = np.zeros(m + q, dtype=bool)
     is_run[pos] = True
     col = np.empty(m + q, dtype=np.int64)
     r0 = np.empty(m + q, dtype=np.int64)
     r1 = np.empty(m + q, dtype=np.int64)
     piece = np.full(m + q, -1, dtype=np.int64)
-    col[is_run], r0[is_run], r1[is_run] = sp.run_col, sp.run_r0, sp.run_r1
-    col[~is_run], r0[~is_run], r1[~is_run] = sp.col, sp.row, sp.row
+    col[is_run], r0[is_run], r1[is_run] = sp.run_col[:q], sp.run_r0[:q], sp.run_r1[:q]
+    col[~is_run], r0[~is_run], r1[~is_run] = sp.col[:m], sp.row[:m], sp.row[:m]
     piece[~is_run] = np.arange(m)
     return col, r0, r1, piece
 
@@ -494,9 +539,9 @@ def _thin_block(sp, criterion, best, col, r0, r1, piece) -> None:
     lower = never_binding(n, width, height, lower_left=True)
     upper = never_binding(n, width, height, lower_left=False)
     if ex.shape[0]:
-        ext = sp.local_extremes[pk]
-        smin[ex] = ext[:, 3]
-        smax[ex] = ext[:, 2]
+        ext = sp.sums[sp.src[pk]]
+        smin[ex] = ext[:, 1]
+        smax[ex] = ext[:, 0]
         low, upp = sp.lower_of(pk), sp.upper_of(pk)
         w_, h_ = width[ex], height[ex]
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -622,7 +667,7 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
     bound = w_max * other if criterion == "area" else w_max
     if bound > best.value:
         _thin_columns(sp, criterion, best)
-    _trim_best_first(sp, thr, _LazySpecial(sp), best, live, criterion)
+    _trim_best_first(sp, thr, _Special(sp), best, live, criterion)
     best.resolve(sp, thr, criterion)
     results = [(best.value, best.rect, best.range, best.count, False)]
     # ranges one row high: the columns of the transposed space. On one ring

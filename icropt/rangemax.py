@@ -22,6 +22,9 @@ class RangeMax:
         Keys, in any order (ties allowed).
     values : (k,) ndarray of float
         The value of each key.
+    order : (k,) ndarray of int, optional
+        A permutation that sorts ``keys``, when the caller has one (it saves
+        the sort).
 
     Notes
     -----
@@ -29,8 +32,9 @@ class RangeMax:
     two ``searchsorted`` calls and O(log k) passes over the batch.
     """
 
-    def __init__(self, keys: np.ndarray, values: np.ndarray):
-        order = np.argsort(keys, kind="stable")
+    def __init__(self, keys: np.ndarray, values: np.ndarray, order: np.ndarray | None = None):
+        if order is None:
+            order = np.argsort(keys, kind="stable")
         self.keys = np.asarray(keys)[order]
         n = self.keys.shape[0]
         size = 1 << max(0, (max(n, 1) - 1).bit_length())

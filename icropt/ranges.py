@@ -29,7 +29,6 @@ __all__ = [
     "corner_half_plane",
     "never_binding",
     "box_bound",
-    "diagonal_bound",
     "trim_bound",
 ]
 
@@ -191,30 +190,48 @@ def _frontier(box: np.ndarray, h: np.ndarray, lower_left: bool):
     return p1, p2, feasible & finite
 
 
+#: A batch of threshold queries reads its pieces directly while they number at
+#: most this many per query (plus :data:`DIRECT_MIN`); longer batches use a
+#: segment tree, built on first use.
+DIRECT_PER_QUERY = 16
+DIRECT_MIN = 1 << 12
+
+
 class Thresholds:
     """Non-trivial corner thresholds of the explicit pieces of a space, for range queries.
 
-    Only explicit pieces can have a cut corner (full cells have none), so the
-    structures hold O(explicit pieces) values; each is built on first use.
+    Only explicit pieces can have a cut corner (full cells have none). Short
+    ranges (the usual case: a few cells) read their pieces directly; long
+    ones query a segment tree over the cut pieces (O(explicit pieces)
+    values), each of the four built on first use.
     """
 
     def __init__(self, sp: ConfigurationSpace):
         self.sp = sp
         self.ncols, self.nrows = sp.ncols, sp.nrows
 
+    def _cut(self, cut: np.ndarray):
+        """Laid pieces whose unique piece has ``cut``, in (col, row) order, and the
+        permutation that puts them in (row, col) order."""
+        sp = self.sp
+        mask = cut[sp.src]
+        bad = np.flatnonzero(mask)
+        rm = sp.row_major
+        rank = np.cumsum(mask) - 1
+        return bad, rank[rm[mask[rm]]]
+
     @cached_property
     def _lower(self):
         sp = self.sp
         cells = sp.cells
-        cut = cells.lower[:, 2] < -sp.tol  # lower line cuts the lower-left corner
-        bad = np.flatnonzero(cut[sp.src])
+        bad, by_row = self._cut(cells.lower[:, 2] < -sp.tol)  # lower line cuts the LL corner
         c, r, L = sp.col[bad], sp.row[bad], sp.lower_of(bad)
         with np.errstate(invalid="ignore", divide="ignore"):
             # lower line at the bottom edge -> minimal x0; at the left edge -> minimal
             # y0: offsets in the cell, so that a column's (row's) are comparable
             tx0 = -L[:, 2] / L[:, 0]
             ty0 = -L[:, 2] / L[:, 1]
-        return c, r, tx0, ty0
+        return c, r, tx0, ty0, by_row
 
     @cached_property
     def _upper(self):
@@ -222,55 +239,103 @@ class Thresholds:
         cells = sp.cells
         l1, l2 = cells.sizes
         up = cells.upper
-        cut = up[:, 0] * l1 + up[:, 1] * l2 + up[:, 2] < -sp.tol  # upper line cuts the UR corner
-        bad = np.flatnonzero(cut[sp.src])
+        # upper line cuts the UR corner
+        bad, by_row = self._cut(up[:, 0] * l1 + up[:, 1] * l2 + up[:, 2] < -sp.tol)
         c, r, U = sp.col[bad], sp.row[bad], sp.upper_of(bad)
         w, h = l1[sp.src[bad]], l2[sp.src[bad]]
         with np.errstate(invalid="ignore", divide="ignore"):
             # upper line at the top edge -> maximal x1; at the right edge -> maximal y1
             tx1 = -(U[:, 1] * h + U[:, 2]) / U[:, 0]
             ty1 = -(U[:, 0] * w + U[:, 2]) / U[:, 1]
-        return c, r, tx1, ty1
+        return c, r, tx1, ty1, by_row
 
     @cached_property
     def tx0(self) -> RangeMax:
-        c, r, tx0, _ = self._lower
-        return RangeMax(c * self.nrows + r, tx0)
+        c, r, tx0, _, _ = self._lower
+        return RangeMax(c * self.nrows + r, tx0, np.arange(c.shape[0]))
 
     @cached_property
     def ty0(self) -> RangeMax:
-        c, r, _, ty0 = self._lower
-        return RangeMax(r * self.ncols + c, ty0)
+        c, r, _, ty0, by_row = self._lower
+        return RangeMax(r * self.ncols + c, ty0, by_row)
 
     @cached_property
     def tx1(self) -> RangeMax:
-        c, r, tx1, _ = self._upper
-        return RangeMax(c * self.nrows + r, -tx1)
+        c, r, tx1, _, _ = self._upper
+        return RangeMax(c * self.nrows + r, -tx1, np.arange(c.shape[0]))
 
     @cached_property
     def ty1(self) -> RangeMax:
-        c, r, _, ty1 = self._upper
-        return RangeMax(r * self.ncols + c, -ty1)
+        c, r, _, ty1, by_row = self._upper
+        return RangeMax(r * self.ncols + c, -ty1, by_row)
+
+    # -- direct answers: short ranges (the usual case) read their pieces ------
+
+    def _values(self, which: str, p: np.ndarray) -> np.ndarray:
+        """Threshold ``which`` of laid explicit pieces ``p`` (-inf where uncut),
+        negated for the upper ones so that every query is a maximum."""
+        sp = self.sp
+        cells = sp.cells
+        src = sp.src[p]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            if which in ("tx0", "ty0"):
+                L = cells.lower[src]
+                t = -L[:, 2] / (L[:, 0] if which == "tx0" else L[:, 1])
+                return np.where(L[:, 2] < -sp.tol, t, -np.inf)
+            U = cells.upper[src]
+            w = cells.ring1.edge_lengths[cells.i[src]]
+            h = cells.ring2.edge_lengths[cells.j[src]]
+            cut = U[:, 0] * w + U[:, 1] * h + U[:, 2] < -sp.tol
+            if which == "tx1":
+                t = -(U[:, 1] * h + U[:, 2]) / U[:, 0]
+            else:
+                t = -(U[:, 0] * w + U[:, 2]) / U[:, 1]
+            return np.where(cut, -t, -np.inf)
+
+    def _query(self, which: str, line, lo, hi) -> np.ndarray:
+        """max of threshold ``which`` over line ``line`` (a column for tx*, a row for
+        ty*) between positions ``lo <= k < hi`` along it."""
+        line, lo, hi = (np.asarray(x, dtype=np.int64) for x in (line, lo, hi))
+        n = np.maximum(hi - lo, 0)
+        total = int(n.sum())
+        if total > DIRECT_PER_QUERY * line.shape[0] + DIRECT_MIN:
+            tree = getattr(self, which)
+            base = line * (self.nrows if which[1] == "x" else self.ncols)
+            return tree.query(base + lo, base + hi)
+        out = np.full(line.shape, -np.inf)
+        keys = self.sp._keys
+        if total == 0 or keys.shape[0] == 0:
+            return out
+        if which[1] == "x":  # along a column: its pieces are contiguous in the keys
+            first = np.searchsorted(keys, line * self.nrows + lo)
+            n = np.maximum(np.searchsorted(keys, line * self.nrows + hi) - first, 0)
+            start = first
+        else:  # along a row: look each cell up
+            start = lo
+        owner = np.repeat(np.arange(line.shape[0]), n)
+        p = np.repeat(start, n) + (np.arange(owner.shape[0]) - np.repeat(np.cumsum(n) - n, n))
+        if which[1] == "y":
+            p = self.sp.lookup(p, line[owner])
+            owner, p = owner[p >= 0], p[p >= 0]
+        if p.shape[0]:
+            np.maximum.at(out, owner, self._values(which, p))
+        return out
 
     def x0_min(self, col, r_lo, r_hi):
         """max tx0 over column ``col``, rows ``r_lo <= r < r_hi`` (an offset in the column)."""
-        base = col * self.nrows
-        return self.tx0.query(base + r_lo, base + r_hi)
+        return self._query("tx0", col, r_lo, r_hi)
 
     def y0_min(self, row, c_lo, c_hi):
         """max ty0 over row ``row``, columns ``c_lo <= c < c_hi`` (an offset in the row)."""
-        base = row * self.ncols
-        return self.ty0.query(base + c_lo, base + c_hi)
+        return self._query("ty0", row, c_lo, c_hi)
 
     def x1_max(self, col, r_lo, r_hi):
         """min tx1 over column ``col``, rows ``r_lo <= r < r_hi`` (an offset in the column)."""
-        base = col * self.nrows
-        return -self.tx1.query(base + r_lo, base + r_hi)
+        return -self._query("tx1", col, r_lo, r_hi)
 
     def y1_max(self, row, c_lo, c_hi):
         """min ty1 over row ``row``, columns ``c_lo <= c < c_hi`` (an offset in the row)."""
-        base = row * self.ncols
-        return -self.ty1.query(base + c_lo, base + c_hi)
+        return -self._query("ty1", row, c_lo, c_hi)
 
 
 def corner_half_plane(sp: ConfigurationSpace, col, row, lower_left: bool):
@@ -361,54 +426,6 @@ def box_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str) -> np.ndarray:
     w = sp.col_arc[b + 1] - sp.col_arc[a]
     h = sp.row_arc[d + 1] - sp.row_arc[c]
     return w * h if criterion == "area" else np.minimum(w, h)
-
-
-def _corner_extreme(sp: ConfigurationSpace, col, row, which: int, corner_value):
-    """Extreme ``which`` (column of :attr:`ConfigurationSpace.extremes`) of cells' pieces.
-
-    Full cells attain it at a corner of their box, given by ``corner_value``.
-    """
-    k = sp.lookup(col, row)
-    has = k >= 0
-    out = np.array(corner_value, dtype=float, copy=True)
-    if np.any(has):
-        out[has] = sp.extremes[k[has], which]
-    return out
-
-
-def diagonal_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str) -> np.ndarray:
-    """Upper bound of every rectangle inside G and cells ``[a..b] x [c..d]``, ``a < b``, ``c < d``.
-
-    Besides its box (sides at most ``W`` and ``H``), a rectangle in G has its
-    upper-left corner ``(x0, y1)`` and lower-right corner ``(x1, y0)`` in G, so
-    ``a + b = (y1 - x0) - (y0 - x1)`` is at most the spread of ``y - x`` over
-    G in the range; likewise with its other two corners and ``x + y``. Both
-    spreads are read off the range's four corner cells (every other cell lies
-    beyond a grid line that bounds it), so the bound costs O(1) per range and
-    holds for every sub-range too. On round objects, where G is a diagonal
-    band, it is nearly tight: the box alone overestimates the best rectangle
-    by a cell on every side.
-
-    Returns ``max a b`` (area) or ``min(a, b)`` (square) over ``a <= W``,
-    ``b <= H``, ``a + b <= S``.
-    """
-    X, Y = sp.col_arc, sp.row_arc
-    W = X[b + 1] - X[a]
-    H = Y[d + 1] - Y[c]
-    d1 = np.maximum.reduce(
-        [_corner_extreme(sp, a, d, 0, Y[d + 1] - X[a]), Y[d] - X[a], Y[d + 1] - X[a + 1]]
-    )
-    d0 = np.minimum.reduce(
-        [_corner_extreme(sp, b, c, 1, Y[c] - X[b + 1]), Y[c + 1] - X[b + 1], Y[c] - X[b]]
-    )
-    s1 = np.maximum.reduce(
-        [_corner_extreme(sp, b, d, 2, X[b + 1] + Y[d + 1]), X[b + 1] + Y[d], X[b] + Y[d + 1]]
-    )
-    s0 = np.minimum.reduce(
-        [_corner_extreme(sp, a, c, 3, X[a] + Y[c]), X[a + 1] + Y[c], X[a] + Y[c + 1]]
-    )
-    S = np.minimum(d1 - d0, s1 - s0)
-    return sides_bound(W, H, S, criterion)
 
 
 def sides_bound(W, H, S, criterion: str) -> np.ndarray:

@@ -216,7 +216,7 @@ def test_lookup_in_an_empty_space():
     np.testing.assert_array_equal(sp.lookup(np.arange(6), np.arange(6)), -1)
     assert not sp.full_at(np.arange(6), np.arange(6)).any()
     assert not sp.occupancy().any()
-    assert sp.extremes.shape == (0, 4)
+    assert sp.sums.shape == (0, 2)
 
 
 @pytest.mark.parametrize("name, rings, deg", SPACE_CASES)
@@ -263,21 +263,19 @@ def test_extended_grid_is_periodic_g(name, rings, deg):
 
 
 @pytest.mark.parametrize("name, rings, deg", SPACE_CASES)
-def test_extremes(name, rings, deg):
+def test_sums(name, rings, deg):
     sp = space_of(name, rings, deg)
     cells = sp.cells
-    ext = sp.extremes
-    assert ext.shape == (len(sp), 4)
-    if len(sp) == 0:
+    ext = sp.sums
+    assert ext.shape == (cells.n_explicit, 2)
+    if cells.n_explicit == 0:
         return
-    # from the vertices of each explicit piece's polygon, moved to its copy's cell
-    poly, cnt = piece_polygons(cells)
-    pts = poly[sp.src].copy()
-    pts[..., 0] += (sp.col_arc[sp.col] - cells.ring1.arc[cells.i[sp.src]])[:, None]
-    pts[..., 1] += (sp.row_arc[sp.row] - cells.ring2.arc[cells.j[sp.src]])[:, None]
-    d = pts[..., 1] - pts[..., 0]
-    t = pts[..., 1] + pts[..., 0]
-    want = np.column_stack([d.max(axis=1), d.min(axis=1), t.max(axis=1), t.min(axis=1)])
+    # from the vertices of each explicit piece's polygon, in its cell's coordinates
+    poly, _ = piece_polygons(cells)
+    x = poly[..., 0] - cells.ring1.arc[cells.i][:, None]
+    y = poly[..., 1] - cells.ring2.arc[cells.j][:, None]
+    t = x + y
+    want = np.column_stack([t.max(axis=1), t.min(axis=1)])
     tol = LINE_ATOL * grasp_object(name).scale
     np.testing.assert_allclose(ext, want, rtol=0, atol=tol)
 
