@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from support import config_space
 
 import icropt.ranges as ranges
 from icropt import shapes
 from icropt.ranges import Thresholds
-
-from support import config_space
 
 #: (geometry, rings, half-angle) of the spaces queried.
 SPACES = [
@@ -37,7 +36,9 @@ def brute(sp, which, line, lo, hi):
 
 @pytest.mark.parametrize("geometry, rings, deg", SPACES)
 @pytest.mark.parametrize("which", ["tx0", "ty0", "tx1", "ty1"])
-def test_direct_and_tree_answers_are_the_brute_force_maximum(monkeypatch, geometry, rings, deg, which):
+def test_direct_and_tree_answers_are_the_brute_force_maximum(
+    monkeypatch, geometry, rings, deg, which
+):
     sp = config_space(geometry, rings, deg)
     rng = np.random.default_rng(7)
     other = sp.nrows if which[1] == "x" else sp.ncols
