@@ -355,17 +355,29 @@ def _eval(h, s, s2):
     return h[0] * s + h[1] * s2 + h[2]
 
 
-def _depth(lo, up, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
-    """Max over the cell of ``min(lo, up)``: positive iff the piece has interior.
+def _depth(lo, up, l1: np.ndarray, l2: np.ndarray, tol: float):
+    """Max over the cell of ``min(lo, up)`` (positive iff the piece has interior),
+    exact where it is at most ``tol``, and the values at the cell's corners.
 
     ``lo`` and ``up`` are coefficient triples. The maximum of the minimum of
     two affine functions over a box is attained at a box corner or where the
-    crease ``lo == up`` meets a box edge.
+    crease ``lo == up`` meets a box edge; the crease is only looked at where
+    no corner is beyond ``tol``. Returns ``(depth, corners)``, corners (k, 4)
+    in the order LL, LR, UL, UR.
     """
     zero = np.zeros_like(l1)
-    best = np.full(l1.shape, -np.inf)
-    for s, s2 in ((zero, zero), (l1, zero), (zero, l2), (l1, l2)):
-        best = np.maximum(best, np.minimum(_eval(lo, s, s2), _eval(up, s, s2)))
+    corners = np.empty((l1.shape[0], 4))
+    for col, (s, s2) in enumerate(((zero, zero), (l1, zero), (zero, l2), (l1, l2))):
+        corners[:, col] = np.minimum(_eval(lo, s, s2), _eval(up, s, s2))
+    best = corners.max(axis=1)
+    k = np.flatnonzero(best <= tol)
+    if k.shape[0] == 0:
+        return best, corners
+    lo = tuple(x[k] for x in lo)
+    up = tuple(x[k] for x in up)
+    l1, l2 = l1[k], l2[k]
+    zero = zero[k]
+    sub = best[k]
     d = (lo[0] - up[0], lo[1] - up[1], lo[2] - up[2])
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         for fixed_s, val in ((True, zero), (True, l1), (False, zero), (False, l2)):
@@ -376,8 +388,9 @@ def _depth(lo, up, l1: np.ndarray, l2: np.ndarray) -> np.ndarray:
                 s2, s = val, -(d[1] * val + d[2]) / d[0]
                 inside = (s >= 0) & (s <= l1)
             v = np.minimum(_eval(lo, s, s2), _eval(up, s, s2))
-            best = np.where(inside & np.isfinite(v), np.maximum(best, v), best)
-    return best
+            sub = np.where(inside & np.isfinite(v), np.maximum(sub, v), sub)
+    best[k] = sub
+    return best, corners
 
 
 def _corner_values(ring1: Ring, ring2: Ring, i, j, lower, upper) -> np.ndarray:
@@ -434,14 +447,14 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
         else:
             los = tuple(-x[sel] for x in g2)
             ups = tuple(-x[sel] for x in g1)
-        depth = _depth(los, ups, l1[sel], l2[sel])
+        depth, corners = _depth(los, ups, l1[sel], l2[sel], tol)
         keep = depth > tol
-        found.append((sel[keep], kind, los, ups, keep, depth[keep]))
+        found.append((sel[keep], kind, los, ups, keep, depth[keep], corners[keep]))
     if len(found) > 1:
         # a valid object's cell meets only one half of the double cone (its
         # edges do not cross); should rounding give both, keep the deeper piece
         # (the first kind's on a tie)
-        (p1, *_, d1), (p2, *_, d2) = found
+        (p1, *_, d1, _), (p2, *_, d2, _) = found
         where1 = np.full(i.shape, -1, dtype=np.int64)
         where1[p1] = np.arange(p1.shape[0])
         k2 = np.flatnonzero(where1[p2] >= 0)
@@ -455,12 +468,13 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
                 whole = np.flatnonzero(f[4])
                 mask = f[4].copy()
                 mask[whole[~keep]] = False
-                drops.append((f[0][keep], f[1], f[2], f[3], mask, f[5][keep]))
+                drops.append((f[0][keep], f[1], f[2], f[3], mask, f[5][keep], f[6][keep]))
             found = drops
     pick = np.concatenate([f[0] for f in found])
     kind = np.concatenate([np.full(f[0].shape, f[1], dtype=np.int8) for f in found])
     lower = np.vstack([np.column_stack([x[f[4]] for x in f[2]]) for f in found])
     upper = np.vstack([np.column_stack([x[f[4]] for x in f[3]]) for f in found])
+    corners = np.vstack([f[6] for f in found])
     margins = None
     if width is not None:
         # a full cell with a corner beyond the width limit becomes explicit
@@ -474,8 +488,10 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
         g2m = np.column_stack([x[moved] for x in g2])
         pick = np.concatenate([pick, moved])
         kind = np.concatenate([kind, fkind[moved]])
-        lower = np.vstack([lower, np.where(sq[:, None], g1m, -g2m)])
-        upper = np.vstack([upper, np.where(sq[:, None], g2m, -g1m)])
+        lo_m, up_m = np.where(sq[:, None], g1m, -g2m), np.where(sq[:, None], g2m, -g1m)
+        lower = np.vstack([lower, lo_m])
+        upper = np.vstack([upper, up_m])
+        corners = np.vstack([corners, _local_corner_values(l1[moved], l2[moved], lo_m, up_m)])
         # an explicit piece stays only if some of it is within the limit
         margins = corner_margins(ring1, ring2, i[pick], j[pick], width)
         check = np.flatnonzero(~np.all(margins >= -tol, axis=1))
@@ -488,7 +504,7 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
             keep = np.ones(pick.shape, dtype=bool)
             keep[check[~near]] = False
             pick, kind, lower, upper = pick[keep], kind[keep], lower[keep], upper[keep]
-            margins = margins[keep]
+            margins, corners = margins[keep], corners[keep]
     n2 = ring2.n
     # sort both by (i, j); the candidates run by i already, in angle order of
     # j, which is index order on convex stretches: a stable sort is cheap
@@ -502,7 +518,7 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
         lower,
         upper,
         None if margins is None else margins[order],
-        _local_corner_values(l1[pick][order], l2[pick][order], lower, upper),
+        corners[order],
     )
     fsel = np.flatnonzero(full)
     fkey = i[fsel].astype(np.int64) * n2 + j[fsel]
@@ -747,36 +763,38 @@ def piece_sums(
     can only add candidates just outside, so the extremes never shrink.
     """
     k = l1.shape[0]
-    x = np.zeros((k, 13))
-    y = np.zeros((k, 13))
-    x[:, 1] = x[:, 3] = l1
-    y[:, 2] = y[:, 3] = l2
+    # candidates along the first axis: elementwise passes over contiguous rows
+    x = np.zeros((13, k))
+    y = np.zeros((13, k))
+    x[1] = x[3] = l1
+    y[2] = y[3] = l2
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        col = 4
+        row = 4
         for h in (lower, upper):
             A, B, C = h[:, 0], h[:, 1], h[:, 2]
             # horizontal box edges y = 0 and y = l2, vertical ones x = 0 and x = l1
-            x[:, col] = -C / A
-            x[:, col + 1] = -(B * l2 + C) / A
-            y[:, col + 1] = l2
-            y[:, col + 2] = -C / B
-            x[:, col + 3] = l1
-            y[:, col + 3] = -(A * l1 + C) / B
-            col += 4
+            x[row] = -C / A
+            x[row + 1] = -(B * l2 + C) / A
+            y[row + 1] = l2
+            y[row + 2] = -C / B
+            x[row + 3] = l1
+            y[row + 3] = -(A * l1 + C) / B
+            row += 4
         (A1, B1, C1), (A2, B2, C2) = lower.T, upper.T
         det = A1 * B2 - A2 * B1
-        x[:, 12] = (B1 * C2 - B2 * C1) / det
-        y[:, 12] = (A2 * C1 - A1 * C2) / det
+        x[12] = (B1 * C2 - B2 * C1) / det
+        y[12] = (A2 * C1 - A1 * C2) / det
     ok = np.isfinite(x) & np.isfinite(y)
     x[~ok] = 0.0
     y[~ok] = 0.0
-    ok &= (x >= -tol) & (x <= l1[:, None] + tol) & (y >= -tol) & (y <= l2[:, None] + tol)
+    ok &= (x >= -tol) & (x <= l1 + tol) & (y >= -tol) & (y <= l2 + tol)
     for h in (lower, upper):
-        ok &= h[:, 0:1] * x + h[:, 1:2] * y + h[:, 2:3] >= -tol
+        A, B, C = (np.ascontiguousarray(h[:, m]) for m in range(3))
+        ok &= A * x + B * y + C >= -tol
     t = x + y
     out = np.empty((k, 2))
-    out[:, 0] = np.where(ok, t, -np.inf).max(axis=1)
-    out[:, 1] = np.where(ok, t, np.inf).min(axis=1)
+    out[:, 0] = np.where(ok, t, -np.inf).max(axis=0)
+    out[:, 1] = np.where(ok, t, np.inf).min(axis=0)
     # a piece too thin for any candidate to pass: fall back on its cell's box
     bad = ~np.isfinite(out)
     if bad.any():

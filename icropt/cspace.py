@@ -187,9 +187,9 @@ class ConfigurationSpace:
         in its cell's local coordinates (index with :attr:`src` for laid pieces)."""
         c = self.cells
         l1, l2 = c.sizes
-        step = 1 << 16
+        step = 1 << 13
         out = np.empty((c.n_explicit, 2))
-        for s in range(0, c.n_explicit, step):  # in blocks: 13 candidates per piece
+        for s in range(0, c.n_explicit, step):  # in blocks that stay in cache
             e = slice(s, s + step)
             out[e] = piece_sums(l1[e], l2[e], c.lower[e], c.upper[e], c.tol)
         return out
