@@ -17,6 +17,7 @@ from __future__ import annotations
 from . import errors, shapes
 from ._version import __version__
 from .api import grasp_margin, graspable_set, optimal_icr
+from .batch import BatchItem, BatchRecord, read_objects, solve_many
 from .errors import ICRError
 from .force_closure import geometric_force_closure, wrench_force_closure
 from .geometry import GraspObject, Ring, grasp_object
@@ -27,6 +28,10 @@ __all__ = [
     "optimal_icr",
     "graspable_set",
     "grasp_margin",
+    "solve_many",
+    "read_objects",
+    "BatchRecord",
+    "BatchItem",
     "plot_icr",
     "plot_configuration_space",
     "ICR",

@@ -5,6 +5,7 @@ Subcommands, one module each::
     icropt solve INPUT ...    optimal ICR of one object          (icropt.cli.solve)
     icropt gspace INPUT ...   picture of the graspable set G     (icropt.cli.gspace)
     icropt sweep INPUT ...    values over a range of frictions   (icropt.cli.sweep)
+    icropt batch INPUT... -o FILE.jsonl   many objects and frictions on Dask  (icropt.cli.batch)
 
 INPUT is a file holding WKT, GeoJSON or icropt's JSON form, ``-`` for standard
 input, or ``example:NAME`` for a bundled example (see
@@ -17,6 +18,8 @@ Exit status (also :data:`EXIT_STATUS`):
 * 2 -- bad input or usage, one line ``icropt: error: <message>`` naming the problem;
 * 3 -- solver trouble: the certificate's convex solver failed or disagrees with
   the exact optimum (not the input's fault; ``--no-certify`` skips the certificate);
+* 4 -- ``batch`` only: the output file is complete but some of its rows are
+  errors (their ``error`` field says why);
 * 130 -- interrupted (Ctrl-C).
 """
 
@@ -31,23 +34,25 @@ from typing import Any
 
 from .._version import __version__
 from ..errors import ICRError, SolverError
-from . import gspace, solve, sweep
+from . import batch, gspace, solve, sweep
 from ._common import PROG, Parser, UsageError, one_line
 
 __all__ = ["main", "build_parser", "UsageError", "EXIT_STATUS"]
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE, EXIT_SOLVER, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_ROW_ERRORS = batch.EXIT_ROW_ERRORS
 #: Exit statuses of :func:`main` and what they mean.
 EXIT_STATUS = {
     EXIT_OK: "success (including: no force-closure grasp exists)",
     EXIT_INTERNAL: "internal error (a bug; please report it)",
     EXIT_USAGE: "bad input or usage",
     EXIT_SOLVER: "the certificate's solver failed or disagrees (rerun with --no-certify)",
+    EXIT_ROW_ERRORS: "batch: the output is complete but some rows are errors",
     EXIT_INTERRUPTED: "interrupted",
 }
 
 #: Subcommand modules, each with ``add_parser(subparsers)``, in the order of ``--help``.
-COMMANDS = (solve, gspace, sweep)
+COMMANDS = (solve, gspace, sweep, batch)
 
 
 def build_parser() -> Parser:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 import sys
 from collections.abc import Sequence
 from typing import Any, NoReturn
@@ -21,6 +22,8 @@ PLOT_FORMATS = {".png": "png", ".svg": "svg"}
 MAX_SWEEP_ANGLES = 10_000
 #: Prefix of bundled example inputs.
 EXAMPLE_PREFIX = "example:"
+#: Exit status of an interrupted command (Ctrl-C), as :data:`icropt.cli.EXIT_STATUS`.
+EXIT_INTERRUPTED = 130
 
 
 class UsageError(Exception):
@@ -28,7 +31,15 @@ class UsageError(Exception):
 
 
 class Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors raise :class:`UsageError` (no usage dump, no exit)."""
+    """An ArgumentParser whose errors raise :class:`UsageError` (no usage dump, no exit).
+
+    Values starting with ``-`` and a digit (``-5``, ``-5:45:5``) are taken as
+    values, never as options, so that their own check says what is wrong.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def error(self, message: str) -> NoReturn:
         raise UsageError(message)
@@ -78,8 +89,20 @@ def ring_number(text: str) -> int:
     return value
 
 
-def angle_range(text: str) -> list[float]:
-    """Half-angles ``START, START+STEP, ..., STOP`` (inclusive) from ``START:STOP:STEP``."""
+def _spec_count(start: float, stop: float, step: float, text: str, what: str) -> int:
+    """Number of values ``START, START+STEP, ..., STOP``, refused above :data:`MAX_SWEEP_ANGLES`."""
+    with np.errstate(over="ignore"):
+        q = (stop - start) / step
+    if not math.isfinite(q) or q + 1 > MAX_SWEEP_ANGLES:
+        shown = f"{int(math.floor(q + 1e-9)) + 1}" if math.isfinite(q) else "too many"
+        raise argparse.ArgumentTypeError(
+            f"{text!r} gives {shown} {what}s (at most {MAX_SWEEP_ANGLES}); use a larger STEP"
+        )
+    return int(math.floor(q + 1e-9)) + 1
+
+
+def _range_values(text: str, what: str) -> list[float]:
+    """``START, START+STEP, ..., STOP`` (inclusive) from ``START:STOP:STEP``."""
     parts = text.split(":")
     if len(parts) != 3:
         raise argparse.ArgumentTypeError(f"expected START:STOP:STEP (e.g. 5:45:5), got {text!r}")
@@ -95,18 +118,67 @@ def angle_range(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"STEP must be > 0, got {parts[2]} in {text!r}")
     if stop < start:
         raise argparse.ArgumentTypeError(f"STOP must not be less than START, got {text!r}")
-    n = int(math.floor((stop - start) / step + 1e-9)) + 1
-    if n > MAX_SWEEP_ANGLES:
-        raise argparse.ArgumentTypeError(
-            f"{text!r} gives {n} half-angles (at most {MAX_SWEEP_ANGLES}); use a larger STEP"
-        )
-    angles = [float(f"{start + k * step:.12g}") for k in range(n)]
+    n = _spec_count(start, stop, step, text, what)
+    return [float(f"{start + k * step:.12g}") for k in range(n)]
+
+
+def _values(text: str, what: str, ranges_only: bool) -> list[float]:
+    """Values of a SPEC: ``START:STOP:STEP``, or (unless ``ranges_only``) one value or a
+    comma-separated list of values and ranges."""
+    if ranges_only:
+        return _range_values(text.strip(), what)
+    values: list[float] = []
+    for part in text.split(","):
+        part = part.strip()
+        if ":" in part:
+            values += _range_values(part, what)
+        else:
+            try:
+                v = float(part)
+            except ValueError:
+                raise argparse.ArgumentTypeError(
+                    f"expected a number, START:STOP:STEP or a comma-separated list of them, "
+                    f"got {text!r}"
+                ) from None
+            if not math.isfinite(v):
+                raise argparse.ArgumentTypeError(f"expected finite numbers, got {text!r}")
+            values.append(v)
+        if len(values) > MAX_SWEEP_ANGLES:
+            raise argparse.ArgumentTypeError(
+                f"{text!r} gives more than {MAX_SWEEP_ANGLES} {what}s; use fewer values"
+            )
+    return list(dict.fromkeys(values))
+
+
+def _angles(text: str, ranges_only: bool) -> list[float]:
+    angles = _values(text, "half-angle", ranges_only)
     bad = [a for a in angles if not 0 <= a < 90]
     if bad:
         raise argparse.ArgumentTypeError(
             f"every half-angle must lie in [0, 90) degrees, but {text!r} gives {bad[0]:g}"
         )
     return angles
+
+
+def angle_range(text: str) -> list[float]:
+    """Half-angles ``START, START+STEP, ..., STOP`` (inclusive) from ``START:STOP:STEP``."""
+    return _angles(text, ranges_only=True)
+
+
+def angle_spec(text: str) -> list[float]:
+    """Half-angles from one value, ``START:STOP:STEP`` or a comma-separated list of them."""
+    return _angles(text, ranges_only=False)
+
+
+def mu_spec(text: str) -> list[float]:
+    """Friction coefficients from one value, ``START:STOP:STEP`` or a comma-separated list."""
+    values = _values(text, "friction coefficient", ranges_only=False)
+    bad = [v for v in values if v < 0]
+    if bad:
+        raise argparse.ArgumentTypeError(
+            f"every friction coefficient must be >= 0, but {text!r} gives {bad[0]:g}"
+        )
+    return values
 
 
 # ---------------------------------------------------------------- common options
@@ -160,7 +232,47 @@ def add_simplify(p: argparse.ArgumentParser) -> None:
     )
 
 
+def add_quiet(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no progress bar (it is shown only when standard error is a terminal)",
+    )
+
+
 # ---------------------------------------------------------------- helpers
+
+
+class _NoProgress:
+    """Stands in for a progress bar that is off."""
+
+    total = 0
+
+    def update(self, n: int = 1) -> None:
+        pass
+
+    def refresh(self) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def progress_bar(total: int, *, quiet: bool, desc: str, unit: str):
+    """A tqdm progress bar on standard error, or a stand-in doing nothing.
+
+    The bar is shown only when standard error is a terminal, ``quiet`` is
+    false and tqdm is installed (``pip install 'icropt[batch]'``); it has
+    ``update(n)``, a settable ``total``, ``refresh()`` and ``close()``.
+    """
+    stream = sys.stderr
+    if quiet or stream is None or not getattr(stream, "isatty", lambda: False)():
+        return _NoProgress()
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return _NoProgress()
+    return tqdm(total=total, desc=desc, unit=unit, file=stream, dynamic_ncols=True, leave=False)
 
 
 def one_line(text: Any) -> str:

@@ -11,14 +11,18 @@ import sys
 import numpy as np
 
 from ._common import (
+    EXIT_INTERRUPTED,
+    PROG,
     add_input,
     add_mode,
+    add_quiet,
     add_simplify,
     angle_range,
     check_plot_path,
     jsonable,
     load_input,
     new_figure,
+    progress_bar,
     save_figure,
     simplify_input,
 )
@@ -41,7 +45,11 @@ def add_parser(sub) -> None:
     )
     add_mode(p)
     p.add_argument(
-        "--format", choices=("text", "csv", "json"), default="text", help="output format"
+        "--format",
+        choices=("text", "csv", "json", "jsonl"),
+        default="text",
+        help="output format: a table, CSV or JSON lines streamed row by row, or one JSON "
+        "document at the end (default text)",
     )
     p.add_argument(
         "--plot", metavar="FILE", default=None, help="draw value against angle (.png or .svg)"
@@ -53,7 +61,71 @@ def add_parser(sub) -> None:
         help="cross-check every optimum with its convex program (default off)",
     )
     add_simplify(p)
+    add_quiet(p)
     p.set_defaults(func=run)
+
+
+def _row(a: float, values: dict) -> dict:
+    return {
+        "half_angle_deg": float(a),
+        "mu": float(np.tan(np.deg2rad(a))),
+        "area": float(values["area"]),
+        "square": float(values["square"]),
+    }
+
+
+class _Writer:
+    """Streams rows to standard output as they are computed (JSON: one document at the end)."""
+
+    FIELDS = ("half_angle_deg", "mu", "area", "square")
+
+    def __init__(self, fmt: str, header: list[str]) -> None:
+        self.fmt = fmt
+        self.rows: list[dict] = []
+        if fmt == "csv":
+            self._csv(self.FIELDS)
+        elif fmt == "text":
+            for line in header:
+                print(line)
+            print(f"{'half-angle':>10}  {'mu':>10}  {'area':>14}  {'square':>14}", flush=True)
+
+    def _csv(self, cells) -> None:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow(cells)
+        sys.stdout.write(buf.getvalue())
+        sys.stdout.flush()
+
+    def add(self, r: dict) -> None:
+        self.rows.append(r)
+        if self.fmt == "csv":
+            self._csv([repr(r[k]) for k in self.FIELDS])
+        elif self.fmt == "jsonl":
+            print(json.dumps(jsonable(r), allow_nan=False), flush=True)
+        elif self.fmt == "text":
+            print(
+                f"{r['half_angle_deg']:>10g}  {r['mu']:>10.6f}  "
+                f"{r['area']:>14.8g}  {r['square']:>14.8g}",
+                flush=True,
+            )
+
+    def close(self) -> None:
+        if self.fmt == "json":
+            print(json.dumps(jsonable(self.rows), indent=2, allow_nan=False), flush=True)
+
+
+def _plot(args: argparse.Namespace, rows: list[dict], fmt: str) -> None:
+    fig, (ax,) = new_figure((1.3,))
+    x = [r["half_angle_deg"] for r in rows]
+    ax.plot(x, [r["area"] for r in rows], marker="o", label="area: a * b")
+    ax.plot(x, [r["square"] for r in rows], marker="s", label="square: min(a, b)")
+    ax.set_xlabel("friction half-angle (deg)")
+    ax.set_ylabel("optimal value")
+    extra = "" if args.mode == "both" else f", mode {args.mode}"
+    # the file name is shown as is: '$' or '\\' in it are not math text
+    ax.set_title(f"optimal ICR value of {args.input}{extra}", parse_math=False)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    save_figure(fig, args.plot, fmt)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -64,51 +136,31 @@ def run(args: argparse.Namespace) -> int:
     fmt = check_plot_path(args.plot)
     geom, note = simplify_input(load_input(args.input), args.simplify)
     obj = grasp_object(geom)
-    rows = []
-    for a in angles:
-        values = {
-            c: optimal_icr(obj, a, criterion=c, mode=args.mode, certify=args.certify).value
-            for c in ("area", "square")
-        }
-        rows.append(
-            {
-                "half_angle_deg": float(a),
-                "mu": float(np.tan(np.deg2rad(a))),
-                "area": float(values["area"]),
-                "square": float(values["square"]),
+    header = ([note] if note else []) + [f"input: {args.input}, mode {args.mode}"]
+    out = _Writer(args.format, header)
+    bar = progress_bar(len(angles), quiet=args.quiet, desc="sweep", unit="angle")
+    interrupted = False
+    try:
+        for a in angles:
+            values = {
+                c: optimal_icr(obj, a, criterion=c, mode=args.mode, certify=args.certify).value
+                for c in ("area", "square")
             }
+            bar.update(1)
+            out.add(_row(a, values))
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bar.close()
+    out.close()
+    if interrupted:
+        print(
+            f"{PROG}: interrupted: {len(out.rows)} of {len(angles)} half-angles done "
+            "(printed above)",
+            file=sys.stderr,
         )
+        return EXIT_INTERRUPTED
     if args.plot is not None:
-        fig, (ax,) = new_figure((1.3,))
-        x = [r["half_angle_deg"] for r in rows]
-        ax.plot(x, [r["area"] for r in rows], marker="o", label="area: a * b")
-        ax.plot(x, [r["square"] for r in rows], marker="s", label="square: min(a, b)")
-        ax.set_xlabel("friction half-angle (deg)")
-        ax.set_ylabel("optimal value")
-        extra = "" if args.mode == "both" else f", mode {args.mode}"
-        ax.set_title(f"optimal ICR value of {args.input}{extra}")
-        ax.grid(True, alpha=0.3)
-        ax.legend()
-        save_figure(fig, args.plot, fmt)
-    if args.format == "json":
-        print(json.dumps(jsonable(rows), indent=2, allow_nan=False))
-    elif args.format == "csv":
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(["half_angle_deg", "mu", "area", "square"])
-        for r in rows:
-            w.writerow([repr(r[k]) for k in ("half_angle_deg", "mu", "area", "square")])
-        sys.stdout.write(buf.getvalue())
-    else:
-        if note:
-            print(note)
-        print(f"input: {args.input}, mode {args.mode}")
-        print(f"{'half-angle':>10}  {'mu':>10}  {'area':>14}  {'square':>14}")
-        for r in rows:
-            print(
-                f"{r['half_angle_deg']:>10g}  {r['mu']:>10.6f}  "
-                f"{r['area']:>14.8g}  {r['square']:>14.8g}"
-            )
-        if args.plot is not None:
-            print(f"picture written to {args.plot}", file=sys.stderr)
+        _plot(args, out.rows, fmt)
+        print(f"picture written to {args.plot}", file=sys.stderr)
     return 0
