@@ -25,6 +25,7 @@ import json
 import logging
 import math
 import os
+import signal
 import sys
 import threading
 import time
@@ -434,14 +435,12 @@ def read_objects(inputs: Sequence[str | os.PathLike]) -> Iterator[BatchItem]:
     if isinstance(inputs, (str, os.PathLike)):
         inputs = [inputs]
     paths = _expand(inputs)
-    for path in paths:
-        yield from _items_from_file(path)
+    return (item for path in paths for item in _items_from_file(path))
 
 
 def _items_from_objects(objects) -> Iterator[BatchItem]:
-    """:class:`BatchItem` objects from what :func:`solve_many` was given."""
-    from .io import load_geometry
-
+    """:class:`BatchItem` objects from what :func:`solve_many` was given (checked now,
+    read lazily)."""
     if isinstance(objects, Mapping):
         pairs: Iterable = ((k, str(name), g) for k, (name, g) in enumerate(objects.items()))
     else:
@@ -451,6 +450,12 @@ def _items_from_objects(objects) -> Iterator[BatchItem]:
                 f"to objects; got {type(objects).__name__}"
             )
         pairs = ((k, None, g) for k, g in enumerate(objects))
+    return _load_items(pairs)
+
+
+def _load_items(pairs) -> Iterator[BatchItem]:
+    from .io import load_geometry
+
     for k, name, g in pairs:
         if isinstance(g, BatchItem):
             yield g
@@ -579,6 +584,29 @@ def _import_distributed():
 
 
 @contextlib.contextmanager
+def _sigint_ignored():
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _ignore_sigint_plugin(distributed):
+    """A worker plugin making the worker process ignore SIGINT (Ctrl-C is the client's)."""
+
+    class IgnoreSigint(distributed.WorkerPlugin):  # defined here: distributed loads lazily
+        def setup(self, worker) -> None:
+            with contextlib.suppress(ValueError):  # not the main thread: nothing to do
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    return IgnoreSigint()
+
+
+@contextlib.contextmanager
 def dask_client(client=None, workers: int | None = None):
     """A ``distributed.Client`` for a batch, closed afterwards if made here.
 
@@ -607,17 +635,25 @@ def dask_client(client=None, workers: int | None = None):
             import dask
 
             n = workers or os.cpu_count() or 1
-            with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
+            # Ctrl-C is the client's to handle: the workers ignore SIGINT (inherited
+            # by the processes spawned now, set by a plugin in any started later)
+            with (
+                _sigint_ignored(),
+                dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}),
+            ):
                 cluster = stack.enter_context(
                     distributed.LocalCluster(
                         n_workers=n,
                         threads_per_worker=1,
                         processes=True,
                         dashboard_address=None,
+                        # no dashboard; its HTTP routes on a free port, never a taken 8787
+                        scheduler_kwargs={"dashboard_address": ":0"},
                         silence_logs=logging.ERROR,
                     )
                 )
             c = stack.enter_context(distributed.Client(cluster, set_as_default=False))
+            c.register_plugin(_ignore_sigint_plugin(distributed), name="icropt-ignore-sigint")
         else:
             spec = os.fspath(client)
             try:

@@ -1,0 +1,125 @@
+"""Shared helpers of the batch tests: inputs written to disk, and a row checker."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+from shapely.geometry import mapping
+
+import icropt
+from icropt import shapes
+from icropt.results import SCHEMA_VERSION
+
+#: Values from a batch versus icropt.optimal_icr on the same object.
+BATCH_RTOL = 1e-12
+
+#: Every field of a JSON line, in order.
+ROW_FIELDS = (
+    "schema_version",
+    "icropt_version",
+    "source",
+    "feature",
+    "id",
+    "criterion",
+    "half_angle_deg",
+    "mu",
+    "mode",
+    "certify",
+    "value",
+    "kind",
+    "regions",
+    "timings",
+    "error",
+    "error_type",
+)
+
+BOWTIE = "POLYGON ((0 0, 2 2, 2 0, 0 2, 0 0))"
+
+
+def small_set() -> dict:
+    """Named tiny objects that solve in milliseconds."""
+    return {
+        "rect": shapes.rectangle(),
+        "a": shapes.letter_a(),
+        "two": shapes.two_parts(),
+        "star": shapes.star(7, seed=1, r_min=0.4),
+    }
+
+
+def ellipse(n: int) -> np.ndarray:
+    """An n-vertex ellipse (slow to solve for large n: about 1.5 s at n = 3000)."""
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.c_[2 * np.cos(t), np.sin(t)]
+
+
+def write_feature_collection(path: Path, objects: dict, extra: list | None = None) -> Path:
+    """A GeoJSON FeatureCollection of ``objects`` (named by ``id``), plus raw features."""
+    feats = [
+        {"type": "Feature", "id": name, "properties": {}, "geometry": mapping(g)}
+        for name, g in objects.items()
+    ]
+    fc = {"type": "FeatureCollection", "features": feats + list(extra or [])}
+    path.write_text(json.dumps(fc), encoding="utf-8")
+    return path
+
+
+def check_row(row: dict) -> None:
+    """Assert that one JSON line of icropt batch has every field, of the right kind."""
+    assert tuple(row) == ROW_FIELDS, list(row)
+    assert row["schema_version"] == SCHEMA_VERSION
+    assert row["icropt_version"] == icropt.__version__
+    assert row["source"] is None or isinstance(row["source"], str)
+    assert row["feature"] is None or (isinstance(row["feature"], int) and row["feature"] >= 0)
+    assert row["id"] is None or isinstance(row["id"], str)
+    assert row["criterion"] in ("area", "square")
+    assert 0 <= row["half_angle_deg"] < 90
+    assert math.isclose(row["mu"], math.tan(math.radians(row["half_angle_deg"])), rel_tol=1e-12)
+    assert row["mode"] in ("both", "squeeze", "stretch")
+    assert isinstance(row["certify"], bool)
+    assert isinstance(row["timings"], dict)
+    assert all(isinstance(v, float) and v >= 0 for v in row["timings"].values())
+    if row["error"] is None:
+        assert row["error_type"] is None
+        assert isinstance(row["value"], float) and row["value"] >= 0
+        if row["value"] > 0:
+            assert row["kind"] in ("squeeze", "stretch")
+            assert len(row["regions"]) == 2
+            for reg in row["regions"]:
+                assert set(reg) == {"ring", "start", "length", "points", "edges", "normals"}
+            a, b = (reg["length"] for reg in row["regions"])
+            want = a * b if row["criterion"] == "area" else min(a, b)
+            assert math.isclose(row["value"], want, rel_tol=1e-12)
+            assert "total" in row["timings"] and "task" in row["timings"]
+        else:
+            assert row["kind"] is None and row["regions"] is None
+    else:
+        assert isinstance(row["error"], str) and "\n" not in row["error"] and row["error"]
+        assert isinstance(row["error_type"], str)
+        assert row["value"] is None and row["kind"] is None and row["regions"] is None
+
+
+def expected_value(geometry, row: dict) -> float:
+    """``optimal_icr``'s value for the object and parameters of a row."""
+    return icropt.optimal_icr(
+        geometry,
+        row["half_angle_deg"],
+        criterion=row["criterion"],
+        mode=row["mode"],
+        certify=False,
+    ).value
+
+
+def local_cluster(n_workers: int = 2):
+    """A real distributed.LocalCluster: worker processes of one thread, no dashboard."""
+    import distributed
+
+    return distributed.LocalCluster(
+        n_workers=n_workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        scheduler_kwargs={"dashboard_address": ":0"},
+    )

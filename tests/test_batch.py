@@ -1,0 +1,358 @@
+"""Tests of icropt.batch: solve_many on a real Dask LocalCluster, inputs, output scans,
+the time limit and lost workers."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from support_batch import (
+    BATCH_RTOL,
+    BOWTIE,
+    ellipse,
+    local_cluster,
+    small_set,
+    write_feature_collection,
+)
+
+import icropt
+from icropt.batch import (
+    BatchItem,
+    BatchRecord,
+    ParameterError,
+    TaskTimeout,
+    read_objects,
+    record_key,
+    scan_output,
+    solve_many,
+    time_limit,
+)
+from icropt.errors import ParseError
+
+distributed = pytest.importorskip("distributed")
+
+#: Seconds a stopped task may overrun its time limit.
+STOP_SLACK = 0.5
+
+
+@pytest.fixture(scope="module")
+def client():
+    """A real LocalCluster of two worker processes with one thread each."""
+    with (
+        local_cluster() as cluster,
+        distributed.Client(cluster, set_as_default=False) as c,
+    ):
+        yield c
+
+
+# ---------------------------------------------------------------- results
+
+
+def test_values_equal_optimal_icr(client):
+    objs = small_set()
+    rows = list(
+        solve_many(objs, [10, 25], criterion=["area", "square"], certify=False, client=client)
+    )
+    assert len(rows) == len(objs) * 2 * 2
+    assert len({r.key for r in rows}) == len(rows)
+    for r in rows:
+        assert r.ok and isinstance(r.result, icropt.ICR)
+        want = icropt.optimal_icr(
+            objs[r.id], r.half_angle_deg, criterion=r.criterion, certify=False
+        )
+        assert r.value == pytest.approx(want.value, rel=BATCH_RTOL, abs=0)
+        assert r.result.regions == want.regions
+        assert r.feature == list(objs).index(r.id) and r.source is None
+
+
+def test_mu_instead_of_half_angles(client):
+    mus = [0.2, 0.5]
+    rows = list(solve_many([icropt.shapes.rectangle()], mu=mus, certify=True, client=client))
+    assert sorted(r.mu for r in rows) == mus
+    for r in rows:
+        assert r.half_angle_deg == pytest.approx(math.degrees(math.atan(r.mu)), rel=1e-15)
+        want = icropt.optimal_icr(icropt.shapes.rectangle(), mu=r.mu).value
+        assert r.value == pytest.approx(want, rel=BATCH_RTOL)
+        assert r.result.certificate is not None and r.certify
+
+
+def test_bad_objects_give_error_records_and_the_batch_goes_on(client):
+    objs = {"rect": icropt.shapes.rectangle(), "bow": BOWTIE, "junk": "not a polygon"}
+    rows = list(solve_many(objs, 20, criterion=["area", "square"], client=client))
+    by = {(r.id, r.criterion): r for r in rows}
+    assert len(by) == 6
+    assert by["rect", "area"].ok and by["rect", "square"].ok
+    for crit in ("area", "square"):
+        assert by["bow", crit].error_type == "SelfIntersectionError"
+        assert "object 1: ring 0 self-intersects" in by["bow", crit].error
+        assert by["junk", crit].error_type == "ParseError"
+        assert by["junk", crit].result is None and by["junk", crit].value is None
+
+
+def test_record_to_dict_is_the_json_line(client):
+    (row,) = solve_many({"r": icropt.shapes.rectangle()}, 20, certify=False, client=client)
+    d = row.to_dict()
+    assert json.loads(json.dumps(d, allow_nan=False)) == d
+    assert d["value"] == row.value and d["kind"] == "squeeze"
+    assert d["regions"] == [reg.to_dict() for reg in row.result.regions]
+    assert record_key(d) == row.key == (None, 0, "area", 20.0, d["mu"], "both", False)
+    with pytest.raises(KeyError):
+        record_key({k: v for k, v in d.items() if k != "mode"})
+
+
+def test_skip_and_on_plan(client):
+    objs = {"rect": icropt.shapes.rectangle(), "a": icropt.shapes.letter_a()}
+    first = list(solve_many(objs, [10, 20], certify=False, client=client))
+    skip = {r.key for r in first if r.id == "rect"}
+    planned = []
+    rest = list(
+        solve_many(
+            objs,
+            [10, 20],
+            certify=False,
+            client=client,
+            skip=skip,
+            on_plan=lambda n, s: planned.append((n, len(s))),
+        )
+    )
+    assert sorted(r.id for r in rest) == ["a", "a"]
+    assert planned == [(2, 2), (2, 0)]
+
+
+def test_window_bounds_what_the_client_reads(client):
+    consumed = []
+
+    def objects():
+        for k in range(30):
+            consumed.append(k)
+            yield icropt.shapes.rectangle()
+
+    it = solve_many(objects(), 20, certify=False, client=client, window=3)
+    lag = []
+    for n, _ in enumerate(it, start=1):
+        lag.append(len(consumed) - n)
+    assert n == 30
+    assert max(lag) <= 3
+
+
+def test_closing_early_cancels_the_rest(client):
+    it = solve_many([ellipse(400)] * 6, [10, 20], certify=False, client=client, window=4)
+    next(it)
+    it.close()
+    deadline = time.monotonic() + 10
+    while client.processing() and any(client.processing().values()):
+        assert time.monotonic() < deadline, client.processing()
+        time.sleep(0.05)
+
+
+# ---------------------------------------------------------------- faults
+
+
+def test_task_timeout_gives_error_rows_and_stops_the_solve(client):
+    limit = 0.3
+    objs = {"slow": ellipse(3000), "rect": icropt.shapes.rectangle()}
+    rows = list(
+        solve_many(
+            objs, 20, criterion=["area", "square"], certify=False, client=client, task_timeout=limit
+        )
+    )
+    by = {(r.id, r.criterion): r for r in rows}
+    assert by["rect", "area"].ok and by["rect", "square"].ok
+    for crit in ("area", "square"):
+        r = by["slow", crit]
+        assert r.error_type == "TaskTimeout" and "0.3 s" in r.error
+        # the task returned (its thread left the solve) right after the limit
+        assert limit <= r.timings["task"] < limit + STOP_SLACK
+
+
+def test_killed_worker_loses_nothing():
+    objs = {f"e{k}": ellipse(300 + 20 * k) for k in range(6)}
+    with (
+        local_cluster() as cluster,
+        distributed.Client(cluster, set_as_default=False) as c,
+    ):
+        pids = list(c.run(os.getpid).values())
+        rows = []
+        for r in solve_many(objs, [10, 20, 30], certify=False, client=c, window=4):
+            rows.append(r)
+            if len(rows) == 2:
+                os.kill(pids[0], signal.SIGKILL)
+    assert len(rows) == 18 and len({r.key for r in rows}) == 18
+    assert all(r.ok for r in rows), [r.error for r in rows if not r.ok]
+    for r in rows[::5]:
+        want = icropt.optimal_icr(objs[r.id], r.half_angle_deg, certify=False).value
+        assert r.value == pytest.approx(want, rel=BATCH_RTOL)
+
+
+def test_time_limit_stops_python_code_and_leaves_nothing_behind():
+    t0 = time.perf_counter()
+    with pytest.raises(TaskTimeout):
+        with time_limit(0.1):
+            while True:
+                pass
+    assert time.perf_counter() - t0 < 0.1 + STOP_SLACK
+    # a block that ends in time is not interrupted later
+    with time_limit(0.05):
+        pass
+    t1 = time.perf_counter()
+    while time.perf_counter() - t1 < 0.3:
+        pass
+
+
+def test_time_limit_ends_a_process_stuck_in_a_c_call():
+    code = (
+        "import time\nfrom icropt.batch import time_limit\n"
+        "with time_limit(0.2, grace=0.3):\n    time.sleep(30)\n"
+    )
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-c", code], timeout=20)
+    assert proc.returncode == 70
+    assert time.perf_counter() - t0 < 10
+
+
+# ---------------------------------------------------------------- parameters
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"half_angles": 10, "mu": 0.2}, ["half_angles or mu"]),
+        ({"half_angles": []}, ["empty"]),
+        ({"half_angles": [10, 95]}, ["half_angles", "[0, 90)"]),
+        ({"mu": -1}, ["mu", ">= 0"]),
+        ({"criterion": "volume"}, ["criterion", "volume"]),
+        ({"criterion": []}, ["criterion"]),
+        ({"mode": "pinch"}, ["mode"]),
+        ({"certify": "yes"}, ["certify"]),
+        ({"task_timeout": 0}, ["task_timeout"]),
+        ({"task_timeout": float("inf")}, ["task_timeout"]),
+        ({"window": 0}, ["window"]),
+        ({"retries": -1}, ["retries"]),
+        ({"workers": 1.5}, ["workers"]),
+    ],
+)
+def test_bad_parameters_are_refused_before_anything_runs(kwargs, words):
+    with pytest.raises(ParameterError) as e:
+        solve_many([icropt.shapes.rectangle()], **kwargs)
+    for w in words:
+        assert w in str(e.value)
+
+
+def test_objects_must_be_an_iterable():
+    with pytest.raises(ParameterError, match="iterable"):
+        solve_many("POLYGON ((0 0, 1 0, 1 1, 0 0))")
+
+
+# ---------------------------------------------------------------- reading inputs
+
+
+def test_read_objects_walks_directories_globs_and_feature_collections(tmp_path):
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "r.wkt").write_text(icropt.shapes.rectangle().wkt)
+    (tmp_path / "bow.wkt").write_text(BOWTIE)
+    (tmp_path / "notes.txt").write_text("not an input")
+    (tmp_path / ".hidden.wkt").write_text(BOWTIE)
+    named = {
+        "type": "Feature",
+        "properties": {"name": "tri"},
+        "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [0, 1], [0, 0]]]},
+    }
+    line = {
+        "type": "Feature",
+        "properties": {},
+        "geometry": {"type": "LineString", "coordinates": [[0, 0], [1, 1]]},
+    }
+    write_feature_collection(
+        tmp_path / "fc.geojson", {"rect": icropt.shapes.rectangle()}, [named, line]
+    )
+    items = list(read_objects([tmp_path]))
+    got = [(os.path.relpath(i.source, tmp_path), i.feature, i.id, i.error_type) for i in items]
+    assert got == [
+        ("bow.wkt", None, None, "SelfIntersectionError"),
+        ("fc.geojson", 0, "rect", None),
+        ("fc.geojson", 1, "tri", None),
+        ("fc.geojson", 2, None, "NotPolygonalError"),
+        ("sub/r.wkt", None, None, None),
+    ]
+    assert "feature 2" in items[3].error and "fc.geojson" in items[3].error
+    assert all(isinstance(i, BatchItem) for i in items)
+    globbed = list(read_objects([str(tmp_path / "**" / "*.wkt")]))
+    assert [os.path.basename(i.source) for i in globbed] == ["bow.wkt", "r.wkt"]
+
+
+@pytest.mark.parametrize(
+    "name, words",
+    [
+        ("missing.wkt", ["no such file"]),
+        ("*.nothing", ["no file matches"]),
+        ("empty", ["no input"]),
+    ],
+)
+def test_read_objects_refuses_missing_inputs_at_once(tmp_path, name, words):
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ParseError) as e:
+        read_objects([str(tmp_path / name)])  # at once, not when iterated
+    for w in words:
+        assert w in str(e.value)
+
+
+def test_empty_feature_collection_is_an_error_item(tmp_path):
+    p = write_feature_collection(tmp_path / "none.geojson", {})
+    (item,) = read_objects([p])
+    assert item.geometry is None and "no features" in item.error
+
+
+# ---------------------------------------------------------------- output scans
+
+
+def _row(**kw):
+    rec = BatchRecord(
+        source="s.wkt",
+        feature=None,
+        id=None,
+        criterion="area",
+        half_angle_deg=20.0,
+        mu=float(np.tan(np.deg2rad(20.0))),
+        mode="both",
+        certify=False,
+        error="x",
+        error_type="ParseError",
+    )
+    d = rec.to_dict()
+    d.update(kw)
+    return json.dumps(d) + "\n"
+
+
+def test_scan_output_drops_a_truncated_last_line(tmp_path):
+    p = tmp_path / "out.jsonl"
+    assert scan_output(p).keys == {}
+    good = _row() + _row(criterion="square", error=None, error_type=None)
+    p.write_text(good + _row(half_angle_deg=10.0)[:40])
+    scan = scan_output(p)
+    assert len(scan.keys) == 2 and scan.valid_bytes == len(good.encode()) and scan.dropped == 40
+    assert sorted(scan.keys.values()) == [False, True]
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("hello\n", ["line 1", "not a row"]),
+        ("[1, 2]\n", ["line 1"]),
+        (_row() + json.dumps({"schema_version": "1.0"}) + "\n", ["line 2", "source"]),
+        (_row(schema_version="2.0"), ["schema_version"]),
+    ],
+)
+def test_scan_output_refuses_other_files(tmp_path, text, words):
+    p = tmp_path / "out.jsonl"
+    p.write_text(text)
+    with pytest.raises(ParseError) as e:
+        scan_output(p)
+    for w in words:
+        assert w in str(e.value)
