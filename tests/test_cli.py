@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import io
 import json
 import os
@@ -286,62 +285,6 @@ def test_gspace_empty(capsys, tmp_path):
     assert code == 0, err
     assert "0 polygons, area 0" in out
     assert path.stat().st_size > 0
-
-
-# ---------------------------------------------------------------- sweep
-
-
-def test_sweep_text(capsys):
-    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "10:30:10")
-    assert code == 0, err
-    rows = [ln.split() for ln in out.splitlines()[2:]]
-    assert [float(r[0]) for r in rows] == [10.0, 20.0, 30.0]
-    assert float(rows[1][2]) == pytest.approx(AREA_20, abs=VALUE_ATOL)
-    assert float(rows[1][3]) == pytest.approx(SQUARE_20, abs=VALUE_ATOL)
-    # at 30 degrees the short edges saturate: both values are 1 (DESIGN.md)
-    assert float(rows[2][2]) == pytest.approx(1.0, abs=VALUE_ATOL)
-    assert float(rows[2][3]) == pytest.approx(1.0, abs=VALUE_ATOL)
-
-
-def test_sweep_csv(capsys):
-    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "5:45:5", "--format", "csv")
-    assert code == 0, err
-    rows = list(csv.reader(io.StringIO(out)))
-    assert rows[0] == ["half_angle_deg", "mu", "area", "square"]
-    body = [[float(x) for x in r] for r in rows[1:]]
-    assert [r[0] for r in body] == [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0]
-    assert body[3][1] == pytest.approx(0.36397023426620234)
-    assert body[3][2] == pytest.approx(AREA_20, abs=VALUE_ATOL)
-    assert body[3][3] == pytest.approx(SQUARE_20, abs=VALUE_ATOL)
-    areas = [r[2] for r in body]
-    assert areas == sorted(areas)  # more friction never hurts
-
-
-def test_sweep_json_certified(capsys):
-    code, out, err = run(
-        capsys, "sweep", RECT, "--half-angle", "20:20:1", "--format", "json", "--certify"
-    )
-    assert code == 0, err
-    (row,) = json.loads(out)
-    assert set(row) == {"half_angle_deg", "mu", "area", "square"}
-    assert row["half_angle_deg"] == 20.0
-    assert row["area"] == pytest.approx(AREA_20, abs=VALUE_ATOL)
-
-
-def test_sweep_fractional_step(capsys):
-    code, out, _ = run(capsys, "sweep", RECT, "--half-angle", "0:0.3:0.1", "--format", "json")
-    assert code == 0
-    assert [r["half_angle_deg"] for r in json.loads(out)] == [0.0, 0.1, 0.2, 0.3]
-
-
-@pytest.mark.parametrize("ext", [".png", ".svg"])
-def test_sweep_plot(capsys, tmp_path, ext):
-    path = tmp_path / f"sweep{ext}"
-    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "5:45:10", "--plot", str(path))
-    assert code == 0, err
-    assert err.strip() == f"picture written to {path}"
-    data = path.read_bytes()
-    assert data.startswith(PNG_MAGIC) if ext == ".png" else b"<svg" in data[:2000]
 
 
 # ---------------------------------------------------------------- errors

@@ -23,6 +23,7 @@ from support_batch import (
     small_set,
     write_feature_collection,
 )
+from support_cli import run_in_terminal
 
 import icropt
 from icropt.cli import EXIT_STATUS, main
@@ -284,3 +285,13 @@ def test_external_dask_scheduler_and_worker(capsys, tmp_path):
                 p.wait(timeout=30)
             except subprocess.TimeoutExpired:
                 p.kill()
+
+
+def test_progress_bar_on_a_terminal(tmp_path):
+    out = tmp_path / "out.jsonl"
+    argv = ["batch", "example:rectangle", "--half-angle", "10,20", "--no-certify"]
+    argv += ["--workers", "1", "-o", str(out)]
+    code, stdout, err = run_in_terminal(argv)
+    assert code == 0, err
+    assert "batch:" in err and "row" in err and "/2 [" in err and stdout == ""
+    assert len(rows_of(out)) == 2

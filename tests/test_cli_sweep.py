@@ -1,0 +1,206 @@
+"""Tests of ``icropt sweep``: values, formats, streaming, Ctrl-C, progress and plots."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import pytest
+from support_cli import run_in_terminal
+
+from icropt import api
+from icropt.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+RECT = str(EXAMPLES / "rectangle.wkt")
+
+#: The 2 x 1 rectangle at 20 degrees, to 7 digits, and the test tolerance.
+AREA_20, SQUARE_20 = 0.5298973, 0.7279405
+VALUE_ATOL = 1e-6
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def run(capsys, *argv):
+    """``main(argv)`` with its exit status, stdout and stderr."""
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_sweep_text(capsys):
+    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "10:30:10")
+    assert code == 0, err
+    rows = [ln.split() for ln in out.splitlines()[2:]]
+    assert [float(r[0]) for r in rows] == [10.0, 20.0, 30.0]
+    assert float(rows[1][2]) == pytest.approx(AREA_20, abs=VALUE_ATOL)
+    assert float(rows[1][3]) == pytest.approx(SQUARE_20, abs=VALUE_ATOL)
+    # at 30 degrees the short edges saturate: both values are 1 (DESIGN.md)
+    assert float(rows[2][2]) == pytest.approx(1.0, abs=VALUE_ATOL)
+    assert float(rows[2][3]) == pytest.approx(1.0, abs=VALUE_ATOL)
+
+
+def test_sweep_csv(capsys):
+    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "5:45:5", "--format", "csv")
+    assert code == 0, err
+    rows = list(csv.reader(io.StringIO(out)))
+    assert rows[0] == ["half_angle_deg", "mu", "area", "square"]
+    body = [[float(x) for x in r] for r in rows[1:]]
+    assert [r[0] for r in body] == [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0]
+    assert body[3][1] == pytest.approx(0.36397023426620234)
+    assert body[3][2] == pytest.approx(AREA_20, abs=VALUE_ATOL)
+    assert body[3][3] == pytest.approx(SQUARE_20, abs=VALUE_ATOL)
+    areas = [r[2] for r in body]
+    assert areas == sorted(areas)  # more friction never hurts
+
+
+def test_sweep_json_certified(capsys):
+    code, out, err = run(
+        capsys, "sweep", RECT, "--half-angle", "20:20:1", "--format", "json", "--certify"
+    )
+    assert code == 0, err
+    (row,) = json.loads(out)
+    assert set(row) == {"half_angle_deg", "mu", "area", "square"}
+    assert row["half_angle_deg"] == 20.0
+    assert row["area"] == pytest.approx(AREA_20, abs=VALUE_ATOL)
+
+
+def test_sweep_fractional_step(capsys):
+    code, out, _ = run(capsys, "sweep", RECT, "--half-angle", "0:0.3:0.1", "--format", "json")
+    assert code == 0
+    assert [r["half_angle_deg"] for r in json.loads(out)] == [0.0, 0.1, 0.2, 0.3]
+
+
+@pytest.mark.parametrize("ext", [".png", ".svg"])
+def test_sweep_plot(capsys, tmp_path, ext):
+    path = tmp_path / f"sweep{ext}"
+    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "5:45:10", "--plot", str(path))
+    assert code == 0, err
+    assert err.strip() == f"picture written to {path}"
+    data = path.read_bytes()
+    assert data.startswith(PNG_MAGIC) if ext == ".png" else b"<svg" in data[:2000]
+
+
+# ---------------------------------------------------------------- streaming and Ctrl-C
+
+
+@pytest.mark.parametrize("fmt, head", [("text", 2), ("csv", 1), ("jsonl", 0)])
+def test_rows_are_printed_as_they_are_computed(capsys, monkeypatch, fmt, head):
+    real = api.optimal_icr
+    seen = []  # (call number, rows printed before it)
+    printed = []
+
+    def spy(*args, **kwargs):
+        printed.append(capsys.readouterr().out)
+        seen.append("".join(printed).count("\n"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(api, "optimal_icr", spy)
+    code = main(["sweep", RECT, "--half-angle", "10:40:10", "--format", fmt])
+    assert code == 0
+    out = "".join(printed) + capsys.readouterr().out
+    # two calls (area, square) per angle; angle k starts after k rows were printed
+    assert seen[::2] == [head + k for k in range(4)]
+    lines = out.splitlines()[head:]
+    assert len(lines) == 4
+    if fmt == "jsonl":
+        rows = [json.loads(line) for line in lines]
+        assert [r["half_angle_deg"] for r in rows] == [10.0, 20.0, 30.0, 40.0]
+        assert rows[1]["area"] == pytest.approx(AREA_20, abs=VALUE_ATOL)
+
+
+def interrupt_after(monkeypatch, calls: int) -> None:
+    real = api.optimal_icr
+    count = [0]
+
+    def solve(*args, **kwargs):
+        count[0] += 1
+        if count[0] > calls:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(api, "optimal_icr", solve)
+
+
+@pytest.mark.parametrize("fmt", ["text", "csv", "json", "jsonl"])
+def test_ctrl_c_prints_the_rows_done_and_exits_130(capsys, monkeypatch, fmt):
+    interrupt_after(monkeypatch, 5)  # two angles and a half
+    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "5:45:5", "--format", fmt)
+    assert code == 130
+    assert "interrupted: 2 of 9 half-angles done" in err and "Traceback" not in err
+    if fmt == "json":
+        rows = json.loads(out)  # still one valid document
+    elif fmt == "jsonl":
+        rows = [json.loads(line) for line in out.splitlines()]
+    elif fmt == "csv":
+        rows = list(csv.DictReader(io.StringIO(out)))
+    else:
+        rows = out.splitlines()[2:]
+    assert len(rows) == 2
+    if fmt != "text":
+        assert [float(r["half_angle_deg"]) for r in rows] == [5.0, 10.0]
+
+
+def test_ctrl_c_skips_the_plot(capsys, monkeypatch, tmp_path):
+    interrupt_after(monkeypatch, 2)
+    pic = tmp_path / "s.png"
+    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "5:45:5", "--plot", pic)
+    assert code == 130 and not pic.exists()
+    assert len(out.splitlines()) == 3
+
+
+# ---------------------------------------------------------------- fixed bugs
+
+
+def test_dollar_signs_in_the_file_name_are_not_math_text(capsys, tmp_path):
+    name = tmp_path / "part $x^2$ \\alpha $.wkt"
+    shutil.copy(RECT, name)
+    pic = tmp_path / "s.png"
+    code, out, err = run(capsys, "sweep", name, "--half-angle", "10:20:10", "--plot", pic)
+    assert code == 0, err
+    assert pic.read_bytes().startswith(PNG_MAGIC)
+
+
+@pytest.mark.parametrize(
+    "spec, words",
+    [
+        ("-5:45:5", ["every half-angle must lie in [0, 90)", "-5"]),
+        ("-0.5:1:0.5", ["[0, 90)", "-0.5"]),
+        ("0:1e308:1e-308", ["at most 10000", "larger STEP"]),
+        ("0:1e308:1", ["at most 10000"]),
+        ("-1e308:1e308:1e-300", ["at most 10000"]),
+    ],
+)
+def test_negative_and_huge_ranges_give_the_real_message(capsys, spec, words):
+    code, out, err = run(capsys, "sweep", RECT, "--half-angle", spec)
+    assert code == 2 and out == ""
+    assert err.startswith("icropt: error: ") and err.count("\n") == 1, err
+    for w in words:
+        assert w in err
+
+
+# ---------------------------------------------------------------- progress bar
+
+
+def test_progress_bar_on_a_terminal_only():
+    argv = ["sweep", RECT, "--half-angle", "5:45:5", "--format", "csv"]
+    code, out, err = run_in_terminal(argv)
+    assert code == 0, err
+    assert "sweep:" in err and "/9 [" in err and "angle" in err
+    assert len(out.splitlines()) == 10  # the bar never goes to standard output
+    code, out, err = run_in_terminal([*argv, "--quiet"])
+    assert code == 0 and err == ""
+    proc = subprocess.run(
+        [sys.executable, "-m", "icropt", *argv], capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 0 and proc.stderr == ""  # not a terminal: no bar
