@@ -478,17 +478,83 @@ def _async_raise(thread_id: int, exc: type[BaseException] | None) -> None:
     )
 
 
+class _Watchdog:
+    """One thread per process that raises :class:`TaskTimeout` in threads past their limit.
+
+    Starting a thread per task costs milliseconds on a loaded machine (the new
+    thread must be scheduled before ``start()`` returns); registering a
+    deadline with this one costs microseconds.
+    """
+
+    #: Seconds between repeated raises in a thread that is still inside its block.
+    REPEAT = 0.05
+
+    def __init__(self) -> None:
+        self.pid = os.getpid()
+        self.cond = threading.Condition()
+        self.entries: dict[int, dict] = {}
+        self.count = 0
+        threading.Thread(target=self._loop, name="icropt-time-limit", daemon=True).start()
+
+    def add(self, seconds: float, grace: float) -> int:
+        now = time.monotonic()
+        with self.cond:
+            self.count += 1
+            self.entries[self.count] = {
+                "tid": threading.get_ident(),
+                "due": now + seconds,
+                "hard": now + seconds + grace,
+                "fired": False,
+            }
+            self.cond.notify()
+            return self.count
+
+    def remove(self, token: int) -> None:
+        """Forget a deadline (again without harm, should a raise land in here)."""
+        with self.cond:
+            entry = self.entries.pop(token, None)
+            if entry is not None and entry["fired"]:
+                _async_raise(entry["tid"], None)  # drop an exception not yet delivered
+
+    def _loop(self) -> None:
+        while True:
+            with self.cond:
+                now = time.monotonic()
+                for entry in self.entries.values():
+                    if now >= entry["hard"]:
+                        os._exit(70)  # stuck in a C call: let the nanny start a fresh worker
+                    if now >= entry["due"]:
+                        _async_raise(entry["tid"], TaskTimeout)
+                        entry["fired"] = True
+                        entry["due"] = now + self.REPEAT
+                wake = min((e["due"] for e in self.entries.values()), default=now + 3600.0)
+                self.cond.wait(max(wake - now, 0.0))
+
+
+_watchdog: _Watchdog | None = None
+_watchdog_lock = threading.Lock()
+
+
+def _get_watchdog() -> _Watchdog:
+    global _watchdog
+    with _watchdog_lock:
+        if _watchdog is None or _watchdog.pid != os.getpid():  # none yet, or forked
+            _watchdog = _Watchdog()
+        return _watchdog
+
+
 @contextlib.contextmanager
 def time_limit(seconds: float | None, grace: float = HARD_KILL_GRACE):
     """Raise :class:`TaskTimeout` in the current thread once ``seconds`` have passed.
 
-    A watchdog thread raises the exception asynchronously in the calling
-    thread (``PyThreadState_SetAsyncExc``), again every 50 ms until the block
-    is left; it takes effect at the next Python bytecode, so a single long C
-    call finishes first. If the thread is still inside the block ``grace``
-    seconds after the limit, the process is ended (``os._exit(70)``): on a
-    Dask worker its nanny then starts a fresh worker, and the task is retried
-    elsewhere up to ``distributed.scheduler.allowed-failures`` times.
+    A watchdog thread (one per process) raises the exception asynchronously in
+    the calling thread (``PyThreadState_SetAsyncExc``), again every 50 ms
+    until the block is left; it takes effect at the next Python bytecode, so
+    a single long C call finishes first. If the thread is still inside the
+    block ``grace`` seconds after the limit, the process is ended
+    (``os._exit(70)``): on a Dask worker its nanny then starts a fresh worker,
+    and the task is retried elsewhere up to
+    ``distributed.scheduler.allowed-failures`` times.
 
     Parameters
     ----------
@@ -500,36 +566,20 @@ def time_limit(seconds: float | None, grace: float = HARD_KILL_GRACE):
     if seconds is None:
         yield
         return
-    tid = threading.get_ident()
-    lock = threading.Lock()
-    state = {"inside": True, "fired": False}
-    stop = threading.Event()
-
-    def watchdog() -> None:
-        if stop.wait(seconds):
-            return
-        deadline = time.monotonic() + grace
-        while True:
-            with lock:
-                if not state["inside"]:
-                    return
-                _async_raise(tid, TaskTimeout)
-                state["fired"] = True
-            if stop.wait(0.05):
-                return
-            if time.monotonic() > deadline:
-                os._exit(70)  # stuck in a C call: let the nanny start a fresh worker
-
-    dog = threading.Thread(target=watchdog, name="icropt-time-limit", daemon=True)
-    dog.start()
+    dog = _get_watchdog()
+    token = dog.add(seconds, grace)
     try:
         yield
     finally:
-        with lock:
-            state["inside"] = False
-            if state["fired"]:
-                _async_raise(tid, None)  # drop an exception not yet delivered
-        stop.set()
+        late = False
+        while True:  # a raise may land while the deadline is being removed: remove again
+            try:
+                dog.remove(token)
+                break
+            except TaskTimeout:
+                late = True
+        if late:
+            raise TaskTimeout
 
 
 def _solve_task(geometry, half, mu, criteria, mode, certify, timeout):

@@ -206,6 +206,22 @@ def test_time_limit_stops_python_code_and_leaves_nothing_behind():
         pass
 
 
+def test_time_limit_races_leave_no_stray_exception():
+    stopped = 0
+    for k in range(200):
+        try:
+            with time_limit(0.001 * (k % 3) + 0.0005):
+                t0 = time.perf_counter()
+                while time.perf_counter() - t0 < 0.001:
+                    pass
+        except TaskTimeout:
+            stopped += 1
+    assert 0 < stopped <= 200
+    t1 = time.perf_counter()
+    while time.perf_counter() - t1 < 0.3:  # nothing arrives once every block is left
+        pass
+
+
 def test_time_limit_ends_a_process_stuck_in_a_c_call():
     code = (
         "import time\nfrom icropt.batch import time_limit\n"
