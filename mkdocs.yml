@@ -20,6 +20,7 @@ nav:
   - Algorithms: algorithms.md
   - Certificates & tolerances: certificates.md
   - CLI reference: cli.md
+  - Batch and clusters: batch.md
   - API reference: api.md
   - Benchmarks: benchmarks.md
   - Where the time goes: performance.md

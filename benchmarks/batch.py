@@ -5,9 +5,10 @@ run this measures
 
 * **speed-up**: ``--objects`` glyphs (seeded random sample) at ``--frictions``
   half-angles (criterion area, no certificate): a serial loop calling
-  :func:`icropt.optimal_icr` in this process, then :func:`icropt.solve_many`
+  :func:`icropt.optimal_icr` in this process, and :func:`icropt.solve_many`
   on a ``LocalCluster`` of 2 worker processes (1 thread each) started
-  beforehand (its start-up is reported apart);
+  beforehand (its start-up is reported apart), alternating over four slices of
+  the sample so that both see the same background load;
 * **per-task overhead**: ``(workers x wall - sum of the tasks' own seconds) /
   tasks`` on the cluster, i.e. everything a task costs beyond its solve
   (scheduling, transfer, the client's reading and writing, idle workers);
@@ -33,6 +34,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import multiprocessing
 import os
@@ -58,6 +60,8 @@ from icropt.batch import _solve_task, dask_client, solve_many, time_limit  # noq
 
 WORKERS = 2
 SEED = 0
+#: Slices of the sample over which the serial and the cluster runs alternate.
+ROUNDS = 4
 
 
 def machine() -> str:
@@ -72,6 +76,47 @@ def machine() -> str:
         f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
         f"dask {dask.__version__}, icropt {icropt.__version__}"
     )
+
+
+def _busy_seconds() -> float:
+    """CPU seconds all processes of the machine have used (``/proc/stat``)."""
+    with open("/proc/stat", encoding="utf-8") as fh:
+        f = [int(x) for x in fh.readline().split()[1:]]
+    return (f[0] + f[1] + f[2] + f[5] + f[6] + f[7]) / os.sysconf("SC_CLK_TCK")
+
+
+def _own_seconds() -> float:
+    """CPU seconds used by this process and its children (the cluster's workers)."""
+    import psutil
+
+    me = psutil.Process()
+    total = sum(me.cpu_times()[:2])
+    for child in me.children(recursive=True):
+        try:
+            total += sum(child.cpu_times()[:2])
+        except psutil.Error:
+            pass
+    return total
+
+
+class OtherLoad:
+    """Cores used on average by other processes while the blocks it times ran."""
+
+    def __init__(self) -> None:
+        self.wall = self.other = 0.0
+
+    @contextlib.contextmanager
+    def measure(self):
+        b0, o0, t0 = _busy_seconds(), _own_seconds(), time.perf_counter()
+        try:
+            yield
+        finally:
+            self.wall += time.perf_counter() - t0
+            self.other += max((_busy_seconds() - b0) - (_own_seconds() - o0), 0.0)
+
+    @property
+    def cores(self) -> float:
+        return self.other / self.wall if self.wall else 0.0
 
 
 def serial(items, angles) -> tuple[float, list]:
@@ -240,30 +285,44 @@ def main(argv=None) -> int:
     sample = [items[k] for k in pick]
     n_tasks = len(sample) * len(angles)
 
-    print(f"serial loop, {n_tasks} tasks ...", file=sys.stderr)
-    t_serial, serial_values = serial(sample, angles)
-
-    print("local cluster ...", file=sys.stderr)
+    # serial and cluster runs alternate over ROUNDS slices of the sample, so that
+    # both see the same background load of a shared machine
+    t_serial = t_cluster = t_coarse = task_seconds = coarse_seconds = 0.0
+    serial_values: list = []
+    rows: list = []
+    load_serial, load_cluster = OtherLoad(), OtherLoad()
     t0 = time.perf_counter()
     with dask_client(None, WORKERS) as client:
         t_start = time.perf_counter() - t0
         client.submit(abs, 1).result()  # the workers are up and connected
-        t0 = time.perf_counter()
-        rows = list(solve_many(sample, angles, certify=False, client=client))
-        t_cluster = time.perf_counter() - t0
-        task_seconds = sum(
-            {(r.feature, r.half_angle_deg): r.timings["task"] for r in rows}.values()
-        )
-        t0 = time.perf_counter()
-        futs = client.map(per_object_task, [i.geometry for i in sample], angles=angles, pure=False)
-        per_object = client.gather(futs)
-        t_coarse = time.perf_counter() - t0
-        coarse_seconds = sum(s for _, s in per_object)
-        del futs, per_object
+        for r in range(ROUNDS):
+            part = sample[r::ROUNDS]
+            print(f"round {r + 1} of {ROUNDS}: serial loop ...", file=sys.stderr)
+            with load_serial.measure():
+                dt, vals = serial(part, angles)
+            t_serial += dt
+            serial_values += vals
+            print(f"round {r + 1} of {ROUNDS}: cluster ...", file=sys.stderr)
+            t0 = time.perf_counter()
+            with load_cluster.measure():
+                got = list(solve_many(part, angles, certify=False, client=client))
+            t_cluster += time.perf_counter() - t0
+            task_seconds += sum(
+                {(g.feature, g.half_angle_deg): g.timings["task"] for g in got}.values()
+            )
+            rows += got
+            t0 = time.perf_counter()
+            futs = client.map(
+                per_object_task, [i.geometry for i in part], angles=angles, pure=False
+            )
+            per_object = client.gather(futs)
+            t_coarse += time.perf_counter() - t0
+            coarse_seconds += sum(s for _, s in per_object)
+            del futs, per_object
         peaks = client.run(lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+    order = [item for r in range(ROUNDS) for item in sample[r::ROUNDS]]
     by_key = {(r.feature, r.half_angle_deg): r.value for r in rows}
-    feature_of = {k: item.feature for k, item in enumerate(sample)}
-    cluster_values = [by_key[feature_of[k], a] for k in range(len(sample)) for a in angles]
+    cluster_values = [by_key[item.feature, a] for item in order for a in angles]
     assert all(r.ok for r in rows), [r.error for r in rows if not r.ok][:3]
     assert cluster_values == serial_values, "the cluster and the loop disagree"
     speedup = t_serial / t_cluster
@@ -281,7 +340,7 @@ def main(argv=None) -> int:
     )
     big = big_batch(fc_small, tmp / "big.jsonl", "5:50:5")
 
-    values = np.array(serial_values).reshape(len(sample), len(angles))
+    values = np.array(serial_values).reshape(len(order), len(angles))
     plot(Path(args.picture), angles, values, len(sample))
 
     v = n_vertices[pick]
@@ -295,7 +354,9 @@ def main(argv=None) -> int:
         f"{len(items)}; {int(v.min())} to {int(v.max())} vertices, median "
         f"{int(statistics.median(v))}) at {len(angles)} half-angles "
         f"({angles[0]:g} to {angles[-1]:g} degrees), criterion area, no certificate: "
-        f"{n_tasks} tasks.",
+        f"{n_tasks} tasks; the runs alternate over {ROUNDS} slices of the glyphs. Other "
+        f"processes used {load_serial.cores:.2f} cores on average during the serial runs "
+        f"and {load_cluster.cores:.2f} during the cluster runs (of {os.cpu_count()}).",
         "",
         "| run | wall time | |",
         "| --- | ---: | --- |",

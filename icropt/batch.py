@@ -901,11 +901,11 @@ def solve_many(
     Examples
     --------
     >>> import icropt
-    >>> rows = icropt.solve_many(  # doctest: +SKIP
-    ...     {"rect": "POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))"}, [10, 20], certify=False
+    >>> rows = icropt.solve_many(
+    ...     {"rect": "POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))"}, [10, 20], certify=False, workers=1
     ... )
-    >>> sorted((r.id, r.half_angle_deg, round(r.value, 6)) for r in rows)  # doctest: +SKIP
-    [('rect', 10.0, 0.124362), ('rect', 20.0, 0.529897)]
+    >>> sorted((r.id, r.half_angle_deg, round(r.value, 6)) for r in rows)
+    [('rect', 10.0, 0.124365), ('rect', 20.0, 0.529897)]
     """
     from .cells import MODES
     from .optimize import CRITERIA

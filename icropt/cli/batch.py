@@ -235,7 +235,10 @@ def run(args: argparse.Namespace) -> int:
                 else:
                     counts["failed"] += 1
                     if len(errors) < SHOWN_ERRORS:
-                        errors.append(f"{_where(row)}, {rec.criterion}: {rec.error}")
+                        errors.append(
+                            f"{_where(row)}, {rec.criterion} at "
+                            f"{rec.half_angle_deg:g} deg: {rec.error}"
+                        )
                 bar.update(1)
         except KeyboardInterrupt:
             interrupted = True
