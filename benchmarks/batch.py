@@ -9,10 +9,11 @@ run this measures
   on a ``LocalCluster`` of 2 worker processes (1 thread each) started
   beforehand (its start-up is reported apart), alternating over four slices of
   the sample so that both see the same background load;
-* **per-task overhead**: ``(workers x wall - sum of the tasks' own seconds) /
-  tasks`` on the cluster, i.e. everything a task costs beyond its solve
-  (scheduling, transfer, the client's reading and writing, idle workers);
-* **granularity**: the same rows as one task per object (all frictions in it);
+* **overhead**: ``(workers x wall - sum of the solves' own seconds) / pairs``
+  on the cluster, i.e. everything an (object, friction) pair costs beyond its
+  solve (scheduling, transfer, the client's reading and writing, idle workers);
+* **granularity**: the same rows as one task per (object, friction) instead
+  of one per object;
 * **peak memory per worker**: ``ru_maxrss`` of each worker process at the end;
 * **the time limit**: the cost of :func:`icropt.batch.time_limit` per task, how
   long after its limit a 3000-vertex solve stops, and for comparison the cost
@@ -56,7 +57,7 @@ sys.path.insert(0, str(HERE))
 from glyphs import glyph_features  # noqa: E402
 
 import icropt  # noqa: E402
-from icropt.batch import _solve_task, dask_client, solve_many, time_limit  # noqa: E402
+from icropt.batch import _solve_one, dask_client, solve_many, time_limit  # noqa: E402
 
 WORKERS = 2
 SEED = 0
@@ -128,11 +129,9 @@ def serial(items, angles) -> tuple[float, list]:
     return time.perf_counter() - t0, values
 
 
-def per_object_task(geometry, angles):
-    """All frictions of one object in one task (the coarser granularity)."""
-    t0 = time.perf_counter()
-    out = [_solve_task(geometry, a, None, ("area",), "both", False, None)[0] for a in angles]
-    return out, time.perf_counter() - t0
+def per_friction_task(geometry, angle):
+    """One object at one friction in one task (the finer granularity)."""
+    return _solve_one(geometry, angle, None, ("area",), "both", False, None)
 
 
 def _fork_child(conn, geometry, angle):
@@ -161,11 +160,11 @@ def time_limit_figures() -> dict:
     n = 300
     t0 = time.perf_counter()
     for _ in range(n):
-        _solve_task(small, 20.0, None, ("area",), "both", False, None)
+        _solve_one(small, 20.0, None, ("area",), "both", False, None)
     plain = (time.perf_counter() - t0) / n
     t0 = time.perf_counter()
     for _ in range(n):
-        _solve_task(small, 20.0, None, ("area",), "both", False, 60.0)
+        _solve_one(small, 20.0, None, ("area",), "both", False, 60.0)
     limited = (time.perf_counter() - t0) / n
     m = 50
     t0 = time.perf_counter()
@@ -287,7 +286,7 @@ def main(argv=None) -> int:
 
     # serial and cluster runs alternate over ROUNDS slices of the sample, so that
     # both see the same background load of a shared machine
-    t_serial = t_cluster = t_coarse = task_seconds = coarse_seconds = 0.0
+    t_serial = t_cluster = t_fine = task_seconds = fine_seconds = 0.0
     serial_values: list = []
     rows: list = []
     load_serial, load_cluster = OtherLoad(), OtherLoad()
@@ -308,17 +307,16 @@ def main(argv=None) -> int:
                 got = list(solve_many(part, angles, certify=False, client=client))
             t_cluster += time.perf_counter() - t0
             task_seconds += sum(
-                {(g.feature, g.half_angle_deg): g.timings["task"] for g in got}.values()
+                {(g.feature, g.half_angle_deg): g.timings["worker"] for g in got}.values()
             )
             rows += got
             t0 = time.perf_counter()
-            futs = client.map(
-                per_object_task, [i.geometry for i in part], angles=angles, pure=False
-            )
-            per_object = client.gather(futs)
-            t_coarse += time.perf_counter() - t0
-            coarse_seconds += sum(s for _, s in per_object)
-            del futs, per_object
+            pairs = [(i.geometry, a) for i in part for a in angles]
+            futs = client.map(per_friction_task, *zip(*pairs, strict=True), pure=False)
+            fine = client.gather(futs)
+            t_fine += time.perf_counter() - t0
+            fine_seconds += sum(s for _, s in fine)
+            del futs, fine
         peaks = client.run(lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
     order = [item for r in range(ROUNDS) for item in sample[r::ROUNDS]]
     by_key = {(r.feature, r.half_angle_deg): r.value for r in rows}
@@ -327,7 +325,7 @@ def main(argv=None) -> int:
     assert cluster_values == serial_values, "the cluster and the loop disagree"
     speedup = t_serial / t_cluster
     overhead = (WORKERS * t_cluster - task_seconds) / n_tasks
-    overhead_coarse = (WORKERS * t_coarse - coarse_seconds) / n_tasks
+    overhead_fine = (WORKERS * t_fine - fine_seconds) / n_tasks
 
     print("time limit ...", file=sys.stderr)
     tl = time_limit_figures()
@@ -354,7 +352,8 @@ def main(argv=None) -> int:
         f"{len(items)}; {int(v.min())} to {int(v.max())} vertices, median "
         f"{int(statistics.median(v))}) at {len(angles)} half-angles "
         f"({angles[0]:g} to {angles[-1]:g} degrees), criterion area, no certificate: "
-        f"{n_tasks} tasks; the runs alternate over {ROUNDS} slices of the glyphs. Other "
+        f"{n_tasks} (object, friction) pairs, one Dask task per glyph; the runs "
+        f"alternate over {ROUNDS} slices of the glyphs. Other "
         f"processes used {load_serial.cores:.2f} cores on average during the serial runs "
         f"and {load_cluster.cores:.2f} during the cluster runs (of {os.cpu_count()}).",
         "",
@@ -364,13 +363,14 @@ def main(argv=None) -> int:
         f"| `solve_many` on a local cluster of {WORKERS} workers | {t_cluster:.1f} s | "
         f"speed-up **{speedup:.2f}x** (target 1.8x) |",
         f"| the cluster's start-up (not in the line above) | {t_start:.1f} s | |",
-        f"| one task per object (all {len(angles)} frictions) instead | {t_coarse:.1f} s | "
-        f"speed-up {t_serial / t_coarse:.2f}x |",
+        f"| one task per (object, friction) instead | {t_fine:.1f} s | "
+        f"speed-up {t_serial / t_fine:.2f}x |",
         "",
-        f"**Per-task overhead** (workers x wall - the tasks' own seconds, per task): "
-        f"**{1e3 * overhead:.2f} ms** with one task per (object, friction) "
-        f"(target under 5 ms; a task's solve takes {1e3 * task_seconds / n_tasks:.1f} ms "
-        f"on average), {1e3 * overhead_coarse:.2f} ms per row with one task per object.",
+        f"**Overhead** (workers x wall - the solves' own seconds, per (object, friction)): "
+        f"**{1e3 * overhead:.2f} ms** with one task per object "
+        f"(target under 5 ms; a solve takes {1e3 * task_seconds / n_tasks:.1f} ms "
+        f"on average on the cluster), {1e3 * overhead_fine:.2f} ms with one task per "
+        "(object, friction).",
         "",
         "**Peak memory per worker** (`ru_maxrss` at the end): "
         + ", ".join(f"{kb / 1024:.0f} MiB" for kb in peaks.values())

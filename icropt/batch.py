@@ -65,6 +65,11 @@ ALLOWED_FAILURES = 3
 HARD_KILL_GRACE = 10.0
 #: Tasks in flight per worker thread (the rest wait in the client, unread).
 WINDOW_PER_THREAD = 4
+#: A task takes consecutive objects (never part of one) until it holds this many
+#: (object, friction) pairs ...
+JOBS_PER_TASK = 8
+#: ... or this many vertices times frictions.
+VERTEX_JOBS_PER_TASK = 2000
 #: Keys of a row that identify it for resuming (:func:`record_key`).
 KEY_FIELDS = ("source", "feature", "criterion", "half_angle_deg", "mu", "mode", "certify")
 #: Prefix of bundled example inputs (as on the command line).
@@ -582,8 +587,8 @@ def time_limit(seconds: float | None, grace: float = HARD_KILL_GRACE):
             raise TaskTimeout
 
 
-def _solve_task(geometry, half, mu, criteria, mode, certify, timeout):
-    """Solve one object at one friction for each criterion (runs on a worker).
+def _solve_one(obj, half, mu, criteria, mode, certify, timeout):
+    """Solve one object at one friction for each criterion, within the time limit.
 
     Returns ``([(criterion, ICR or None, error_type, error), ...], seconds)``;
     invalid objects, solver trouble and the time limit give error entries.
@@ -596,7 +601,7 @@ def _solve_task(geometry, half, mu, criteria, mode, certify, timeout):
     try:
         with time_limit(timeout):
             try:
-                obj = grasp_object(geometry)
+                obj = grasp_object(obj)
             except ICRError as e:
                 out = [(c, None, type(e).__name__, _one_line(e)) for c in criteria]
             else:
@@ -615,9 +620,31 @@ def _solve_task(geometry, half, mu, criteria, mode, certify, timeout):
                         out.append((c, None, type(e).__name__, _one_line(e)))
     except TaskTimeout:
         done = {o[0] for o in out}
-        msg = f"timed out after {timeout:g} s (the task time limit)"
+        msg = f"timed out after {timeout:g} s (the time limit of one object at one friction)"
         out += [(c, None, "TaskTimeout", msg) for c in criteria if c not in done]
     return out, time.perf_counter() - t0
+
+
+def _solve_task(objects, mode, certify, timeout):
+    """One Dask task: some objects, each at some frictions (runs on a worker).
+
+    ``objects`` is ``[(geometry, [(half, mu or None, criteria), ...]), ...]``;
+    the result has the same shape, with :func:`_solve_one`'s output per
+    friction. The rings of each object are built once, within the time limit.
+    """
+    from .geometry import grasp_object
+
+    out = []
+    for geometry, jobs in objects:
+        obj = geometry
+        if timeout is not None or len(jobs) > 1:
+            try:
+                with time_limit(timeout):
+                    obj = grasp_object(geometry)
+            except (ICRError, TaskTimeout):
+                obj = geometry  # each friction below reports it
+        out.append([_solve_one(obj, h, m, c, mode, certify, timeout) for h, m, c in jobs])
+    return out
 
 
 # ---------------------------------------------------------------- the engine
@@ -721,14 +748,12 @@ def dask_client(client=None, workers: int | None = None):
 
 @dataclass(frozen=True)
 class _Task:
-    item: BatchItem
-    half: float
-    mu: float
-    given_mu: bool
-    criteria: tuple[str, ...]
+    """Objects solved in one Dask task: ``[(item, [(half, mu, criteria), ...]), ...]``."""
+
+    parts: tuple
 
 
-def _records(item: BatchItem, half, mu, criteria, mode, certify, entries=None, task_s=None):
+def _records(item: BatchItem, half, mu, criteria, mode, certify, entries=None, seconds=None):
     """Records of one (object, friction) from worker entries, or the item's error."""
     out = []
     by_crit = {e[0]: e for e in entries or ()}
@@ -740,8 +765,8 @@ def _records(item: BatchItem, half, mu, criteria, mode, certify, entries=None, t
             res, etype, err = None, item.error_type, item.error
         if res is not None:
             timings = {**res.timings, **timings}
-        if task_s is not None:
-            timings["task"] = task_s
+        if seconds is not None:
+            timings["worker"] = seconds
         out.append(
             BatchRecord(
                 source=item.source,
@@ -791,10 +816,20 @@ def _check_frictions(half_angles, mu) -> tuple[list[tuple[float, float]], bool]:
 
 
 def _plan(items, frictions, given_mu, criteria, mode, certify, skip, on_plan):
-    """Tasks and ready-made error records, object by object, skipping done rows."""
+    """Tasks and ready-made error records, object by object, skipping done rows.
+
+    A task holds one object at all its frictions, or consecutive small objects
+    until it has :data:`JOBS_PER_TASK` (object, friction) pairs or
+    :data:`VERTEX_JOBS_PER_TASK` vertices times frictions.
+    """
+    import shapely
+
+    parts: list = []
+    jobs = weight = 0
     for item in items:
         n_rows = 0
         skipped = []
+        todo_jobs = []
         for half, mu in frictions:
             todo = []
             for c in criteria:
@@ -809,9 +844,19 @@ def _plan(items, frictions, given_mu, criteria, mode, certify, skip, on_plan):
             if item.geometry is None:
                 yield from _records(item, half, mu, todo, mode, certify)
             else:
-                yield _Task(item, half, mu, given_mu, tuple(todo))
+                todo_jobs.append((half, mu, tuple(todo)))
         if on_plan is not None:
             on_plan(n_rows, skipped)
+        if not todo_jobs:
+            continue
+        parts.append((item, todo_jobs))
+        jobs += len(todo_jobs)
+        weight += len(todo_jobs) * int(shapely.get_num_coordinates(item.geometry))
+        if jobs >= JOBS_PER_TASK or weight >= VERTEX_JOBS_PER_TASK:
+            yield _Task(tuple(parts))
+            parts, jobs, weight = [], 0, 0
+    if parts:
+        yield _Task(tuple(parts))
 
 
 def solve_many(
@@ -937,11 +982,13 @@ def solve_many(
     items = _items_from_objects(objects)
     _import_distributed()
     plan = _plan(items, frictions, given_mu, criteria, mode, certify, skip, on_plan)
-    run = dict(mode=mode, certify=certify, timeout=task_timeout, retries=int(retries))
+    run = dict(
+        mode=mode, certify=certify, timeout=task_timeout, retries=int(retries), given_mu=given_mu
+    )
     return _run(plan, client, workers, window, **run)
 
 
-def _run(plan, client, workers, window, *, mode, certify, timeout, retries):
+def _run(plan, client, workers, window, *, mode, certify, timeout, retries, given_mu):
     distributed = _import_distributed()
     with dask_client(client, workers) as c:
         if window is None:
@@ -963,12 +1010,13 @@ def _run(plan, client, workers, window, *, mode, certify, timeout, retries):
                         ready.append(t)
                     else:
                         count += 1
+                        payload = [
+                            (item.geometry, [(h, m if given_mu else None, cr) for h, m, cr in js])
+                            for item, js in t.parts
+                        ]
                         fut = c.submit(
                             _solve_task,
-                            t.item.geometry,
-                            t.half,
-                            t.mu if t.given_mu else None,
-                            t.criteria,
+                            payload,
                             mode,
                             certify,
                             timeout,
@@ -988,15 +1036,19 @@ def _run(plan, client, workers, window, *, mode, certify, timeout, retries):
                 fut = next(ac)
                 _, t = inflight.pop(fut.key)
                 try:
-                    entries, seconds = fut.result()
+                    results = fut.result()
                 except Exception as e:  # lost workers, errors past the retries
                     kind = type(e).__name__
                     msg = _one_line(f"{kind}: {e}")
-                    entries = [(crit, None, kind, msg) for crit in t.criteria]
-                    seconds = None
+                    results = [
+                        [([(c, None, kind, msg) for c in cr], None) for _, _, cr in js]
+                        for _, js in t.parts
+                    ]
                 fut.release()
                 del fut
-                ready += _records(t.item, t.half, t.mu, t.criteria, mode, certify, entries, seconds)
+                for (item, js), per_friction in zip(t.parts, results, strict=True):
+                    for (h, m, cr), (entries, seconds) in zip(js, per_friction, strict=True):
+                        ready += _records(item, h, m, cr, mode, certify, entries, seconds)
         finally:
             if inflight:
                 with contextlib.suppress(Exception):

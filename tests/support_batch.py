@@ -92,7 +92,7 @@ def check_row(row: dict) -> None:
             a, b = (reg["length"] for reg in row["regions"])
             want = a * b if row["criterion"] == "area" else min(a, b)
             assert math.isclose(row["value"], want, rel_tol=1e-12)
-            assert "total" in row["timings"] and "task" in row["timings"]
+            assert "total" in row["timings"] and "worker" in row["timings"]
         else:
             assert row["kind"] is None and row["regions"] is None
     else:

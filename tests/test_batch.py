@@ -24,6 +24,7 @@ from support_batch import (
 
 import icropt
 from icropt.batch import (
+    JOBS_PER_TASK,
     BatchItem,
     BatchRecord,
     ParameterError,
@@ -129,17 +130,22 @@ def test_skip_and_on_plan(client):
 def test_window_bounds_what_the_client_reads(client):
     consumed = []
 
-    def objects():
-        for k in range(30):
+    def objects(n):
+        for k in range(n):
             consumed.append(k)
             yield icropt.shapes.rectangle()
 
-    it = solve_many(objects(), 20, certify=False, client=client, window=3)
-    lag = []
-    for n, _ in enumerate(it, start=1):
-        lag.append(len(consumed) - n)
-    assert n == 30
-    assert max(lag) <= 3
+    # one friction: a task takes JOBS_PER_TASK small objects
+    n_objects = 6 * JOBS_PER_TASK
+    it = solve_many(objects(n_objects), 20, certify=False, client=client, window=2)
+    lag = [len(consumed) - n for n, _ in enumerate(it, start=1)]
+    assert len(lag) == n_objects
+    assert max(lag) <= 3 * JOBS_PER_TASK
+    # many frictions: a task per object
+    consumed.clear()
+    it = solve_many(objects(12), list(range(5, 45, 5)), certify=False, client=client, window=2)
+    lag = [len(consumed) - n // 8 for n, _ in enumerate(it)]
+    assert len(lag) == 12 * 8 and max(lag) <= 3
 
 
 def test_closing_early_cancels_the_rest(client):
@@ -168,8 +174,8 @@ def test_task_timeout_gives_error_rows_and_stops_the_solve(client):
     for crit in ("area", "square"):
         r = by["slow", crit]
         assert r.error_type == "TaskTimeout" and "0.3 s" in r.error
-        # the task returned (its thread left the solve) right after the limit
-        assert limit <= r.timings["task"] < limit + STOP_SLACK
+        # the solve stopped (its thread left it) right after the limit
+        assert limit <= r.timings["worker"] < limit + STOP_SLACK
 
 
 def test_killed_worker_loses_nothing():
