@@ -18,7 +18,7 @@ run this measures
 * **the time limit**: the cost of :func:`icropt.batch.time_limit` per task, how
   long after its limit a 3000-vertex solve stops, and for comparison the cost
   of running each solve in a forked subprocess instead;
-* **20 000 tasks**: ``icropt batch`` on the 2000 glyphs with fewest vertices at
+* **20 000 rows**: ``icropt batch`` on the 2000 glyphs with fewest vertices at
   10 half-angles, its client's resident memory sampled from outside every
   0.2 s (it must stay flat: tasks are submitted in a bounded window).
 
@@ -104,7 +104,7 @@ class OtherLoad:
     """Cores used on average by other processes while the blocks it times ran."""
 
     def __init__(self) -> None:
-        self.wall = self.other = 0.0
+        self.wall = self.other = self.own = 0.0
 
     @contextlib.contextmanager
     def measure(self):
@@ -112,8 +112,10 @@ class OtherLoad:
         try:
             yield
         finally:
+            own = _own_seconds() - o0
             self.wall += time.perf_counter() - t0
-            self.other += max((_busy_seconds() - b0) - (_own_seconds() - o0), 0.0)
+            self.own += own
+            self.other += max((_busy_seconds() - b0) - own, 0.0)
 
     @property
     def cores(self) -> float:
@@ -162,10 +164,12 @@ def time_limit_figures() -> dict:
     for _ in range(n):
         _solve_one(small, 20.0, None, ("area",), "both", False, None)
     plain = (time.perf_counter() - t0) / n
+    k = 20_000
     t0 = time.perf_counter()
-    for _ in range(n):
-        _solve_one(small, 20.0, None, ("area",), "both", False, 60.0)
-    limited = (time.perf_counter() - t0) / n
+    for _ in range(k):
+        with time_limit(60.0):
+            pass
+    limited = plain + (time.perf_counter() - t0) / k
     m = 50
     t0 = time.perf_counter()
     for _ in range(m):
@@ -242,17 +246,16 @@ def plot(path: Path, angles, values: np.ndarray, n_glyphs: int) -> None:
     fig = Figure(figsize=(7.5, 4.2), layout="constrained")
     ax = fig.subplots()
     rng = np.random.default_rng(SEED)
-    for k in rng.choice(values.shape[0], size=min(40, values.shape[0]), replace=False):
-        ax.plot(angles, values[k], color="0.75", lw=0.6)
+    shown = rng.choice(values.shape[0], size=min(40, values.shape[0]), replace=False)
+    for n, k in enumerate(shown):
+        label = f"{len(shown)} of the glyphs" if n == 0 else None
+        ax.plot(angles, values[k], color="0.75", lw=0.6, label=label)
     q = np.percentile(values, [25, 50, 75], axis=0)
     ax.fill_between(angles, q[0], q[2], color="tab:blue", alpha=0.25, label="quartiles")
     ax.plot(angles, q[1], color="tab:blue", lw=2, marker="o", label="median")
     ax.set_xlabel("friction half-angle (deg)")
     ax.set_ylabel("optimal area value a * b")
-    ax.set_title(
-        f"{n_glyphs} DejaVu Sans glyphs (font size 1): optimal ICR against friction "
-        "(grey: 40 of them)"
-    )
+    ax.set_title(f"{n_glyphs} DejaVu Sans glyphs (font size 1): optimal ICR against friction")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left")
     fig.savefig(path, dpi=100)
@@ -324,13 +327,16 @@ def main(argv=None) -> int:
     assert all(r.ok for r in rows), [r.error for r in rows if not r.ok][:3]
     assert cluster_values == serial_values, "the cluster and the loop disagree"
     speedup = t_serial / t_cluster
+    # on an idle machine the cluster's CPU seconds (workers, client and scheduler)
+    # would spread over the cores: the speed-up this run's CPU time projects
+    projected = load_serial.own / (load_cluster.own / min(WORKERS, os.cpu_count() or 1))
     overhead = (WORKERS * t_cluster - task_seconds) / n_tasks
     overhead_fine = (WORKERS * t_fine - fine_seconds) / n_tasks
 
     print("time limit ...", file=sys.stderr)
     tl = time_limit_figures()
 
-    print("20 000 tasks ...", file=sys.stderr)
+    print("20 000 rows ...", file=sys.stderr)
     small = sorted(range(len(items)), key=lambda k: (n_vertices[k], k))[: args.big]
     fc_small = tmp / "small.geojson"
     fc_small.write_text(
@@ -363,6 +369,9 @@ def main(argv=None) -> int:
         f"| `solve_many` on a local cluster of {WORKERS} workers | {t_cluster:.1f} s | "
         f"speed-up **{speedup:.2f}x** (target 1.8x) |",
         f"| the cluster's start-up (not in the line above) | {t_start:.1f} s | |",
+        f"| CPU seconds: serial loop, and cluster (workers, client, scheduler) | "
+        f"{load_serial.own:.1f} s, {load_cluster.own:.1f} s | projected speed-up on an idle "
+        f"machine {projected:.2f}x |",
         f"| one task per (object, friction) instead | {t_fine:.1f} s | "
         f"speed-up {t_serial / t_fine:.2f}x |",
         "",
@@ -377,13 +386,13 @@ def main(argv=None) -> int:
         + ".",
         "",
         f"**Time limit.** Entering and leaving `time_limit` costs "
-        f"{tl['limit_overhead_ms']:.2f} ms per task (a watchdog thread); running each solve "
-        f"in a forked child process instead costs {tl['fork_overhead_ms']:.1f} ms per task. "
+        f"{tl['limit_overhead_ms']:.2f} ms per solve (one watchdog thread per process); running "
+        f"each solve in a forked child process instead costs {tl['fork_overhead_ms']:.1f} ms. "
         f"A 3000-vertex ellipse ({tl['ellipse_seconds']:.1f} s to solve) stopped at most "
         f"{tl['max_stop_lag_ms']:.0f} ms after limits of 0.2, 0.5 and 1 s.",
         "",
-        f"**{big['rows']} tasks** (`icropt batch` on the {args.big} glyphs with fewest "
-        f"vertices at 10 half-angles, one row each): {big['wall']:.0f} s. The client's "
+        f"**{big['rows']} rows** (`icropt batch` on the {args.big} glyphs with fewest "
+        f"vertices at 10 half-angles, criterion area): {big['wall']:.0f} s. The client's "
         f"resident memory, sampled {big['samples']} times: at most "
         f"{big['rss_max_mib']:.0f} MiB; once warm (after the first 10% of the rows) between "
         f"{big['rss_warm_min_mib']:.0f} and {big['rss_warm_max_mib']:.0f} MiB, "

@@ -11,8 +11,9 @@ FeatureCollections into :class:`BatchItem` objects, and :func:`scan_output`
 reads back a JSON-lines file written from :meth:`BatchRecord.to_dict` so that a
 rerun can skip the rows already there (``icropt batch`` does both).
 
-One task is one (object, friction) pair and computes every criterion asked for
-(the object's rings are built once per task); see ``docs/batch.md`` for the
+One Dask task solves one object at all its frictions and criteria (its rings
+built once), or several small objects (see :data:`JOBS_PER_TASK`); the time
+limit applies to each (object, friction). See ``docs/batch.md`` for the
 measurements behind that choice, the time limit and the retries.
 """
 
@@ -60,7 +61,7 @@ RETRIES = 2
 #: Times a task may lose its worker (killed, out of memory) before it is given up
 #: (``distributed.scheduler.allowed-failures`` of the embedded cluster).
 ALLOWED_FAILURES = 3
-#: Seconds past the time limit a task may stay inside one C call before its
+#: Seconds past the time limit a solve may stay inside one C call before its
 #: worker process is ended (its nanny starts a new one).
 HARD_KILL_GRACE = 10.0
 #: Tasks in flight per worker thread (the rest wait in the client, unread).
@@ -81,7 +82,7 @@ class MissingExtraError(ICRError, ImportError):
 
 
 class TaskTimeout(BaseException):
-    """Raised inside a task that ran past its time limit (not an ``Exception``,
+    """Raised inside a solve that ran past its time limit (not an ``Exception``,
     so that no ``except Exception`` in the solver swallows it)."""
 
 
@@ -151,8 +152,9 @@ class BatchRecord:
         The exception's class name, or ``"TaskTimeout"``, ``"KilledWorker"``.
     timings : dict of str to float
         Seconds: the result's stages (``geometry``, ``cells``, ``optimise``,
-        ``certificate``, ``total``), ``task`` (the whole task on its worker,
-        all criteria) and ``read`` (reading and validating the object).
+        ``certificate``, ``total``), ``worker`` (this object at this friction
+        on its worker, all criteria) and ``read`` (reading and validating the
+        object).
         Not part of the value.
     """
 
@@ -902,8 +904,8 @@ def solve_many(
     workers : int, optional
         Worker processes of that local cluster; default the number of cores.
     task_timeout : float, optional
-        Seconds one task (one object at one friction, all criteria) may run;
-        past it its rows are errors (``error_type`` ``"TaskTimeout"``).
+        Seconds one object may take at one friction (all its criteria); past
+        it those rows are errors (``error_type`` ``"TaskTimeout"``).
     retries : int
         Times Dask retries a task that raises (lost workers are retried by the
         scheduler, see :data:`ALLOWED_FAILURES`).

@@ -124,8 +124,8 @@ def add_parser(sub) -> None:
         type=_seconds,
         default=None,
         metavar="SECONDS",
-        help="time limit of one task (one object at one friction, all criteria); "
-        "past it its rows are errors (default: none)",
+        help="time limit of one object at one friction (all criteria); past it those "
+        "rows are errors (default: none)",
     )
     add_quiet(p)
     p.set_defaults(func=run)
