@@ -386,8 +386,9 @@ def main(argv=None) -> int:
         + ".",
         "",
         f"**Time limit.** Entering and leaving `time_limit` costs "
-        f"{tl['limit_overhead_ms']:.2f} ms per solve (one watchdog thread per process); running "
-        f"each solve in a forked child process instead costs {tl['fork_overhead_ms']:.1f} ms. "
+        f"{1e3 * tl['limit_overhead_ms']:.1f} µs per solve (one watchdog thread per "
+        "process); running each solve in a forked child process instead costs "
+        f"{tl['fork_overhead_ms']:.1f} ms. "
         f"A 3000-vertex ellipse ({tl['ellipse_seconds']:.1f} s to solve) stopped at most "
         f"{tl['max_stop_lag_ms']:.0f} ms after limits of 0.2, 0.5 and 1 s.",
         "",

@@ -940,10 +940,12 @@ def solve_many(
     -----
     An object that cannot be read, is invalid or too large, whose certificate
     fails, or that runs past ``task_timeout`` gives error records; the batch
-    goes on. Each task runs :func:`icropt.optimal_icr` on the validated
-    geometry, once per criterion, on rings built once. Per-task overhead on
-    a local cluster is about a millisecond (see ``docs/batch.md``), so the
-    running time is the sum of the solves divided by the number of workers.
+    goes on. A task solves one object at all its frictions (or several small
+    objects), calling :func:`icropt.optimal_icr` on the validated geometry
+    once per friction and criterion, on rings built once. The overhead is a
+    few milliseconds per (object, friction) on a local cluster (see
+    ``docs/batch.md``), so the running time is about the sum of the solves
+    divided by the number of workers. The client holds O(window) tasks.
 
     Examples
     --------
