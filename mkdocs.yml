@@ -29,6 +29,7 @@ nav:
   - Certificates & tolerances: certificates.md
   - How it is tested: testing.md
   - CLI reference: cli.md
+  - Batch and clusters: batch.md
   - API reference: api.md
   - Benchmarks: benchmarks.md
   - Where the time goes: performance.md
