@@ -3,7 +3,7 @@
 For a fixed cell range ``[a..b] x [c..d]`` a rectangle ``(x0, y0, x1, y1)``
 lies in G exactly when every cell of the range contains the part of the
 rectangle inside it: the cell's lower line holds at that part's lower-left
-corner and its upper line at its upper-right corner (DESIGN facts 2-3). Those
+corner and its upper line at its upper-right corner (``docs/algorithms.md``). Those
 corners are ``(x0 or the cell's left edge, y0 or its bottom edge)`` and
 likewise for the upper-right one, so every constraint is affine in the four
 unknowns (or a constant that must hold). Maximising ``min(a, b)`` over them is

@@ -1,6 +1,6 @@
 """Two-finger force-closure tests with Coulomb friction.
 
-Two tests that agree (DESIGN fact 6) and serve as independent checks of each
+Two tests that agree (``docs/concepts.md``) and serve as independent checks of each
 other:
 
 * :func:`geometric_force_closure` -- Nguyen's test: the segment between the

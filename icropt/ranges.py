@@ -1,7 +1,7 @@
 """The best rectangle of one fixed cell range, in closed form.
 
 For a range ``[a..b] x [c..d]`` of the extended grid the containment
-constraints decouple (DESIGN fact 3): the lower-left corner ``(x0, y0)`` lies
+constraints decouple (``docs/algorithms.md``, section 3): the lower-left corner ``(x0, y0)`` lies
 in a box cut by the lower line of cell ``(a, c)``, with thresholds from the
 first column and row; the upper-right corner ``(x1, y1)`` in a box cut by the
 upper line of cell ``(b, d)``, with thresholds from the last column and row.

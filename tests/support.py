@@ -22,7 +22,7 @@ BOUNDARY_RTOL = 1e-9
 
 # ---------------------------------------------------------------- shapes
 RECT_2x1 = "POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))"
-RECT_AREA_20 = 0.5298973  # (2 tan 20 deg)^2; DESIGN.md's JSON example
+RECT_AREA_20 = 0.5298973  # (2 tan 20 deg)^2: the 2 x 1 rectangle at 20 degrees
 RECT_SQUARE_20 = 0.7279405  # 2 tan 20 deg
 
 

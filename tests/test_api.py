@@ -232,7 +232,7 @@ def test_to_dict_is_json(criterion):
         assert rd["start"] == reg.start and rd["length"] == reg.length
         assert np.array_equal(np.array(rd["points"]), reg.points)
         assert rd["edges"] == list(reg.edges)
-        # DESIGN's example: both regions 0.728 long, on x = 2 and x = 0
+        # the 2 x 1 rectangle: both regions 2 tan 20 = 0.728 long, on x = 2 and x = 0
         assert rd["length"] == pytest.approx(2 * T20, rel=1e-9)
     assert sorted(p[0][0] for p in (r["points"] for r in d["regions"])) == [0.0, 2.0]
     assert d["certificate"]["solver"] == "CLARABEL"

@@ -45,7 +45,7 @@ def test_sweep_text(capsys):
     assert [float(r[0]) for r in rows] == [10.0, 20.0, 30.0]
     assert float(rows[1][2]) == pytest.approx(AREA_20, abs=VALUE_ATOL)
     assert float(rows[1][3]) == pytest.approx(SQUARE_20, abs=VALUE_ATOL)
-    # at 30 degrees the short edges saturate: both values are 1 (DESIGN.md)
+    # at 30 degrees the short edges saturate (2 tan 30 > 1): both values are 1
     assert float(rows[2][2]) == pytest.approx(1.0, abs=VALUE_ATOL)
     assert float(rows[2][3]) == pytest.approx(1.0, abs=VALUE_ATOL)
 

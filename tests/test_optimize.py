@@ -1,6 +1,6 @@
 """The exact optimiser through :func:`icropt.optimal_icr`.
 
-* DESIGN's analytic cases (rectangles, the equilateral triangle);
+* analytic cases (rectangles, the equilateral triangle);
 * exactness against the two brute forces (closed form over every feasible
   cell range, convex program over every range) on small objects, every ring
   pair, several half-angles, both criteria, every mode;
@@ -49,7 +49,7 @@ def _rel(a: float, b: float) -> float:
 
 
 def rectangle_values(width: float, height: float, half_angle_deg: float) -> dict[str, float]:
-    """DESIGN's closed form for a W x H rectangle, alpha < 45 degrees.
+    """Closed form for a W x H rectangle, alpha < 45 degrees.
 
     Fingers on the two edges of length H (separation W) close for contacts
     whose heights differ by less than ``c = W tan(alpha)``; two intervals of
@@ -69,7 +69,7 @@ class TestRectangle:
         res = icropt.optimal_icr(RECT_2x1, half_angle_deg=20, criterion="area")
         side = 2 * np.tan(np.deg2rad(20))
         assert _rel(res.value, side**2) <= VALUE_RTOL
-        assert abs(res.value - 0.5298973) < 5e-8  # DESIGN.md's JSON example
+        assert abs(res.value - 0.5298973) < 5e-8  # (2 tan 20 deg)^2 to 7 digits
         assert_result_consistent(res)
         self._check_short_edges(res, side)
 
