@@ -10,6 +10,7 @@ Data flows one way: input -> :class:`~icropt.geometry.GraspObject` (rings) ->
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 
 import numpy as np
@@ -22,8 +23,12 @@ from .margin import centred_square
 from .pipeline import (
     MAX_CANDIDATE_PAIRS,
     MAX_EXPLICIT_PIECES,
+    MIN_SITE_RTOL,
+    build_result,
     check_options,
+    claimed,
     prepare,
+    search,
     solve,
 )
 from .results import ICR
@@ -165,8 +170,11 @@ def top_icrs(
     -------
     tuple of ICR
         In order; fewer than ``k`` when no further force-closure grasp exists
-        (never a result with value 0). Each result's ``excluded`` holds the
-        regions it had to avoid.
+        (never a result with value 0) or the next one's regions would be
+        shorter than :data:`~icropt.pipeline.MIN_SITE_RTOL` times the object's
+        size (slivers, not grasp sites). Each result's ``excluded`` holds the
+        stretches it had to avoid: those of the earlier optimal rectangles,
+        each holding an earlier region.
 
     Raises
     ------
@@ -202,11 +210,18 @@ def top_icrs(
     out: list[ICR] = []
     taken: list = []
     for _ in range(int(k)):
-        res = solve(obj, options, excluded=taken)
+        t_start = time.perf_counter()
+        prep = prepare(obj, options, excluded=taken)
+        found = search(prep, options)
+        claims = claimed(prep, found)
+        if not claims or min(c.length for c in claims) < MIN_SITE_RTOL * obj.scale:
+            break
+        res = build_result(prep, options, found, t_start)
         if not res.found:
             break
         out.append(res)
-        taken.extend(res.regions)
+        # the next site avoids the whole optimum, not only its inset regions
+        taken.extend(claims)
     return tuple(out)
 
 

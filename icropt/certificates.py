@@ -271,7 +271,8 @@ def solve_range_program(
     status = str(prob.status)
     if status in ("infeasible", "infeasible_inaccurate"):
         return 0.0, status, n_rows
-    if status != "optimal" or prob.value is None:
+    # "optimal_inaccurate" still has a value: the gap check below judges it
+    if status not in ("optimal", "optimal_inaccurate") or prob.value is None:
         raise SolverError(
             f"{SOLVER} returned status {status!r} on the {program} certificate of cell "
             f"range {cell_range}; retry with certify=False or report the input"
@@ -445,7 +446,8 @@ def _solve_windowed(program: str, box, G, h, sides, cell_range) -> tuple[float, 
     status = str(prob.status)
     if status in ("infeasible", "infeasible_inaccurate"):
         return 0.0, status
-    if status != "optimal" or prob.value is None:
+    # "optimal_inaccurate" still has a value: the gap check below judges it
+    if status not in ("optimal", "optimal_inaccurate") or prob.value is None:
         raise SolverError(
             f"{SOLVER} returned status {status!r} on the {program} certificate of cell "
             f"range {cell_range}; retry with certify=False (the exact optimum does not need "
@@ -542,7 +544,8 @@ def _solve_windowed_width(program, box, G, h, sides, cell_range, sp, local):
     status = str(prob.status)
     if status in ("infeasible", "infeasible_inaccurate"):
         return 0.0, status
-    if status != "optimal" or prob.value is None:
+    # "optimal_inaccurate" still has a value: the gap check below judges it
+    if status not in ("optimal", "optimal_inaccurate") or prob.value is None:
         raise SolverError(
             f"{SOLVER} returned status {status!r} on the {program} certificate of cell "
             f"range {cell_range}; retry with certify=False (the exact optimum does not need "

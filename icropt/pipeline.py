@@ -23,7 +23,7 @@ import numpy as np
 from . import allowed as allowed_sets
 from .cells import MODES, candidate_area, count_candidate_pairs, graspable_cells
 from .cspace import ConfigurationSpace, configuration_space
-from .errors import ParameterError, TooLargeError
+from .errors import ParameterError, SolverError, TooLargeError
 from .force_closure import friction_half_angle, real_number, short
 from .geometry import GraspObject, grasp_object
 from .optimize import CRITERIA, Optimum, optimise
@@ -357,11 +357,76 @@ def _widest(reg1: ContactRegion, reg2: ContactRegion) -> float:
     return float(np.hypot(d[..., 0], d[..., 1]).max())
 
 
+#: :func:`icropt.top_icrs` stops before a site whose regions are shorter than this
+#: fraction of the object's size: slivers, not places for a fingertip.
+MIN_SITE_RTOL = 1e-9
+
+#: Most a side may shrink (a fraction at each end) to bring the regions within the
+#: width limit when the width programs' rounding leaves them just beyond it.
+MAX_WIDTH_SHRINK = 0.25
+#: Bisection steps of that shrink (its excess over the least one is below 2^-60).
+WIDTH_SHRINK_STEPS = 60
+
+
+def _within_width(max_width: float, regions_at):
+    """The regions ``regions_at(e)`` for the least shrink ``e`` that keeps every
+    contact pair within ``max_width``, by bisection (the regions are nested, so
+    their widest pair shrinks with ``e``).
+
+    Raises
+    ------
+    icropt.errors.SolverError
+        When even :data:`MAX_WIDTH_SHRINK` does not suffice: the width
+        programs' answer is far from feasible.
+    """
+    lo, hi = 0.0, MAX_WIDTH_SHRINK
+    best = regions_at(hi)
+    if _widest(*best) > max_width:
+        raise SolverError(
+            "the width programs (Clarabel) left the regions of the width-limited optimum "
+            f"{_widest(*best) - max_width:.3g} beyond max_width={max_width:g} even when "
+            "shrunk by half; try a slightly smaller max_width, or report the object"
+        )
+    for _ in range(WIDTH_SHRINK_STEPS):
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
+            break
+        regs = regions_at(mid)
+        if _widest(*regs) > max_width:
+            lo = mid
+        else:
+            hi, best = mid, regs
+    return best
+
+
 def _rings_info(obj: GraspObject) -> tuple[dict, ...]:
     return tuple(
         {"ring": r.index, "polygon": r.polygon, "kind": r.kind, "length": r.length}
         for r in obj.rings
     )
+
+
+def claimed(prep: Prepared, found: Found) -> tuple[BoundaryInterval, ...]:
+    """The stretches of boundary the optimum's rectangle covers, before the inset.
+
+    What a next grasp site must not overlap (:func:`icropt.top_icrs`): the
+    returned regions lie inside them, and excluding the regions themselves would
+    leave slivers as thin as the inset between them and the optimum.
+    """
+    if found.optimum is None:
+        return ()
+    opt, sp = found.optimum, found.space
+    a, b, c, d = opt.cell_range
+    s0, t0, s1, t1 = (float(x) for x in opt.local)
+    out = []
+    for ring_index, col, lo, hi, span in (
+        (found.pair[0], a, s0, s1, sp.col_span(np.array([a]), np.array([b]))[0]),
+        (found.pair[1], c, t0, t1, sp.row_span(np.array([c]), np.array([d]))[0]),
+    ):
+        ring = prep.solver_obj.rings[ring_index]
+        start = float(np.mod(ring.arc[col % ring.n] + lo, ring.length))
+        out.append(BoundaryInterval(ring.index, start, float(span + hi - lo)))
+    return tuple(out)
 
 
 def build_result(prep: Prepared, options: Options, found: Found, t_start: float) -> ICR:
@@ -401,15 +466,14 @@ def build_result(prep: Prepared, options: Options, found: Found, t_start: float)
     pad2 = _inset(span_y + t1 - t0, 2 * L2)
     reg1 = _region(obj, r1, a, s0, b, s1, span_x, pad1)
     reg2 = _region(obj, r2, c, t0, d, t1, span_y, pad2)
-    if options.max_width is not None:
-        # every contact pair within the limit, checked on the regions returned (the
-        # largest distance is between two of their path points); where the
-        # program's rounding leaves a pair beyond it, shrink a little more
-        grow = 1.0
-        while _widest(reg1, reg2) > options.max_width and grow < 1e6:
-            grow *= 4.0
-            reg1 = _region(obj, r1, a, s0, b, s1, span_x, pad1 * grow)
-            reg2 = _region(obj, r2, c, t0, d, t1, span_y, pad2 * grow)
+    if options.max_width is not None and _widest(reg1, reg2) > options.max_width:
+        reg1, reg2 = _within_width(
+            options.max_width,
+            lambda e: (
+                _region(obj, r1, a, s0, b, s1, span_x, pad1 + e * (span_x + s1 - s0)),
+                _region(obj, r2, c, t0, d, t1, span_y, pad2 + e * (span_y + t1 - t0)),
+            ),
+        )
     if r1 == r2 and reg2.start < reg1.start:
         # the fingers are interchangeable on one ring: report them in arc order
         reg1, reg2 = reg2, reg1

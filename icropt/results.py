@@ -353,7 +353,8 @@ class ICR(_Value):
         fingers).
     excluded : tuple of BoundaryInterval
         Boundary taken by earlier alternatives (:func:`icropt.top_icrs`): the
-        regions avoid it.
+        stretches of their optimal rectangles, each holding one earlier region
+        and longer only by its inset. The regions avoid it.
 
     Examples
     --------

@@ -27,6 +27,10 @@ __all__ = ["width_touches", "solve_width_ranges", "WIDTH_RTOL"]
 #: about a hundred times this margin where the limit binds.
 WIDTH_RTOL = 0.0
 
+#: Further solves, centred on the previous answer and in units of its size,
+#: when Clarabel stops short of full accuracy (a limit nearly tangent to G).
+REFINE_PASSES = 2
+
 
 class width_touches:  # noqa: N801 - a callable index, named for what it answers
     """Whether any cell on the border of a range may be cut by the width limit.
@@ -151,79 +155,34 @@ def solve_width_ranges(
         ref = np.clip(rect0[k], box[:, 0], box[:, 1])
         sx = max(float(shift[k, 0] + rect0[k, 2] - rect0[k, 0]), 1e-300)
         sy = max(float(shift[k, 1] + rect0[k, 3] - rect0[k, 1]), 1e-300)
+        x = None
         scale = max(sx, sy)
-        A_rows, b_rows, cones = [], [], []
-        # boxes: z_v >= (lo - ref)/scale and z_v <= (hi - ref)/scale
-        for v in range(4):
-            row = np.zeros(5)
-            row[v] = -1.0
-            A_rows.append(row)
-            b_rows.append(-(box[v, 0] - ref[v]) / scale)
-            row = np.zeros(5)
-            row[v] = 1.0
-            A_rows.append(row)
-            b_rows.append((box[v, 1] - ref[v]) / scale)
-        # corner lines: A x + B y + C >= 0 for (x0, y0) and (x1, y1)
-        for (iv, jv), h in (((0, 1), lo[k]), ((2, 3), up[k])):
-            row = np.zeros(5)
-            row[iv], row[jv] = -h[0] * scale, -h[1] * scale
-            rhs = h[0] * ref[iv] + h[1] * ref[jv] + h[2]
-            norm = max(abs(row[iv]), abs(row[jv]), 1e-300)
-            A_rows.append(row / norm)
-            b_rows.append(rhs / norm)
-        if criterion == "square":
-            # tau <= width and tau <= height, in units of scale
-            row = np.zeros(5)
-            row[[0, 2, 4]] = [1.0, -1.0, 1.0]
-            A_rows.append(row)
-            b_rows.append((shift[k, 0] + ref[2] - ref[0]) / scale)
-            row = np.zeros(5)
-            row[[1, 3, 4]] = [1.0, -1.0, 1.0]
-            A_rows.append(row)
-            b_rows.append((shift[k, 1] + ref[3] - ref[1]) / scale)
-        cones.append(clarabel.NonnegativeConeT(len(A_rows)))
-        # the four corners' distances: |D + x t - y t'| <= W
-        for xv, yv in ((0, 1), (2, 3), (0, 3), (2, 1)):
-            ex, ey = e[xv], e[yv]
-            D = r1.vertices[ex] - r2.vertices[ey]
-            t1, t2 = r1.tangents[ex], r2.tangents[ey]
-            base = (D + ref[xv] * t1 - ref[yv] * t2) / scale
-            # s = (W/scale, base + z_x t1 - z_y t2)
-            A_rows.append(np.zeros(5))
-            b_rows.append(W / scale)
-            for dim in (0, 1):
-                row = np.zeros(5)
-                row[xv], row[yv] = -t1[dim], t2[dim]
-                A_rows.append(row)
-                b_rows.append(base[dim])
-            cones.append(clarabel.SecondOrderConeT(3))
-        if criterion == "area":
-            # tau^2 <= w h, w = w0 + z2 - z0, h = h0 + z3 - z1: (w + h, w - h, 2 tau) in SOC
-            w0 = (shift[k, 0] + ref[2] - ref[0]) / scale
-            h0 = (shift[k, 1] + ref[3] - ref[1]) / scale
-            for coef, const in (
-                (np.array([1.0, 1.0, -1.0, -1.0, 0.0]), w0 + h0),
-                (np.array([1.0, -1.0, -1.0, 1.0, 0.0]), w0 - h0),
-                (np.array([0.0, 0.0, 0.0, 0.0, -2.0]), 0.0),
-            ):
-                A_rows.append(coef)
-                b_rows.append(const)
-            cones.append(clarabel.SecondOrderConeT(3))
-        A = sparse.csc_matrix(np.vstack(A_rows))
-        q = np.array([0.0, 0.0, 0.0, 0.0, -1.0])
-        P = sparse.csc_matrix((5, 5))
-        solver = clarabel.DefaultSolver(P, q, A, np.asarray(b_rows), cones, settings)
-        sol = solver.solve()
-        status = str(sol.status)
-        if "Infeasible" in status:
+        for attempt in range(REFINE_PASSES + 1):
+            found = _solve_range(
+                clarabel, settings, criterion, box, lo[k], up[k], shift[k], e, r1, r2, W,
+                ref, scale,
+            )  # fmt: skip
+            if found is None:  # infeasible
+                break
+            if found[1] not in ("Solved", "AlmostSolved"):
+                if attempt == 0:
+                    raise SolverError(
+                        f"Clarabel returned status {found[1]!r} on the width-limited range "
+                        f"{tuple(int(v) for v in ranges[k])}; report the input (a larger "
+                        "max_width, or none, avoids the program)"
+                    )
+                break  # a refinement that fails keeps the answer before it
+            x = found[0]
+            wdt = shift[k, 0] + x[2] - x[0]
+            hgt = shift[k, 1] + x[3] - x[1]
+            if found[1] == "Solved" or wdt <= 0 or hgt <= 0:
+                break
+            # short of full accuracy (a nearly tangent limit): again, centred on
+            # this answer and in units of its own size
+            ref = np.clip(x, box[:, 0], box[:, 1])
+            scale = max(float(wdt), float(hgt))
+        if x is None:
             continue
-        if status not in ("Solved", "AlmostSolved"):
-            raise SolverError(
-                f"Clarabel returned status {status!r} on the width-limited range {tuple(ranges[k])}"
-                "; report the input (a larger max_width, or none, avoids the program)"
-            )
-        z = np.asarray(sol.x)
-        x = ref + scale * z[:4]
         wdt = shift[k, 0] + x[2] - x[0]
         hgt = shift[k, 1] + x[3] - x[1]
         if wdt <= 0 or hgt <= 0:
@@ -231,3 +190,74 @@ def solve_width_ranges(
         values[k] = wdt * hgt if criterion == "area" else min(wdt, hgt)
         rects[k] = x
     return values, rects
+
+
+def _solve_range(clarabel, settings, criterion, box, lo, up, shift, e, r1, r2, W, ref, scale):
+    """One range's program around ``ref`` in units of ``scale``; ``(x, status)`` with
+    ``x`` the four corner coordinates, or None when it is infeasible."""
+    A_rows, b_rows, cones = [], [], []
+    # boxes: z_v >= (lo - ref)/scale and z_v <= (hi - ref)/scale
+    for v in range(4):
+        row = np.zeros(5)
+        row[v] = -1.0
+        A_rows.append(row)
+        b_rows.append(-(box[v, 0] - ref[v]) / scale)
+        row = np.zeros(5)
+        row[v] = 1.0
+        A_rows.append(row)
+        b_rows.append((box[v, 1] - ref[v]) / scale)
+    # corner lines: A x + B y + C >= 0 for (x0, y0) and (x1, y1)
+    for (iv, jv), h in (((0, 1), lo), ((2, 3), up)):
+        row = np.zeros(5)
+        row[iv], row[jv] = -h[0] * scale, -h[1] * scale
+        rhs = h[0] * ref[iv] + h[1] * ref[jv] + h[2]
+        norm = max(abs(row[iv]), abs(row[jv]), 1e-300)
+        A_rows.append(row / norm)
+        b_rows.append(rhs / norm)
+    if criterion == "square":
+        # tau <= width and tau <= height, in units of scale
+        row = np.zeros(5)
+        row[[0, 2, 4]] = [1.0, -1.0, 1.0]
+        A_rows.append(row)
+        b_rows.append((shift[0] + ref[2] - ref[0]) / scale)
+        row = np.zeros(5)
+        row[[1, 3, 4]] = [1.0, -1.0, 1.0]
+        A_rows.append(row)
+        b_rows.append((shift[1] + ref[3] - ref[1]) / scale)
+    cones.append(clarabel.NonnegativeConeT(len(A_rows)))
+    # the four corners' distances: |D + x t - y t'| <= W
+    for xv, yv in ((0, 1), (2, 3), (0, 3), (2, 1)):
+        ex, ey = e[xv], e[yv]
+        D = r1.vertices[ex] - r2.vertices[ey]
+        t1, t2 = r1.tangents[ex], r2.tangents[ey]
+        base = (D + ref[xv] * t1 - ref[yv] * t2) / scale
+        # s = (W/scale, base + z_x t1 - z_y t2)
+        A_rows.append(np.zeros(5))
+        b_rows.append(W / scale)
+        for dim in (0, 1):
+            row = np.zeros(5)
+            row[xv], row[yv] = -t1[dim], t2[dim]
+            A_rows.append(row)
+            b_rows.append(base[dim])
+        cones.append(clarabel.SecondOrderConeT(3))
+    if criterion == "area":
+        # tau^2 <= w h, w = w0 + z2 - z0, h = h0 + z3 - z1: (w + h, w - h, 2 tau) in SOC
+        w0 = (shift[0] + ref[2] - ref[0]) / scale
+        h0 = (shift[1] + ref[3] - ref[1]) / scale
+        for coef, const in (
+            (np.array([1.0, 1.0, -1.0, -1.0, 0.0]), w0 + h0),
+            (np.array([1.0, -1.0, -1.0, 1.0, 0.0]), w0 - h0),
+            (np.array([0.0, 0.0, 0.0, 0.0, -2.0]), 0.0),
+        ):
+            A_rows.append(coef)
+            b_rows.append(const)
+        cones.append(clarabel.SecondOrderConeT(3))
+    A = sparse.csc_matrix(np.vstack(A_rows))
+    q = np.array([0.0, 0.0, 0.0, 0.0, -1.0])
+    P = sparse.csc_matrix((5, 5))
+    solver = clarabel.DefaultSolver(P, q, A, np.asarray(b_rows), cones, settings)
+    sol = solver.solve()
+    status = str(sol.status)
+    if "Infeasible" in status:
+        return None
+    return ref + scale * np.asarray(sol.x)[:4], status
