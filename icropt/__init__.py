@@ -17,7 +17,6 @@ from __future__ import annotations
 from . import errors, shapes
 from ._version import __version__
 from .api import grasp_margin, graspable_set, optimal_icr, top_icrs
-from .batch import BatchItem, BatchRecord, read_objects, solve_many
 from .errors import ICRError
 from .force_closure import geometric_force_closure, wrench_force_closure
 from .geometry import GraspObject, Ring, grasp_object
@@ -55,9 +54,14 @@ __all__ = [
 
 
 def __getattr__(name: str):
-    # plotting imports matplotlib; load it only when asked for
+    # plotting imports matplotlib, batch threads and signals: load them only when
+    # asked for
     if name in ("plot_icr", "plot_configuration_space", "plot_result"):
         from . import plotting
 
         return getattr(plotting, name)
+    if name in ("solve_many", "read_objects", "BatchRecord", "BatchItem"):
+        from . import batch
+
+        return getattr(batch, name)
     raise AttributeError(f"module 'icropt' has no attribute {name!r}")
