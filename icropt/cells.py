@@ -647,13 +647,13 @@ def graspable_cells(
             margins = np.zeros((0, 4))
     i, j = i.astype(np.int64), j.astype(np.int64)
     corners = np.vstack([e[6] for e in ex]) if ex else np.zeros((0, 4))
-    label = np.where(np.all(corners >= -tol, axis=1), FULL, PARTIAL).astype(np.int8)
     wcut = None
     if margins is not None:
         # the width margin joins the corner values: a corner is in the piece only
         # if it is within the limit too
         corners = np.minimum(corners, margins)
         wcut = ~np.all(margins > tol, axis=1)
+    label = np.where(np.all(corners >= -tol, axis=1), FULL, PARTIAL).astype(np.int8)
     return CellSet(
         ring1=ring1,
         ring2=ring2,

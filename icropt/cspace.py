@@ -237,7 +237,7 @@ def configuration_space(cells: CellSet) -> ConfigurationSpace:
     Notes
     -----
     O(k log k + r log r) for k explicit pieces and r runs: each is copied to at
-    most six places (one ring) or four (two rings).
+    exactly two places (one ring) or at most four (two rings).
 
     References
     ----------

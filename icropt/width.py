@@ -4,7 +4,7 @@ For contacts ``p = v_i + s t_i`` on edge i and ``p' = v'_j + s' t'_j`` on edge
 j the squared distance ``|p - p'|^2`` is a convex quadratic of ``(s, s')``, so
 each piece G_ij cut by the width limit is still convex (no longer polygonal),
 and the largest distance over a rectangle's part in a cell is at one of that
-part's corners. Hence (``docs/algorithms.md``, section 5):
+part's corners. Hence (``docs/algorithms.md``, section 3):
 
 * a cell whose four corners are strictly within W is within W everywhere; the
   optimiser's combinatorics (interior vertices, special cells, trims) run on
