@@ -5,13 +5,20 @@ friction cones; :func:`plot_configuration_space` draws the graspable set G of
 a ring pair over its fundamental domain, the grid of edge pairs (while it is
 legible) and, when a result is given, its rectangle, optionally magnified in an
 inset; :func:`plot_result` puts both side by side in one figure, the picture
-``icropt solve --plot`` writes.
+``icropt solve --plot`` writes. :func:`plot_alternatives` draws the alternative
+grasp sites of :func:`icropt.top_icrs`, numbered.
+
+The gripper options show in every picture: the boundary a fingertip of the
+result's ``finger_radius`` cannot reach is drawn grey over the outline, and in
+configuration space as grey bands (``u`` or ``u'`` unreachable); the opening
+limit ``max_width`` is the curve ``|p(u) - p'(u')| = W``
+(:func:`width_limit_curve`, exact per cell).
 
 Each function draws into a given matplotlib ``Axes`` or ``Figure`` (or a new
 pyplot one), takes style keywords (``object_kw``, ``region_kw``, ``g_kw``, ...:
 dictionaries of matplotlib properties laid over the defaults) and returns a
-frozen record of what it drew (:class:`ICRPlot`, :class:`ConfigurationSpacePlot`,
-:class:`ResultPlot`); none calls ``pyplot.show()``.
+frozen record of what it drew (:class:`ICRPlot`, :class:`AlternativesPlot`,
+:class:`ConfigurationSpacePlot`, :class:`ResultPlot`); none calls ``pyplot.show()``.
 
 matplotlib is imported only when a function is called, so ``import icropt``
 stays light.
@@ -37,17 +44,24 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.legend import Legend
     from matplotlib.lines import Line2D
     from matplotlib.patches import PathPatch, Rectangle, Wedge
+    from matplotlib.text import Text
 
     from .results import ICR
 
 __all__ = [
     "plot_icr",
+    "plot_alternatives",
     "plot_configuration_space",
     "plot_result",
+    "width_limit_curve",
     "ICRPlot",
+    "AlternativesPlot",
     "ConfigurationSpacePlot",
     "ResultPlot",
     "FINGER_COLOURS",
+    "ALTERNATIVE_COLOURS",
+    "UNREACHABLE_COLOUR",
+    "WIDTH_COLOUR",
     "GRID_MIN_CELL_POINTS",
     "INSET_THRESHOLD",
     "INSET_CONTEXT",
@@ -55,6 +69,25 @@ __all__ = [
 
 #: Colours of finger 1's and finger 2's regions (and cones).
 FINGER_COLOURS = ("#d62728", "#1f77b4")
+#: Colour pairs (finger 1, finger 2) of alternatives 1, 2, ... in :func:`plot_alternatives`,
+#: taken in turn (the first is :data:`FINGER_COLOURS`).
+ALTERNATIVE_COLOURS = (
+    FINGER_COLOURS,
+    ("#ff7f0e", "#9467bd"),
+    ("#2ca02c", "#8c564b"),
+    ("#e377c2", "#17becf"),
+    ("#bcbd22", "#393b79"),
+)
+#: Colour of the boundary a fingertip cannot reach (outline) and of its bands (G).
+UNREACHABLE_COLOUR = "#8c8c8c"
+#: Colour of the opening limit's curve in configuration space.
+WIDTH_COLOUR = "#238b45"
+#: Number labels sit this far outside a region's midpoint, times the object's size.
+LABEL_OFFSET = 0.035
+#: Points per ellipse arc of :func:`width_limit_curve` in one cell.
+WIDTH_CURVE_POINTS = 65
+#: Cells handled at once by :func:`width_limit_curve` (memory stays below ~100 MB).
+WIDTH_CURVE_BLOCK = 1 << 20
 #: Fill and outline of the object.
 OBJECT_FACE, OBJECT_EDGE = "#d9d9d9", "#303030"
 #: Fill and outline of the graspable set G, colour of the ICR rectangle and of the grid.
@@ -94,12 +127,47 @@ class ICRPlot:
         then finger 2's; empty without cones or grasp.
     legend : matplotlib.legend.Legend or None
         The legend naming the regions; None when none was drawn.
+    unreachable : tuple of matplotlib.lines.Line2D
+        The boundary a fingertip of the result's radius cannot reach, one grey
+        line per stretch (``result.unreachable``); empty for point fingers.
     """
 
     ax: Axes
     object: tuple[PathPatch, ...]
     regions: tuple[Line2D, ...]
     cones: tuple[Wedge, ...]
+    legend: Legend | None
+    unreachable: tuple[Line2D, ...] = ()
+
+
+@dataclass(frozen=True, eq=False)
+class AlternativesPlot:
+    """What :func:`plot_alternatives` drew.
+
+    Attributes
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes drawn into.
+    object : tuple of matplotlib.patches.PathPatch
+        One filled patch per part of the object.
+    regions : tuple of (Line2D, Line2D)
+        Per alternative, in order, finger 1's and finger 2's region.
+    labels : tuple of (Text, Text)
+        Per alternative, the number written beside each of its two regions.
+    cones : tuple of matplotlib.patches.Wedge
+        Friction cones (empty unless ``show_cones``).
+    unreachable : tuple of matplotlib.lines.Line2D
+        The unreachable boundary, one grey line per stretch.
+    legend : matplotlib.legend.Legend or None
+        One entry per alternative (its number and value).
+    """
+
+    ax: Axes
+    object: tuple[PathPatch, ...]
+    regions: tuple[tuple[Line2D, Line2D], ...]
+    labels: tuple[tuple[Text, Text], ...]
+    cones: tuple[Wedge, ...]
+    unreachable: tuple[Line2D, ...]
     legend: Legend | None
 
 
@@ -128,6 +196,20 @@ class ConfigurationSpacePlot:
         The magnified inset around the rectangle, with its own artists, or None.
     indicator : matplotlib.inset.InsetIndicator or None
         The frame and connecting lines of the inset (``Axes.indicate_inset_zoom``).
+    width_limit : matplotlib.collections.LineCollection or None
+        The curve ``|p(u) - p'(u')| = max_width`` (:func:`width_limit_curve`),
+        or None without a limit (or when the curve misses the domain).
+    unreachable : tuple of matplotlib.patches.Rectangle
+        Grey bands where ``u`` (vertical bands) or ``u'`` (horizontal bands)
+        lies on unreachable boundary.
+    alternatives : tuple of tuple of matplotlib.patches.Rectangle
+        With ``alternatives``: each alternative's rectangle pieces on this ring
+        pair, in order (empty for one on another ring pair; the first is
+        :attr:`rectangle`).
+    labels : tuple of matplotlib.text.Text
+        The alternatives' numbers, one at each drawn rectangle.
+    legend : matplotlib.legend.Legend or None
+        The legend naming the width limit and the bands, when either is drawn.
     """
 
     ax: Axes
@@ -138,6 +220,11 @@ class ConfigurationSpacePlot:
     rectangle: tuple[Rectangle, ...]
     inset: ConfigurationSpacePlot | None = None
     indicator: Any = None
+    width_limit: LineCollection | None = None
+    unreachable: tuple[Rectangle, ...] = ()
+    alternatives: tuple[tuple[Rectangle, ...], ...] = ()
+    labels: tuple[Text, ...] = ()
+    legend: Legend | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -147,15 +234,20 @@ class ResultPlot:
     Attributes
     ----------
     figure : matplotlib.figure.Figure
-    icr : ICRPlot
-        The left panel, the object with its regions.
+    icr : ICRPlot or None
+        The left panel, the object with its regions; None when alternatives
+        were drawn instead.
     configuration_space : ConfigurationSpacePlot
-        The right panel, G with the rectangle.
+        The right panel, G with the rectangle (and the alternatives' rectangles).
+    alternatives : AlternativesPlot or None
+        The left panel when ``plot_result`` was given the results of
+        :func:`icropt.top_icrs`, else None.
     """
 
     figure: Figure
-    icr: ICRPlot
+    icr: ICRPlot | None
     configuration_space: ConfigurationSpacePlot
+    alternatives: AlternativesPlot | None = None
 
 
 # ---------------------------------------------------------------- helpers
@@ -242,6 +334,45 @@ def _cone(ax: Axes, apex, normal, half_angle: float, size: float, style: dict):
     return wedge
 
 
+def _draw_unreachable(ax: Axes, obj, result, style: dict) -> tuple:
+    """The result's unreachable boundary stretches as grey lines over the outline."""
+    stretches = tuple(getattr(result, "unreachable", ()) or ())
+    lines = []
+    for k, iv in enumerate(stretches):
+        ring = obj.rings[iv.ring]
+        pts = obj.to_input(ring.path(float(iv.start), min(float(iv.length), ring.length)))
+        label = "_nolegend_"
+        if k == 0:
+            label = f"unreachable (fingertip radius {result.finger_radius:.4g})"
+        (line,) = ax.plot(pts[:, 0], pts[:, 1], **style, label=label)
+        lines.append(line)
+    return tuple(lines)
+
+
+def _gripper_title(result) -> str:
+    """A second title line naming the gripper options, or ''."""
+    parts = []
+    if getattr(result, "max_width", None) is not None:
+        parts.append(f"max width {result.max_width:.4g}")
+    if getattr(result, "finger_radius", None):
+        parts.append(f"fingertip radius {result.finger_radius:.4g}")
+    return ("\n" + ", ".join(parts)) if parts else ""
+
+
+def _unreachable_style(given) -> dict:
+    return _style(
+        {
+            "color": UNREACHABLE_COLOUR,
+            "linewidth": 4,
+            "solid_capstyle": "butt",
+            "alpha": 0.9,
+            "zorder": 2,
+        },
+        given,
+        "unreachable_kw",
+    )
+
+
 # ---------------------------------------------------------------- plot_icr
 
 
@@ -254,6 +385,7 @@ def plot_icr(
     object_kw: Mapping[str, Any] | None = None,
     region_kw: Mapping[str, Any] | None = None,
     cone_kw: Mapping[str, Any] | None = None,
+    unreachable_kw: Mapping[str, Any] | None = None,
     legend: bool = True,
 ) -> ICRPlot:
     """Draw an object with its optimal contact regions and the fingers' friction cones.
@@ -276,16 +408,22 @@ def plot_icr(
         ``PathPatch`` (e.g. ``{"facecolor": "wheat"}``), the regions' lines
         (``Axes.plot``, e.g. ``{"linewidth": 3}``) and the cones' ``Wedge``
         (e.g. ``{"alpha": 0.2}``).
+    unreachable_kw : dict, optional
+        matplotlib properties of the lines marking the unreachable boundary.
     legend : bool
-        Add the legend naming both regions, below the axes.
+        Add the legend naming both regions (and the unreachable boundary),
+        below the axes.
 
     Returns
     -------
     ICRPlot
         The axes and the artists drawn: the object filled light grey (holes
         white), region k as a thick line of colour ``colors[k]`` labelled
-        with its ring and length, the cones as filled wedges, the legend; equal
-        aspect, and a title with the criterion, the half-angle and the value.
+        with its ring and length, the cones as filled wedges, the boundary a
+        fingertip of ``result.finger_radius`` cannot reach as grey lines over
+        the outline (``result.unreachable``), the legend; equal aspect, and a
+        title with the criterion, the half-angle, the value and the gripper
+        options.
 
     Raises
     ------
@@ -330,18 +468,21 @@ def plot_icr(
         {"linewidth": 5, "solid_capstyle": "round", "zorder": 4}, region_kw, "region_kw"
     )
     cone_style = _style({"alpha": 0.35, "linewidth": 1.0, "zorder": 3}, cone_kw, "cone_kw")
+    unreachable_style = _unreachable_style(unreachable_kw)
     from .geometry import grasp_object
 
     ax = _new_axes(ax)
     obj = grasp_object(result.geometry)
     patches = _fill_polygons(ax, obj.geometry, **object_style)
+    grey = _draw_unreachable(ax, obj, result, unreachable_style)
     ax.set_aspect("equal")
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     if result.regions is None:
-        ax.set_title("no force-closure grasp (value 0)")
+        ax.set_title("no force-closure grasp (value 0)" + _gripper_title(result))
+        leg = _legend_below(ax, grey[:1]) if legend and grey else None
         ax.autoscale_view()
-        return ICRPlot(ax=ax, object=patches, regions=(), cones=(), legend=None)
+        return ICRPlot(ax=ax, object=patches, regions=(), cones=(), legend=leg, unreachable=grey)
     alpha = np.deg2rad(result.half_angle_deg)
     size = CONE_SIZE * obj.scale
     lines, cones = [], []
@@ -365,24 +506,425 @@ def plot_icr(
             style = {"facecolor": colours[k], "edgecolor": colours[k], **cone_style}
             for apex, nrm in zip((pts[0], pts[-1]), normals, strict=True):
                 cones.append(_cone(ax, apex, nrm, alpha, size, style))
+    leg = _legend_below(ax, [*lines, *grey[:1]]) if legend else None
+    ax.set_title(
+        f"{result.criterion} criterion, half-angle {result.half_angle_deg:.4g}°, "
+        f"value {result.value:.6g}" + _gripper_title(result)
+    )
+    ax.autoscale_view()
+    return ICRPlot(
+        ax=ax,
+        object=patches,
+        regions=tuple(lines),
+        cones=tuple(cones),
+        legend=leg,
+        unreachable=grey,
+    )
+
+
+def _legend_below(ax: Axes, handles, **kw):
+    """A legend below the axes, so that it never hides the object; offset in font
+    sizes, so it clears the tick labels and x label at any panel height."""
+    return ax.legend(
+        handles=list(handles),
+        loc="upper center",
+        bbox_to_anchor=(0.5, 0.0),
+        borderaxespad=3.6,
+        ncol=kw.pop("ncol", 2),
+        fontsize="small",
+        **kw,
+    )
+
+
+# ---------------------------------------------------------------- plot_alternatives
+
+
+def _check_results(results, name: str) -> tuple:
+    """``results`` as a non-empty tuple of found ICRs of one object."""
+    from .results import ICR
+
+    if isinstance(results, ICR) or isinstance(results, (str, bytes)):
+        raise ParameterError(f"{name} must be a sequence of ICR results (from top_icrs)")
+    try:
+        out = tuple(results)
+    except TypeError:
+        raise ParameterError(
+            f"{name} must be a sequence of ICR results (from top_icrs); got {results!r}"
+        ) from None
+    if not out:
+        raise ParameterError(f"{name} is empty: there is nothing to draw")
+    for k, r in enumerate(out):
+        if not isinstance(r, ICR):
+            raise ParameterError(f"{name}[{k}] is not an ICR; got {type(r).__name__}")
+        if r.geometry is None:
+            raise ParameterError(f"{name}[{k}] carries no geometry (from top_icrs)")
+        if r.regions is None:
+            raise ParameterError(f"{name}[{k}] has no regions (value 0)")
+    first = out[0].geometry
+    for k, r in enumerate(out[1:], start=1):
+        if r.geometry is not first and not r.geometry.equals(first):
+            raise ParameterError(f"{name}[{k}] is a result for another object than {name}[0]")
+    return out
+
+
+def _check_colour_pairs(colors) -> tuple:
+    if colors is None:
+        return ALTERNATIVE_COLOURS
+    from matplotlib.colors import is_color_like
+
+    try:
+        pairs = tuple(tuple(c) if not isinstance(c, str) else (c,) for c in colors)
+    except TypeError:
+        pairs = ()
+    if (
+        isinstance(colors, str)
+        or not pairs
+        or not all(len(p) == 2 and all(is_color_like(c) for c in p) for p in pairs)
+    ):
+        raise ParameterError(
+            f"colors must be a sequence of pairs of matplotlib colours; got {colors!r}"
+        )
+    return pairs
+
+
+def _midpoint(obj, reg) -> tuple[np.ndarray, np.ndarray]:
+    """A region's midpoint (input coordinates) and the inward normal there."""
+    ring = obj.rings[reg.ring]
+    p, nrm = ring.point_at(np.array([np.mod(reg.start + 0.5 * reg.length, ring.length)]))
+    return obj.to_input(p)[0], nrm[0]
+
+
+def plot_alternatives(
+    results: Sequence[ICR],
+    ax: Axes | None = None,
+    *,
+    show_cones: bool = False,
+    colors: Sequence[Sequence[Any]] | None = None,
+    object_kw: Mapping[str, Any] | None = None,
+    region_kw: Mapping[str, Any] | None = None,
+    cone_kw: Mapping[str, Any] | None = None,
+    unreachable_kw: Mapping[str, Any] | None = None,
+    label_kw: Mapping[str, Any] | None = None,
+    legend: bool = True,
+) -> AlternativesPlot:
+    """Draw alternative grasp sites (:func:`icropt.top_icrs`), numbered, on their object.
+
+    Parameters
+    ----------
+    results : sequence of ICR
+        Results of one object, in order (``top_icrs``'s tuple); each must
+        have regions.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; by default a new figure's axes.
+    show_cones : bool
+        Draw the friction cones at both ends of every region.
+    colors : sequence of (colour, colour), optional
+        Finger 1's and finger 2's colour of alternative 1, 2, ..., taken in
+        turn; default :data:`ALTERNATIVE_COLOURS`.
+    object_kw, region_kw, cone_kw, unreachable_kw : dict, optional
+        matplotlib properties as for :func:`plot_icr`.
+    label_kw : dict, optional
+        Properties of the number labels (``Axes.text``, e.g. ``{"fontsize": 12}``).
+    legend : bool
+        Add a legend below the axes: each alternative's number and value.
+
+    Returns
+    -------
+    AlternativesPlot
+        The object, the unreachable boundary of the first result (the same
+        for all: it depends on the object and the radius only), alternative k's
+        two regions in its colour pair, and the number k beside each region's
+        midpoint, outside the material.
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        If ``results`` is empty, holds something else than found ICRs of one
+        object, or for a bad colour or style dictionary.
+
+    Notes
+    -----
+    O(n + k) artists for an object of n vertices and k alternatives.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> import icropt
+    >>> sites = icropt.top_icrs("POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))", 3, certify=False)
+    >>> drawn = icropt.plotting.plot_alternatives(sites)
+    >>> len(drawn.regions), [t.get_text() for t in drawn.labels[2]]
+    (3, ['3', '3'])
+    >>> plt.close(drawn.ax.figure)
+    """
+    results = _check_results(results, "results")
+    pairs = _check_colour_pairs(colors)
+    object_style = _style(
+        {"facecolor": OBJECT_FACE, "edgecolor": OBJECT_EDGE, "linewidth": 1.2, "zorder": 1},
+        object_kw,
+        "object_kw",
+    )
+    region_style = _style(
+        {"linewidth": 5, "solid_capstyle": "round", "zorder": 4}, region_kw, "region_kw"
+    )
+    cone_style = _style({"alpha": 0.3, "linewidth": 1.0, "zorder": 3}, cone_kw, "cone_kw")
+    unreachable_style = _unreachable_style(unreachable_kw)
+    label_style = _style(
+        {"fontsize": "small", "ha": "center", "va": "center", "zorder": 6}, label_kw, "label_kw"
+    )
+    from matplotlib.legend_handler import HandlerTuple
+
+    from .geometry import grasp_object
+
+    first = results[0]
+    ax = _new_axes(ax)
+    obj = grasp_object(first.geometry)
+    patches = _fill_polygons(ax, obj.geometry, **object_style)
+    grey = _draw_unreachable(ax, obj, first, unreachable_style)
+    alpha = np.deg2rad(first.half_angle_deg)
+    size = CONE_SIZE * obj.scale
+    regions, labels, cones, handles = [], [], [], []
+    for k, res in enumerate(results):
+        colours = pairs[k % len(pairs)]
+        pair, texts = [], []
+        for f, reg in enumerate(res.regions):
+            pts = np.asarray(reg.points, dtype=float)
+            (line,) = ax.plot(pts[:, 0], pts[:, 1], **{"color": colours[f], **region_style})
+            pair.append(line)
+            mid, nrm = _midpoint(obj, reg)
+            at = mid - LABEL_OFFSET * obj.scale * nrm  # outside the material
+            box = {"boxstyle": "round,pad=0.2", "facecolor": "white", "edgecolor": colours[f]}
+            texts.append(ax.text(at[0], at[1], str(k + 1), **{"bbox": box, **label_style}))
+            if show_cones and reg.normals is not None:
+                style = {"facecolor": colours[f], "edgecolor": colours[f], **cone_style}
+                for apex, n in zip((pts[0], pts[-1]), reg.normals, strict=True):
+                    cones.append(_cone(ax, apex, n, alpha, size, style))
+        regions.append(tuple(pair))
+        labels.append(tuple(texts))
+        handles.append((tuple(pair), f"{k + 1}: value {res.value:.4g}"))
     leg = None
     if legend:
-        # below the axes, so that it never hides the object; offset in font
-        # sizes, so it clears the tick labels and x label at any panel height
+        entries = [h for h, _ in handles] + list(grey[:1])
+        names = [t for _, t in handles] + [g.get_label() for g in grey[:1]]
         leg = ax.legend(
-            handles=lines,
+            entries,
+            names,
+            handler_map={tuple: HandlerTuple(ndivide=None)},
             loc="upper center",
             bbox_to_anchor=(0.5, 0.0),
             borderaxespad=3.6,
-            ncol=2,
+            ncol=min(3, len(entries)),
             fontsize="small",
         )
+    n = len(results)
     ax.set_title(
-        f"{result.criterion} criterion, half-angle {result.half_angle_deg:.4g}°, "
-        f"value {result.value:.6g}"
+        f"{n} grasp site{'s' if n != 1 else ''}, {first.criterion} criterion, half-angle "
+        f"{first.half_angle_deg:.4g}°" + _gripper_title(first)
     )
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
     ax.autoscale_view()
-    return ICRPlot(ax=ax, object=patches, regions=tuple(lines), cones=tuple(cones), legend=leg)
+    return AlternativesPlot(
+        ax=ax,
+        object=patches,
+        regions=tuple(regions),
+        labels=tuple(labels),
+        cones=tuple(cones),
+        unreachable=grey,
+        legend=leg,
+    )
+
+
+# ---------------------------------------------------------------- the width limit in (u, u')
+
+
+def _box_min_distance(D, t1, t2, l1, l2) -> np.ndarray:
+    """Smallest ``|D + s t1 - s' t2|`` over ``[0, l1] x [0, l2]``, per cell, (k,).
+
+    The function is convex: its minimum is 0 where ``D + s t1 - s' t2 = 0``
+    has a solution in the box, else on one of the box's four sides, where it
+    is a one-dimensional convex quadratic (minimised by clamping).
+    """
+    best = np.full(D.shape[0], np.inf)
+    for base, direction, length in (
+        (D, t1, l1),  # s' = 0, s from 0 to l1
+        (D - l2[:, None] * t2, t1, l1),  # s' = l2
+        (D, -t2, l2),  # s = 0, s' from 0 to l2
+        (D + l1[:, None] * t1, -t2, l2),  # s = l1
+    ):
+        u = np.clip(-np.einsum("kd,kd->k", base, direction), 0.0, length)
+        q = base + u[:, None] * direction
+        best = np.minimum(best, np.hypot(q[:, 0], q[:, 1]))
+    det = -t1[:, 0] * t2[:, 1] + t1[:, 1] * t2[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # s t1 - s' t2 = -D by Cramer's rule
+        s = (-D[:, 0] * -t2[:, 1] + t2[:, 0] * -D[:, 1]) / det
+        s2 = (t1[:, 0] * -D[:, 1] - t1[:, 1] * -D[:, 0]) / det
+    inside = (det != 0) & (s >= 0) & (s <= l1) & (s2 >= 0) & (s2 <= l2)
+    return np.where(inside, 0.0, best)
+
+
+def _cell_curves(D, t1, t2, l1, l2, width: float, n: int) -> list[np.ndarray]:
+    """The level set ``|D + s t1 - s' t2| = width`` in one cell ``[0, l1] x [0, l2]``.
+
+    Non-parallel edges: ``q = D + s t1 - s' t2`` is an invertible affine map
+    of ``(s, s')``, and the level set is the preimage of the circle
+    ``|q| = width`` (an ellipse). The circle meets the cell's image, a
+    parallelogram, in arcs between the points where it crosses the
+    parallelogram's sides (roots of a quadratic per side); each arc inside is
+    sampled at ``n`` angles from one crossing to the next, so every point
+    returned lies on the curve. Parallel edges: two lines, clipped by shapely.
+    Returns polylines in ``(s, s')``.
+    """
+    M = np.column_stack([t1, -t2])
+    det = float(M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0])
+    if abs(det) > 1e-12:
+        cross = []
+        for q0, d, length in (
+            (D, t1, l1),
+            (D - l2 * t2, t1, l1),
+            (D, -t2, l2),
+            (D + l1 * t1, -t2, l2),
+        ):
+            b = float(np.dot(q0, d))
+            c = float(np.dot(q0, q0)) - width * width
+            disc = b * b - c
+            if disc < 0:
+                continue
+            root = np.sqrt(disc)
+            for u in (-b - root, -b + root):
+                if 0.0 <= u <= length:
+                    q = q0 + u * d
+                    cross.append(float(np.arctan2(q[1], q[0])))
+        Minv = np.linalg.inv(M)
+
+        def to_cell(theta):
+            q = width * np.column_stack([np.cos(theta), np.sin(theta)])
+            return (Minv @ (q - D).T).T
+
+        def inside(theta) -> bool:
+            st = to_cell(np.array([theta]))[0]
+            return bool(0.0 <= st[0] <= l1 and 0.0 <= st[1] <= l2)
+
+        if not cross:
+            # the circle lies wholly inside the parallelogram, or wholly outside
+            return [to_cell(np.linspace(-np.pi, np.pi, 4 * n))] if inside(0.0) else []
+        angles = np.sort(np.array(cross))
+        out = []
+        for k, a in enumerate(angles):
+            b = angles[k + 1] if k + 1 < len(angles) else angles[0] + 2 * np.pi
+            if b - a <= 0.0 or not inside(0.5 * (a + b)):
+                continue
+            out.append(to_cell(np.linspace(a, b, n)))
+        return out
+    # parallel: t2 = sigma t1, |q|^2 = h^2 + (c + s - sigma s')^2
+    sigma = float(np.sign(np.dot(t1, t2)))
+    nrm = np.array([-t1[1], t1[0]])
+    h, c = float(np.dot(D, nrm)), float(np.dot(D, t1))
+    if width <= abs(h):
+        return []
+    r = np.sqrt(width * width - h * h)
+    reach = l1 + l2 + abs(c) + r + 1.0
+    cell = box(0.0, 0.0, l1, l2)
+    out = []
+    for rho in (r, -r):
+        # c + s - sigma s' = rho  <=>  s' = sigma (c + s - rho)
+        s = np.array([-reach, reach])
+        piece = shapely.LineString(np.column_stack([s, sigma * (c + s - rho)])).intersection(cell)
+        out.extend(
+            np.asarray(seg.coords)
+            for seg in shapely.get_parts(piece)
+            if seg.geom_type == "LineString" and not seg.is_empty
+        )
+    return out
+
+
+def width_limit_curve(geometry, rings: Sequence[int] = (0, 0), max_width: float = 1.0):
+    """The curve ``|p(u) - p'(u')| = max_width`` over a ring pair's domain.
+
+    Parameters
+    ----------
+    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
+        The object.
+    rings : (int, int)
+        Finger 1's ring (``u``) and finger 2's ring (``u'``).
+    max_width : float
+        The opening limit W, > 0.
+
+    Returns
+    -------
+    shapely MultiLineString
+        The curve in ``(u, u')`` over ``[0, L] x [0, L']``, empty when no
+        contact pair is exactly W apart: on one side of it the contacts are
+        within W, on the other beyond.
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        For a bad ring pair or width.
+
+    Notes
+    -----
+    Exact per cell: in the cell of edges ``(i, j)`` the contacts are
+    ``p = v_i + s t_i`` and ``p' = v'_j + s' t'_j``, and ``p - p'`` is an
+    affine map of ``(s, s')``, so the curve is the preimage of a circle of
+    radius W (an ellipse; two lines for parallel edges). Its points are
+    computed in closed form: where the circle crosses the cell's sides (a
+    quadratic per side), and :data:`WIDTH_CURVE_POINTS` angles along each arc
+    in between, so every vertex of the polyline lies on the curve. Only cells whose
+    largest distance (at a corner, by convexity) exceeds W and whose smallest
+    is below it are visited: O(n n') for the corners, then time in proportion
+    to the cells the curve crosses.
+
+    Examples
+    --------
+    >>> import icropt
+    >>> from icropt.plotting import width_limit_curve
+    >>> curve = width_limit_curve("POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))", (0, 0), 1.5)
+    >>> curve.is_empty, curve.bounds[2] <= 6.0
+    (False, True)
+    """
+    from .force_closure import real_number
+    from .geometry import GraspObject, grasp_object
+
+    W = real_number("max_width", max_width)
+    if not np.isfinite(W) or W <= 0:
+        raise ParameterError(f"max_width must be a finite length > 0; got {max_width!r}")
+    obj = geometry if isinstance(geometry, GraspObject) else grasp_object(geometry)
+    try:
+        r1, r2 = (int(r) for r in rings)
+    except (TypeError, ValueError):
+        raise ParameterError(f"rings must be a pair of ring numbers; got {rings!r}") from None
+    if not (0 <= r1 < len(obj.rings) and 0 <= r2 < len(obj.rings)):
+        raise ParameterError(
+            f"rings must hold ring numbers in 0..{len(obj.rings) - 1}; got {rings!r}"
+        )
+    ring1, ring2 = obj.rings[r1], obj.rings[r2]
+    n1, n2 = ring1.n, ring2.n
+    parts = []
+    step = max(1, WIDTH_CURVE_BLOCK // max(n2, 1))
+    for i0 in range(0, n1, step):
+        i = np.repeat(np.arange(i0, min(n1, i0 + step)), n2)
+        j = np.tile(np.arange(n2), len(i) // n2)
+        D = ring1.vertices[i] - ring2.vertices[j]
+        t1, t2 = ring1.tangents[i], ring2.tangents[j]
+        l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
+        far = np.zeros(len(i))
+        for a, b in ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)):
+            q = D + (a * l1)[:, None] * t1 - (b * l2)[:, None] * t2
+            far = np.maximum(far, np.hypot(q[:, 0], q[:, 1]))
+        near = _box_min_distance(D, t1, t2, l1, l2)
+        for k in np.flatnonzero((far > W) & (near < W)):
+            x0, y0 = ring1.arc[i[k]], ring2.arc[j[k]]
+            for line in _cell_curves(D[k], t1[k], t2[k], l1[k], l2[k], W, WIDTH_CURVE_POINTS):
+                # clip rounding: the cell's own box, exactly
+                xy = np.column_stack(
+                    [np.clip(line[:, 0], 0.0, l1[k]), np.clip(line[:, 1], 0.0, l2[k])]
+                )
+                parts.append(shapely.LineString(xy + (x0, y0)))
+    return shapely.MultiLineString(parts) if parts else shapely.MultiLineString()
 
 
 # ---------------------------------------------------------------- plot_configuration_space
@@ -427,11 +969,40 @@ def _grid_lines(arc: np.ndarray, lo: float, hi: float, points: float, grid) -> n
     return inside if points / cells >= GRID_MIN_CELL_POINTS else None
 
 
-def _draw_cspace(ax, G, ring1, ring2, pieces, window, *, grid, g_style, grid_style, rect_style):
-    """G, the legible vertex lines and the rectangle pieces over ``window`` (x0, x1, y0, y1)."""
+def _band_pieces(intervals, ring: int, period: float) -> list[tuple[float, float]]:
+    """The stretches of ``intervals`` on ``ring``, wrapped into ``[0, period]``."""
+    out = []
+    for iv in intervals:
+        if iv.ring == ring:
+            out.extend(_wrapped(float(iv.start), float(iv.length), period))
+    return out
+
+
+def _draw_cspace(
+    ax,
+    G,
+    ring1,
+    ring2,
+    pieces,
+    window,
+    *,
+    grid,
+    g_style,
+    grid_style,
+    rect_style,
+    curve=None,
+    width_style=None,
+    bands=((), ()),
+    band_style=None,
+    others=(),
+):
+    """G, the legible vertex lines, the rectangle pieces, the gripper's limits and the
+    other alternatives' rectangles over ``window`` (x0, x1, y0, y1)."""
+    from matplotlib.collections import LineCollection
     from matplotlib.patches import Rectangle
 
     x0, x1, y0, y1 = window
+    L1, L2 = ring1.length, ring2.length
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     grids = []
@@ -444,6 +1015,23 @@ def _draw_cspace(ax, G, ring1, ring2, pieces, window, *, grid, g_style, grid_sty
         if ys is not None:
             grids.append(ax.hlines(ys, x0, x1, **grid_style))
     g = _fill_polygons(ax, G, **g_style)
+    grey = []
+    along_u, along_v = bands
+    for a, b in along_u:
+        grey.append(Rectangle((a, 0.0), b - a, L2, **band_style))
+    for a, b in along_v:
+        grey.append(Rectangle((0.0, a), L1, b - a, **band_style))
+    for k, patch in enumerate(grey):
+        if k == 0:
+            patch.set_label(band_style.get("label", "unreachable"))
+        else:
+            patch.set_label("_nolegend_")
+        ax.add_patch(patch)
+    lc = None
+    if curve is not None and not curve.is_empty:
+        segs = [np.asarray(line.coords) for line in shapely.get_parts(curve)]
+        lc = LineCollection(segs, **width_style)
+        ax.add_collection(lc)
     rects = []
     for k, (a0, b0, a1, b1) in enumerate(pieces):
         patch = Rectangle(
@@ -451,7 +1039,38 @@ def _draw_cspace(ax, G, ring1, ring2, pieces, window, *, grid, g_style, grid_sty
         )
         ax.add_patch(patch)
         rects.append(patch)
-    return g, tuple(grids), tuple(rects)
+    alt_rects, labels = [tuple(rects)], []
+    for _number, other_pieces, style in others:
+        drawn = []
+        for a0, b0, a1, b1 in other_pieces:
+            patch = Rectangle((a0, b0), a1 - a0, b1 - b0, **style, label="_nolegend_")
+            ax.add_patch(patch)
+            drawn.append(patch)
+        alt_rects.append(tuple(drawn))
+    for number, other_pieces, style in ((1, pieces, rect_style), *others):
+        if not other_pieces or not others:
+            continue
+        a0, b0, a1, b1 = max(other_pieces, key=lambda r: (r[2] - r[0]) * (r[3] - r[1]))
+        box_style = {
+            "boxstyle": "round,pad=0.15",
+            "facecolor": "white",
+            "edgecolor": style.get("edgecolor", RECT_EDGE),
+            "alpha": 0.9,
+        }
+        labels.append(
+            ax.text(
+                0.5 * (a0 + a1),
+                0.5 * (b0 + b1),
+                str(number),
+                ha="center",
+                va="center",
+                fontsize="x-small",
+                zorder=6,
+                bbox=box_style,
+                clip_on=True,
+            )
+        )
+    return g, tuple(grids), tuple(rects), lc, tuple(grey), tuple(alt_rects), tuple(labels)
 
 
 def _inset_window(pieces, L1: float, L2: float) -> tuple[float, float, float, float, float]:
@@ -492,6 +1111,12 @@ def plot_configuration_space(
     g_kw: Mapping[str, Any] | None = None,
     grid_kw: Mapping[str, Any] | None = None,
     rect_kw: Mapping[str, Any] | None = None,
+    alternatives: Sequence[ICR] | None = None,
+    max_width: float | None = None,
+    finger_radius: float | None = None,
+    width_kw: Mapping[str, Any] | None = None,
+    unreachable_kw: Mapping[str, Any] | None = None,
+    legend: bool = True,
 ) -> ConfigurationSpacePlot:
     """Draw the graspable set G of a ring pair, its edge grid and a result's rectangle.
 
@@ -530,13 +1155,32 @@ def plot_configuration_space(
         matplotlib properties laid over the defaults of G's ``PathPatch``
         (e.g. ``{"facecolor": "gold"}``), the grid's ``LineCollection``
         (``{"colors": ..., "linewidths": ...}``) and the rectangle's ``Rectangle``.
+    alternatives : sequence of ICR, optional
+        Results of :func:`icropt.top_icrs` for this object: every one whose
+        regions lie on ``rings`` has its rectangle outlined in its colour
+        (:data:`ALTERNATIVE_COLOURS`) and numbered. ``result`` defaults to
+        the first.
+    max_width : float, optional
+        Draw the opening limit, the curve ``|p(u) - p'(u')| = max_width``
+        (:func:`width_limit_curve`); default ``result.max_width``.
+    finger_radius : float, optional
+        Shade the bands where ``u`` or ``u'`` lies on boundary a fingertip of
+        this radius cannot reach (:func:`icropt.reach.unreachable_intervals`);
+        default: the bands of ``result.unreachable``.
+    width_kw, unreachable_kw : dict, optional
+        matplotlib properties of the width curve's ``LineCollection`` and of
+        the bands' ``Rectangle`` patches.
+    legend : bool
+        Name the width limit and the bands in a legend below the axes (when
+        either is drawn).
 
     Returns
     -------
     ConfigurationSpacePlot
         The axes over ``[0, L] x [0, L']`` and the artists drawn: G filled,
-        the grid lines, the rectangle's pieces with a thick outline, and the
-        inset with its own artists.
+        the grid lines, the rectangle's pieces with a thick outline, the width
+        limit's curve (dashed), the unreachable bands (grey), the alternatives'
+        rectangles and numbers, and the inset with its own artists.
 
     Raises
     ------
@@ -545,7 +1189,8 @@ def plot_configuration_space(
         :func:`icropt.graspable_set`).
     icropt.errors.ParameterError
         For ``inset=True`` without a rectangle on ``rings``, or a bad ``inset``,
-        ``grid`` or style dictionary.
+        ``grid``, ``alternatives``, ``max_width``, ``finger_radius`` or style
+        dictionary.
 
     Notes
     -----
@@ -555,6 +1200,11 @@ def plot_configuration_space(
     than three times as long as the other. When both fingers share a ring, G
     is symmetric about the diagonal ``u = u'``. The inset goes to the corner
     of the four that hides none of its window and the least of G.
+
+    G itself ignores the gripper options: the width limit and the bands show
+    which part of it a gripper of that opening and fingertip radius can use
+    (contacts on the near side of the curve, outside the bands). The curve is
+    exact per cell (see :func:`width_limit_curve`), not a contour of samples.
 
     References
     ----------
@@ -576,6 +1226,14 @@ def plot_configuration_space(
     >>> len(drawn.rectangle), len(drawn.inset.rectangle), drawn.graspable_set.area > 0
     (1, 1, True)
     >>> plt.close(drawn.ax.figure)
+
+    With the gripper options, the width limit and the unreachable bands:
+
+    >>> res = icropt.optimal_icr(rect, max_width=1.5, finger_radius=0.1, certify=False)
+    >>> drawn = icropt.plot_configuration_space(result=res)
+    >>> drawn.width_limit is not None, len(drawn.unreachable)
+    (True, 0)
+    >>> plt.close(drawn.ax.figure)
     """
     if inset not in (True, False, "auto"):
         raise ParameterError(f"inset must be True, False or 'auto'; got {inset!r}")
@@ -590,9 +1248,23 @@ def plot_configuration_space(
     rect_style = _style(
         {"fill": False, "edgecolor": RECT_EDGE, "linewidth": 2.5, "zorder": 4}, rect_kw, "rect_kw"
     )
+    width_style = _style(
+        {"colors": WIDTH_COLOUR, "linewidths": 1.6, "linestyles": "--", "zorder": 3.5},
+        width_kw,
+        "width_kw",
+    )
+    band_style = _style(
+        {"facecolor": UNREACHABLE_COLOUR, "edgecolor": "none", "alpha": 0.35, "zorder": 3},
+        unreachable_kw,
+        "unreachable_kw",
+    )
     from .api import graspable_set
     from .geometry import grasp_object
 
+    if alternatives is not None:
+        alternatives = _check_results(alternatives, "alternatives")
+        if result is None:
+            result = alternatives[0]
     if geometry is None:
         if result is None or getattr(result, "geometry", None) is None:
             raise ParameterError("plot_configuration_space needs a geometry or a result")
@@ -615,17 +1287,61 @@ def plot_configuration_space(
             f"inset=True needs a result whose regions lie on rings ({r1}, {r2}); "
             "use inset='auto' to draw one only when there is a rectangle"
         )
+    # the gripper: the opening limit's curve and the unreachable bands
+    if max_width is None and result is not None:
+        max_width = result.max_width
+    curve = None if max_width is None else width_limit_curve(obj, (r1, r2), max_width)
+    unreachable = ()
+    radius = None
+    if finger_radius is not None:
+        from . import allowed as allowed_sets
+        from .reach import unreachable_intervals
+
+        arrays = unreachable_intervals(obj, finger_radius)  # checks the value
+        radius = float(finger_radius) or None
+        if radius:
+            unreachable = allowed_sets.as_boundary_intervals(obj, arrays)
+    elif result is not None:
+        unreachable, radius = tuple(result.unreachable), result.finger_radius
+    bands = (_band_pieces(unreachable, r1, L1), _band_pieces(unreachable, r2, L2))
+    if radius:
+        band_style = {"label": f"unreachable (fingertip radius {radius:.4g})", **band_style}
+    if curve is not None:
+        width_style = {"label": f"|p(u) - p'(u')| = {max_width:.4g} (max width)", **width_style}
+    others = []
+    for k, alt in enumerate(alternatives or ()):
+        if k == 0:
+            continue
+        colour = ALTERNATIVE_COLOURS[k % len(ALTERNATIVE_COLOURS)][0]
+        style = {**rect_style, "edgecolor": colour, "linewidth": 1.8}
+        others.append((k + 1, _rectangle_pieces(alt.regions, r1, r2, L1, L2), style))
 
     ax = _new_axes(ax)
     ratio = max(L1, L2) / min(L1, L2)
     ax.set_aspect("equal" if ratio <= 3 else "auto")
-    styles = dict(grid=grid, g_style=g_style, grid_style=grid_style, rect_style=rect_style)
-    g, grids, rects = _draw_cspace(ax, G, ring1, ring2, pieces, (0.0, L1, 0.0, L2), **styles)
+    styles = dict(
+        grid=grid,
+        g_style=g_style,
+        grid_style=grid_style,
+        rect_style=rect_style,
+        curve=curve,
+        width_style=width_style,
+        bands=bands,
+        band_style=band_style,
+        others=others,
+    )
+    g, grids, rects, lc, grey, alt_rects, labels = _draw_cspace(
+        ax, G, ring1, ring2, pieces, (0.0, L1, 0.0, L2), **styles
+    )
     ax.set_xlabel(f"u (finger 1, ring {r1})")
     ax.set_ylabel(f"u' (finger 2, ring {r2})")
     friction = f"mu {mu:.4g}" if mu is not None else f"half-angle {half_angle_deg:.4g}°"
     extra = "" if mode == "both" else f", {mode}"
     ax.set_title(f"graspable set G, rings ({r1}, {r2}), {friction}{extra}")
+    leg = None
+    handles = ([lc] if lc is not None else []) + list(grey[:1])
+    if legend and handles:
+        leg = _legend_below(ax, handles, ncol=1)
 
     zoom, indicator = None, None
     if pieces:
@@ -634,12 +1350,21 @@ def plot_configuration_space(
             fx, fy = _inset_corner(G, window, L1, L2)
             iax = ax.inset_axes([fx, fy, INSET_SIZE, INSET_SIZE])
             iax.set_facecolor("white")
-            ig, igrids, irects = _draw_cspace(iax, G, ring1, ring2, pieces, window, **styles)
+            ig, igrids, irects, ilc, igrey, _, ilabels = _draw_cspace(
+                iax, G, ring1, ring2, pieces, window, **{**styles, "others": ()}
+            )
             # no tick labels: they would collide with the main plot's; its axes give the scale
             iax.tick_params(labelbottom=False, labelleft=False, length=0)
             indicator = ax.indicate_inset_zoom(iax, edgecolor="black", alpha=0.8)
             zoom = ConfigurationSpacePlot(
-                ax=iax, rings=(r1, r2), graspable_set=G, g=ig, grid=igrids, rectangle=irects
+                ax=iax,
+                rings=(r1, r2),
+                graspable_set=G,
+                g=ig,
+                grid=igrids,
+                rectangle=irects,
+                width_limit=ilc,
+                unreachable=igrey,
             )
     return ConfigurationSpacePlot(
         ax=ax,
@@ -650,6 +1375,11 @@ def plot_configuration_space(
         rectangle=rects,
         inset=zoom,
         indicator=indicator,
+        width_limit=lc,
+        unreachable=grey,
+        alternatives=alt_rects if alternatives is not None else (),
+        labels=labels,
+        legend=leg,
     )
 
 
@@ -662,7 +1392,7 @@ def _panel_width(width: float, height: float, lo: float = 0.6, hi: float = 2.0) 
 
 
 def plot_result(
-    result: ICR,
+    result: ICR | Sequence[ICR],
     fig: Figure | None = None,
     *,
     inset: bool | str = "auto",
@@ -674,32 +1404,38 @@ def plot_result(
 
     Parameters
     ----------
-    result : ICR
-        A result of :func:`icropt.optimal_icr`, with its geometry.
+    result : ICR or sequence of ICR
+        A result of :func:`icropt.optimal_icr`, with its geometry; or the
+        results of :func:`icropt.top_icrs` (at least one), drawn numbered
+        (:func:`plot_alternatives`) beside G of the first one's ring pair with
+        every alternative's rectangle on it.
     fig : matplotlib.figure.Figure, optional
         An empty figure to draw into, e.g. ``matplotlib.figure.Figure()`` to
         stay off pyplot; by default a new pyplot figure with
         ``layout="constrained"``. Its size is set to ``figsize``.
     inset : bool or "auto"
         The configuration-space panel's inset (see
-        :func:`plot_configuration_space`); "auto" magnifies small rectangles.
+        :func:`plot_configuration_space`); "auto" magnifies small rectangles
+        (and draws none for a sequence, where it would hide the others).
     figsize : (float, float), optional
         Width and height in inches; default 6 inches high and as wide as the
         object's and the configuration space's proportions ask (at most 16).
     icr_kw, configuration_space_kw : dict, optional
-        Further keywords of :func:`plot_icr` and :func:`plot_configuration_space`
-        (e.g. ``{"show_cones": False}``, ``{"g_kw": {"facecolor": "gold"}}``).
+        Further keywords of :func:`plot_icr` (of :func:`plot_alternatives` for
+        a sequence) and :func:`plot_configuration_space` (e.g.
+        ``{"show_cones": False}``, ``{"g_kw": {"facecolor": "gold"}}``).
 
     Returns
     -------
     ResultPlot
-        The figure and both panels' :class:`ICRPlot` and :class:`ConfigurationSpacePlot`.
+        The figure and both panels' :class:`ICRPlot` (or :class:`AlternativesPlot`)
+        and :class:`ConfigurationSpacePlot`.
 
     Raises
     ------
     icropt.errors.ParameterError
-        If ``result`` carries no geometry, ``fig`` already holds axes, or for
-        a bad ``figsize`` or keyword.
+        If ``result`` carries no geometry (or is an empty sequence), ``fig``
+        already holds axes, or for a bad ``figsize`` or keyword.
 
     Notes
     -----
@@ -720,7 +1456,20 @@ def plot_result(
     >>> drawn = icropt.plot_result(res, Figure())
     >>> len(drawn.figure.axes), drawn.configuration_space.inset is None
     (2, True)
+
+    The alternatives of :func:`icropt.top_icrs`, numbered:
+
+    >>> sites = icropt.top_icrs("POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))", 3, certify=False)
+    >>> drawn = icropt.plot_result(sites, Figure())
+    >>> drawn.icr is None, len(drawn.alternatives.regions), len(drawn.configuration_space.labels)
+    (True, 3, 3)
     """
+    from .results import ICR
+
+    alternatives = None
+    if not isinstance(result, ICR) and isinstance(result, (list, tuple)):
+        alternatives = _check_results(result, "result")
+        result = alternatives[0]
     if getattr(result, "geometry", None) is None:
         raise ParameterError("plot_result needs a result with its geometry (from optimal_icr)")
     if figsize is not None:
@@ -756,6 +1505,14 @@ def plot_result(
         fig = plt.figure(layout="constrained")
     fig.set_size_inches(*figsize)
     left, right = fig.subplots(1, 2, width_ratios=widths)
+    if alternatives is not None:
+        alt = plot_alternatives(alternatives, ax=left, **icr_kw)
+        if inset == "auto" and "inset" not in (configuration_space_kw or {}):
+            cspace_kw["inset"] = False  # it would hide the other alternatives' rectangles
+        cspace = plot_configuration_space(
+            result=result, ax=right, alternatives=alternatives, **cspace_kw
+        )
+        return ResultPlot(figure=fig, icr=None, configuration_space=cspace, alternatives=alt)
     icr = plot_icr(result, ax=left, **icr_kw)
     cspace = plot_configuration_space(result=result, ax=right, **cspace_kw)
     return ResultPlot(figure=fig, icr=icr, configuration_space=cspace)

@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+import shapely
 from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.patches import PathPatch, Rectangle, Wedge
@@ -21,15 +22,19 @@ import icropt
 from icropt import shapes
 from icropt.errors import ICRError, ParameterError
 from icropt.plotting import (
+    ALTERNATIVE_COLOURS,
     FINGER_COLOURS,
     GRID_MIN_CELL_POINTS,
     INSET_THRESHOLD,
+    UNREACHABLE_COLOUR,
     ConfigurationSpacePlot,
     ICRPlot,
     ResultPlot,
+    plot_alternatives,
     plot_configuration_space,
     plot_icr,
     plot_result,
+    width_limit_curve,
 )
 
 #: The 2x1 rectangle, its first vertex half-way up the left edge: the region on
@@ -630,3 +635,242 @@ def test_savefig(tmp_path, rect_result, ext):
         assert data.startswith(b"%PDF")
     else:
         assert b"<svg" in data[:2000]
+
+
+# ---------------------------------------------------------------- the gripper
+
+#: A comb (slots 1 wide at arc lengths 9-14 and 15-20 of 24) and a fingertip that
+#: does not fit its slots.
+COMB = "POLYGON ((0 0, 5 0, 5 3, 4 3, 4 1, 3 1, 3 3, 2 3, 2 1, 1 1, 1 3, 0 3, 0 0))"
+COMB_RADIUS = 0.6
+#: Points of the width limit's curve lie this close to |p(u) - p'(u')| = W (times W).
+CURVE_RTOL = 1e-12
+
+
+@pytest.fixture(scope="module")
+def comb_result():
+    return icropt.optimal_icr(COMB, 20, max_width=4.0, finger_radius=COMB_RADIUS, certify=False)
+
+
+@pytest.fixture(scope="module")
+def comb_sites():
+    return icropt.top_icrs(COMB, 3, 20, finger_radius=COMB_RADIUS, certify=False)
+
+
+def grey_lines(ax: Axes):
+    return [ln for ln in ax.get_lines() if ln.get_color() == UNREACHABLE_COLOUR]
+
+
+def test_plot_icr_greys_the_unreachable_boundary(ax, comb_result):
+    drawn = plot_icr(comb_result, ax)
+    assert len(drawn.unreachable) == len(comb_result.unreachable) == 2
+    assert grey_lines(ax) == list(drawn.unreachable)
+    obj = icropt.grasp_object(COMB)
+    boundary = obj.geometry.boundary
+    for line, iv in zip(drawn.unreachable, comb_result.unreachable, strict=True):
+        xy = np.column_stack(line.get_data())
+        # on the outline, as long as the stretch, under the regions
+        assert max(boundary.distance(shapely.Point(p)) for p in xy) < 1e-12
+        assert shapely.LineString(xy).length == pytest.approx(iv.length, rel=1e-12)
+        assert line.get_zorder() < drawn.regions[0].get_zorder()
+    labels = [t.get_text() for t in drawn.legend.get_texts()]
+    assert labels[-1] == f"unreachable (fingertip radius {COMB_RADIUS:g})"
+    assert "max width 4, fingertip radius 0.6" in ax.get_title()
+
+
+def test_plot_icr_point_fingers_draw_no_grey(ax, rect_result):
+    drawn = plot_icr(rect_result, ax, unreachable_kw={"color": "black"})
+    assert drawn.unreachable == () and grey_lines(ax) == []
+
+
+def test_plot_icr_unreachable_without_grasp(ax):
+    res = icropt.optimal_icr(COMB, 20, mode="stretch", finger_radius=COMB_RADIUS, certify=False)
+    assert not res.found
+    drawn = plot_icr(res, ax)
+    assert len(drawn.unreachable) == 2 and drawn.legend is not None
+
+
+def test_plot_icr_unreachable_style(ax, comb_result):
+    drawn = plot_icr(comb_result, ax, unreachable_kw={"color": "gold", "linewidth": 7})
+    assert all(ln.get_linewidth() == 7 for ln in drawn.unreachable)
+    with pytest.raises(ParameterError, match="unreachable_kw"):
+        plot_icr(comb_result, ax, unreachable_kw=["gold"])
+
+
+def test_plot_alternatives_numbers_each_region(ax, comb_sites):
+    drawn = plot_alternatives(comb_sites, ax)
+    assert len(drawn.regions) == len(drawn.labels) == 3
+    geom = comb_sites[0].geometry
+    for k, (pair, texts) in enumerate(zip(drawn.regions, drawn.labels, strict=True)):
+        colours = ALTERNATIVE_COLOURS[k]
+        assert [ln.get_color() for ln in pair] == list(colours)
+        assert [t.get_text() for t in texts] == [str(k + 1)] * 2
+        for line, text, reg in zip(pair, texts, comb_sites[k].regions, strict=True):
+            assert np.allclose(np.column_stack(line.get_data()), reg.points)
+            # beside the region's middle, outside the material
+            at = shapely.Point(text.get_position())
+            assert not geom.contains(at)
+            assert at.distance(reg.linestring) < 0.05 * icropt.grasp_object(geom).scale
+    names = [t.get_text() for t in drawn.legend.get_texts()]
+    assert names[:3] == [f"{k + 1}: value {s.value:.4g}" for k, s in enumerate(comb_sites)]
+    assert names[3].startswith("unreachable")
+    assert len(drawn.unreachable) == 2 and drawn.cones == ()
+    assert ax.get_title().startswith("3 grasp sites")
+
+
+def test_plot_alternatives_cones_and_colours(ax, comb_sites):
+    drawn = plot_alternatives(comb_sites, ax, show_cones=True, colors=[("k", "m")], legend=False)
+    assert len(drawn.cones) == 12 and drawn.legend is None
+    assert all(pair[0].get_color() == "k" for pair in drawn.regions)
+
+
+@pytest.mark.parametrize(
+    "results, words",
+    [
+        ((), "empty"),
+        (None, "sequence"),
+        ("sites", "sequence"),
+        ((1, 2), "not an ICR"),
+    ],
+)
+def test_plot_alternatives_bad_results(ax, results, words):
+    with pytest.raises(ParameterError, match=words):
+        plot_alternatives(results, ax)
+
+
+def test_plot_alternatives_refuses_mixed_and_empty_results(ax, comb_sites, rect_result):
+    with pytest.raises(ParameterError, match="another object"):
+        plot_alternatives([comb_sites[0], rect_result], ax)
+    none = icropt.optimal_icr(shapes.triangle(), 20, certify=False)
+    with pytest.raises(ParameterError, match="no regions"):
+        plot_alternatives([none], ax)
+    with pytest.raises(ParameterError, match="sequence of ICR"):
+        plot_alternatives(comb_sites[0], ax)
+    with pytest.raises(ParameterError, match="colors"):
+        plot_alternatives(comb_sites, ax, colors=["red"])
+
+
+def assert_on_width_curve(geometry, rings, width, segments) -> None:
+    obj = icropt.grasp_object(geometry)
+    r1, r2 = (obj.rings[r] for r in rings)
+    pts = np.concatenate([np.asarray(s) for s in segments])
+    assert pts.shape[0] > 0
+    assert pts[:, 0].min() >= 0 and pts[:, 0].max() <= r1.length
+    assert pts[:, 1].min() >= 0 and pts[:, 1].max() <= r2.length
+    p, _ = r1.point_at(pts[:, 0])
+    q, _ = r2.point_at(pts[:, 1])
+    dist = np.hypot(*(p - q).T)
+    assert np.abs(dist - width).max() <= CURVE_RTOL * width * 10
+
+
+@pytest.mark.parametrize(
+    "geometry, rings, width",
+    [
+        (RECT_2x1, (0, 0), 1.5),  # parallel edges: straight lines
+        (COMB, (0, 0), 4.0),
+        (shapes.letter_a(), (0, 1), 2.0),
+        (shapes.star(9, seed=3), (0, 0), 0.8),
+    ],
+)
+def test_width_limit_curve_is_exact(geometry, rings, width):
+    curve = width_limit_curve(geometry, rings, width)
+    assert not curve.is_empty
+    assert_on_width_curve(geometry, rings, width, [g.coords for g in curve.geoms])
+    # it separates the pairs within the limit from those beyond: sample both sides
+    obj = icropt.grasp_object(geometry)
+    r1, r2 = (obj.rings[r] for r in rings)
+    rng = np.random.default_rng(7)
+    u, v = rng.uniform(0, r1.length, 400), rng.uniform(0, r2.length, 400)
+    d = np.hypot(*(r1.point_at(u)[0] - r2.point_at(v)[0]).T)
+    assert (d < width).any() and (d > width).any()
+
+
+def test_width_limit_curve_rectangle_lines():
+    # bottom (u in 0..2, x = u) against top (u' in 3..5, x' = 5 - u'): parallel
+    # edges 1 apart, so the curve is the lines |x - x'| = sqrt(1.5^2 - 1)
+    curve = width_limit_curve(RECT_2x1, (0, 0), 1.5)
+    half = np.sqrt(1.5**2 - 1)
+    cell = []
+    for g in curve.geoms:
+        xy = np.asarray(g.coords)
+        if np.all(xy[:, 0] <= 2) and np.all((xy[:, 1] >= 3) & (xy[:, 1] <= 5)):
+            cell.append(xy)
+    assert len(cell) == 2
+    for xy in cell:
+        assert np.allclose(np.abs(xy[:, 0] - (5 - xy[:, 1])), half)
+
+
+def test_width_limit_curve_empty_beyond_the_object():
+    assert width_limit_curve(RECT_2x1, (0, 0), 10.0).is_empty
+    assert width_limit_curve(two_part_object(), (0, 1), 0.5).is_empty
+
+
+@pytest.mark.parametrize(
+    "kw, words",
+    [
+        ({"max_width": 0}, "max_width"),
+        ({"max_width": -1}, "max_width"),
+        ({"max_width": float("nan")}, "max_width"),
+        ({"max_width": "1"}, "max_width"),
+        ({"rings": (0, 3)}, "rings"),
+        ({"rings": 0}, "rings"),
+    ],
+)
+def test_width_limit_curve_bad_arguments(kw, words):
+    with pytest.raises(ParameterError, match=words):
+        width_limit_curve(RECT_2x1, **{"rings": (0, 0), "max_width": 1.5, **kw})
+
+
+def test_cspace_draws_the_width_limit_and_bands(ax, comb_result):
+    drawn = plot_configuration_space(result=comb_result, ax=ax)
+    assert isinstance(drawn.width_limit, LineCollection)
+    assert_on_width_curve(COMB, (0, 0), 4.0, drawn.width_limit.get_segments())
+    # slots on both axes: two vertical and two horizontal bands over the domain
+    bands = [(p.get_x(), p.get_y(), p.get_width(), p.get_height()) for p in drawn.unreachable]
+    want = [(9, 0, 5, 24), (15, 0, 5, 24), (0, 9, 24, 5), (0, 15, 24, 5)]
+    assert np.allclose(bands, want, atol=1e-9)
+    assert all(p.get_facecolor()[:3] == matplotlib.colors.to_rgb(UNREACHABLE_COLOUR)
+               for p in drawn.unreachable)  # fmt: skip
+    names = [t.get_text() for t in drawn.legend.get_texts()]
+    assert names == [
+        "|p(u) - p'(u')| = 4 (max width)",
+        f"unreachable (fingertip radius {COMB_RADIUS:g})",
+    ]
+    # the optimal rectangle misses the bands and lies within the limit
+    (rect,) = drawn.rectangle
+    x0, y0 = rect.get_xy()
+    for a, _, w, _ in bands[:2]:
+        assert x0 + rect.get_width() <= a or x0 >= a + w
+        assert y0 + rect.get_height() <= a or y0 >= a + w
+
+
+def test_cspace_gripper_options_without_result(ax):
+    drawn = plot_configuration_space(COMB, (0, 0), ax=ax, max_width=4.0, finger_radius=0.6)
+    assert drawn.width_limit is not None and len(drawn.unreachable) == 4
+    plain = plot_configuration_space(COMB, (0, 0), ax=ax, finger_radius=0)
+    assert plain.unreachable == () and plain.width_limit is None and plain.legend is None
+    with pytest.raises(ParameterError, match="finger_radius"):
+        plot_configuration_space(COMB, (0, 0), ax=ax, finger_radius=-1)
+    with pytest.raises(ParameterError, match="max_width"):
+        plot_configuration_space(COMB, (0, 0), ax=ax, max_width=0)
+
+
+def test_cspace_numbers_the_alternatives(ax, comb_sites):
+    drawn = plot_configuration_space(alternatives=comb_sites, ax=ax)
+    assert len(drawn.alternatives) == 3 and drawn.alternatives[0] == drawn.rectangle
+    on_pair = [s for s in comb_sites if {r.ring for r in s.regions} == {0}]
+    assert sorted(t.get_text() for t in drawn.labels) == [str(k + 1) for k in range(len(on_pair))]
+    for k, rects in enumerate(drawn.alternatives[1:], start=1):
+        assert all(r.get_edgecolor()[:3] == matplotlib.colors.to_rgb(ALTERNATIVE_COLOURS[k][0])
+                   for r in rects)  # fmt: skip
+
+
+def test_plot_result_of_alternatives(comb_sites):
+    from matplotlib.figure import Figure
+
+    drawn = plot_result(comb_sites, Figure())
+    assert drawn.icr is None and len(drawn.alternatives.regions) == 3
+    assert drawn.configuration_space.inset is None
+    assert len(drawn.configuration_space.labels) == 3
+    with pytest.raises(ParameterError, match="empty"):
+        plot_result((), Figure())

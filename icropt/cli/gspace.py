@@ -25,6 +25,7 @@ from ._common import (
     save_figure,
     write_stdout,
 )
+from ._gripper import add_gripper, with_option_names
 
 #: Output formats of ``gspace --format``.
 FORMATS = ("text", "json")
@@ -36,7 +37,8 @@ def add_parser(sub) -> None:
         "gspace",
         help="the graspable set G of a ring pair (picture or JSON)",
         description="Compute the graspable set G of a ring pair in configuration space; "
-        "draw it (--plot) and print a summary or the set itself as JSON.",
+        "draw it (--plot) and print a summary or the set itself as JSON. The gripper "
+        "options add the opening limit's curve and the unreachable boundary's bands.",
     )
     add_input(p)
     p.add_argument(
@@ -62,11 +64,23 @@ def add_parser(sub) -> None:
         help="write the picture (.png, .svg or .pdf) to FILE",
     )
     add_simplify(p)
+    add_gripper(p, what="drawn over G; G itself is unchanged")
     p.set_defaults(func=run)
 
 
 def json_document(
-    G, spec: str, simplified: float | None, rings, half_angle_deg: float, mode: str, domain
+    G,
+    spec: str,
+    simplified: float | None,
+    rings,
+    half_angle_deg: float,
+    mode: str,
+    domain,
+    *,
+    max_width: float | None = None,
+    finger_radius: float | None = None,
+    unreachable=(),
+    width_limit=None,
 ) -> dict[str, Any]:
     """``gspace --format json``: G and what it was computed for.
 
@@ -86,6 +100,12 @@ def json_document(
         Which grasps count.
     domain : (float, float)
         The ring lengths ``L`` and ``L'``.
+    max_width, finger_radius : float or None
+        The gripper options (``--max-width``, ``--finger-radius``).
+    unreachable : sequence of BoundaryInterval
+        The boundary of either ring a fingertip of ``finger_radius`` cannot reach.
+    width_limit : shapely MultiLineString or None
+        The curve ``|p(u) - p'(u')| = max_width`` (:func:`icropt.plotting.width_limit_curve`).
 
     Returns
     -------
@@ -110,13 +130,32 @@ def json_document(
         "n_polygons": len(_polygons(G)),
         "area": float(G.area),
         "graspable_set": mapping(G),
+        "max_width": max_width,
+        "finger_radius": finger_radius,
+        "unreachable": [u.to_dict() for u in unreachable if u.ring in tuple(rings)],
+        "width_limit": None if width_limit is None else mapping(width_limit),
     }
+
+
+def _unreachable(obj, radius: float | None):
+    """The boundary a fingertip of ``radius`` cannot reach, as BoundaryIntervals."""
+    if not radius:
+        return ()
+    from ..allowed import as_boundary_intervals
+    from ..errors import ParameterError
+    from ..reach import unreachable_intervals
+
+    try:
+        return as_boundary_intervals(obj, unreachable_intervals(obj, radius))
+    except ParameterError as e:
+        raise ParameterError(with_option_names(str(e))) from None
 
 
 def run(args: argparse.Namespace) -> int:
     from ..api import graspable_set
     from ..force_closure import friction_half_angle
     from ..geometry import grasp_object
+    from ..plotting import width_limit_curve
 
     half_angle, mu = friction(args)
     fmt = check_plot_path(args.plot)
@@ -130,13 +169,23 @@ def run(args: argparse.Namespace) -> int:
             f"(each polygon's exterior, then its holes)"
         )
     L1, L2 = obj.rings[rings[0]].length, obj.rings[rings[1]].length
+    radius = args.finger_radius or None
+    unreachable = _unreachable(obj, radius)
+    curve = None if args.max_width is None else width_limit_curve(obj, rings, args.max_width)
     if args.plot is not None:
         from ..plotting import plot_configuration_space
 
         ratio = aspect(L1, L2)
         fig, (ax,) = new_figure((ratio if 1 / 3 <= ratio <= 3 else 1.3,))
         drawn = plot_configuration_space(
-            obj, rings, ax=ax, half_angle_deg=half_angle, mu=mu, mode=args.mode
+            obj,
+            rings,
+            ax=ax,
+            half_angle_deg=half_angle,
+            mu=mu,
+            mode=args.mode,
+            max_width=args.max_width,
+            finger_radius=radius,
         )
         G = drawn.graspable_set
         save_figure(fig, args.plot, fmt)
@@ -144,7 +193,19 @@ def run(args: argparse.Namespace) -> int:
         G = graspable_set(obj, half_angle, mu=mu, rings=rings, mode=args.mode)
     if args.format == "json":
         degrees = math.degrees(friction_half_angle(half_angle, mu))
-        doc = json_document(G, args.input, args.simplify, rings, degrees, args.mode, (L1, L2))
+        doc = json_document(
+            G,
+            args.input,
+            args.simplify,
+            rings,
+            degrees,
+            args.mode,
+            (L1, L2),
+            max_width=args.max_width,
+            finger_radius=radius,
+            unreachable=unreachable,
+            width_limit=curve,
+        )
         write_stdout(json_text(doc))
     else:
         from ..plotting import _polygons
@@ -155,7 +216,35 @@ def run(args: argparse.Namespace) -> int:
             f"G for rings ({rings[0]}, {rings[1]}): {k} polygon{'s' if k != 1 else ''}, "
             f"area {fmt_g(G.area)}, domain {fmt_g(L1)} x {fmt_g(L2)}"
         )
+        if curve is not None:
+            lines.append(
+                f"max width {fmt_g(args.max_width)}: "
+                + (
+                    "every contact pair is within it"
+                    if curve.is_empty and _all_within(obj, rings, args.max_width)
+                    else "no contact pair is within it"
+                    if curve.is_empty
+                    else f"the limit crosses the domain in {len(curve.geoms)} pieces"
+                )
+            )
+        if radius:
+            mine = [u for u in unreachable if u.ring in rings]
+            shares = []
+            for r in dict.fromkeys(rings):
+                total = sum(u.length for u in mine if u.ring == r)
+                shares.append(f"{100 * total / obj.rings[r].length:.3g} % of ring {r}")
+            lines.append(f"fingertip radius {fmt_g(radius)}: unreachable " + ", ".join(shares))
         write_stdout("\n".join(lines))
         if args.plot is not None:
             print(f"picture written to {args.plot}", file=sys.stderr)
     return 0
+
+
+def _all_within(obj, rings, width: float) -> bool:
+    """Whether every contact pair of the two rings is at most ``width`` apart."""
+    import numpy as np
+
+    a = obj.rings[rings[0]].vertices
+    b = obj.rings[rings[1]].vertices
+    d = a[:, None, :] - b[None, :, :]
+    return bool(np.hypot(d[..., 0], d[..., 1]).max() <= width)

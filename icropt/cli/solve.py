@@ -1,4 +1,4 @@
-"""``icropt solve``: the optimal ICR of one object."""
+"""``icropt solve``: the optimal ICR of one object, or its best alternative grasp sites."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..optimize import CRITERIA
 from ._common import (
     add_friction,
@@ -25,6 +26,7 @@ from ._common import (
     save_figure,
     write_stdout,
 )
+from ._gripper import add_gripper, gripper_keywords, unreachable_summary, with_option_names
 
 #: Output formats of ``solve --format``.
 FORMATS = ("text", "json", "geojson")
@@ -51,7 +53,8 @@ def add_parser(sub) -> None:
         choices=FORMATS,
         default="text",
         help="output format: a summary, the result as JSON, or the object and both "
-        "regions as a GeoJSON FeatureCollection (default text)",
+        "regions as a GeoJSON FeatureCollection (default text); with --top, every "
+        "alternative",
     )
     p.add_argument(
         "--plot",
@@ -65,6 +68,7 @@ def add_parser(sub) -> None:
         help="skip the convex cross-check of the optimum (faster, same answer)",
     )
     add_simplify(p)
+    add_gripper(p, top=True)
     p.set_defaults(func=run)
 
 
@@ -74,7 +78,8 @@ def _ring_label(info: dict) -> str:
     return f"ring {info['ring']} (exterior of polygon {info['polygon']})"
 
 
-def _solve_text(res, spec: str, note: str | None) -> str:
+def _header(res, spec: str, note: str | None) -> list[str]:
+    """The lines before the regions: input, reader note, problem, gripper."""
     lines = []
     n_rings = res.stats.get("n_rings", len(res.rings))
     shown = "standard input" if spec == "-" else spec
@@ -88,52 +93,107 @@ def _solve_text(res, spec: str, note: str | None) -> str:
         f"criterion: {res.criterion}, half-angle {fmt_g(res.half_angle_deg)} deg "
         f"(mu {fmt_g(res.mu)}), mode {res.mode}"
     )
+    gripper = []
+    if res.max_width is not None:
+        gripper.append(f"max width {fmt_g(res.max_width)}")
+    if res.finger_radius:
+        gripper.append(f"fingertip radius {fmt_g(res.finger_radius)}")
+    if gripper:
+        lines.append("gripper: " + ", ".join(gripper))
+    summary = unreachable_summary(res)
+    if summary:
+        lines.append(summary)
+    return lines
+
+
+def _value_text(res) -> str:
+    what = "a * b" if res.criterion == "area" else "min(a, b)"
+    kind = f", {res.kind} grasps" if res.kind else ""
+    return f"{res.value:.10g} ({what}{kind})"
+
+
+def _region_lines(res, indent: str = "") -> list[str]:
+    """Both fingers' regions and the certificate of a found result."""
+    lines = []
+    infos = {int(r["ring"]): r for r in res.rings}
+    for k, reg in enumerate(res.regions):
+        info = infos.get(reg.ring, {"ring": reg.ring, "polygon": "?", "kind": "?"})
+        L = float(info.get("length", np.inf))
+        end = reg.start + reg.length
+        wrap = ""
+        if end > L:
+            end -= L
+            wrap = " (runs past the ring's start)"
+        pts = np.asarray(reg.points)
+        lines.append(
+            f"{indent}finger {k + 1}: {_ring_label(info)}, start {fmt_g(reg.start)}, "
+            f"end {fmt_g(end)}{wrap}, length {reg.length:.7g}"
+        )
+        lines.append(
+            f"{indent}  path from {fmt_xy(pts[0])} to {fmt_xy(pts[-1])}, "
+            f"edge{'s' if len(reg.edges) != 1 else ''} {edge_ranges(reg.edges)}"
+        )
+    cert = res.certificate
+    if cert is None:
+        lines.append(f"{indent}certificate: not computed (--no-certify)")
+    else:
+        progs = []
+        for name, value in cert.values.items():
+            if name == "combinatorial":
+                continue
+            gap = cert.gaps.get(name, float("nan"))
+            status = cert.status.get(name, "?")
+            progs.append(f"{name} {float(value):.10g} (gap {float(gap):.2g}, {status})")
+        comb = cert.values.get("combinatorial", res.value)
+        lines.append(
+            f"{indent}certificate: combinatorial {float(comb):.10g}; {'; '.join(progs)}; "
+            f"solver {cert.solver}"
+        )
+    return lines
+
+
+def _time_line(results) -> str:
+    """Total seconds and seconds per stage, summed over ``results``."""
+    keys = ("geometry", "cells", "optimise", "certificate")
+    total = sum(r.timings.get("total", 0.0) for r in results)
+    sums = {k: sum(r.timings.get(k, 0.0) for r in results) for k in keys}
+    parts = ", ".join(f"{k} {sums[k]:.3f}" for k in keys if any(k in r.timings for r in results))
+    return f"time: {total:.3f} s ({parts})"
+
+
+def _solve_text(res, spec: str, note: str | None) -> str:
+    lines = _header(res, spec, note)
     if res.regions is None:
         lines.append("value: 0")
         lines.append("no force-closure grasp exists (value 0)")
     else:
-        what = "a * b" if res.criterion == "area" else "min(a, b)"
-        kind = f", {res.kind} grasps" if res.kind else ""
-        lines.append(f"value: {res.value:.10g} ({what}{kind})")
-        infos = {int(r["ring"]): r for r in res.rings}
-        for k, reg in enumerate(res.regions):
-            info = infos.get(reg.ring, {"ring": reg.ring, "polygon": "?", "kind": "?"})
-            L = float(info.get("length", np.inf))
-            end = reg.start + reg.length
-            wrap = ""
-            if end > L:
-                end -= L
-                wrap = " (runs past the ring's start)"
-            pts = np.asarray(reg.points)
-            lines.append(
-                f"finger {k + 1}: {_ring_label(info)}, start {fmt_g(reg.start)}, "
-                f"end {fmt_g(end)}{wrap}, length {reg.length:.7g}"
-            )
-            lines.append(
-                f"  path from {fmt_xy(pts[0])} to {fmt_xy(pts[-1])}, "
-                f"edge{'s' if len(reg.edges) != 1 else ''} {edge_ranges(reg.edges)}"
-            )
-        cert = res.certificate
-        if cert is None:
-            lines.append("certificate: not computed (--no-certify)")
-        else:
-            progs = []
-            for name, value in cert.values.items():
-                if name == "combinatorial":
-                    continue
-                gap = cert.gaps.get(name, float("nan"))
-                status = cert.status.get(name, "?")
-                progs.append(f"{name} {float(value):.10g} (gap {float(gap):.2g}, {status})")
-            comb = cert.values.get("combinatorial", res.value)
-            lines.append(
-                f"certificate: combinatorial {float(comb):.10g}; {'; '.join(progs)}; "
-                f"solver {cert.solver}"
-            )
-    t = res.timings
-    parts = ", ".join(
-        f"{k} {t[k]:.3f}" for k in ("geometry", "cells", "optimise", "certificate") if k in t
-    )
-    lines.append(f"time: {t.get('total', 0.0):.3f} s ({parts})")
+        lines.append(f"value: {_value_text(res)}")
+        lines.extend(_region_lines(res))
+    lines.append(_time_line([res]))
+    return "\n".join(lines)
+
+
+def _top_text(results, top: int, empty, spec: str, note: str | None) -> str:
+    """``solve --top K`` as text: the alternatives numbered 1..n."""
+    lines = _header(results[0] if results else empty, spec, note)
+    n = len(results)
+    if n == 0:
+        lines.append(f"alternatives: none found (asked for {top})")
+        lines.append("value: 0")
+        lines.append("no force-closure grasp exists (value 0)")
+        lines.append(_time_line([empty]))
+        return "\n".join(lines)
+    if n < top:
+        lines.append(
+            f"alternatives: {n} found (asked for {top}; no further force-closure grasp "
+            "avoids the regions already chosen)"
+        )
+    else:
+        lines.append(f"alternatives: {n} found")
+    for k, res in enumerate(results):
+        lines.append(f"alternative {k + 1}: value {_value_text(res)}")
+        lines.extend(_region_lines(res, indent="  "))
+    lines.append(_time_line(results))
     return "\n".join(lines)
 
 
@@ -184,32 +244,140 @@ def geojson_document(res, spec: str, simplified: float | None) -> dict[str, Any]
     return gj
 
 
-def run(args: argparse.Namespace) -> int:
-    from ..api import optimal_icr
+def top_json_document(
+    results, top: int, empty, spec: str, simplified: float | None
+) -> dict[str, Any]:
+    """``solve --top K --format json``: every alternative's ``ICR.to_dict()`` in a list.
 
-    half_angle, mu = friction(args)
-    fmt = check_plot_path(args.plot)
-    geom, note = load_input(args)
-    res = optimal_icr(
-        geom,
+    Parameters
+    ----------
+    results : tuple of ICR
+        The alternatives (:func:`icropt.top_icrs`), possibly none.
+    top : int
+        K as asked.
+    empty : ICR or None
+        The value-0 result, used for the problem's keys when there is no alternative.
+    spec : str
+        INPUT as given on the command line.
+    simplified : float or None
+        The ``--simplify`` tolerance.
+
+    Returns
+    -------
+    dict
+        A document of ``docs/schemas/solve-top.schema.json``.
+    """
+    from .._version import __version__
+    from ..results import SCHEMA_VERSION
+
+    first = results[0] if results else empty
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "icropt_version": __version__,
+        "input": spec,
+        "simplified": simplified,
+        "top": int(top),
+        "criterion": first.criterion,
+        "half_angle_deg": float(first.half_angle_deg),
+        "mu": float(first.mu),
+        "mode": first.mode,
+        "max_width": first.max_width,
+        "finger_radius": first.finger_radius,
+        "n_results": len(results),
+        "results": [r.to_dict() for r in results],
+    }
+
+
+def top_geojson_document(
+    results, top: int, empty, spec: str, simplified: float | None
+) -> dict[str, Any]:
+    """``solve --top K --format geojson``: the object, then each alternative's two regions.
+
+    Parameters
+    ----------
+    results, top, empty, spec, simplified
+        As for :func:`top_json_document`.
+
+    Returns
+    -------
+    dict
+        A GeoJSON FeatureCollection (``docs/schemas/solve-top-geojson.schema.json``):
+        the object, its properties the problem, ``input``, ``simplified``,
+        ``top``, ``n_results`` and ``values``; then for alternative k = 1, 2,
+        ... finger 1's and finger 2's regions as LineStrings whose properties
+        carry ``alternative`` (k), ``value`` and ``kind``.
+    """
+    first = results[0] if results else empty
+    gj = first.__geo_interface__
+    obj = gj["features"][0]
+    props = {k: v for k, v in obj["properties"].items() if k not in ("value", "kind")}
+    obj["properties"] = {
+        **props,
+        "input": spec,
+        "simplified": simplified,
+        "top": int(top),
+        "n_results": len(results),
+        "values": [float(r.value) for r in results],
+    }
+    features = [obj]
+    for k, res in enumerate(results):
+        for f in res.__geo_interface__["features"][1:]:
+            f["properties"] = {
+                "role": f["properties"]["role"],
+                "alternative": k + 1,
+                "value": float(res.value),
+                **{key: v for key, v in f["properties"].items() if key != "role"},
+            }
+            features.append(f)
+    return {"type": "FeatureCollection", "features": features}
+
+
+def _solve(geom, args, half_angle, mu):
+    """The result(s): ``(results, empty)``; ``results`` None without --top."""
+    from ..api import optimal_icr, top_icrs
+
+    options = dict(
         half_angle_deg=half_angle,
         mu=mu,
         criterion=args.criterion,
         mode=args.mode,
         certify=not args.no_certify,
+        **gripper_keywords(args),
     )
+    try:
+        if args.top is None:
+            return None, optimal_icr(geom, **options)
+        results = top_icrs(geom, args.top, **options)
+        # nothing at all: the value-0 result still says what was solved (rings, reach)
+        return results, None if results else optimal_icr(geom, **options)
+    except ParameterError as e:
+        raise ParameterError(with_option_names(str(e))) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    half_angle, mu = friction(args)
+    fmt = check_plot_path(args.plot)
+    geom, note = load_input(args)
+    results, res = _solve(geom, args, half_angle, mu)
     if args.plot is not None:
         from ..plotting import plot_result
 
         fig = offscreen_figure()
-        plot_result(res, fig)
+        plot_result(list(results) if results else res, fig)
         save_figure(fig, args.plot, fmt)
-    if args.format == "json":
+    if results is not None:
+        docs = {"json": top_json_document, "geojson": top_geojson_document}
+        if args.format in docs:
+            doc = docs[args.format](results, args.top, res, args.input, args.simplify)
+            write_stdout(json_text(doc))
+        else:
+            write_stdout(_top_text(results, args.top, res, args.input, note))
+    elif args.format == "json":
         write_stdout(json_text(json_document(res, args.input, args.simplify)))
     elif args.format == "geojson":
         write_stdout(json_text(geojson_document(res, args.input, args.simplify)))
     else:
         write_stdout(_solve_text(res, args.input, note))
-        if args.plot is not None:
-            print(f"picture written to {args.plot}", file=sys.stderr)
+    if args.plot is not None and args.format == "text":
+        print(f"picture written to {args.plot}", file=sys.stderr)
     return 0

@@ -1,0 +1,117 @@
+"""The gripper options of the subcommands: opening limit, fingertip radius, alternatives."""
+
+from __future__ import annotations
+
+import argparse
+import re
+from typing import Any
+
+from ._common import number
+
+#: Most alternatives ``solve --top`` computes (each is one more solve).
+MAX_TOP = 100
+
+#: Library keyword -> command-line option, for error messages.
+OPTION_NAMES = {"max_width": "--max-width", "finger_radius": "--finger-radius", "k": "--top"}
+
+
+def opening(text: str) -> float:
+    """``--max-width``: a finite length > 0."""
+    value = number(text, "a length (a number)")
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0 (the gripper's largest opening), got {text}")
+    return value
+
+
+def radius(text: str) -> float:
+    """``--finger-radius``: a finite length >= 0 (0: point fingers)."""
+    value = number(text, "a length (a number)")
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0 (0: point fingers), got {text}")
+    return value
+
+
+def alternatives(text: str) -> int:
+    """``--top``: a whole number in ``1..MAX_TOP``."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a whole number of alternatives, got {text!r}"
+        ) from None
+    if not 1 <= value <= MAX_TOP:
+        raise argparse.ArgumentTypeError(f"must lie in 1..{MAX_TOP}, got {text}")
+    return value
+
+
+def add_gripper(p: argparse.ArgumentParser, *, top: bool = False, what: str = "") -> None:
+    """Add ``--max-width`` and ``--finger-radius`` (and ``--top``) in a "gripper" group."""
+    g = p.add_argument_group("gripper options" + (f" ({what})" if what else ""))
+    g.add_argument(
+        "--max-width",
+        type=opening,
+        default=None,
+        metavar="W",
+        help="the gripper's largest opening: every contact pair of the regions at most "
+        "W apart (default: no limit)",
+    )
+    g.add_argument(
+        "--finger-radius",
+        type=radius,
+        default=None,
+        metavar="R",
+        help="fingertips are discs of radius R: contacts only where such a disc touches "
+        "the boundary from outside the material (default 0: point fingers)",
+    )
+    if top:
+        g.add_argument(
+            "--top",
+            type=alternatives,
+            default=None,
+            metavar="K",
+            help="up to K alternative grasp sites: the best ICR, then the best whose "
+            f"regions overlap none already chosen, and so on (K in 1..{MAX_TOP})",
+        )
+
+
+def gripper_keywords(args: argparse.Namespace) -> dict[str, Any]:
+    """``max_width`` and ``finger_radius`` for :func:`icropt.optimal_icr`."""
+    return {"max_width": args.max_width, "finger_radius": args.finger_radius or None}
+
+
+def with_option_names(message: str) -> str:
+    """``message`` with the library's keywords replaced by the command-line options."""
+    for key, flag in OPTION_NAMES.items():
+        message = re.sub(rf"\b{key}\b(?= must)", flag, message)
+    return message
+
+
+def unreachable_summary(res) -> str | None:
+    """One line on the boundary a fingertip cannot reach, or None for point fingers.
+
+    Parameters
+    ----------
+    res : ICR
+        A result; its ``finger_radius``, ``unreachable`` and ``rings`` are read.
+
+    Returns
+    -------
+    str or None
+        ``"unreachable: 12.5 % of ring 0 (3 stretches), 100 % of ring 1 (1 stretch)"``,
+        ``"unreachable: none"`` when the fingertip reaches everything.
+    """
+    if not res.finger_radius:
+        return None
+    lengths = {int(r["ring"]): float(r["length"]) for r in res.rings}
+    per_ring: dict[int, list[float]] = {}
+    for iv in res.unreachable:
+        per_ring.setdefault(int(iv.ring), []).append(float(iv.length))
+    if not per_ring:
+        return "unreachable: none (the fingertip reaches the whole boundary)"
+    parts = []
+    for ring in sorted(per_ring):
+        stretches = per_ring[ring]
+        share = 100.0 * sum(stretches) / lengths[ring] if ring in lengths else float("nan")
+        n = len(stretches)
+        parts.append(f"{share:.3g} % of ring {ring} ({n} stretch{'es' if n != 1 else ''})")
+    return "unreachable: " + ", ".join(parts)

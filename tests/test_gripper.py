@@ -1,0 +1,617 @@
+"""Tests of the gripper options: opening limit, fingertip radius and alternative grasp sites.
+
+Everything is checked from the outside (``tests/support_gripper.py``): sampled
+contact pairs of every region by the wrench and cone tests, distances between
+the regions' own points, a brute-force disc test for the fingertip, arc-length
+overlaps of alternatives; values against the exhaustive convex reference, a
+raster brute force and closed forms on the rectangle and on a comb.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from shapely import get_coordinates
+from support import RECT_2x1, random_polygon_with_holes
+from support_gripper import (
+    assert_avoids,
+    assert_gripper_sound,
+    circular_overlap,
+    object_scale,
+    path_contacts,
+    raster_lower_bound,
+    ring_lengths,
+    ring_parametrisation,
+    widest,
+)
+
+import icropt
+from icropt import shapes
+from icropt.errors import CertificateError, ParameterError, SolverError
+from icropt.reference import exhaustive_width_optimum
+from icropt.results import BoundaryInterval
+
+#: The exact optimisers and the convex reference agree to this (relative);
+#: the returned regions are moved inwards by a relative 1e-10 per side.
+REFERENCE_RTOL = 1e-7
+#: Closed-form values of the rectangle and the comb, relative.
+ANALYTIC_RTOL = 1e-7
+#: Where the opening limit binds, the regions are shrunk in steps until every pair
+#: is within it, which costs up to this much of the value (relative; never more).
+WIDTH_BINDING_RTOL = 1e-6
+#: Successive alternatives' values may grow by this much (relative) at most:
+#: each is exact only to the width programs' tolerance.
+MONOTONE_RTOL = 1e-7
+#: Values below this (times the object's size squared) count as zero.
+ZERO_ATOL = 1e-9
+#: Free boundary shorter than this is ignored by the rectangle's reference (the
+#: returned regions are moved inwards by a relative 1e-10, leaving such gaps).
+SLIVER = 1e-8
+HALF_ANGLE = 20.0
+ALPHA = math.radians(HALF_ANGLE)
+TAN = math.tan(ALPHA)
+
+#: A comb: a 5 x 1 base with three 1 x 2 teeth and two slots 1 wide, 2 deep.
+#: Arc lengths from (0, 0): bottom 0-5, right face 5-8, tops of the teeth 8-9,
+#: 14-15 and 20-21, slot walls and bottoms 9-14 and 15-20, left face 21-24.
+COMB = "POLYGON ((0 0, 5 0, 5 3, 4 3, 4 1, 3 1, 3 3, 2 3, 2 1, 1 1, 1 3, 0 3, 0 0))"
+COMB_SLOTS = ((9.0, 14.0), (15.0, 20.0))
+COMB_OUTER = ((0.0, 9.0), (14.0, 15.0), (20.0, 24.0))
+#: A fingertip wider than the slots (2 R > 1).
+COMB_RADIUS = 0.6
+
+
+def diameter(geometry) -> float:
+    p = get_coordinates(geometry)
+    d = p[:, None, :] - p[None, :, :]
+    return float(np.hypot(d[..., 0], d[..., 1]).max())
+
+
+def objects() -> dict:
+    """Small objects: one ring, holes, several parts, reflex corners."""
+    return {
+        "rectangle": shapes.rectangle(),
+        "comb": icropt.load_geometry(COMB),
+        "letter_a": shapes.letter_a(),
+        "two_parts": shapes.two_parts(),
+        "star7": shapes.star(7, seed=2, r_min=0.3),
+        "holey": random_polygon_with_holes(1, n_outer=10),
+    }
+
+
+OBJECTS = objects()
+
+
+# ---------------------------------------------------------------- soundness
+
+
+CASES = [
+    # (width as a fraction of the diameter, radius as a fraction of the size, criterion, mode)
+    (None, 0.03, "area", "both"),
+    (0.9, None, "square", "both"),
+    (0.6, 0.02, "area", "squeeze"),
+    (0.45, 0.08, "square", "both"),
+    (0.8, 0.05, "area", "stretch"),
+]
+
+
+@pytest.mark.parametrize("name", sorted(OBJECTS))
+@pytest.mark.parametrize("width, radius, criterion, mode", CASES)
+def test_every_sampled_contact_pair_is_sound(name, width, radius, criterion, mode):
+    geom = OBJECTS[name]
+    W = None if width is None else width * diameter(geom)
+    R = None if radius is None else radius * object_scale(geom)
+    res = icropt.optimal_icr(
+        geom, HALF_ANGLE, criterion=criterion, mode=mode, max_width=W, finger_radius=R
+    )
+    assert res.max_width == W and res.finger_radius == R
+    if res.found:
+        assert_gripper_sound(res)
+        assert res.certificate is not None
+    # alternatives: each one sound, and clear of the ones before
+    sites = icropt.top_icrs(
+        geom, 3, HALF_ANGLE, criterion=criterion, mode=mode, max_width=W,
+        finger_radius=R, certify=False,
+    )  # fmt: skip
+    if not res.found:
+        assert sites == ()
+    else:
+        assert sites[0].value == res.value and sites[0].regions == res.regions
+    for k, site in enumerate(sites):
+        assert_gripper_sound(site)
+        for earlier in sites[:k]:
+            assert_avoids(site, earlier.regions)
+
+
+@pytest.mark.parametrize("rings", [(0, 1), (1, 1), (0, 0)])
+def test_sound_on_a_given_ring_pair_with_a_hole(rings):
+    geom = shapes.letter_a()
+    res = icropt.optimal_icr(
+        geom, HALF_ANGLE, rings=rings, max_width=3.0, finger_radius=0.05, certify=False
+    )
+    assert res.found
+    assert (res.regions[0].ring, res.regions[1].ring) in (rings, rings[::-1])
+    assert_gripper_sound(res)
+
+
+def test_the_independent_checks_catch_violations():
+    # each check must be able to fail: results altered to break one claim each
+    res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, max_width=1.5, certify=False)
+    assert_gripper_sound(res)
+    d = res.to_dict()
+    with pytest.raises(AssertionError, match="beyond max_width"):
+        assert_gripper_sound(icropt.ICR.from_dict({**d, "max_width": 1.0}))
+    with pytest.raises(AssertionError, match="not force closure"):
+        assert_gripper_sound(icropt.ICR.from_dict({**d, "half_angle_deg": 5.0}))
+    with pytest.raises(AssertionError, match="overlaps"):
+        assert_avoids(res, res.regions)
+    # fingers on the slot walls: a fingertip of radius 0.6 does not fit the slots
+    stretch = icropt.optimal_icr(COMB, HALF_ANGLE, mode="stretch", certify=False)
+    fat = icropt.ICR.from_dict({**stretch.to_dict(), "finger_radius": COMB_RADIUS})
+    with pytest.raises(AssertionError, match="enters the object"):
+        assert_gripper_sound(fat)
+
+
+def test_contacts_are_sampled_with_the_input_polygon_normals():
+    res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, certify=False)
+    p, n = path_contacts(res.regions[0], res.geometry)
+    # the region on the side x = 2 has inward normal (-1, 0)
+    assert np.allclose(p[:, 0], 2.0) and np.allclose(n, [-1.0, 0.0])
+
+
+# ---------------------------------------------------------------- exactness
+
+
+REFERENCE_CASES = [
+    ("rectangle", 0.8, "area"),
+    ("rectangle", 0.5, "square"),
+    ("star5", 0.8, "area"),
+    ("star5", 0.5, "square"),
+    ("star6", 0.7, "square"),
+    ("hexagon", 0.9, "area"),
+    ("letter_a", 0.35, "area"),
+    ("letter_a", 0.6, "square"),
+]
+
+
+def reference_object(name):
+    return {
+        "rectangle": shapes.rectangle(),
+        "star5": shapes.star(5, seed=0, r_min=0.3),
+        "star6": shapes.star(6, seed=1, r_min=0.3),
+        "hexagon": shapes.regular_polygon(6),
+        "letter_a": shapes.letter_a(),
+    }[name]
+
+
+@pytest.mark.parametrize("name, width, criterion", REFERENCE_CASES)
+def test_width_limited_optimum_equals_the_exhaustive_convex_reference(name, width, criterion):
+    geom = reference_object(name)
+    obj = icropt.grasp_object(geom)
+    W = width * obj.scale
+    for pair in obj.ring_pairs():
+        ref = exhaustive_width_optimum(obj, pair, ALPHA, criterion, W)
+        res = icropt.optimal_icr(geom, HALF_ANGLE, criterion=criterion, max_width=W, rings=pair)
+        assert res.value == pytest.approx(ref, rel=REFERENCE_RTOL, abs=ZERO_ATOL), pair
+        if res.found:
+            assert_gripper_sound(res)
+
+
+@pytest.mark.parametrize("name", ["rectangle", "letter_a", "two_parts", "star7", "holey"])
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_no_limit_and_point_fingers_give_the_plain_answer(name, criterion):
+    geom = OBJECTS[name]
+    plain = icropt.optimal_icr(geom, HALF_ANGLE, criterion=criterion, certify=False)
+    D = diameter(geom)
+    for W in (D * (1 + 1e-9), 2 * D, 1e6 * D):
+        res = icropt.optimal_icr(geom, HALF_ANGLE, criterion=criterion, max_width=W, certify=False)
+        assert res.value == plain.value and res.regions == plain.regions, W
+    # at exactly the diameter the limit touches one pair: the same to rounding
+    res = icropt.optimal_icr(geom, HALF_ANGLE, criterion=criterion, max_width=D, certify=False)
+    assert res.value == pytest.approx(plain.value, rel=1e-10)
+    for R in (0, 0.0, None):
+        res = icropt.optimal_icr(
+            geom, HALF_ANGLE, criterion=criterion, finger_radius=R, certify=False
+        )
+        assert res == plain
+        assert res.unreachable == () and res.finger_radius is None
+
+
+@pytest.mark.parametrize("name", ["rectangle", "letter_a", "comb"])
+def test_top_one_is_the_optimum(name):
+    geom = OBJECTS[name]
+    for kw in ({}, {"max_width": 4.0, "finger_radius": COMB_RADIUS}, {"criterion": "square"}):
+        best = icropt.optimal_icr(geom, HALF_ANGLE, **kw)
+        (first,) = icropt.top_icrs(geom, 1, HALF_ANGLE, **kw)
+        assert first == best
+        assert first.excluded == ()
+
+
+def assert_alternatives_consistent(sites) -> None:
+    """Values never increase, regions never overlap, ``excluded`` is what came before."""
+
+    def key(b):
+        return (b.ring, b.start, b.length)
+
+    for k, site in enumerate(sites):
+        assert site.found and site.value > 0
+        earlier = [r for s in sites[:k] for r in s.regions]
+        want = sorted((BoundaryInterval(r.ring, r.start, r.length) for r in earlier), key=key)
+        assert sorted(site.excluded, key=key) == want
+        if k:
+            assert site.value <= sites[k - 1].value * (1 + MONOTONE_RTOL)
+        lengths = ring_lengths(site)
+        for reg in site.regions:
+            for old in earlier:
+                if old.ring == reg.ring:
+                    overlap = circular_overlap(
+                        reg.start, reg.length, old.start, old.length, lengths[reg.ring]
+                    )
+                    assert overlap <= 1e-12 * lengths[reg.ring]
+
+
+# the 2 x 1 rectangle: every force-closure grasp squeezes across two opposite sides
+
+
+def _band_rectangle(A, B, t: float, criterion: str) -> float:
+    """Best ``[a0, a1] x [b0, b1]`` in ``A x B`` with ``|x - x'| <= t`` for all its pairs.
+
+    An independent convex program (cvxpy): ``a1 - b0 <= t`` and ``b1 - a0 <= t``.
+    """
+    import cvxpy as cp
+
+    z = cp.Variable(4)
+    a0, a1, b0, b1 = z[0], z[1], z[2], z[3]
+    cons = [a0 >= A[0], a1 <= A[1], b0 >= B[0], b1 <= B[1], a1 >= a0, b1 >= b0]
+    cons += [a1 - b0 <= t, b1 - a0 <= t]
+    if criterion == "area":
+        prob = cp.Problem(cp.Maximize(cp.geo_mean(cp.hstack([a1 - a0, b1 - b0]))), cons)
+    else:
+        s = cp.Variable()
+        prob = cp.Problem(cp.Maximize(s), cons + [a1 - a0 >= s, b1 - b0 >= s])
+    prob.solve(solver="CLARABEL")
+    v = max(float(prob.value), 0.0)
+    return v * v if criterion == "area" else v
+
+
+def _free(lo: float, hi: float, taken) -> list[tuple[float, float]]:
+    """``[lo, hi]`` without the ``taken`` arc-length intervals (ring length 6)."""
+    pieces = [(lo, hi)]
+    for iv in taken:
+        for shift in (-6.0, 0.0, 6.0):
+            a, b = iv.start + shift, iv.start + iv.length + shift
+            out = []
+            for p, q in pieces:
+                if b <= p or a >= q:
+                    out.append((p, q))
+                    continue
+                if a > p:
+                    out.append((p, a))
+                if b < q:
+                    out.append((b, q))
+            pieces = out
+    # the gaps of about 1e-10 that the regions' inset leaves are no grasp site
+    return [(p, q) for p, q in pieces if q - p > SLIVER]
+
+
+def rectangle_reference(taken, criterion: str, max_width: float | None) -> float:
+    """Exact optimum of the 2 x 1 rectangle avoiding ``taken``, by closed-form G.
+
+    Sides (arc length from (0, 0)): bottom 0-2 (x = u), right 2-3 (y = u - 2),
+    top 3-5 (x = 5 - u), left 5-6 (y = 6 - u). At 20 degrees only opposite
+    sides grasp: ``|x - x'| < tan(alpha)`` across the bottom and top (1
+    apart), ``|y - y'| < 2 tan(alpha)`` across the short sides (2 apart); the
+    opening limit W adds ``|x - x'| <= sqrt(W^2 - h^2)`` for sides h apart.
+    """
+    sides = {
+        "bottom": (0.0, 2.0, lambda u: u),
+        "right": (2.0, 3.0, lambda u: u - 2.0),
+        "top": (3.0, 5.0, lambda u: 5.0 - u),
+        "left": (5.0, 6.0, lambda u: 6.0 - u),
+    }
+    free = {}
+    for name, (lo, hi, coord) in sides.items():
+        free[name] = [tuple(sorted((coord(p), coord(q)))) for p, q in _free(lo, hi, taken)]
+    best = 0.0
+    for one, two, h in (("bottom", "top", 1.0), ("right", "left", 2.0)):
+        t = h * TAN
+        if max_width is not None:
+            if max_width <= h:
+                continue
+            t = min(t, math.sqrt(max_width**2 - h * h))
+        for A in free[one]:
+            for B in free[two]:
+                best = max(best, _band_rectangle(A, B, t, criterion))
+    return best
+
+
+@pytest.mark.parametrize("criterion", ["area", "square"])
+@pytest.mark.parametrize("max_width, k", [(None, 8), (1.5, 5), (1.05, 5)])
+def test_each_rectangle_alternative_is_exact_given_the_previous_ones(criterion, max_width, k):
+    sites = icropt.top_icrs(
+        RECT_2x1, k, HALF_ANGLE, criterion=criterion, max_width=max_width, certify=False
+    )
+    assert len(sites) == k
+    assert_alternatives_consistent(sites)
+    for site in sites:
+        assert_gripper_sound(site)
+        ref = rectangle_reference(site.excluded, criterion, max_width)
+        assert site.value == pytest.approx(ref, rel=ANALYTIC_RTOL), len(site.excluded)
+
+
+@pytest.mark.parametrize(
+    "name, kw",
+    [
+        ("letter_a", {"criterion": "area"}),
+        ("two_parts", {"criterion": "square", "max_width": 3.0}),
+        ("star7", {"criterion": "area", "max_width": 1.0}),
+    ],
+)
+def test_alternatives_are_never_beaten_by_a_brute_force_raster(name, kw):
+    geom = OBJECTS[name]
+    obj = icropt.grasp_object(geom)
+    sites = icropt.top_icrs(geom, 3, HALF_ANGLE, certify=False, **kw)
+    assert len(sites) == 3
+    assert_alternatives_consistent(sites)
+    for site in sites:
+        # the raster's coordinates are those of the results
+        for reg in site.regions:
+            v, arc = ring_parametrisation(geom, reg.ring)
+            k = np.searchsorted(arc, reg.start, side="right") - 1
+            t = (v[(k + 1) % len(v)] - v[k]) / (arc[k + 1] - arc[k])
+            assert np.allclose(v[k] + (reg.start - arc[k]) * t, reg.points[0], atol=1e-9)
+        lb = max(
+            raster_lower_bound(
+                geom, pair, ALPHA, blocked=site.excluded, max_width=kw.get("max_width"), n=60
+            )[kw["criterion"]]
+            for pair in obj.ring_pairs()
+        )
+        assert lb <= site.value * (1 + 1e-9)
+        assert lb >= 0.25 * site.value  # the raster is fine enough to mean something
+
+
+# ---------------------------------------------------------------- analytic cases
+
+
+@pytest.mark.parametrize("max_width", [1.1, 1.5, 1.99])
+def test_rectangle_narrow_opening_leaves_the_long_sides(max_width):
+    for criterion, want in (("area", TAN**2), ("square", TAN)):
+        res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, criterion=criterion, max_width=max_width)
+        assert res.value == pytest.approx(want, rel=ANALYTIC_RTOL)
+        assert sorted(res.regions[k].edges for k in (0, 1)) == [(0,), (2,)]
+        assert_gripper_sound(res)
+        assert res.certificate.max_gap <= 1e-6
+
+
+@pytest.mark.parametrize("max_width", [1.03, 1.05])
+def test_rectangle_opening_below_the_cone_limit_binds(max_width):
+    # |x - x'| <= sqrt(W^2 - 1) < tan(alpha): the opening, not friction, limits the regions
+    half = math.sqrt(max_width**2 - 1)
+    assert half < TAN
+    for criterion, want in (("area", half**2), ("square", half)):
+        res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, criterion=criterion, max_width=max_width)
+        assert want * (1 - WIDTH_BINDING_RTOL) <= res.value <= want
+        assert widest(res) <= max_width
+        assert_gripper_sound(res)
+
+
+def test_rectangle_narrower_than_its_width_holds_nothing():
+    for W in (0.5, 0.999):
+        res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, max_width=W)
+        assert not res.found and res.value == 0 and res.max_width == W
+        assert icropt.top_icrs(RECT_2x1, 3, HALF_ANGLE, max_width=W) == ()
+
+
+def in_intervals(reg, intervals, L: float) -> bool:
+    """Whether the region lies inside one of the arc-length intervals."""
+    s = reg.start % L
+    return any(a - 1e-9 <= s and s + reg.length <= b + 1e-9 for a, b in intervals)
+
+
+def test_comb_slots_are_unreachable_for_a_wide_fingertip():
+    res = icropt.optimal_icr(COMB, HALF_ANGLE, finger_radius=COMB_RADIUS)
+    assert [u.ring for u in res.unreachable] == [0, 0]
+    got = [x for u in res.unreachable for x in (u.start, u.end)]
+    assert got == pytest.approx([x for slot in COMB_SLOTS for x in slot], abs=1e-9)
+    # the answer: the outer faces x = 0 and x = 5, 5 apart: |y - y'| <= 5 tan(alpha)
+    assert res.value == pytest.approx((5 * TAN) ** 2, rel=ANALYTIC_RTOL)
+    for reg in res.regions:
+        assert in_intervals(reg, ((5.0, 8.0), (21.0, 24.0)), 24.0)
+    assert_gripper_sound(res)
+    # a fingertip that fits (2 R < 1) loses only the slots' inner corners
+    thin = icropt.optimal_icr(COMB, HALF_ANGLE, finger_radius=0.2, certify=False)
+    assert sum(u.length for u in thin.unreachable) == pytest.approx(4 * 2 * 0.2, rel=1e-9)
+
+
+def test_comb_alternatives_use_the_outer_faces_only():
+    sites = icropt.top_icrs(COMB, 4, HALF_ANGLE, finger_radius=COMB_RADIUS, certify=False)
+    assert len(sites) == 4
+    assert_alternatives_consistent(sites)
+    for site in sites:
+        assert_gripper_sound(site)
+        for reg in site.regions:
+            assert in_intervals(reg, COMB_OUTER, 24.0), (reg.start, reg.length)
+    # with point fingers the slot walls hold the second best site
+    point = icropt.top_icrs(COMB, 4, HALF_ANGLE, certify=False)
+    assert any(not in_intervals(reg, COMB_OUTER, 24.0) for site in point for reg in site.regions)
+
+
+def test_comb_stretch_grasps_need_fingers_inside_the_slots():
+    # fingers in both slots pushing apart, on the walls of the outer teeth
+    # walls x = 1 and x = 4 are 3 apart and 2 high: |y - y'| <= 3 tan(alpha)
+    point = icropt.optimal_icr(COMB, HALF_ANGLE, mode="stretch")
+    assert point.found and point.kind == "stretch"
+    assert point.value == pytest.approx((3 * TAN) ** 2, rel=ANALYTIC_RTOL)
+    for reg in point.regions:
+        assert in_intervals(reg, COMB_SLOTS, 24.0)
+    wide = icropt.optimal_icr(COMB, HALF_ANGLE, mode="stretch", finger_radius=COMB_RADIUS)
+    assert not wide.found and wide.value == 0
+    thin = icropt.optimal_icr(COMB, HALF_ANGLE, mode="stretch", finger_radius=0.3)
+    assert thin.found
+    assert_gripper_sound(thin)
+
+
+# ---------------------------------------------------------------- property tests
+
+
+@st.composite
+def gripper_problems(draw):
+    n = draw(st.integers(5, 9))
+    seed = draw(st.integers(0, 50))
+    geom = shapes.star(n, seed=seed, r_min=0.35)
+    D = diameter(geom)
+    width = draw(st.one_of(st.none(), st.floats(0.3, 1.1)))
+    radius = draw(st.one_of(st.none(), st.floats(0.001, 0.15)))
+    return dict(
+        geometry=geom,
+        half_angle_deg=draw(st.floats(8.0, 35.0)),
+        criterion=draw(st.sampled_from(["area", "square"])),
+        mode=draw(st.sampled_from(["both", "squeeze"])),
+        max_width=None if width is None else width * D,
+        finger_radius=None if radius is None else radius * object_scale(geom),
+    )
+
+
+@settings(
+    max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+@given(gripper_problems())
+def test_property_results_and_alternatives_are_sound_and_limits_only_take_away(problem):
+    res = icropt.optimal_icr(**problem, certify=False)
+    free = icropt.optimal_icr(
+        problem["geometry"],
+        problem["half_angle_deg"],
+        criterion=problem["criterion"],
+        mode=problem["mode"],
+        certify=False,
+    )
+    # a limit never helps
+    assert res.value <= free.value * (1 + 1e-9)
+    if res.found:
+        assert_gripper_sound(res)
+    sites = icropt.top_icrs(k=2, **problem, certify=False)
+    assert_alternatives_consistent(sites)
+    for site in sites:
+        assert_gripper_sound(site)
+
+
+# ---------------------------------------------------------------- bad input
+
+
+@pytest.mark.parametrize(
+    "kw, word",
+    [
+        ({"max_width": 0}, "max_width"),
+        ({"max_width": -1.0}, "max_width"),
+        ({"max_width": float("nan")}, "max_width"),
+        ({"max_width": float("inf")}, "max_width"),
+        ({"max_width": "1"}, "max_width"),
+        ({"finger_radius": -0.1}, "finger_radius"),
+        ({"finger_radius": float("nan")}, "finger_radius"),
+        ({"finger_radius": True}, "finger_radius"),
+    ],
+)
+def test_bad_gripper_options_are_parameter_errors(kw, word):
+    with pytest.raises(ParameterError, match=word):
+        icropt.optimal_icr(RECT_2x1, HALF_ANGLE, **kw)
+    with pytest.raises(ParameterError, match=word):
+        icropt.top_icrs(RECT_2x1, 2, HALF_ANGLE, **kw)
+
+
+@pytest.mark.parametrize("k", [0, -1, 1.5, "2", True, None])
+def test_bad_number_of_alternatives(k):
+    with pytest.raises(ParameterError, match="k must be"):
+        icropt.top_icrs(RECT_2x1, k, HALF_ANGLE)
+
+
+# ---------------------------------------------------------------- known solver bugs
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="solver bug: with an opening limit nearly tangent to the grasp (2 x 1 rectangle, "
+    "max_width = 1 + 1e-8, exact optimum sqrt(W^2 - 1) = 1.414e-4 for the square criterion) "
+    "the width programs' tolerance lets the regions exceed max_width (by about 6e-10) and "
+    "the value exceed the exact optimum by 3 %; pipeline.build_result's shrink loop gives up "
+    "silently after multiplying the inset by 4^10",
+)
+@pytest.mark.parametrize("criterion", ["square", "area"])
+def test_bug_nearly_tangent_opening_limit(criterion):
+    W = 1.0 + 1e-8
+    res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, criterion=criterion, max_width=W, certify=False)
+    half = math.sqrt(W * W - 1.0)
+    exact = half if criterion == "square" else half * half
+    assert widest(res) <= W
+    assert res.value <= exact * (1 + ANALYTIC_RTOL)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="solver inexactness: where the opening limit binds, pipeline.build_result shrinks "
+    "the regions by an inset multiplied by 4, 16, 64, ... until every pair is within "
+    "max_width, overshooting what is needed: on the 2 x 1 rectangle with max_width 1.001 "
+    "the value is 6.6e-6 (area) and 3.3e-6 (square) below the exact W^2 - 1 (relative)",
+)
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_bug_width_shrink_costs_more_than_the_tolerance(criterion):
+    W = 1.001
+    half = math.sqrt(W * W - 1.0)
+    exact = half if criterion == "square" else half * half
+    res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, criterion=criterion, max_width=W, certify=False)
+    assert res.value == pytest.approx(exact, rel=REFERENCE_RTOL)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=SolverError,
+    reason="solver bug: optimal_icr(RECT_2x1, 20, max_width=1.0001) (area) raises "
+    "SolverError: Clarabel returns 'optimal_inaccurate' on the log certificate of cell range "
+    "(0, 0, 2, 2); the optimum 2.0001e-4 = W^2 - 1 is right (certify=False)",
+)
+def test_bug_certificate_of_a_narrow_opening():
+    res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, max_width=1.0001)
+    assert res.value == pytest.approx(1.0001**2 - 1, rel=1e-6)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="solver bug: once the real grasp sites are used up, top_icrs returns 'alternatives' "
+    "made of slivers about 1e-10 long (values ~1e-21 on the hexagon), the gaps that the "
+    "1e-10 inset of earlier regions leaves in the excluded boundary; the hexagon has 6 sites",
+)
+def test_bug_top_icrs_returns_sliver_alternatives():
+    sites = icropt.top_icrs(shapes.regular_polygon(6), 12, HALF_ANGLE, certify=False)
+    assert all(s.value > 1e-6 for s in sites), [s.value for s in sites]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=CertificateError,
+    reason="solver bug: top_icrs(RECT_2x1, 9, 20, max_width=1.5) raises CertificateError on "
+    "a sliver alternative (value 1.3e-21: the log certificate of cell range (0, 0, 30, 30) "
+    "gives 0); it should stop at the last real site",
+)
+def test_bug_top_icrs_certificate_of_a_sliver():
+    sites = icropt.top_icrs(RECT_2x1, 9, HALF_ANGLE, max_width=1.5)
+    assert all(s.value > 1e-6 for s in sites)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=ParameterError,
+    reason="solver bug: pipeline.build_result grows the width shrink pad by 4x up to 4^10 "
+    "times without the side/8 cap of _inset, so a sliver's length goes negative and "
+    "Ring.path raises ParameterError('length must lie in [0, 5.26...], got -2.85e-11'): an "
+    "internal error reported as bad input (icropt: error: ..., exit status 2 in the CLI)",
+)
+def test_bug_negative_region_length_from_the_width_shrink_loop():
+    geom = random_polygon_with_holes(2, n_outer=10)
+    sites = icropt.top_icrs(
+        geom, 3, 13.290879370575304, criterion="square", mode="squeeze",
+        max_width=1.487014102799537, finger_radius=0.08164869579875181, certify=False,
+    )  # fmt: skip
+    assert len(sites) >= 2
