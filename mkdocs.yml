@@ -4,12 +4,13 @@ docs_dir: docs
 site_dir: site
 strict: true
 
-# not pages: the script that draws the pictures, the griffe extension of the
+# not pages: the scripts that draw the pictures, the griffe extension of the
 # API reference, the mkdocs hook, and the command-line transcripts that
 # gallery.py writes (pulled into pages by pymdownx.snippets). docs/schemas/
 # is copied into the site as it is, so the JSON Schemas are published with it.
 exclude_docs: |
   gallery.py
+  gripper_pages.py
   griffe_rst.py
   hooks.py
   snippets/
@@ -28,6 +29,7 @@ nav:
   - Algorithms: algorithms.md
   - Certificates & tolerances: certificates.md
   - How it is tested: testing.md
+  - The real gripper: gripper.md
   - CLI reference: cli.md
   - API reference: api.md
   - Benchmarks: benchmarks.md

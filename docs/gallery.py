@@ -14,7 +14,8 @@ It writes
   the style of the paper's Fig. 5 and 6, both criteria at 20 degrees), every
   picture drawn by ``icropt solve --plot`` itself;
 * ``docs/img/cli_*.png`` and ``docs/snippets/*.txt``: real command-line runs
-  that ``docs/getting-started.md`` and ``docs/cli.md`` include verbatim;
+  that ``docs/getting-started.md`` and ``docs/cli.md`` include verbatim (those
+  of ``docs/gripper.md`` by ``docs/gripper_pages.py``, run from here);
 * ``docs/benchmarks.md``, a placeholder, only when it does not exist yet.
 
 Every number on the pages comes from a run made here, and every region drawn is
@@ -804,6 +805,9 @@ def main() -> None:
     concept_two_rings()
     write_gallery()
     cli_snippets()
+    import gripper_pages  # docs/gripper.md's transcripts and pictures
+
+    gripper_pages.main()
     placeholder_benchmarks()
     print(f"docs/gallery.py: pictures in {IMG.relative_to(ROOT)}, {time.perf_counter() - t0:.1f} s")
 

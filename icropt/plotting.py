@@ -343,7 +343,8 @@ def _draw_unreachable(ax: Axes, obj, result, style: dict) -> tuple:
         pts = obj.to_input(ring.path(float(iv.start), min(float(iv.length), ring.length)))
         label = "_nolegend_"
         if k == 0:
-            label = f"unreachable (fingertip radius {result.finger_radius:.4g})"
+            radius = getattr(result, "finger_radius", None)
+            label = "unreachable" + (f" (fingertip radius {radius:.4g})" if radius else "")
         (line,) = ax.plot(pts[:, 0], pts[:, 1], **style, label=label)
         lines.append(line)
     return tuple(lines)
@@ -717,6 +718,8 @@ def plot_alternatives(
             ncol=min(3, len(entries)),
             fontsize="small",
         )
+    # the labels sit outside the outline: keep them inside the view
+    ax.update_datalim([t.get_position() for pair in labels for t in pair])
     n = len(results)
     ax.set_title(
         f"{n} grasp site{'s' if n != 1 else ''}, {first.criterion} criterion, half-angle "
