@@ -16,7 +16,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely import get_coordinates
-from support import RECT_2x1, random_polygon_with_holes
+from support import RECT_2x1, random_polygon_with_holes, star_with_holes
 from support_gripper import (
     assert_avoids,
     assert_gripper_sound,
@@ -615,3 +615,20 @@ def test_bug_negative_region_length_from_the_width_shrink_loop():
         max_width=1.487014102799537, finger_radius=0.08164869579875181, certify=False,
     )  # fmt: skip
     assert len(sites) >= 2
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=SolverError,
+    reason="solver bug: the second site of star_with_holes(1, 9, (4, 5)) at 15.96 degrees "
+    "(square, max_width 1.0754, finger_radius 0.02986) makes solve_width_ranges raise "
+    "SolverError: Clarabel returns 'InsufficientProgress' on the width-limited range "
+    "(13, 13, 27, 27), even with certify=False (the message also shows np.int64(13) reprs)",
+)
+def test_bug_width_program_insufficient_progress():
+    geom = star_with_holes(1, 9, (4, 5))
+    sites = icropt.top_icrs(
+        geom, 2, 15.96178011645233, criterion="square", max_width=1.0753575487725389,
+        finger_radius=0.029860841982973296, certify=False,
+    )  # fmt: skip
+    assert len(sites) == 2
