@@ -33,11 +33,12 @@ import icropt
 from icropt import shapes
 from icropt.errors import CertificateError, ParameterError, SolverError
 from icropt.reference import exhaustive_width_optimum
-from icropt.results import BoundaryInterval
 
 #: The exact optimisers and the convex reference agree to this (relative);
 #: the returned regions are moved inwards by a relative 1e-10 per side.
 REFERENCE_RTOL = 1e-7
+#: How much longer than a region the stretch excluded for it may be (its inset at both ends).
+EXCLUDED_SLACK_RTOL = 1e-8
 #: Closed-form values of the rectangle and the comb, relative.
 ANALYTIC_RTOL = 1e-7
 #: Where the opening limit binds, the regions are shrunk in steps until every pair
@@ -232,16 +233,22 @@ def test_top_one_is_the_optimum(name):
 
 
 def assert_alternatives_consistent(sites) -> None:
-    """Values never increase, regions never overlap, ``excluded`` is what came before."""
-
-    def key(b):
-        return (b.ring, b.start, b.length)
-
+    """Values never increase, regions never overlap, ``excluded`` is what came before:
+    one stretch per earlier region, holding it and longer by no more than its inset."""
     for k, site in enumerate(sites):
         assert site.found and site.value > 0
         earlier = [r for s in sites[:k] for r in s.regions]
-        want = sorted((BoundaryInterval(r.ring, r.start, r.length) for r in earlier), key=key)
-        assert sorted(site.excluded, key=key) == want
+        assert len(site.excluded) == len(earlier)
+        for reg in earlier:
+            L = ring_lengths(site)[reg.ring]
+            holders = [
+                e
+                for e in site.excluded
+                if e.ring == reg.ring
+                and (reg.start - e.start) % L <= e.length - reg.length
+                and e.length - reg.length <= EXCLUDED_SLACK_RTOL * reg.length + 1e-12 * L
+            ]
+            assert holders, (reg, site.excluded)
         if k:
             assert site.value <= sites[k - 1].value * (1 + MONOTONE_RTOL)
         lengths = ring_lengths(site)
@@ -528,19 +535,12 @@ def test_bad_number_of_alternatives(k):
         icropt.top_icrs(RECT_2x1, k, HALF_ANGLE)
 
 
-# ---------------------------------------------------------------- known solver bugs
+# ---------------------------------------------------------------- regressions
+# (each was a solver bug found while building the gripper options)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="solver bug: with an opening limit nearly tangent to the grasp (2 x 1 rectangle, "
-    "max_width = 1 + 1e-8, exact optimum sqrt(W^2 - 1) = 1.414e-4 for the square criterion) "
-    "the width programs' tolerance lets the regions exceed max_width (by about 6e-10) and "
-    "the value exceed the exact optimum by 3 %; pipeline.build_result's shrink loop gives up "
-    "silently after multiplying the inset by 4^10",
-)
 @pytest.mark.parametrize("criterion", ["square", "area"])
-def test_bug_nearly_tangent_opening_limit(criterion):
+def test_regression_nearly_tangent_opening_limit(criterion):
     W = 1.0 + 1e-8
     res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, criterion=criterion, max_width=W, certify=False)
     half = math.sqrt(W * W - 1.0)
@@ -549,15 +549,8 @@ def test_bug_nearly_tangent_opening_limit(criterion):
     assert res.value <= exact * (1 + ANALYTIC_RTOL)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="solver inexactness: where the opening limit binds, pipeline.build_result shrinks "
-    "the regions by an inset multiplied by 4, 16, 64, ... until every pair is within "
-    "max_width, overshooting what is needed: on the 2 x 1 rectangle with max_width 1.001 "
-    "the value is 6.6e-6 (area) and 3.3e-6 (square) below the exact W^2 - 1 (relative)",
-)
 @pytest.mark.parametrize("criterion", ["area", "square"])
-def test_bug_width_shrink_costs_more_than_the_tolerance(criterion):
+def test_regression_width_shrink_costs_more_than_the_tolerance(criterion):
     W = 1.001
     half = math.sqrt(W * W - 1.0)
     exact = half if criterion == "square" else half * half
@@ -565,50 +558,26 @@ def test_bug_width_shrink_costs_more_than_the_tolerance(criterion):
     assert res.value == pytest.approx(exact, rel=REFERENCE_RTOL)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=SolverError,
-    reason="solver bug: optimal_icr(RECT_2x1, 20, max_width=1.0001) (area) raises "
-    "SolverError: Clarabel returns 'optimal_inaccurate' on the log certificate of cell range "
-    "(0, 0, 2, 2); the optimum 2.0001e-4 = W^2 - 1 is right (certify=False)",
-)
-def test_bug_certificate_of_a_narrow_opening():
+def test_regression_certificate_of_a_narrow_opening():
     res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, max_width=1.0001)
     assert res.value == pytest.approx(1.0001**2 - 1, rel=1e-6)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="solver bug: once the real grasp sites are used up, top_icrs returns 'alternatives' "
-    "made of slivers about 1e-10 long (values ~1e-21 on the hexagon), the gaps that the "
-    "1e-10 inset of earlier regions leaves in the excluded boundary; the hexagon has 6 sites",
-)
-def test_bug_top_icrs_returns_sliver_alternatives():
+def test_regression_top_icrs_returns_sliver_alternatives():
+    # the hexagon has six sites (three pairs of opposite sides, three of
+    # alternate ones), then only the slivers the insets used to leave
     sites = icropt.top_icrs(shapes.regular_polygon(6), 12, HALF_ANGLE, certify=False)
+    assert len(sites) == 6
     assert all(s.value > 1e-6 for s in sites), [s.value for s in sites]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=CertificateError,
-    reason="solver bug: top_icrs(RECT_2x1, 9, 20, max_width=1.5) raises CertificateError on "
-    "a sliver alternative (value 1.3e-21: the log certificate of cell range (0, 0, 30, 30) "
-    "gives 0); it should stop at the last real site",
-)
-def test_bug_top_icrs_certificate_of_a_sliver():
+def test_regression_top_icrs_certificate_of_a_sliver():
     sites = icropt.top_icrs(RECT_2x1, 9, HALF_ANGLE, max_width=1.5)
-    assert all(s.value > 1e-6 for s in sites)
+    assert 1 < len(sites) < 9
+    assert all(s.value > 1e-6 and s.certificate is not None for s in sites)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=ParameterError,
-    reason="solver bug: pipeline.build_result grows the width shrink pad by 4x up to 4^10 "
-    "times without the side/8 cap of _inset, so a sliver's length goes negative and "
-    "Ring.path raises ParameterError('length must lie in [0, 5.26...], got -2.85e-11'): an "
-    "internal error reported as bad input (icropt: error: ..., exit status 2 in the CLI)",
-)
-def test_bug_negative_region_length_from_the_width_shrink_loop():
+def test_regression_negative_region_length_from_the_width_shrink_loop():
     geom = random_polygon_with_holes(2, n_outer=10)
     sites = icropt.top_icrs(
         geom, 3, 13.290879370575304, criterion="square", mode="squeeze",
@@ -617,15 +586,7 @@ def test_bug_negative_region_length_from_the_width_shrink_loop():
     assert len(sites) >= 2
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=SolverError,
-    reason="solver bug: the second site of star_with_holes(1, 9, (4, 5)) at 15.96 degrees "
-    "(square, max_width 1.0754, finger_radius 0.02986) makes solve_width_ranges raise "
-    "SolverError: Clarabel returns 'InsufficientProgress' on the width-limited range "
-    "(13, 13, 27, 27), even with certify=False (the message also shows np.int64(13) reprs)",
-)
-def test_bug_width_program_insufficient_progress():
+def test_regression_width_program_insufficient_progress():
     geom = star_with_holes(1, 9, (4, 5))
     sites = icropt.top_icrs(
         geom, 2, 15.96178011645233, criterion="square", max_width=1.0753575487725389,
