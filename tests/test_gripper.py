@@ -31,7 +31,7 @@ from support_gripper import (
 
 import icropt
 from icropt import shapes
-from icropt.errors import CertificateError, ParameterError, SolverError
+from icropt.errors import ParameterError
 from icropt.reference import exhaustive_width_optimum
 
 #: The exact optimisers and the convex reference agree to this (relative);
