@@ -204,3 +204,46 @@ def test_progress_bar_on_a_terminal_only():
         [sys.executable, "-m", "icropt", *argv], capture_output=True, text=True, timeout=120
     )
     assert proc.returncode == 0 and proc.stderr == ""  # not a terminal: no bar
+
+
+# ---------------------------------------------------------------- gripper options
+
+
+def test_gripper_options_reach_every_row(capsys):
+    # across the 1-wide side only (opening 1.5 < 2): area tan^2, square tan
+    code, out, err = run(
+        capsys, "sweep", RECT, "--half-angle", "10:20:10", "--max-width", "1.5", "--format", "csv"
+    )
+    assert code == 0, err
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert [float(r["max_width"]) for r in rows] == [1.5, 1.5]
+    for r in rows:
+        geom = Path(RECT).read_text(encoding="utf-8")
+        want = api.optimal_icr(geom, float(r["half_angle_deg"]), max_width=1.5, certify=False)
+        assert float(r["area"]) == pytest.approx(want.value, rel=1e-12)
+        assert float(r["area"]) == pytest.approx(float(r["mu"]) ** 2, rel=1e-7)
+        assert float(r["square"]) == pytest.approx(float(r["mu"]), rel=1e-7)
+
+
+def test_gripper_line_in_the_text_header(capsys):
+    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "20:20:1", "--finger-radius", "0.1")
+    assert code == 0, err
+    assert "gripper: finger radius 0.1" in out.splitlines()[1]
+    # a convex outline: a fingertip reaches all of it, the value is the plain one
+    assert float(out.splitlines()[-1].split()[2]) == pytest.approx(AREA_20, abs=VALUE_ATOL)
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["--max-width", "0"], ["--max-width", "> 0"]),
+        (["--max-width", "nan"], ["--max-width"]),
+        (["--finger-radius", "-1"], ["--finger-radius", ">= 0"]),
+    ],
+)
+def test_bad_gripper_options_are_one_line_errors(capsys, argv, words):
+    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "10:20:10", *argv)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and err.startswith("icropt: error:")
+    for w in words:
+        assert w in err

@@ -10,6 +10,7 @@ import sys
 
 import numpy as np
 
+from ..errors import ParameterError
 from ._common import (
     EXIT_INTERRUPTED,
     PROG,
@@ -19,12 +20,14 @@ from ._common import (
     add_simplify,
     angle_range,
     check_plot_path,
+    fmt_g,
     jsonable,
     load_input,
     new_figure,
     progress_bar,
     save_figure,
 )
+from ._gripper import add_gripper, gripper_keywords, with_option_names
 
 
 def add_parser(sub) -> None:
@@ -61,16 +64,20 @@ def add_parser(sub) -> None:
     )
     add_simplify(p)
     add_quiet(p)
+    add_gripper(p)
     p.set_defaults(func=run)
 
 
-def _row(a: float, values: dict) -> dict:
-    return {
+def _row(a: float, values: dict, gripper: dict) -> dict:
+    row = {
         "half_angle_deg": float(a),
         "mu": float(np.tan(np.deg2rad(a))),
         "area": float(values["area"]),
         "square": float(values["square"]),
     }
+    # the gripper's options, when given, in every row (CSV and JSON say what was solved)
+    row.update({k: float(v) for k, v in gripper.items() if v is not None})
+    return row
 
 
 class _Writer:
@@ -78,9 +85,10 @@ class _Writer:
 
     FIELDS = ("half_angle_deg", "mu", "area", "square")
 
-    def __init__(self, fmt: str, header: list[str]) -> None:
+    def __init__(self, fmt: str, header: list[str], extra: tuple[str, ...] = ()) -> None:
         self.fmt = fmt
         self.rows: list[dict] = []
+        self.FIELDS = self.FIELDS + extra
         if fmt == "csv":
             self._csv(self.FIELDS)
         elif fmt == "text":
@@ -135,20 +143,30 @@ def run(args: argparse.Namespace) -> int:
     fmt = check_plot_path(args.plot)
     geom, note = load_input(args)
     obj = grasp_object(geom)
+    gripper = gripper_keywords(args)
     header = ([note] if note else []) + [f"input: {args.input}, mode {args.mode}"]
-    out = _Writer(args.format, header)
+    shown = [f"{k.replace('_', ' ')} {fmt_g(v)}" for k, v in gripper.items() if v is not None]
+    if shown:
+        header.append("gripper: " + ", ".join(shown))
+    extra = tuple(k for k, v in gripper.items() if v is not None)
+    out = _Writer(args.format, header, extra)
     bar = progress_bar(len(angles), quiet=args.quiet, desc="sweep", unit="angle")
     interrupted = False
     try:
         for a in angles:
             values = {
-                c: optimal_icr(obj, a, criterion=c, mode=args.mode, certify=args.certify).value
+                c: optimal_icr(
+                    obj, a, criterion=c, mode=args.mode, certify=args.certify, **gripper
+                ).value
                 for c in ("area", "square")
             }
             bar.update(1)
-            out.add(_row(a, values))
+            out.add(_row(a, values, gripper))
     except KeyboardInterrupt:
         interrupted = True
+    except ParameterError as e:
+        bar.close()
+        raise ParameterError(with_option_names(str(e))) from None
     finally:
         bar.close()
     out.close()
