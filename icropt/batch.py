@@ -73,6 +73,8 @@ JOBS_PER_TASK = 8
 VERTEX_JOBS_PER_TASK = 2000
 #: Keys of a row that identify it for resuming (:func:`record_key`).
 KEY_FIELDS = ("source", "feature", "criterion", "half_angle_deg", "mu", "mode", "certify")
+#: The gripper's options: in a row (and its key) only when given.
+GRIPPER_FIELDS = ("max_width", "finger_radius")
 #: Prefix of bundled example inputs (as on the command line).
 _EXAMPLE_PREFIX = "example:"
 
@@ -150,6 +152,8 @@ class BatchRecord:
         solver trouble, a worker that kept dying).
     error_type : str or None
         The exception's class name, or ``"TaskTimeout"``, ``"KilledWorker"``.
+    max_width, finger_radius : float or None
+        The gripper's options (:func:`icropt.optimal_icr`), None when not given.
     timings : dict of str to float
         Seconds: the result's stages (``geometry``, ``cells``, ``optimise``,
         ``certificate``, ``total``), ``worker`` (this object at this friction
@@ -169,6 +173,8 @@ class BatchRecord:
     result: ICR | None = None
     error: str | None = None
     error_type: str | None = None
+    max_width: float | None = None
+    finger_radius: float | None = None
     timings: dict[str, float] = field(default_factory=dict, compare=False, repr=False)
 
     @property
@@ -184,7 +190,7 @@ class BatchRecord:
     @property
     def key(self) -> tuple:
         """What identifies the row for resuming: source, feature, criterion,
-        friction, mode and certify (see :func:`record_key`)."""
+        friction, mode, certify and the gripper's options (see :func:`record_key`)."""
         return record_key(self.to_dict(with_result=False))
 
     def to_dict(self, with_result: bool = True) -> dict[str, Any]:
@@ -201,7 +207,8 @@ class BatchRecord:
         dict
             ``schema_version``, ``icropt_version``, ``source``, ``feature``,
             ``id``, ``criterion``, ``half_angle_deg``, ``mu``, ``mode``,
-            ``certify``, ``value``, ``kind``, ``regions`` (each
+            ``certify`` (then ``max_width`` and ``finger_radius`` when given),
+            ``value``, ``kind``, ``regions`` (each
             :meth:`ContactRegion.to_dict`, or None), ``timings``, ``error``
             and ``error_type``. Plain Python values, strict JSON.
         """
@@ -217,6 +224,9 @@ class BatchRecord:
             "mode": self.mode,
             "certify": bool(self.certify),
         }
+        for name in GRIPPER_FIELDS:
+            if getattr(self, name) is not None:
+                d[name] = float(getattr(self, name))
         if not with_result:
             return d
         res = self.result
@@ -242,8 +252,9 @@ def record_key(row: Mapping[str, Any]) -> tuple:
     Returns
     -------
     tuple
-        ``(source, feature, criterion, half_angle_deg, mu, mode, certify)``;
-        floats compare exactly, which JSON's shortest round-trip form keeps.
+        ``(source, feature, criterion, half_angle_deg, mu, mode, certify,
+        max_width, finger_radius)``, the last two None when absent; floats
+        compare exactly, which JSON's shortest round-trip form keeps.
 
     Raises
     ------
@@ -259,6 +270,7 @@ def record_key(row: Mapping[str, Any]) -> tuple:
         float(mu),
         str(mode),
         bool(cert),
+        *(None if row.get(k) is None else float(row[k]) for k in GRIPPER_FIELDS),
     )
 
 
@@ -589,7 +601,7 @@ def time_limit(seconds: float | None, grace: float = HARD_KILL_GRACE):
             raise TaskTimeout
 
 
-def _solve_one(obj, half, mu, criteria, mode, certify, timeout):
+def _solve_one(obj, half, mu, criteria, mode, certify, timeout, gripper=None):
     """Solve one object at one friction for each criterion, within the time limit.
 
     Returns ``([(criterion, ICR or None, error_type, error), ...], seconds)``;
@@ -616,6 +628,7 @@ def _solve_one(obj, half, mu, criteria, mode, certify, timeout):
                             criterion=c,
                             mode=mode,
                             certify=certify,
+                            **(gripper or {}),
                         )
                         out.append((c, res, None, None))
                     except ICRError as e:
@@ -627,7 +640,7 @@ def _solve_one(obj, half, mu, criteria, mode, certify, timeout):
     return out, time.perf_counter() - t0
 
 
-def _solve_task(objects, mode, certify, timeout):
+def _solve_task(objects, mode, certify, timeout, gripper=None):
     """One Dask task: some objects, each at some frictions (runs on a worker).
 
     ``objects`` is ``[(geometry, [(half, mu or None, criteria), ...]), ...]``;
@@ -645,7 +658,7 @@ def _solve_task(objects, mode, certify, timeout):
                     obj = grasp_object(geometry)
             except (ICRError, TaskTimeout):
                 obj = geometry  # each friction below reports it
-        out.append([_solve_one(obj, h, m, c, mode, certify, timeout) for h, m, c in jobs])
+        out.append([_solve_one(obj, h, m, c, mode, certify, timeout, gripper) for h, m, c in jobs])
     return out
 
 
@@ -755,7 +768,8 @@ class _Task:
     parts: tuple
 
 
-def _records(item: BatchItem, half, mu, criteria, mode, certify, entries=None, seconds=None):
+def _records(item: BatchItem, half, mu, criteria, mode, certify, gripper, entries=None,
+             seconds=None):  # fmt: skip
     """Records of one (object, friction) from worker entries, or the item's error."""
     out = []
     by_crit = {e[0]: e for e in entries or ()}
@@ -783,6 +797,7 @@ def _records(item: BatchItem, half, mu, criteria, mode, certify, entries=None, s
                 error=err,
                 error_type=etype,
                 timings=timings,
+                **gripper,
             )
         )
     return out
@@ -817,7 +832,7 @@ def _check_frictions(half_angles, mu) -> tuple[list[tuple[float, float]], bool]:
     return list(dict.fromkeys(out)), given_mu
 
 
-def _plan(items, frictions, given_mu, criteria, mode, certify, skip, on_plan):
+def _plan(items, frictions, given_mu, criteria, mode, certify, gripper, skip, on_plan):
     """Tasks and ready-made error records, object by object, skipping done rows.
 
     A task holds one object at all its frictions, or consecutive small objects
@@ -836,7 +851,10 @@ def _plan(items, frictions, given_mu, criteria, mode, certify, skip, on_plan):
             todo = []
             for c in criteria:
                 n_rows += 1
-                key = (item.source, item.feature, c, half, mu, mode, bool(certify))
+                key = (
+                    item.source, item.feature, c, half, mu, mode, bool(certify),
+                    *(gripper[k] for k in GRIPPER_FIELDS),
+                )  # fmt: skip
                 if skip is not None and key in skip:
                     skipped.append(key)
                 else:
@@ -844,7 +862,7 @@ def _plan(items, frictions, given_mu, criteria, mode, certify, skip, on_plan):
             if not todo:
                 continue
             if item.geometry is None:
-                yield from _records(item, half, mu, todo, mode, certify)
+                yield from _records(item, half, mu, todo, mode, certify, gripper)
             else:
                 todo_jobs.append((half, mu, tuple(todo)))
         if on_plan is not None:
@@ -869,6 +887,8 @@ def solve_many(
     criterion: str | Sequence[str] = "area",
     mode: str = "both",
     certify: bool = True,
+    max_width: float | None = None,
+    finger_radius: float | None = None,
     client=None,
     workers: int | None = None,
     task_timeout: float | None = None,
@@ -897,6 +917,8 @@ def solve_many(
         Which grasps count (see :func:`icropt.optimal_icr`).
     certify : bool
         Cross-check every optimum with its convex program.
+    max_width, finger_radius : float, optional
+        The gripper, as for :func:`icropt.optimal_icr`: every row uses them.
     client : distributed.Client, str or None
         Where to run: an existing client, a scheduler address or scheduler
         file, or None for a ``LocalCluster`` (one process of one thread per
@@ -972,6 +994,10 @@ def solve_many(
     if not isinstance(certify, (bool, np.bool_)):
         raise ParameterError(f"certify must be True or False; got {certify!r}")
     certify = bool(certify)
+    from .pipeline import check_options
+
+    checked = check_options(20.0, None, max_width=max_width, finger_radius=finger_radius)
+    gripper = {"max_width": checked.max_width, "finger_radius": checked.finger_radius}
     if task_timeout is not None:
         if isinstance(task_timeout, bool) or not isinstance(task_timeout, (int, float)):
             raise ParameterError(f"task_timeout must be a number of seconds; got {task_timeout!r}")
@@ -985,14 +1011,19 @@ def solve_many(
             raise ParameterError(f"{name} must be an integer >= {lo}; got {v!r}")
     items = _items_from_objects(objects)
     _import_distributed()
-    plan = _plan(items, frictions, given_mu, criteria, mode, certify, skip, on_plan)
+    plan = _plan(items, frictions, given_mu, criteria, mode, certify, gripper, skip, on_plan)
     run = dict(
-        mode=mode, certify=certify, timeout=task_timeout, retries=int(retries), given_mu=given_mu
+        mode=mode,
+        certify=certify,
+        gripper=gripper,
+        timeout=task_timeout,
+        retries=int(retries),
+        given_mu=given_mu,
     )
     return _run(plan, client, workers, window, **run)
 
 
-def _run(plan, client, workers, window, *, mode, certify, timeout, retries, given_mu):
+def _run(plan, client, workers, window, *, mode, certify, gripper, timeout, retries, given_mu):
     distributed = _import_distributed()
     with dask_client(client, workers) as c:
         if window is None:
@@ -1024,6 +1055,7 @@ def _run(plan, client, workers, window, *, mode, certify, timeout, retries, give
                             mode,
                             certify,
                             timeout,
+                            gripper,
                             key=f"icropt-solve-{batch}-{count}",
                             retries=retries,
                             pure=False,
@@ -1052,7 +1084,7 @@ def _run(plan, client, workers, window, *, mode, certify, timeout, retries, give
                 del fut
                 for (item, js), per_friction in zip(t.parts, results, strict=True):
                     for (h, m, cr), (entries, seconds) in zip(js, per_friction, strict=True):
-                        ready += _records(item, h, m, cr, mode, certify, entries, seconds)
+                        ready += _records(item, h, m, cr, mode, certify, gripper, entries, seconds)
         finally:
             if inflight:
                 with contextlib.suppress(Exception):

@@ -17,6 +17,9 @@ from icropt.results import SCHEMA_VERSION
 BATCH_RTOL = 1e-12
 
 #: Every field of a JSON line, in order.
+#: Keys of the gripper's options, in a row only when given.
+GRIPPER_FIELDS = ("max_width", "finger_radius")
+
 ROW_FIELDS = (
     "schema_version",
     "icropt_version",
@@ -68,7 +71,12 @@ def write_feature_collection(path: Path, objects: dict, extra: list | None = Non
 
 def check_row(row: dict) -> None:
     """Assert that one JSON line of icropt batch has every field, of the right kind."""
-    assert tuple(row) == ROW_FIELDS, list(row)
+    # the gripper's options follow certify when given
+    gripper = tuple(k for k in GRIPPER_FIELDS if k in row)
+    at = ROW_FIELDS.index("certify") + 1
+    assert tuple(row) == ROW_FIELDS[:at] + gripper + ROW_FIELDS[at:], list(row)
+    for k in gripper:
+        assert isinstance(row[k], float) and row[k] >= 0
     assert row["schema_version"] == SCHEMA_VERSION
     assert row["icropt_version"] == icropt.__version__
     assert row["source"] is None or isinstance(row["source"], str)
@@ -109,6 +117,8 @@ def expected_value(geometry, row: dict) -> float:
         criterion=row["criterion"],
         mode=row["mode"],
         certify=False,
+        max_width=row.get("max_width"),
+        finger_radius=row.get("finger_radius"),
     ).value
 
 

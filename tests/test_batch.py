@@ -16,7 +16,9 @@ import pytest
 from support_batch import (
     BATCH_RTOL,
     BOWTIE,
+    check_row,
     ellipse,
+    expected_value,
     local_cluster,
     small_set,
     write_feature_collection,
@@ -103,7 +105,7 @@ def test_record_to_dict_is_the_json_line(client):
     assert json.loads(json.dumps(d, allow_nan=False)) == d
     assert d["value"] == row.value and d["kind"] == "squeeze"
     assert d["regions"] == [reg.to_dict() for reg in row.result.regions]
-    assert record_key(d) == row.key == (None, 0, "area", 20.0, d["mu"], "both", False)
+    assert record_key(d) == row.key == (None, 0, "area", 20.0, d["mu"], "both", False, None, None)
     with pytest.raises(KeyError):
         record_key({k: v for k, v in d.items() if k != "mode"})
 
@@ -378,3 +380,33 @@ def test_scan_output_refuses_other_files(tmp_path, text, words):
         scan_output(p)
     for w in words:
         assert w in str(e.value)
+
+
+def test_gripper_options_reach_every_row_and_its_key(client):
+    objs = {"rect": icropt.shapes.rectangle(), "a": icropt.shapes.letter_a()}
+    rows = list(
+        solve_many(
+            objs, [10, 20], criterion=["area", "square"], certify=False, client=client,
+            max_width=1.5, finger_radius=0.05,
+        )
+    )  # fmt: skip
+    assert len(rows) == 8 and all(r.ok for r in rows)
+    for r in rows:
+        d = r.to_dict()
+        check_row(json.loads(json.dumps(d)))
+        assert (d["max_width"], d["finger_radius"]) == (1.5, 0.05)
+        geometry = objs[r.id]
+        assert r.value == pytest.approx(expected_value(geometry, d), rel=BATCH_RTOL)
+    # the rectangle: only grasps across its 1-wide side fit an opening of 1.5
+    rect = {(r.criterion, r.half_angle_deg): r.value for r in rows if r.id == "rect"}
+    assert rect["square", 20.0] == pytest.approx(np.tan(np.deg2rad(20)), rel=1e-7)
+    # a row without the options is another row: resuming does not skip it
+    plain = list(solve_many({"rect": objs["rect"]}, [10], certify=False, client=client))
+    assert plain[0].key not in {r.key for r in rows}
+    assert "max_width" not in plain[0].to_dict()
+
+
+def test_bad_gripper_options_are_refused_before_anything_runs():
+    for kw, word in (({"max_width": 0}, "max_width"), ({"finger_radius": -1}, "finger_radius")):
+        with pytest.raises(ParameterError, match=word):
+            solve_many([icropt.shapes.rectangle()], 20, **kw)

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import signal
@@ -295,3 +296,19 @@ def test_progress_bar_on_a_terminal(tmp_path):
     assert code == 0, err
     assert "batch:" in err and "row" in err and "/2 [" in err and stdout == ""
     assert len(rows_of(out)) == 2
+
+
+def test_gripper_options_reach_the_rows(capsys, tmp_path):
+    out = tmp_path / "out.jsonl"
+    code, _, err = run(
+        capsys, "batch", "example:rectangle", "--half-angle", "20", "--criterion", "square",
+        "--max-width", "1.5", "--finger-radius", "0.01", "--no-certify", "--workers", 1, "-o", out,
+    )  # fmt: skip
+    assert code == 0, err
+    (row,) = rows_of(out)
+    check_row(row)
+    assert (row["max_width"], row["finger_radius"]) == (1.5, 0.01)
+    # only grasps across the 1-wide side fit an opening of 1.5: square tan(20 deg)
+    assert row["value"] == pytest.approx(math.tan(math.radians(20)), rel=1e-7)
+    code, _, err = run(capsys, "batch", "example:rectangle", "--max-width", "-2", "-o", out)
+    assert code == 2 and "--max-width" in err and err.count("\n") == 1

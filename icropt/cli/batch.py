@@ -24,6 +24,7 @@ from ._common import (
     one_line,
     progress_bar,
 )
+from ._gripper import add_gripper, gripper_keywords
 
 #: Exit status when the output is complete but some of its rows are errors.
 EXIT_ROW_ERRORS = 4
@@ -97,6 +98,7 @@ def add_parser(sub) -> None:
         action="store_true",
         help="skip the convex cross-check of every optimum (faster, same answer)",
     )
+    add_gripper(p)
     p.add_argument(
         "--output",
         "-o",
@@ -213,6 +215,7 @@ def run(args: argparse.Namespace) -> int:
         criterion=args.criterion,
         mode=args.mode,
         certify=not args.no_certify,
+        **gripper_keywords(args),
         client=args.scheduler,
         workers=args.workers,
         task_timeout=args.task_timeout,
