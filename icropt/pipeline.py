@@ -323,16 +323,32 @@ def search(prep: Prepared, options: Options) -> Found:
     return Found(best[0], best[1], best[2], timings, stats)
 
 
-def _inset(side: float, arc: float) -> float:
+def _inset(side: float, arc: float, floor: float = 0.0) -> float:
     """How far each end of a side moves inwards.
 
-    A relative :data:`~icropt.tolerances.INSET_RTOL` of the side, and at least
-    four ulps of the arc lengths ``arc`` where it ends, so that its ends,
-    rounded to arc lengths, still lie strictly inside the exact optimum; at
-    most an eighth of the side.
+    A relative :data:`~icropt.tolerances.INSET_RTOL` of the side, at least
+    four ulps of the arc lengths ``arc`` where it ends (so that its ends,
+    rounded to arc lengths, still lie strictly inside the exact optimum) and
+    at least ``floor`` (:func:`_coordinate_floor`); at most an eighth of the
+    side.
     """
     ulps = 4.0 * float(np.spacing(max(abs(arc), 1e-300)))
-    return float(min(max(INSET_RTOL * side, ulps), side / 8.0))
+    return float(min(max(INSET_RTOL * side, ulps, floor), side / 8.0))
+
+
+def _coordinate_floor(obj: GraspObject, alpha: float) -> float:
+    """The least inset that survives rounding the regions' points to input coordinates.
+
+    A point's coordinates are rounded by up to half an ulp of the largest
+    coordinate; that moves it off a force-closure boundary line by at most
+    ``sqrt(2)`` ulps, while moving an end inwards by ``pad`` moves it away by
+    at least ``cos(alpha) pad`` (the lines' coefficients, ``docs/algorithms.md``).
+    Four ulps over ``cos(alpha)`` leave a margin; near the origin this is far
+    below the relative inset, far from it (say 1e8 for an object of size 1)
+    it dominates, as the input's own precision does.
+    """
+    far = float(np.max(np.abs(obj.origin))) + float(obj.scale)
+    return 4.0 * float(np.spacing(far)) / max(float(np.cos(alpha)), 1e-3)
 
 
 def _region(obj: GraspObject, ring_index: int, col: int, s0: float, col_end: int, s1: float,
@@ -462,8 +478,9 @@ def build_result(prep: Prepared, options: Options, found: Found, t_start: float)
     span_y = float(sp.row_span(np.array([c]), np.array([d]))[0])
     obj = prep.solver_obj
     L1, L2 = obj.rings[r1].length, obj.rings[r2].length
-    pad1 = _inset(span_x + s1 - s0, 2 * L1)
-    pad2 = _inset(span_y + t1 - t0, 2 * L2)
+    floor = _coordinate_floor(prep.obj, options.alpha)
+    pad1 = _inset(span_x + s1 - s0, 2 * L1, floor)
+    pad2 = _inset(span_y + t1 - t0, 2 * L2, floor)
     reg1 = _region(obj, r1, a, s0, b, s1, span_x, pad1)
     reg2 = _region(obj, r2, c, t0, d, t1, span_y, pad2)
     if options.max_width is not None and _widest(reg1, reg2) > options.max_width:

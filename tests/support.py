@@ -26,6 +26,26 @@ RECT_AREA_20 = 0.5298973  # (2 tan 20 deg)^2: the 2 x 1 rectangle at 20 degrees
 RECT_SQUARE_20 = 0.7279405  # 2 tan 20 deg
 
 
+def far_rtol(res: icropt.ICR, far: float, base: float = INVARIANCE_RTOL) -> float:
+    """How far a value may move when the object's largest coordinate becomes ``far``.
+
+    The regions' points are reported in input coordinates, rounded to half an
+    ulp of them; so that they stay strictly force closure icropt moves each end
+    inwards by at least 4 ulps over cos(alpha) (``icropt.pipeline``), which
+    costs each side up to twice that, relative to the shorter one (both sides
+    count for the area). ``res`` is the result near the origin.
+    """
+    if not res.found:
+        return base
+    pad = 4.0 * np.spacing(abs(far)) / np.cos(np.deg2rad(res.half_angle_deg))
+    return base + 4.0 * pad / min(r.length for r in res.regions)
+
+
+def largest_coordinate(geometry) -> float:
+    """The largest absolute coordinate of a shapely geometry."""
+    return float(np.max(np.abs(geometry.bounds)))
+
+
 def random_polygon_with_holes(seed: int, n_outer: int = 14, n_holes: int = 1) -> Polygon:
     """A seeded star polygon with small star-shaped holes well inside it."""
     rng = np.random.default_rng(seed)

@@ -21,6 +21,8 @@ from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon
 from support import (
     INVARIANCE_RTOL,
+    far_rtol,
+    largest_coordinate,
     random_polygon_with_holes,
     snap_to_grid,
     star_with_holes,
@@ -44,7 +46,11 @@ def _rel(a: float, b: float) -> float:
 
 
 def value(geometry, deg: float, criterion: str) -> float:
-    return icropt.optimal_icr(geometry, deg, criterion=criterion, certify=False).value
+    return solved(geometry, deg, criterion).value
+
+
+def solved(geometry, deg: float, criterion: str) -> icropt.ICR:
+    return icropt.optimal_icr(geometry, deg, criterion=criterion, certify=False)
 
 
 def assert_same(a: float, b: float, rtol: float = INVARIANCE_RTOL) -> None:
@@ -137,7 +143,9 @@ def test_translation_far_from_origin(g, kx, ky, deg, criterion):
         ),
         np.asarray(g.exterior.coords if isinstance(g, Polygon) else g.geoms[0].exterior.coords),
     ), "the translation was not exact"
-    assert_same(value(moved, deg, criterion), value(g, deg, criterion))
+    here = solved(g, deg, criterion)
+    rtol = far_rtol(here, largest_coordinate(moved))
+    assert_same(value(moved, deg, criterion), here.value, rtol=rtol)
 
 
 @SETTINGS
@@ -248,7 +256,9 @@ def test_combined(g, angle, log_k, far, mirror, shift, deg, criterion):
     assert_same(value(h, deg, criterion) / k**power, value(g, deg, criterion))
     moved = affinity.translate(h, far * k, -far * k)
     back = affinity.translate(moved, -far * k, far * k)
-    assert_same(value(moved, deg, criterion), value(back, deg, criterion))
+    here = solved(back, deg, criterion)
+    rtol = far_rtol(here, largest_coordinate(moved))
+    assert_same(value(moved, deg, criterion), here.value, rtol=rtol)
 
 
 # ---------------------------------------------------------------- input rounding
@@ -274,6 +284,8 @@ def test_far_translation_of_rounded_input(index, criterion):
     g = _rounding_objects()[index]
     far = affinity.translate(g, 1e6, 1e6)
     back = affinity.translate(far, -1e6, -1e6)
-    v_far, v_back, v = (value(x, 20.0, criterion) for x in (far, back, g))
-    assert_same(v_far, v_back)
-    assert_same(v_far, v, rtol=ROUNDED_INPUT_RTOL)
+    here = solved(back, 20.0, criterion)
+    v_far, v = (value(x, 20.0, criterion) for x in (far, g))
+    reach = largest_coordinate(far)
+    assert_same(v_far, here.value, rtol=far_rtol(here, reach))
+    assert_same(v_far, v, rtol=far_rtol(here, reach, ROUNDED_INPUT_RTOL))

@@ -18,9 +18,10 @@ from shapely import affinity
 from shapely.geometry import Polygon
 from support import (
     CERT_RTOL,
-    INVARIANCE_RTOL,
     VALUE_RTOL,
     assert_regions_force_closure,
+    far_rtol,
+    largest_coordinate,
     reference_value,
     snap_to_grid,
 )
@@ -87,9 +88,10 @@ def end_pairs_force_closure(res: icropt.ICR) -> np.ndarray:
 def test_far_translations_found_wrong(geometry, offset, kwargs, want):
     g = snap_to_grid(geometry, QUANTUM)
     here = icropt.optimal_icr(g, **kwargs)
-    moved = icropt.optimal_icr(affinity.translate(g, *offset), **kwargs)
+    moved_geometry = affinity.translate(g, *offset)
+    moved = icropt.optimal_icr(moved_geometry, **kwargs)
     assert moved.found and here.found
-    assert _rel(moved.value, here.value) <= INVARIANCE_RTOL
+    assert _rel(moved.value, here.value) <= far_rtol(here, largest_coordinate(moved_geometry))
     assert moved.kind == here.kind
     if kwargs.get("mode") == "squeeze":
         assert moved.kind == "squeeze"
@@ -117,7 +119,7 @@ def test_exact_translations_up_to_1e9(seed, n, kx, ky, deg, criterion, mode):
     b = icropt.optimal_icr(moved, deg, criterion=criterion, mode=mode, certify=False)
     assert a.found == b.found
     if a.found:
-        assert _rel(b.value, a.value) <= INVARIANCE_RTOL, (a.value, b.value)
+        assert _rel(b.value, a.value) <= far_rtol(a, largest_coordinate(moved)), (a.value, b.value)
         assert a.kind == b.kind
 
 
@@ -128,7 +130,7 @@ def test_rounded_translation_by_1e9(seed):
     moved = affinity.translate(g, 1e9, -1e9)
     a = icropt.optimal_icr(g, 20.0, certify=False)
     b = icropt.optimal_icr(moved, 20.0)
-    assert _rel(b.value, a.value) <= ROUNDED_1E9_RTOL
+    assert _rel(b.value, a.value) <= far_rtol(a, largest_coordinate(moved), ROUNDED_1E9_RTOL)
     assert b.certificate.max_gap <= CERT_RTOL
     assert_regions_force_closure(b, 20)
 
@@ -208,8 +210,22 @@ def test_tiny_edges_exact_and_certified(g, deg, criterion):
         shapes.star(62, seed=1),
         shapes.ellipse(300, 1.3, 1.0),
         affinity.translate(shapes.star(40, seed=3), 1e6, 1e6),
+        # the rounding of far coordinates used to undo the inset
+        affinity.translate(shapes.rectangle(), -1.74e8, 2.68e8),
+        affinity.translate(shapes.rectangle(), 3e6, 2.1e6),
+        affinity.translate(shapes.two_parts(), 1e8, 7e7),
     ],
-    ids=["rectangle", "letter-a", "two-parts", "star62", "ellipse300", "star40-at-1e6"],
+    ids=[
+        "rectangle",
+        "letter-a",
+        "two-parts",
+        "star62",
+        "ellipse300",
+        "star40-at-1e6",
+        "rectangle-at-3e8",
+        "rectangle-at-3e6",
+        "two-parts-at-1e8",
+    ],  # fmt: skip
 )
 @pytest.mark.parametrize("criterion", ["area", "square"])
 def test_strictly_force_closure(geometry, criterion):
