@@ -1,9 +1,10 @@
 """mkdocs hook: the site's version and repository link, read from the installed package.
 
-``pyproject.toml`` is the one place that holds the version and the repository URL
-(``[project] version`` and ``[project.urls] Repository``); the installed
-distribution's metadata carries both, and this hook copies them into the site's
-configuration, so that ``mkdocs.yml`` repeats neither. It runs on every
+``icropt/_version.py`` is the one place that holds the version (``pyproject.toml``
+reads it, ``[tool.setuptools.dynamic]``) and ``pyproject.toml`` the repository URL
+(``[project.urls] Repository``); the installed distribution's metadata carries
+both, and this hook copies them into the site's configuration, so that
+``mkdocs.yml`` repeats neither. It runs on every
 ``mkdocs build`` (see ``hooks:`` in ``mkdocs.yml``).
 """
 

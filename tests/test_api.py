@@ -123,6 +123,8 @@ BAD_PARAMETERS = [
     ({"half_angle_deg": float("nan")}, "half_angle_deg"),
     ({"half_angle_deg": float("inf")}, "half_angle_deg"),
     ({"half_angle_deg": "20"}, "half_angle_deg"),
+    ({"half_angle_deg": 10**400}, "half_angle_deg"),  # too large for a float
+    ({"mu": 10**400}, "mu"),
     ({"half_angle_deg": True}, "half_angle_deg"),
     ({"mu": -0.1}, "mu"),
     ({"mu": float("nan")}, "mu"),

@@ -653,6 +653,27 @@ def test_solver_error_is_reported(capsys, monkeypatch):
     assert err.splitlines() == ["icropt: solver error: Clarabel failed on the LP; try --no-certify"]
 
 
+@pytest.mark.parametrize("error", ["SolverError", "CertificateError"])
+def test_library_solver_messages_name_the_cli_option(capsys, monkeypatch, error):
+    """The certificate's own messages say ``certify=False``; the CLI says ``--no-certify``."""
+    from icropt import certificates, errors
+
+    def fail(*args, **kwargs):
+        raise getattr(errors, error)(
+            "CLARABEL returned status 'numerical_error' on the lp certificate of cell range "
+            "(0, 0, 2, 2); retry with certify=False (the exact optimum does not need it) "
+            "and report the input"
+        )
+
+    monkeypatch.setattr(certificates, "certify", fail)
+    code, out, err = run(capsys, "solve", RECT)
+    assert code == cli.EXIT_SOLVER, (code, err)
+    assert out == "" and err.count("\n") == 1
+    assert "--no-certify" in err and "certify=False" not in err
+    # without the certificate the same solve succeeds
+    assert run(capsys, "solve", RECT, "--no-certify")[0] == 0
+
+
 def test_internal_error(capsys, monkeypatch):
     from icropt import api
 

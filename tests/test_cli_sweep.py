@@ -162,13 +162,22 @@ def test_ctrl_c_skips_the_plot(capsys, monkeypatch, tmp_path):
 # ---------------------------------------------------------------- fixed bugs
 
 
-def test_dollar_signs_in_the_file_name_are_not_math_text(capsys, tmp_path):
-    name = tmp_path / "part $x^2$ \\alpha $.wkt"
+@pytest.mark.parametrize("stem", ["part $x^2$ \\alpha $", "x$\\foo{$y"])
+def test_dollar_signs_in_the_file_name_are_not_math_text(capsys, tmp_path, stem):
+    # the second name is what math text cannot parse (an unknown command in $..$)
+    name = tmp_path / f"{stem}.wkt"
     shutil.copy(RECT, name)
     pic = tmp_path / "s.png"
     code, out, err = run(capsys, "sweep", name, "--half-angle", "10:20:10", "--plot", pic)
     assert code == 0, err
     assert pic.read_bytes().startswith(PNG_MAGIC)
+
+
+def test_sweep_plot_as_pdf(capsys, tmp_path):
+    pic = tmp_path / "s.pdf"
+    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "10:20:10", "--plot", pic)
+    assert code == 0, err
+    assert pic.read_bytes().startswith(b"%PDF")
 
 
 @pytest.mark.parametrize(

@@ -1,0 +1,97 @@
+"""Tests of icropt.pipeline: the size guards, ring-pair pruning and the result stage."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from shapely.geometry import Polygon, box
+from support import VALUE_RTOL
+
+import icropt
+from icropt import pipeline, shapes
+from icropt.errors import SolverError, TooLargeError
+
+#: Seconds a refused object may take before its error (the guards stop the work early).
+GUARD_SECONDS = 5.0
+
+
+def plate(k: int) -> Polygon:
+    """A square plate with k x k small square holes."""
+    holes = [
+        box(1 + 2 * i, 1 + 2 * j, 1.6 + 2 * i, 1.6 + 2 * j).exterior.coords[::-1]
+        for i in range(k)
+        for j in range(k)
+    ]
+    return Polygon(box(0, 0, 2 * k + 1, 2 * k + 1).exterior.coords, holes)
+
+
+def test_explicit_pieces_guard_stops_while_the_pieces_are_made(monkeypatch):
+    star = shapes.star(600, seed=0)
+    full = icropt.optimal_icr(star, 30.0, certify=False)
+    assert full.stats["n_explicit_pieces"] > 20_000
+    monkeypatch.setattr(pipeline, "MAX_EXPLICIT_PIECES", 5_000)
+    t0 = time.perf_counter()
+    with pytest.raises(TooLargeError, match=r"more than 5,000 partial pieces.*--simplify"):
+        icropt.optimal_icr(star, 30.0, certify=False)
+    assert time.perf_counter() - t0 < GUARD_SECONDS
+
+
+def test_candidate_pairs_guard_counts_the_pairs_searched(monkeypatch):
+    star = shapes.star(400, seed=1)
+    monkeypatch.setattr(pipeline, "MAX_CANDIDATE_PAIRS", 1_000)
+    with pytest.raises(TooLargeError, match=r"more than 1,000 candidate edge pairs"):
+        icropt.optimal_icr(star, 20.0, certify=False)
+
+
+def test_many_holes_cost_little_more_than_the_outline():
+    """Ring pairs are pruned by bounds: of 401 x 401 pairs only a few are searched."""
+    g = plate(20)
+    res = icropt.optimal_icr(g, 20.0, certify=False)
+    assert res.stats["n_ring_pairs"] > 80_000
+    assert res.stats["n_ring_pairs_searched"] <= 4
+    # the outline alone holds the optimum: the same value
+    outline = icropt.optimal_icr(g, 20.0, rings=(0, 0), certify=False)
+    assert res.value == pytest.approx(outline.value, rel=VALUE_RTOL)
+
+
+def test_claimed_stretches_hold_the_regions():
+    g = shapes.letter_a()
+    options = pipeline.check_options(20.0, None, certify=False)
+    prep = pipeline.prepare(g, options)
+    found = pipeline.search(prep, options)
+    res = pipeline.build_result(prep, options, found, time.perf_counter())
+    claims = pipeline.claimed(prep, found)
+    assert len(claims) == 2
+    for claim, reg in zip(sorted(claims, key=lambda c: c.start), res.regions, strict=True):
+        assert claim.ring == reg.ring
+        assert claim.start <= reg.start
+        assert reg.start + reg.length <= claim.start + claim.length
+        assert claim.length - reg.length < 1e-8 * claim.length
+
+
+def _regions_at(e):
+    """Two regions whose widest pair is hypot(0.1 (1 - e), 1): shrinking by e helps."""
+    region = icropt.ContactRegion(
+        ring=0, start=0.0, length=1.0, points=np.array([[0.0, 0.0], [0.1 * (1 - e), 0.0]]),
+        edges=(0,), normals=np.array([[0.0, 1.0], [0.0, 1.0]]),
+    )  # fmt: skip
+    other = icropt.ContactRegion(
+        ring=0, start=2.0, length=1.0, points=np.array([[0.0, 1.0], [0.0, 1.0]]),
+        edges=(2,), normals=np.array([[0.0, -1.0], [0.0, -1.0]]),
+    )  # fmt: skip
+    return region, other
+
+
+def test_width_shrink_is_the_least_that_fits():
+    """Regions beyond the limit shrink by the least fraction (bisection), not more."""
+    width = float(np.hypot(0.1 * 0.9, 1.0))  # fits from e = 0.1 on
+    reg, other = pipeline._within_width(width, _regions_at)
+    assert pipeline._widest(reg, other) <= width
+    assert reg.points[1, 0] == pytest.approx(0.09, abs=1e-12)
+
+
+def test_width_shrink_refuses_rather_than_return_regions_beyond_the_limit():
+    with pytest.raises(SolverError, match="max_width"):
+        pipeline._within_width(0.999, _regions_at)
