@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 from shapely.geometry import mapping
+from support_schema import assert_valid
 
 import icropt
 from icropt import shapes
@@ -71,6 +72,7 @@ def write_feature_collection(path: Path, objects: dict, extra: list | None = Non
 
 def check_row(row: dict) -> None:
     """Assert that one JSON line of icropt batch has every field, of the right kind."""
+    assert_valid(row, "batch-line")
     # the gripper's options follow certify when given
     gripper = tuple(k for k in GRIPPER_FIELDS if k in row)
     at = ROW_FIELDS.index("certify") + 1

@@ -16,9 +16,12 @@ matplotlib.use("Agg")
 
 import pytest
 from support_cli import run_in_terminal
+from support_schema import assert_valid
 
+import icropt
 from icropt import api
 from icropt.cli import main
+from icropt.results import SCHEMA_VERSION
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -69,8 +72,18 @@ def test_sweep_json_certified(capsys):
         capsys, "sweep", RECT, "--half-angle", "20:20:1", "--format", "json", "--certify"
     )
     assert code == 0, err
-    (row,) = json.loads(out)
-    assert set(row) == {"half_angle_deg", "mu", "area", "square"}
+    doc = json.loads(out)
+    assert_valid(doc, "sweep")
+    (row,) = doc
+    assert set(row) == {
+        "schema_version",
+        "icropt_version",
+        "half_angle_deg",
+        "mu",
+        "area",
+        "square",
+    }
+    assert row["schema_version"] == SCHEMA_VERSION and row["icropt_version"] == icropt.__version__
     assert row["half_angle_deg"] == 20.0
     assert row["area"] == pytest.approx(AREA_20, abs=VALUE_ATOL)
 
@@ -226,6 +239,12 @@ def test_gripper_options_reach_every_row(capsys):
     assert code == 0, err
     rows = list(csv.DictReader(io.StringIO(out)))
     assert [float(r["max_width"]) for r in rows] == [1.5, 1.5]
+    code, out, err = run(
+        capsys, "sweep", RECT, "--half-angle", "10:20:10", "--max-width", "1.5",
+        "--finger-radius", "0.1", "--format", "jsonl",
+    )  # fmt: skip
+    for line in out.splitlines():
+        assert_valid(json.loads(line), "sweep-row")
     for r in rows:
         geom = Path(RECT).read_text(encoding="utf-8")
         want = api.optimal_icr(geom, float(r["half_angle_deg"]), max_width=1.5, certify=False)

@@ -69,7 +69,12 @@ def add_parser(sub) -> None:
 
 
 def _row(a: float, values: dict, gripper: dict) -> dict:
+    from .._version import __version__
+    from ..results import SCHEMA_VERSION
+
     row = {
+        "schema_version": SCHEMA_VERSION,
+        "icropt_version": __version__,
         "half_angle_deg": float(a),
         "mu": float(np.tan(np.deg2rad(a))),
         "area": float(values["area"]),
