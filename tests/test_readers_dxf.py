@@ -113,3 +113,24 @@ def test_missing_extra(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "ezdxf", None)
     with pytest.raises(ParseError, match=r"reading DXF needs the optional extra"):
         read_geometry_file(path)
+
+
+@pytest.mark.parametrize("kind", ["polyline2d", "polyline3d"])
+def test_old_style_polylines(tmp_path, kind):
+    """POLYLINE entities (2-D, and 3-D at z = 0) read like LWPOLYLINE."""
+    doc = ezdxf.new()
+    msp = doc.modelspace()
+    square = [(0, 0), (2, 0), (2, 1), (0, 1)]
+    if kind == "polyline2d":
+        msp.add_polyline2d(square, close=True)
+    else:
+        msp.add_polyline3d([(x, y, 0.0) for x, y in square], close=True)
+    path = tmp_path / f"{kind}.dxf"
+    doc.saveas(path)
+    out = read_outline(path)
+    assert "POLYLINE" in out.note
+    assert out.geometry.equals_exact(shapes.rectangle(), 1e-12) or shapely.equals(
+        out.geometry, shapes.rectangle()
+    )
+    res = icropt.optimal_icr(out.geometry, 20, certify=False)
+    assert res.value == pytest.approx(4 * np.tan(np.deg2rad(20)) ** 2, rel=VALUE_RTOL)
