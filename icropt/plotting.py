@@ -460,16 +460,9 @@ def plot_icr(
     if getattr(result, "geometry", None) is None:
         raise ParameterError("plot_icr needs a result with its geometry (from optimal_icr)")
     colours = _check_colours(colors)
-    object_style = _style(
-        {"facecolor": OBJECT_FACE, "edgecolor": OBJECT_EDGE, "linewidth": 1.2, "zorder": 1},
-        object_kw,
-        "object_kw",
+    object_style, region_style, cone_style, unreachable_style = _outline_styles(
+        object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha=0.35
     )
-    region_style = _style(
-        {"linewidth": 5, "solid_capstyle": "round", "zorder": 4}, region_kw, "region_kw"
-    )
-    cone_style = _style({"alpha": 0.35, "linewidth": 1.0, "zorder": 3}, cone_kw, "cone_kw")
-    unreachable_style = _unreachable_style(unreachable_kw)
     from .geometry import grasp_object
 
     ax = _new_axes(ax)
@@ -521,6 +514,21 @@ def plot_icr(
         legend=leg,
         unreachable=grey,
     )
+
+
+def _outline_styles(object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha: float):
+    """The object's, regions', cones' and unreachable boundary's styles, defaults
+    updated by the user's keywords (each checked, :func:`_style`)."""
+    object_style = _style(
+        {"facecolor": OBJECT_FACE, "edgecolor": OBJECT_EDGE, "linewidth": 1.2, "zorder": 1},
+        object_kw,
+        "object_kw",
+    )
+    region_style = _style(
+        {"linewidth": 5, "solid_capstyle": "round", "zorder": 4}, region_kw, "region_kw"
+    )
+    cone_style = _style({"alpha": cone_alpha, "linewidth": 1.0, "zorder": 3}, cone_kw, "cone_kw")
+    return object_style, region_style, cone_style, _unreachable_style(unreachable_kw)
 
 
 def _legend_below(ax: Axes, handles, **kw):
@@ -661,16 +669,9 @@ def plot_alternatives(
     """
     results = _check_results(results, "results")
     pairs = _check_colour_pairs(colors)
-    object_style = _style(
-        {"facecolor": OBJECT_FACE, "edgecolor": OBJECT_EDGE, "linewidth": 1.2, "zorder": 1},
-        object_kw,
-        "object_kw",
+    object_style, region_style, cone_style, unreachable_style = _outline_styles(
+        object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha=0.3
     )
-    region_style = _style(
-        {"linewidth": 5, "solid_capstyle": "round", "zorder": 4}, region_kw, "region_kw"
-    )
-    cone_style = _style({"alpha": 0.3, "linewidth": 1.0, "zorder": 3}, cone_kw, "cone_kw")
-    unreachable_style = _unreachable_style(unreachable_kw)
     label_style = _style(
         {"fontsize": "small", "ha": "center", "va": "center", "zorder": 6}, label_kw, "label_kw"
     )
@@ -708,15 +709,12 @@ def plot_alternatives(
     if legend:
         entries = [h for h, _ in handles] + list(grey[:1])
         names = [t for _, t in handles] + [g.get_label() for g in grey[:1]]
-        leg = ax.legend(
+        leg = _legend_below(
+            ax,
             entries,
-            names,
+            labels=names,
             handler_map={tuple: HandlerTuple(ndivide=None)},
-            loc="upper center",
-            bbox_to_anchor=(0.5, 0.0),
-            borderaxespad=3.6,
             ncol=min(3, len(entries)),
-            fontsize="small",
         )
     # the labels sit outside the outline: keep them inside the view
     ax.update_datalim([t.get_position() for pair in labels for t in pair])
