@@ -500,7 +500,14 @@ def test_n_vertices_counts_distinct_vertices():
 
 
 def test_solving_far_from_the_origin():
+    from support import far_rtol, largest_coordinate
+
     import icropt
 
+    here = icropt.optimal_icr(shapely.box(0, 0, 2, 1), 20, certify=False)
     moved = shapely.affinity.translate(shapely.box(0, 0, 2, 1), 1e9, 1e9)
-    assert icropt.optimal_icr(moved, 20, certify=False).value == pytest.approx(0.5298973255)
+    # the regions keep off G's boundary by a few ulps of 1e9 (docs/certificates.md)
+    rtol = far_rtol(here, largest_coordinate(moved))
+    assert icropt.optimal_icr(moved, 20, certify=False).value == pytest.approx(
+        0.5298973255, rel=rtol
+    )
