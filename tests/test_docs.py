@@ -303,3 +303,31 @@ def test_mkdocs_build_strict(tmp_path):
         assert anchor in api, anchor
     # reST roles and citations were turned into Markdown (docs/griffe_rst.py)
     assert ":func:" not in api and ".. [1]" not in api
+
+
+#: What citing the planning files outside the repository looks like.
+OUTSIDE_CITATION = re.compile(r"\.\./shared|DESIGN\.md|perf-study")
+
+
+def test_the_repository_stands_alone():
+    """No tracked file cites planning files outside the repository."""
+    if not (ROOT / ".git").exists():
+        pytest.skip("not a git checkout")
+    listed = (
+        subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True)
+        .stdout.decode()
+        .split("\0")
+    )
+    suffixes = {".py", ".md", ".toml", ".yml", ".yaml", ".cfg", ".txt", ".json", ""}
+    citing = []
+    for name in filter(None, listed):
+        path = ROOT / name
+        if path.suffix not in suffixes or not path.is_file():
+            continue
+        text = path.read_text(encoding="utf-8", errors="replace")
+        citing += [
+            f"{name}:{i}"
+            for i, line in enumerate(text.splitlines(), 1)
+            if OUTSIDE_CITATION.search(line) and "OUTSIDE_CITATION" not in line
+        ]
+    assert citing == []
