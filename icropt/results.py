@@ -51,6 +51,37 @@ def _frozen_array(a, shape_: tuple[int, ...] | None = None) -> np.ndarray:
     return out
 
 
+class FrozenDict(dict):
+    """A ``dict`` that cannot change after it is made.
+
+    The mappings of a result (``ICR.stats``, ``ICR.timings``, each of
+    ``ICR.rings``, ``Certificate.values``, ``gaps`` and ``status``) are part
+    of its value, its equality and its hash, so they are read-only like its
+    arrays. It is a ``dict`` subclass, so ``json.dumps`` and code that reads
+    dicts take it as it is; ``dict(m)`` gives a mutable copy.
+    """
+
+    __slots__ = ()
+
+    def _read_only(self, *args, **kwargs):
+        raise TypeError("result mappings are read-only; copy them with dict(...) to change them")
+
+    __setitem__ = __delitem__ = __ior__ = _read_only
+    clear = pop = popitem = setdefault = update = _read_only
+
+    def __reduce__(self):
+        return (type(self), (dict(self),))
+
+    def __copy__(self):
+        return self
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __repr__(self) -> str:
+        return dict.__repr__(self)
+
+
 def _array_key(a: np.ndarray | None):
     if a is None:
         return None
@@ -252,9 +283,12 @@ class Certificate(_Value):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "cell_range", tuple(int(x) for x in self.cell_range))
-        object.__setattr__(self, "values", {str(k): float(v) for k, v in self.values.items()})
-        object.__setattr__(self, "gaps", {str(k): float(v) for k, v in self.gaps.items()})
-        object.__setattr__(self, "status", {str(k): str(v) for k, v in self.status.items()})
+        values = FrozenDict((str(k), float(v)) for k, v in self.values.items())
+        gaps = FrozenDict((str(k), float(v)) for k, v in self.gaps.items())
+        status = FrozenDict((str(k), str(v)) for k, v in self.status.items())
+        object.__setattr__(self, "values", values)
+        object.__setattr__(self, "gaps", gaps)
+        object.__setattr__(self, "status", status)
 
     def _key(self) -> tuple:
         return (
@@ -389,7 +423,9 @@ class ICR(_Value):
             object.__setattr__(self, "rectangle", _frozen_array(self.rectangle, (4,)))
         if self.regions is not None:
             object.__setattr__(self, "regions", tuple(self.regions))
-        object.__setattr__(self, "rings", tuple(dict(r) for r in self.rings))
+        object.__setattr__(self, "rings", tuple(FrozenDict(r) for r in self.rings))
+        object.__setattr__(self, "timings", FrozenDict(self.timings))
+        object.__setattr__(self, "stats", FrozenDict(self.stats))
         object.__setattr__(self, "unreachable", tuple(self.unreachable))
         object.__setattr__(self, "excluded", tuple(self.excluded))
 

@@ -667,7 +667,11 @@ def test_library_solver_messages_name_the_cli_option(capsys, monkeypatch, error)
 
     monkeypatch.setattr(certificates, "certify", fail)
     code, out, err = run(capsys, "solve", RECT)
-    assert code == cli.EXIT_SOLVER, (code, err)
+    # a disagreeing certificate (a bug) and a failed solver are told apart
+    expected = cli.EXIT_CERTIFICATE if error == "CertificateError" else cli.EXIT_SOLVER
+    assert code == expected and cli.EXIT_CERTIFICATE != cli.EXIT_SOLVER, (code, err)
+    kind = "certificate error" if error == "CertificateError" else "solver error"
+    assert err.startswith(f"icropt: {kind}: "), err
     assert out == "" and err.count("\n") == 1
     assert "--no-certify" in err and "certify=False" not in err
     # without the certificate the same solve succeeds

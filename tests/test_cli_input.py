@@ -216,3 +216,33 @@ def test_binary_stdin_is_refused(capsys, monkeypatch):
     monkeypatch.setattr(sys, "stdin", Stdin())
     line = one_error(*run(capsys, "solve", "-"))
     assert "cannot read standard input: not a text file (NUL byte at offset 0)" in line
+
+
+# ---------------------------------------------------------------- hostile text files
+
+POLY = "POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))"
+GEOJSON = '{"type": "Polygon", "coordinates": [[[0, 0], [2, 0], [2, 1], [0, 1], [0, 0]]]}'
+
+
+@pytest.mark.parametrize(
+    "name, content, words",
+    [
+        ("nested.wkt", "GEOMETRYCOLLECTION (" * 30_000 + POLY + ")" * 30_000, ["nest"]),
+        ("nested.json", "[" * 30_000 + "]" * 30_000, ["nest"]),
+        ("nul.wkt", POLY + "\0junk", ["NUL"]),
+        ("dup.json", GEOJSON[:-1] + ', "type": "Point"}', ["duplicate", "type"]),
+        ("typelist.json", GEOJSON.replace('"Polygon"', '["Polygon"]'), ["type"]),
+        ("digits.wkt", POLY.replace("2 0", "2" + "0" * 5000 + " 0"), ["digits"]),
+    ],
+)
+def test_hostile_files_give_one_line_in_every_command(capsys, tmp_path, name, content, words):
+    """Each file once crashed, or was half read; the CLI now refuses it with exit status 2."""
+    path = tmp_path / name
+    path.write_text(content, encoding="utf-8")
+    for argv in (
+        ("solve", str(path), "--no-certify"),
+        ("gspace", str(path), "--rings", "0", "0"),
+        ("sweep", str(path), "--half-angle", "10:20:10", "--no-certify"),
+    ):
+        line = one_error(*run(capsys, *argv))
+        assert all(w.lower() in line.lower() for w in words), (argv, line)

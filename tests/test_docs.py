@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import doctest
 import importlib
+import importlib.metadata
 import importlib.util
 import inspect
 import io
@@ -224,8 +225,10 @@ def test_cli_reference_documents_every_subcommand_and_option():
 
 def test_cli_reference_documents_exit_statuses():
     text = (DOCS / "cli.md").read_text(encoding="utf-8")
-    for status in ("| 0 |", "| 1 |", "| 2 |", "| 130 |"):
-        assert status in text
+    from icropt.cli import EXIT_STATUS
+
+    for status in EXIT_STATUS:
+        assert f"| {status} |" in text
     assert "icropt: error: " in text
 
 
@@ -303,6 +306,23 @@ def test_mkdocs_build_strict(tmp_path):
         assert anchor in api, anchor
     # reST roles and citations were turned into Markdown (docs/griffe_rst.py)
     assert ":func:" not in api and ".. [1]" not in api
+    # every page links to the repository and shows the version (docs/hooks.py)
+    tomllib = pytest.importorskip("tomllib")
+    index = (site / "index.html").read_text(encoding="utf-8")
+    url = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))["project"]["urls"]
+    assert f'href="{url["Repository"]}"' in index
+    assert f"icropt {icropt.__version__}" in index
+
+
+def test_one_source_for_the_version():
+    """``icropt/_version.py`` holds it; pyproject reads it; the install agrees."""
+    tomllib = pytest.importorskip("tomllib")
+    meta = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
+    assert "version" not in meta["project"] and meta["project"]["dynamic"] == ["version"]
+    attr = meta["tool"]["setuptools"]["dynamic"]["version"]["attr"]
+    assert attr == "icropt._version.__version__"
+    assert importlib.metadata.version("icropt") == icropt.__version__
+    assert re.fullmatch(r"\d+\.\d+\.\d+(\.dev\d+)?", icropt.__version__)
 
 
 #: What citing the planning files outside the repository looks like.

@@ -164,6 +164,56 @@ def test_arrays_are_read_only(results):
         r.value = 2.0  # type: ignore[misc]
 
 
+def _mappings(r):
+    """Every mapping a result holds, with a name for the failure message."""
+    out = {"stats": r.stats, "timings": r.timings}
+    out |= {f"rings[{i}]": m for i, m in enumerate(r.rings)}
+    if r.certificate is not None:
+        c = r.certificate
+        out |= {"certificate.values": c.values, "certificate.gaps": c.gaps}
+        out |= {"certificate.status": c.status}
+    return out
+
+
+def test_mappings_are_read_only_and_the_hash_cannot_change(results):
+    r = results["letter-a-hole"]
+    assert r.certificate is not None
+    before = hash(r)
+    copy = icropt.ICR.from_dict(r.to_dict())
+    for name, m in _mappings(r).items():
+        key = next(iter(m))
+        for method, args in (
+            ("__setitem__", (key, 0)),
+            ("__delitem__", (key,)),
+            ("update", ({key: 0},)),
+            ("pop", (key,)),
+            ("setdefault", ("new", 0)),
+            ("clear", ()),
+            ("popitem", ()),
+        ):
+            with pytest.raises(TypeError, match="read-only"):
+                getattr(m, method)(*args)
+        assert key in m, name
+    assert hash(r) == before
+    assert r == copy
+
+
+def test_frozen_results_pickle_copy_and_dump(results):
+    import copy
+    import pickle
+
+    r = results["letter-a-hole"]
+    back = pickle.loads(pickle.dumps(r))
+    assert back == r and hash(back) == hash(r)
+    assert all(type(m).__name__ == "FrozenDict" for m in _mappings(back).values())
+    assert copy.deepcopy(r) == r
+    json.dumps(r.to_dict())
+    json.dumps(dict(r.stats))
+    changed = dict(r.stats)
+    changed["n_vertices"] = -1
+    assert dataclasses.replace(r, stats=changed) != r
+
+
 # ---------------------------------------------------------------- GeoJSON
 
 

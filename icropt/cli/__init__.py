@@ -16,10 +16,12 @@ Exit status (also :data:`EXIT_STATUS`):
 * 0 -- success, including "no force-closure grasp exists";
 * 1 -- internal error (a bug), one line ``icropt: internal error: ...``;
 * 2 -- bad input or usage, one line ``icropt: error: <message>`` naming the problem;
-* 3 -- solver trouble: the certificate's convex solver failed or disagrees with
-  the exact optimum (not the input's fault; ``--no-certify`` skips the certificate);
+* 3 -- solver trouble: the certificate's convex solver failed (not the input's
+  fault; ``--no-certify`` skips the certificate);
 * 4 -- ``batch`` only: the output file is complete but some of its rows are
   errors (their ``error`` field says why);
+* 5 -- the certificate disagrees with the exact optimum (a bug; nothing is
+  printed as if certified);
 * 130 -- interrupted (Ctrl-C).
 """
 
@@ -33,21 +35,23 @@ from collections.abc import Sequence
 from typing import Any
 
 from .._version import __version__
-from ..errors import ICRError, SolverError
+from ..errors import CertificateError, ICRError, SolverError
 from . import batch, gspace, solve, sweep
 from ._common import PROG, Parser, UsageError, one_line
 
 __all__ = ["main", "build_parser", "UsageError", "EXIT_STATUS"]
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE, EXIT_SOLVER, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_CERTIFICATE = 5
 EXIT_ROW_ERRORS = batch.EXIT_ROW_ERRORS
 #: Exit statuses of :func:`main` and what they mean.
 EXIT_STATUS = {
     EXIT_OK: "success (including: no force-closure grasp exists)",
     EXIT_INTERNAL: "internal error (a bug; please report it)",
     EXIT_USAGE: "bad input or usage",
-    EXIT_SOLVER: "the certificate's solver failed or disagrees (rerun with --no-certify)",
+    EXIT_SOLVER: "the certificate's solver failed (rerun with --no-certify)",
     EXIT_ROW_ERRORS: "batch: the output is complete but some rows are errors",
+    EXIT_CERTIFICATE: "the certificate disagrees with the exact optimum (a bug; please report it)",
     EXIT_INTERRUPTED: "interrupted",
 }
 
@@ -98,8 +102,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     int
         Exit status, one of :data:`EXIT_STATUS`: 0 on success, 2 for bad input
         or usage (one line ``icropt: error: ...`` on standard error), 3 when the
-        certificate's solver fails or disagrees, 1 for an internal error, 130
-        when interrupted.
+        certificate's solver fails, 5 when the certificate disagrees with the
+        exact optimum, 1 for an internal error, 130 when interrupted.
     """
     try:
         with warnings.catch_warnings():
@@ -113,6 +117,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as e:
         _error(e)
         return EXIT_USAGE
+    except CertificateError as e:
+        _error(str(e).replace("certify=False", "--no-certify"), kind="certificate error")
+        return EXIT_CERTIFICATE
     except SolverError as e:
         # the library names its keyword; here the option is what a user can change
         _error(str(e).replace("certify=False", "--no-certify"), kind="solver error")

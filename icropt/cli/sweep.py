@@ -54,7 +54,7 @@ def add_parser(sub) -> None:
         "document at the end (default text)",
     )
     p.add_argument(
-        "--plot", metavar="FILE", default=None, help="draw value against angle (.png or .svg)"
+        "--plot", metavar="FILE", default=None, help="draw value against angle (.png, .svg or .pdf)"
     )
     p.add_argument(
         "--certify",
