@@ -1,14 +1,72 @@
-"""Shared helpers of the command-line tests: running icropt on a terminal."""
+"""Shared helpers of the command-line tests: running icropt, on a terminal too.
+
+:func:`run_cli` validates every JSON document a successful command prints
+against its published schema (``docs/schemas/``), so that each CLI test that
+asks for JSON also checks the schema.
+"""
 
 from __future__ import annotations
 
 import fcntl
+import json
 import os
 import pty
 import struct
 import subprocess
 import sys
 import termios
+
+from support_schema import assert_valid
+
+from icropt.cli import main
+
+
+def _option(argv: list[str], name: str) -> str | None:
+    for i, a in enumerate(argv):
+        if a == name and i + 1 < len(argv):
+            return argv[i + 1]
+        if a.startswith(name + "="):
+            return a.split("=", 1)[1]
+    return None
+
+
+def schema_of(argv: list[str]) -> str | None:
+    """The schema of what ``icropt ARGV`` prints on standard output, if JSON."""
+    if not argv or "--help" in argv or "--output" in argv:
+        return None
+    command, fmt = argv[0], _option(argv, "--format")
+    top = _option(argv, "--top") is not None
+    if command == "solve" and fmt in ("json", "geojson"):
+        base = "solve-top" if top else "solve"
+        return base if fmt == "json" else f"{base}-geojson"
+    if command == "gspace" and fmt == "json":
+        return "gspace"
+    if command == "sweep" and fmt in ("json", "jsonl"):
+        return "sweep" if fmt == "json" else "sweep-row"
+    return None
+
+
+def validate_output(argv: list[str], out: str) -> None:
+    """Check ``out`` against the schema of ``argv``'s format (nothing for text)."""
+    name = schema_of(argv)
+    if name is None or not out.strip():
+        return
+    if name == "sweep-row":
+        for line in out.splitlines():
+            if line.strip():
+                assert_valid(json.loads(line), name)
+    else:
+        assert_valid(json.loads(out), name)
+
+
+def run_cli(capsys, *argv):
+    """``main(argv)``: its exit status, stdout and stderr; JSON output validated."""
+    args = [str(a) for a in argv]
+    code = main(args)
+    out, err = capsys.readouterr()
+    if code == 0:
+        validate_output(args, out)
+    return code, out, err
 
 
 def run_in_terminal(argv):

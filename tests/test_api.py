@@ -15,6 +15,7 @@ from support import (
     assert_result_consistent,
     random_polygon_with_holes,
 )
+from support_schema import assert_valid
 
 import icropt
 from icropt import shapes
@@ -223,6 +224,7 @@ def test_results_are_frozen():
 def test_to_dict_is_json(criterion):
     res = icropt.optimal_icr(RECT_2x1, 20, criterion=criterion)
     d = json.loads(json.dumps(res.to_dict()))
+    assert_valid(d, "icr")
     assert d["criterion"] == criterion
     assert d["half_angle_deg"] == pytest.approx(20.0)
     assert d["mode"] == "both"
@@ -246,6 +248,7 @@ def test_to_dict_is_json(criterion):
 def test_to_dict_no_grasp_is_json():
     res = icropt.optimal_icr(shapes.triangle(), 20)
     d = json.loads(json.dumps(res.to_dict()))
+    assert_valid(d, "icr")
     assert d["value"] == 0.0 and d["regions"] is None and d["certificate"] is None
     assert d["rectangle"] is None
 
@@ -253,6 +256,7 @@ def test_to_dict_no_grasp_is_json():
 def test_to_dict_several_rings_is_json():
     res = icropt.optimal_icr(shapes.letter_o(16), 25, criterion="square")
     d = json.loads(json.dumps(res.to_dict()))
+    assert_valid(d, "icr")
     assert [r["kind"] for r in d["rings"]] == ["exterior", "hole"]
     assert {r["ring"] for r in d["regions"]} <= {0, 1}
 

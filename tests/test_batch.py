@@ -23,6 +23,7 @@ from support_batch import (
     small_set,
     write_feature_collection,
 )
+from support_schema import assert_valid
 
 import icropt
 from icropt.batch import (
@@ -103,6 +104,7 @@ def test_record_to_dict_is_the_json_line(client):
     (row,) = solve_many({"r": icropt.shapes.rectangle()}, 20, certify=False, client=client)
     d = row.to_dict()
     assert json.loads(json.dumps(d, allow_nan=False)) == d
+    assert_valid(d, "batch-line")
     assert d["value"] == row.value and d["kind"] == "squeeze"
     assert d["regions"] == [reg.to_dict() for reg in row.result.regions]
     assert record_key(d) == row.key == (None, 0, "area", 20.0, d["mu"], "both", False, None, None)

@@ -19,6 +19,7 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 from support import CERT_RTOL, RECT_2x1
+from support_cli import run_cli
 from support_schema import assert_valid
 
 import icropt
@@ -42,11 +43,7 @@ MAGIC = {".png": PNG_MAGIC, ".pdf": b"%PDF-"}
 RECT_WRAPPED = "POLYGON ((0 0.5, 0 0, 2 0, 2 1, 0 1, 0 0.5))"
 
 
-def run(capsys, *argv):
-    """``main(argv)`` with its exit status, stdout and stderr."""
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
+run = run_cli
 
 
 def assert_usage_error(code: int, out: str, err: str, *words: str) -> str:

@@ -12,11 +12,11 @@ matplotlib.use("Agg")
 
 import pytest
 import shapely
+from support_cli import run_cli
 from support_gripper import assert_gripper_sound
 from support_schema import assert_valid
 
 import icropt
-from icropt.cli import main
 from icropt.cli._gripper import MAX_TOP
 
 #: The comb of tests/test_gripper.py: slots 1 wide, 2 deep, 10 of its 24 length units.
@@ -40,10 +40,7 @@ def rect(tmp_path):
     return str(path)
 
 
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
+run = run_cli
 
 
 def values(out: str) -> list[float]:

@@ -9,10 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support_cli import run_cli
 from support_readers import RECT_VALUE_20, svg_path_data, write_png, write_svg
 
 import icropt
-from icropt.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 RECT = str(ROOT / "examples" / "rectangle.wkt")
@@ -20,10 +20,7 @@ RECT = str(ROOT / "examples" / "rectangle.wkt")
 MAX_LINE = 500
 
 
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
+run = run_cli
 
 
 def one_error(code, out, err) -> str:

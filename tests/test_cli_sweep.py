@@ -15,7 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 import pytest
-from support_cli import run_in_terminal
+from support_cli import run_cli, run_in_terminal
 from support_schema import assert_valid
 
 import icropt
@@ -34,11 +34,7 @@ VALUE_ATOL = 1e-6
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
-def run(capsys, *argv):
-    """``main(argv)`` with its exit status, stdout and stderr."""
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
+run = run_cli
 
 
 def test_sweep_text(capsys):
