@@ -22,6 +22,7 @@ from support import (
     assert_regions_force_closure,
     far_rtol,
     largest_coordinate,
+    random_polygon_with_holes,
     reference_value,
     snap_to_grid,
 )
@@ -30,7 +31,7 @@ import icropt
 from icropt import shapes
 from icropt.force_closure import NONE, geometric_force_closure
 
-SETTINGS = settings(max_examples=25, deadline=None, derandomize=True, database=None)
+SETTINGS = settings(max_examples=40, deadline=None, derandomize=True, database=None)
 
 #: Grid of the snapped objects translated by integers up to 1e9: 1e9 < 2**30,
 #: so 2**30 + k 2**-21 needs 51 bits and every translation is exact.
@@ -111,9 +112,18 @@ def test_far_translations_found_wrong(geometry, offset, kwargs, want):
     deg=st.sampled_from([10.0, 20.0, 35.0]),
     criterion=st.sampled_from(["area", "square"]),
     mode=st.sampled_from(["both", "squeeze"]),
+    family=st.sampled_from(["star", "holes", "parts"]),
 )
-def test_exact_translations_up_to_1e9(seed, n, kx, ky, deg, criterion, mode):
-    g = snap_to_grid(shapes.star(n, seed=seed, r_min=0.3), QUANTUM)
+def test_exact_translations_up_to_1e9(seed, n, kx, ky, deg, criterion, mode, family):
+    """Stars, polygons with holes and two-part objects, moved by up to 1e9 exactly."""
+    if family == "star":
+        g = shapes.star(n, seed=seed, r_min=0.3)
+    elif family == "holes":
+        g = random_polygon_with_holes(seed, n_outer=n + 6, n_holes=1 + seed % 3)
+    else:
+        g = shapes.two_parts()
+        g = affinity.rotate(g, seed % 360, origin=(0, 0))
+    g = snap_to_grid(g, QUANTUM)
     moved = affinity.translate(g, float(kx), float(ky))
     a = icropt.optimal_icr(g, deg, criterion=criterion, mode=mode, certify=False)
     b = icropt.optimal_icr(moved, deg, criterion=criterion, mode=mode, certify=False)
