@@ -263,6 +263,8 @@ def test_gripper_line_in_the_text_header(capsys):
         (["--max-width", "0"], ["--max-width", "> 0"]),
         (["--max-width", "nan"], ["--max-width"]),
         (["--finger-radius", "-1"], ["--finger-radius", ">= 0"]),
+        (["--top", "0"], ["--top", "1..100"]),
+        (["--top", "two"], ["--top", "whole number"]),
     ],
 )
 def test_bad_gripper_options_are_one_line_errors(capsys, argv, words):
@@ -271,3 +273,57 @@ def test_bad_gripper_options_are_one_line_errors(capsys, argv, words):
     assert err.count("\n") == 1 and err.startswith("icropt: error:")
     for w in words:
         assert w in err
+
+
+# ---------------------------------------------------------------- --top K
+
+LETTER_A = str(EXAMPLES / "letter-a.wkt")
+
+
+def test_top_sites_in_every_format_equal_top_icrs(capsys):
+    geom = Path(LETTER_A).read_text(encoding="utf-8")
+    code, out, err = run(capsys, "sweep", LETTER_A, "--half-angle", "10:30:10", "--top", "3",
+                         "--format", "jsonl")  # fmt: skip
+    assert code == 0, err
+    rows = [json.loads(line) for line in out.splitlines()]
+    assert [r["half_angle_deg"] for r in rows] == [10.0, 20.0, 30.0]
+    for r in rows:
+        assert r["top"] == 3
+        for c in ("area", "square"):
+            want = [x.value for x in icropt.top_icrs(geom, 3, r["half_angle_deg"], criterion=c,
+                                                      certify=False)]  # fmt: skip
+            assert r[f"{c}_sites"] == pytest.approx(want, rel=1e-12)
+            assert r[c] == r[f"{c}_sites"][0]
+            assert r[f"{c}_sites"] == sorted(r[f"{c}_sites"], reverse=True)
+    code, out, err = run(capsys, "sweep", LETTER_A, "--half-angle", "10:30:10", "--top", "3",
+                         "--format", "csv")  # fmt: skip
+    table = list(csv.DictReader(io.StringIO(out)))
+    assert list(table[0])[-4:] == ["area_2", "area_3", "square_2", "square_3"]
+    for t, r in zip(table, rows, strict=True):
+        for c in ("area", "square"):
+            for k in (2, 3):
+                got = t[f"{c}_{k}"]
+                want = r[f"{c}_sites"][k - 1] if k <= len(r[f"{c}_sites"]) else None
+                assert (got == "" and want is None) or float(got) == want
+    code, out, err = run(capsys, "sweep", LETTER_A, "--half-angle", "10:30:10", "--top", "3")
+    lines = out.splitlines()
+    assert "top 3 sites" in lines[1]
+    assert lines[2].split()[-8:] == ["area", "#2", "area", "#3", "square", "#2", "square", "#3"]
+    assert len(lines[-1].split()) == 4 + 4
+
+
+def test_top_one_is_the_plain_sweep(capsys):
+    plain = run(capsys, "sweep", RECT, "--half-angle", "10:30:10", "--format", "jsonl")[1]
+    top = run(capsys, "sweep", RECT, "--half-angle", "10:30:10", "--top", "1", "--format", "jsonl")
+    for a, b in zip(plain.splitlines(), top[1].splitlines(), strict=True):
+        a, b = json.loads(a), json.loads(b)
+        assert b["area"] == a["area"] and b["square"] == a["square"]
+        assert b["area_sites"] == [a["area"]] and b["square_sites"] == [a["square"]]
+
+
+def test_top_sites_are_plotted(capsys, tmp_path):
+    path = tmp_path / "sites.png"
+    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "10:30:10", "--top", "2",
+                         "--plot", path)  # fmt: skip
+    assert code == 0, err
+    assert path.read_bytes().startswith(PNG_MAGIC)

@@ -29,6 +29,9 @@ from ._common import (
 )
 from ._gripper import add_gripper, gripper_keywords, with_option_names
 
+#: Both criteria, in the order of the columns.
+CRITERIA = ("area", "square")
+
 
 def add_parser(sub) -> None:
     """Register ``sweep`` on the subparsers ``sub``."""
@@ -64,11 +67,11 @@ def add_parser(sub) -> None:
     )
     add_simplify(p)
     add_quiet(p)
-    add_gripper(p)
+    add_gripper(p, top=True)
     p.set_defaults(func=run)
 
 
-def _row(a: float, values: dict, gripper: dict) -> dict:
+def _row(a: float, values: dict, gripper: dict, sites: dict | None = None) -> dict:
     from .._version import __version__
     from ..results import SCHEMA_VERSION
 
@@ -82,6 +85,11 @@ def _row(a: float, values: dict, gripper: dict) -> dict:
     }
     # the gripper's options, when given, in every row (CSV and JSON say what was solved)
     row.update({k: float(v) for k, v in gripper.items() if v is not None})
+    if sites is not None:
+        # --top K: the values of the alternatives, best first (fewer when no more exist)
+        row["top"] = int(sites["k"])
+        row["area_sites"] = [float(v) for v in sites["area"]]
+        row["square_sites"] = [float(v) for v in sites["square"]]
     return row
 
 
@@ -90,16 +98,26 @@ class _Writer:
 
     FIELDS = ("half_angle_deg", "mu", "area", "square")
 
-    def __init__(self, fmt: str, header: list[str], extra: tuple[str, ...] = ()) -> None:
+    def __init__(
+        self, fmt: str, header: list[str], extra: tuple[str, ...] = (), top: int | None = None
+    ) -> None:
         self.fmt = fmt
         self.rows: list[dict] = []
         self.FIELDS = self.FIELDS + extra
+        # --top K: site k >= 2 of each criterion in its own column (CSV, text)
+        self.sites = [(c, k) for c in ("area", "square") for k in range(2, (top or 1) + 1)]
         if fmt == "csv":
-            self._csv(self.FIELDS)
+            self._csv(self.FIELDS + tuple(f"{c}_{k}" for c, k in self.sites))
         elif fmt == "text":
             for line in header:
                 print(line)
-            print(f"{'half-angle':>10}  {'mu':>10}  {'area':>14}  {'square':>14}", flush=True)
+            line = f"{'half-angle':>10}  {'mu':>10}  {'area':>14}  {'square':>14}"
+            line += "".join(f"  {f'{c} #{k}':>14}" for c, k in self.sites)
+            print(line, flush=True)
+
+    def _site(self, r: dict, c: str, k: int) -> float | None:
+        values = r[f"{c}_sites"]
+        return values[k - 1] if k <= len(values) else None
 
     def _csv(self, cells) -> None:
         buf = io.StringIO()
@@ -109,16 +127,20 @@ class _Writer:
 
     def add(self, r: dict) -> None:
         self.rows.append(r)
+        sites = [self._site(r, c, k) for c, k in self.sites]
         if self.fmt == "csv":
-            self._csv([repr(r[k]) for k in self.FIELDS])
+            self._csv(
+                [repr(r[k]) for k in self.FIELDS] + ["" if v is None else repr(v) for v in sites]
+            )
         elif self.fmt == "jsonl":
             print(json.dumps(jsonable(r), allow_nan=False), flush=True)
         elif self.fmt == "text":
-            print(
+            line = (
                 f"{r['half_angle_deg']:>10g}  {r['mu']:>10.6f}  "
-                f"{r['area']:>14.8g}  {r['square']:>14.8g}",
-                flush=True,
+                f"{r['area']:>14.8g}  {r['square']:>14.8g}"
             )
+            line += "".join(f"  {'-' if v is None else format(v, '.8g'):>14}" for v in sites)
+            print(line, flush=True)
 
     def close(self) -> None:
         if self.fmt == "json":
@@ -128,8 +150,21 @@ class _Writer:
 def _plot(args: argparse.Namespace, rows: list[dict], fmt: str) -> None:
     fig, (ax,) = new_figure((1.3,))
     x = [r["half_angle_deg"] for r in rows]
-    ax.plot(x, [r["area"] for r in rows], marker="o", label="area: a * b")
-    ax.plot(x, [r["square"] for r in rows], marker="s", label="square: min(a, b)")
+    for c, marker, label in (("area", "o", "area: a * b"), ("square", "s", "square: min(a, b)")):
+        (line,) = ax.plot(x, [r[c] for r in rows], marker=marker, label=label)
+        # --top K: site k drawn dashed in the criterion's colour (gaps where none exists)
+        for k in range(2, (args.top or 1) + 1):
+            y = [r[f"{c}_sites"][k - 1] if k <= len(r[f"{c}_sites"]) else np.nan for r in rows]
+            ax.plot(
+                x,
+                y,
+                ls=(0, (4, 1 + k)),
+                marker=marker,
+                ms=3,
+                color=line.get_color(),
+                alpha=max(0.35, 1 - 0.15 * k),
+                label=f"{c}, site {k}",
+            )
     ax.set_xlabel("friction half-angle (deg)")
     ax.set_ylabel("optimal value")
     extra = "" if args.mode == "both" else f", mode {args.mode}"
@@ -140,8 +175,21 @@ def _plot(args: argparse.Namespace, rows: list[dict], fmt: str) -> None:
     save_figure(fig, args.plot, fmt)
 
 
+def _values(obj, a: float, args: argparse.Namespace, gripper: dict) -> tuple[dict, dict | None]:
+    """Both criteria's optimal values at half-angle ``a`` (with ``--top``, every site's)."""
+    from ..api import optimal_icr, top_icrs
+
+    options = {"mode": args.mode, "certify": args.certify, **gripper}
+    if args.top is None:
+        values = {c: optimal_icr(obj, a, criterion=c, **options).value for c in CRITERIA}
+        return values, None
+    sites: dict = {"k": args.top}
+    for c in CRITERIA:
+        sites[c] = [r.value for r in top_icrs(obj, args.top, a, criterion=c, **options)]
+    return {c: (sites[c][0] if sites[c] else 0.0) for c in CRITERIA}, sites
+
+
 def run(args: argparse.Namespace) -> int:
-    from ..api import optimal_icr
     from ..geometry import grasp_object
 
     angles = args.half_angle
@@ -151,22 +199,19 @@ def run(args: argparse.Namespace) -> int:
     gripper = gripper_keywords(args)
     header = ([note] if note else []) + [f"input: {args.input}, mode {args.mode}"]
     shown = [f"{k.replace('_', ' ')} {fmt_g(v)}" for k, v in gripper.items() if v is not None]
+    if args.top is not None:
+        shown.append(f"top {args.top} sites")
     if shown:
         header.append("gripper: " + ", ".join(shown))
     extra = tuple(k for k, v in gripper.items() if v is not None)
-    out = _Writer(args.format, header, extra)
+    out = _Writer(args.format, header, extra, args.top)
     bar = progress_bar(len(angles), quiet=args.quiet, desc="sweep", unit="angle")
     interrupted = False
     try:
         for a in angles:
-            values = {
-                c: optimal_icr(
-                    obj, a, criterion=c, mode=args.mode, certify=args.certify, **gripper
-                ).value
-                for c in ("area", "square")
-            }
+            values, sites = _values(obj, a, args, gripper)
             bar.update(1)
-            out.add(_row(a, values, gripper))
+            out.add(_row(a, values, gripper, sites))
     except KeyboardInterrupt:
         interrupted = True
     except ParameterError as e:
