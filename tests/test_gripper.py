@@ -202,6 +202,42 @@ def test_width_limited_optimum_equals_the_exhaustive_convex_reference(name, widt
             assert_gripper_sound(res)
 
 
+#: Fingertip and opening on objects with several rings and parts: (object,
+#: radius and width as fractions of the object's size, criterion).
+COMBINED_REFERENCE_CASES = [
+    ("comb", 0.6 / 5.0, 0.9, "area"),
+    ("letter_a", 0.04, 0.5, "square"),
+    ("two_parts", 0.05, 0.6, "area"),
+]
+
+
+@pytest.mark.parametrize("name, radius, width, criterion", COMBINED_REFERENCE_CASES)
+def test_fingertip_and_opening_together_equal_the_exhaustive_convex_reference(
+    name, radius, width, criterion
+):
+    """Every ring pair of the restricted object (``reachable_intervals``) against
+    its own convex program on every cell range."""
+    from icropt.reach import reachable_intervals
+
+    geom = OBJECTS[name]
+    obj = icropt.grasp_object(geom)
+    R, W = radius * obj.scale, width * obj.scale
+    allowed = reachable_intervals(obj, R)
+    restricted = obj.restricted(allowed)
+    assert any(  # the fingertip does cut something here
+        sum(hi - lo for lo, hi in a) < ring.length * (1 - 1e-9)
+        for a, ring in zip(allowed, obj.rings, strict=True)
+    )
+    for pair in obj.ring_pairs():
+        ref = exhaustive_width_optimum(restricted, pair, ALPHA, criterion, W)
+        res = icropt.optimal_icr(
+            geom, HALF_ANGLE, criterion=criterion, max_width=W, finger_radius=R, rings=pair
+        )
+        assert res.value == pytest.approx(ref, rel=REFERENCE_RTOL, abs=ZERO_ATOL), pair
+        if res.found:
+            assert_gripper_sound(res)
+
+
 @pytest.mark.parametrize("name", ["rectangle", "letter_a", "two_parts", "star7", "holey"])
 @pytest.mark.parametrize("criterion", ["area", "square"])
 def test_no_limit_and_point_fingers_give_the_plain_answer(name, criterion):
