@@ -6,7 +6,8 @@ returns an :class:`ICR`; when no force-closure grasp exists its value is 0,
 
 The results are values: two results are equal when their contents are
 (arrays compared element by element, the object's geometry exactly), they are
-hashable, and their arrays are read-only. Wall-clock times (``ICR.timings``,
+hashable, and their arrays and mappings (:class:`FrozenDict`) are read-only,
+so a result used as a key or in a set cannot change. Wall-clock times (``ICR.timings``,
 ``Certificate.solve_seconds``) are measurements, not part of the value: they
 are kept, serialised and shown, but ignored by ``==`` and ``hash``.
 
