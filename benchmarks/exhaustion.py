@@ -78,7 +78,7 @@ def _limits(mem_gib: float):
     return apply
 
 
-def _run(argv, mem_gib: float, timeout: float, stdin=None) -> dict:
+def _run(argv, mem_gib: float, timeout: float, stdin=None, cwd=ROOT) -> dict:
     t = time.perf_counter()
     try:
         proc = subprocess.run(
@@ -88,7 +88,7 @@ def _run(argv, mem_gib: float, timeout: float, stdin=None) -> dict:
             text=True,
             timeout=timeout,
             preexec_fn=_limits(mem_gib),
-            cwd=ROOT,
+            cwd=cwd,
         )
     except subprocess.TimeoutExpired:
         return {"error": f"timeout after {timeout:g} s", "wall": time.perf_counter() - t}
@@ -107,7 +107,7 @@ def solve_case(family: str, n: int, angle: float, criterion: str, args) -> dict:
     return {**json.loads(proc.stdout.strip().splitlines()[-1]), "wall": res["wall"]}
 
 
-def cli_case(path: str, args) -> dict:
+def cli_case(path: str, args, cwd=ROOT) -> dict:
     """``icropt solve PATH --no-certify`` with its wall time, peak memory and stderr."""
     code = (
         "import sys, runpy\n"
@@ -119,7 +119,7 @@ def cli_case(path: str, args) -> dict:
         "        peak = next(int(l.split()[1]) for l in fh if l.startswith('VmHWM:'))\n"
         "    sys.stderr.write(f'\\nPEAK {peak}\\n')\n"
     )
-    res = _run([sys.executable, "-c", code, path], args.mem_gib, args.timeout)
+    res = _run([sys.executable, "-c", code, path], args.mem_gib, args.timeout, cwd=cwd)
     if "proc" not in res:
         return res
     proc = res["proc"]
@@ -165,11 +165,11 @@ def main(argv=None) -> int:
             fh.write("]]}")
         size = big.stat().st_size
         for label, path in (
-            (f"JSON of 10 million vertices ({size / 2**20:.0f} MiB)", str(big)),
+            (f"JSON of 10 million vertices ({size / 2**20:.0f} MiB)", big.name),
             ("/dev/zero", "/dev/zero"),
             ("/dev/urandom", "/dev/urandom"),
         ):
-            r = cli_case(path, args)
+            r = cli_case(path, args, cwd=tmp)
             outcome = r.get("message") or r.get("error", "")
             if "exit" in r:
                 outcome = f"exit {r['exit']}: `{outcome}`"
