@@ -169,10 +169,11 @@ def top_icrs(
     Returns
     -------
     tuple of ICR
-        In order; fewer than ``k`` when no further force-closure grasp exists
-        (never a result with value 0) or the next one's regions would be
-        shorter than :data:`~icropt.pipeline.MIN_SITE_RTOL` times the object's
-        size (slivers, not grasp sites). Each result's ``excluded`` holds the
+        In order; the first is :func:`optimal_icr`'s answer whenever it
+        finds a grasp; fewer than ``k`` when no further force-closure grasp
+        exists (never a result with value 0) or the next one's regions would
+        be shorter than :data:`~icropt.pipeline.MIN_SITE_RTOL` times the
+        object's size (slivers, not grasp sites). Each result's ``excluded`` holds the
         stretches it had to avoid: those of the earlier optimal rectangles,
         each holding an earlier region.
 
@@ -214,7 +215,9 @@ def top_icrs(
         prep = prepare(obj, options, excluded=taken)
         found = search(prep, options)
         claims = claimed(prep, found)
-        if not claims or min(c.length for c in claims) < MIN_SITE_RTOL * obj.scale:
+        # the first site is the optimum, however small (as optimal_icr); later
+        # ones stop at slivers
+        if not claims or (out and min(c.length for c in claims) < MIN_SITE_RTOL * obj.scale):
             break
         res = build_result(prep, options, found, t_start)
         if not res.found:

@@ -19,9 +19,11 @@ The hierarchy::
     └── SolverError (also a RuntimeError): a convex solver failed
         └── CertificateError: the certificate disagrees with the exact optimum
 
-The command line prints any of them as one line ``icropt: error: <message>``
-and exits with status 2; solver trouble (:class:`SolverError`, which is not
-the input's fault) exits with status 3 (see :mod:`icropt.cli`).
+The command line prints any of them as one line and exits with status 2
+(``icropt: error: <message>``), except solver trouble, which is not the
+input's fault: a :class:`SolverError` exits with status 3 (``icropt: solver
+error: ...``) and a :class:`CertificateError` with status 5 (``icropt:
+certificate error: ...``); see :mod:`icropt.cli`.
 
 Examples
 --------

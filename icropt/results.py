@@ -36,6 +36,7 @@ __all__ = [
     "ContactRegion",
     "Certificate",
     "ICR",
+    "FrozenDict",
 ]
 
 #: Version of the JSON documents icropt writes (``schema_version`` key); the
@@ -55,11 +56,12 @@ def _frozen_array(a, shape_: tuple[int, ...] | None = None) -> np.ndarray:
 class FrozenDict(dict):
     """A ``dict`` that cannot change after it is made.
 
-    The mappings of a result (``ICR.stats``, ``ICR.timings``, each of
-    ``ICR.rings``, ``Certificate.values``, ``gaps`` and ``status``) are part
-    of its value, its equality and its hash, so they are read-only like its
-    arrays. It is a ``dict`` subclass, so ``json.dumps`` and code that reads
-    dicts take it as it is; ``dict(m)`` gives a mutable copy.
+    The mappings of a result (``ICR.stats``, each of ``ICR.rings``,
+    ``Certificate.values``, ``gaps`` and ``status``) are part of its value,
+    its equality and its hash, so they are read-only like its arrays;
+    ``ICR.timings`` (measurements, not part of the value) is read-only too.
+    It is a ``dict`` subclass, so ``json.dumps`` and code that reads dicts
+    take it as it is; ``dict(m)`` and ``m | other`` give mutable copies.
     """
 
     __slots__ = ()
@@ -69,6 +71,20 @@ class FrozenDict(dict):
 
     __setitem__ = __delitem__ = __ior__ = _read_only
     clear = pop = popitem = setdefault = update = _read_only
+
+    def __new__(cls, *args, **kwargs):
+        self = super().__new__(cls)
+        dict.__init__(self, *args, **kwargs)
+        return self
+
+    def __init__(self, *args, **kwargs) -> None:
+        # filled by __new__: calling __init__ again changes nothing
+        pass
+
+    @classmethod
+    def fromkeys(cls, keys, value=None):
+        """A new read-only mapping with ``keys``, each holding ``value``."""
+        return cls((k, value) for k in keys)
 
     def __reduce__(self):
         return (type(self), (dict(self),))
@@ -294,9 +310,9 @@ class Certificate(_Value):
     def _key(self) -> tuple:
         return (
             self.cell_range,
-            tuple(self.values.items()),
-            tuple(self.gaps.items()),
-            tuple(self.status.items()),
+            tuple(sorted(self.values.items())),
+            tuple(sorted(self.gaps.items())),
+            tuple(sorted(self.status.items())),
             self.solver,
             self.n_constraints,
         )

@@ -22,17 +22,19 @@ from icropt.cli import main
 
 
 def _option(argv: list[str], name: str) -> str | None:
+    """The value of the last ``name`` option in ``argv`` (argparse keeps the last)."""
+    value = None
     for i, a in enumerate(argv):
         if a == name and i + 1 < len(argv):
-            return argv[i + 1]
-        if a.startswith(name + "="):
-            return a.split("=", 1)[1]
-    return None
+            value = argv[i + 1]
+        elif a.startswith(name + "="):
+            value = a.split("=", 1)[1]
+    return value
 
 
 def schema_of(argv: list[str]) -> str | None:
     """The schema of what ``icropt ARGV`` prints on standard output, if JSON."""
-    if not argv or "--help" in argv or "--output" in argv:
+    if not argv or {"-h", "--help", "--version", "--output"} & set(argv):
         return None
     command, fmt = argv[0], _option(argv, "--format")
     top = _option(argv, "--top") is not None

@@ -312,3 +312,27 @@ def test_gripper_options_reach_the_rows(capsys, tmp_path):
     assert row["value"] == pytest.approx(math.tan(math.radians(20)), rel=1e-7)
     code, _, err = run(capsys, "batch", "example:rectangle", "--max-width", "-2", "-o", out)
     assert code == 2 and "--max-width" in err and err.count("\n") == 1
+
+
+def test_a_disagreeing_certificate_row_gives_status_5(capsys, tmp_path, monkeypatch):
+    """A certificate that disagrees is a bug: its row is kept, and the status says so."""
+    from icropt import batch
+    from icropt.cli import EXIT_CERTIFICATE
+
+    def rows(objects, half_angles=None, *, on_plan=None, **kwargs):
+        common = {"source": "rectangle.wkt", "feature": None, "id": "rectangle",
+                  "half_angle_deg": 20.0, "mu": math.tan(math.radians(20.0)),
+                  "mode": "both", "certify": True}  # fmt: skip
+        if on_plan is not None:
+            on_plan(2, [])
+        yield batch.BatchRecord(**common, criterion="area", error="Clarabel failed",
+                                error_type="SolverError")  # fmt: skip
+        yield batch.BatchRecord(**common, criterion="square", error="relative gap 0.5",
+                                error_type="CertificateError")  # fmt: skip
+
+    monkeypatch.setattr(batch, "solve_many", rows)
+    out = tmp_path / "rows.jsonl"
+    code, _, err = run(capsys, "batch", EXAMPLES / "rectangle.wkt", "--output", out, "--quiet")
+    assert code == EXIT_CERTIFICATE == 5 != EXIT_ROW_ERRORS, err
+    assert [r["error_type"] for r in rows_of(out)] == ["SolverError", "CertificateError"]
+    assert "batch" in EXIT_STATUS[EXIT_CERTIFICATE] or "disagree" in EXIT_STATUS[EXIT_CERTIFICATE]

@@ -294,7 +294,8 @@ def test_top_sites_in_every_format_equal_top_icrs(capsys):
                                                       certify=False)]  # fmt: skip
             assert r[f"{c}_sites"] == pytest.approx(want, rel=1e-12)
             assert r[c] == r[f"{c}_sites"][0]
-            assert r[f"{c}_sites"] == sorted(r[f"{c}_sites"], reverse=True)
+            sites = r[f"{c}_sites"]
+            assert all(b <= a * (1 + 1e-9) for a, b in zip(sites, sites[1:], strict=False))
     code, out, err = run(capsys, "sweep", LETTER_A, "--half-angle", "10:30:10", "--top", "3",
                          "--format", "csv")  # fmt: skip
     table = list(csv.DictReader(io.StringIO(out)))
@@ -319,6 +320,15 @@ def test_top_one_is_the_plain_sweep(capsys):
         a, b = json.loads(a), json.loads(b)
         assert b["area"] == a["area"] and b["square"] == a["square"]
         assert b["area_sites"] == [a["area"]] and b["square_sites"] == [a["square"]]
+
+
+def test_top_at_a_tiny_friction_is_the_plain_sweep(capsys):
+    # the optimum is shorter than top_icrs's sliver limit: still reported, not 0
+    argv = ("sweep", RECT, "--half-angle", "1e-8:1e-8:1", "--format", "jsonl")
+    plain = json.loads(run(capsys, *argv)[1])
+    top = json.loads(run(capsys, *argv, "--top", "2")[1])
+    assert plain["area"] > 0 and top["area"] == plain["area"]
+    assert top["square"] == plain["square"] and top["area_sites"][0] == plain["area"]
 
 
 def test_top_sites_are_plotted(capsys, tmp_path):

@@ -227,8 +227,9 @@ def test_cli_reference_documents_exit_statuses():
     text = (DOCS / "cli.md").read_text(encoding="utf-8")
     from icropt.cli import EXIT_STATUS
 
+    section = text.split("## Exit status", 1)[1].split("\n## ", 1)[0]
     for status in EXIT_STATUS:
-        assert f"| {status} |" in text
+        assert f"\n| {status} |" in section, status
     assert "icropt: error: " in text
 
 
@@ -307,17 +308,24 @@ def test_mkdocs_build_strict(tmp_path):
     # reST roles and citations were turned into Markdown (docs/griffe_rst.py)
     assert ":func:" not in api and ".. [1]" not in api
     # every page links to the repository and shows the version (docs/hooks.py)
-    tomllib = pytest.importorskip("tomllib")
     index = (site / "index.html").read_text(encoding="utf-8")
-    url = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))["project"]["urls"]
-    assert f'href="{url["Repository"]}"' in index
+    url = _pyproject()["project"]["urls"]["Repository"]
+    assert f'href="{url}"' in index
     assert f"icropt {icropt.__version__}" in index
+
+
+def _pyproject() -> dict:
+    """``pyproject.toml`` parsed (tomllib from Python 3.11, tomli before)."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        tomllib = pytest.importorskip("tomli")
+    return tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
 
 
 def test_one_source_for_the_version():
     """``icropt/_version.py`` holds it; pyproject reads it; the install agrees."""
-    tomllib = pytest.importorskip("tomllib")
-    meta = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
+    meta = _pyproject()
     assert "version" not in meta["project"] and meta["project"]["dynamic"] == ["version"]
     attr = meta["tool"]["setuptools"]["dynamic"]["version"]["attr"]
     assert attr == "icropt._version.__version__"
@@ -333,11 +341,11 @@ def test_the_repository_stands_alone():
     """No tracked file cites planning files outside the repository."""
     if not (ROOT / ".git").exists():
         pytest.skip("not a git checkout")
-    listed = (
-        subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True)
-        .stdout.decode()
-        .split("\0")
-    )
+    try:
+        run = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True)
+    except (OSError, subprocess.CalledProcessError) as e:  # no git, or not our checkout
+        pytest.skip(f"git ls-files failed: {e}")
+    listed = run.stdout.decode().split("\0")
     suffixes = {".py", ".md", ".toml", ".yml", ".yaml", ".cfg", ".txt", ".json", ""}
     citing = []
     for name in filter(None, listed):

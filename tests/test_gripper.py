@@ -268,6 +268,19 @@ def test_top_one_is_the_optimum(name):
         assert first.excluded == ()
 
 
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_top_keeps_a_first_site_smaller_than_the_sliver_limit(criterion):
+    """At a tiny friction the optimum itself is shorter than MIN_SITE_RTOL of the
+    object: it is still the first site (as optimal_icr), only later slivers stop."""
+    from icropt.pipeline import MIN_SITE_RTOL
+
+    best = icropt.optimal_icr(RECT_2x1, 1e-8, criterion=criterion, certify=False)
+    assert best.found
+    assert min(r.length for r in best.regions) < MIN_SITE_RTOL * 2.0
+    sites = icropt.top_icrs(RECT_2x1, 3, 1e-8, criterion=criterion, certify=False)
+    assert sites[0] == best
+
+
 def assert_alternatives_consistent(sites) -> None:
     """Values never increase, regions never overlap, ``excluded`` is what came before:
     one stretch per earlier region, holding it and longer by no more than its inset."""

@@ -18,7 +18,7 @@ from support_schema import DIALECT, assert_valid, errors, load_schema, schema_na
 import icropt
 from icropt import shapes
 from icropt.errors import ParseError
-from icropt.results import SCHEMA_VERSION, ContactRegion
+from icropt.results import SCHEMA_VERSION, ContactRegion, FrozenDict
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -190,12 +190,39 @@ def test_mappings_are_read_only_and_the_hash_cannot_change(results):
             ("setdefault", ("new", 0)),
             ("clear", ()),
             ("popitem", ()),
+            ("__ior__", ({key: 0},)),
         ):
             with pytest.raises(TypeError, match="read-only"):
                 getattr(m, method)(*args)
+        before_init = dict(m)
+        m.__init__({key: 0}, extra=1)  # filled once, at construction
+        assert dict(m) == before_init, name
         assert key in m, name
     assert hash(r) == before
     assert r == copy
+
+
+def test_frozen_dict_is_a_dict_that_stays_put():
+    m = FrozenDict({"a": 1}, b=2)
+    assert m == {"a": 1, "b": 2} and isinstance(m, dict)
+    assert FrozenDict.fromkeys("xy", 0) == {"x": 0, "y": 0}
+    assert type(FrozenDict.fromkeys("xy")) is FrozenDict
+    with pytest.raises(TypeError, match="read-only"):
+        m |= {"c": 3}
+    assert m | {"c": 3} == {"a": 1, "b": 2, "c": 3} and m == {"a": 1, "b": 2}
+    assert json.loads(json.dumps(m)) == m
+
+
+def test_certificate_equality_ignores_key_order(results):
+    c = results["letter-a-hole"].certificate
+    flipped = dataclasses.replace(
+        c,
+        values=dict(reversed(list(c.values.items()))),
+        gaps=dict(reversed(list(c.gaps.items()))),
+        status=dict(reversed(list(c.status.items()))),
+    )
+    assert list(flipped.values) != list(c.values) or len(c.values) < 2
+    assert flipped == c and hash(flipped) == hash(c)
 
 
 def test_frozen_results_pickle_copy_and_dump(results):

@@ -16,12 +16,14 @@ Exit status (also :data:`EXIT_STATUS`):
 * 0 -- success, including "no force-closure grasp exists";
 * 1 -- internal error (a bug), one line ``icropt: internal error: ...``;
 * 2 -- bad input or usage, one line ``icropt: error: <message>`` naming the problem;
-* 3 -- solver trouble: the certificate's convex solver failed (not the input's
-  fault; ``--no-certify`` skips the certificate);
+* 3 -- solver trouble: a convex solver failed (not the input's fault): the
+  certificate's (``--no-certify`` skips it) or, under ``--max-width``, a
+  width-limited range's;
 * 4 -- ``batch`` only: the output file is complete but some of its rows are
   errors (their ``error`` field says why);
 * 5 -- the certificate disagrees with the exact optimum (a bug; nothing is
-  printed as if certified);
+  printed as if certified); for ``batch``, when a row's error is such a
+  disagreement (the output is complete, as for 4);
 * 130 -- interrupted (Ctrl-C).
 """
 
@@ -37,19 +39,18 @@ from typing import Any
 from .._version import __version__
 from ..errors import CertificateError, ICRError, SolverError
 from . import batch, gspace, solve, sweep
-from ._common import PROG, Parser, UsageError, one_line
+from ._common import EXIT_CERTIFICATE, PROG, Parser, UsageError, one_line
 
 __all__ = ["main", "build_parser", "UsageError", "EXIT_STATUS"]
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE, EXIT_SOLVER, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
-EXIT_CERTIFICATE = 5
 EXIT_ROW_ERRORS = batch.EXIT_ROW_ERRORS
 #: Exit statuses of :func:`main` and what they mean.
 EXIT_STATUS = {
     EXIT_OK: "success (including: no force-closure grasp exists)",
     EXIT_INTERNAL: "internal error (a bug; please report it)",
     EXIT_USAGE: "bad input or usage",
-    EXIT_SOLVER: "the certificate's solver failed (rerun with --no-certify)",
+    EXIT_SOLVER: "a convex solver failed (the certificate's: rerun with --no-certify)",
     EXIT_ROW_ERRORS: "batch: the output is complete but some rows are errors",
     EXIT_CERTIFICATE: "the certificate disagrees with the exact optimum (a bug; please report it)",
     EXIT_INTERRUPTED: "interrupted",

@@ -54,6 +54,9 @@ READER_FLAGS = {
 }
 #: Exit status of an interrupted command (Ctrl-C), as :data:`icropt.cli.EXIT_STATUS`.
 EXIT_INTERRUPTED = 130
+#: Exit status when a certificate disagrees with the exact optimum (a bug), as
+#: :data:`icropt.cli.EXIT_STATUS`.
+EXIT_CERTIFICATE = 5
 
 
 class UsageError(Exception):

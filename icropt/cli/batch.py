@@ -13,6 +13,7 @@ import time
 
 from ..optimize import CRITERIA
 from ._common import (
+    EXIT_CERTIFICATE,
     EXIT_INTERRUPTED,
     PROG,
     UsageError,
@@ -198,6 +199,7 @@ def run(args: argparse.Namespace) -> int:
     scan = scan_output(args.output)
     objects = read_objects(args.input)  # checks that every INPUT exists
     counts = {"planned": 0, "done": 0, "failed": 0, "skipped": 0, "skipped_failed": 0}
+    disagreements = 0  # rows whose certificate disagreed with the optimum: a bug
     errors: list[str] = []
     bar = progress_bar(0, quiet=args.quiet, desc="batch", unit="row")
 
@@ -237,6 +239,7 @@ def run(args: argparse.Namespace) -> int:
                     counts["done"] += 1
                 else:
                     counts["failed"] += 1
+                    disagreements += rec.error_type == "CertificateError"
                     if len(errors) < SHOWN_ERRORS:
                         errors.append(
                             f"{_where(row)}, {rec.criterion} at "
@@ -272,4 +275,6 @@ def run(args: argparse.Namespace) -> int:
                 )
     if interrupted:
         return EXIT_INTERRUPTED
+    if disagreements:
+        return EXIT_CERTIFICATE
     return EXIT_ROW_ERRORS if failed else 0

@@ -31,6 +31,9 @@ from ._gripper import add_gripper, gripper_keywords, with_option_names
 
 #: Both criteria, in the order of the columns.
 CRITERIA = ("area", "square")
+#: With more sites than this, ``--plot`` gives all of a criterion's further
+#: sites one legend entry.
+MAX_LEGEND_SITES = 4
 
 
 def add_parser(sub) -> None:
@@ -86,7 +89,7 @@ def _row(a: float, values: dict, gripper: dict, sites: dict | None = None) -> di
     # the gripper's options, when given, in every row (CSV and JSON say what was solved)
     row.update({k: float(v) for k, v in gripper.items() if v is not None})
     if sites is not None:
-        # --top K: the values of the alternatives, best first (fewer when no more exist)
+        # --top K: the alternatives' values in top_icrs's order (fewer when no more exist)
         row["top"] = int(sites["k"])
         row["area_sites"] = [float(v) for v in sites["area"]]
         row["square_sites"] = [float(v) for v in sites["square"]]
@@ -152,9 +155,12 @@ def _plot(args: argparse.Namespace, rows: list[dict], fmt: str) -> None:
     x = [r["half_angle_deg"] for r in rows]
     for c, marker, label in (("area", "o", "area: a * b"), ("square", "s", "square: min(a, b)")):
         (line,) = ax.plot(x, [r[c] for r in rows], marker=marker, label=label)
-        # --top K: site k drawn dashed in the criterion's colour (gaps where none exists)
-        for k in range(2, (args.top or 1) + 1):
+        # --top K: site k drawn dashed in the criterion's colour (gaps where none
+        # exists); past a few sites one legend entry stands for them all
+        top = args.top or 1
+        for k in range(2, top + 1):
             y = [r[f"{c}_sites"][k - 1] if k <= len(r[f"{c}_sites"]) else np.nan for r in rows]
+            name = f"{c}, site {k}" if top <= MAX_LEGEND_SITES else f"{c}, sites 2-{top}"
             ax.plot(
                 x,
                 y,
@@ -163,7 +169,7 @@ def _plot(args: argparse.Namespace, rows: list[dict], fmt: str) -> None:
                 ms=3,
                 color=line.get_color(),
                 alpha=max(0.35, 1 - 0.15 * k),
-                label=f"{c}, site {k}",
+                label=name if top <= MAX_LEGEND_SITES or k == 2 else "_nolegend_",
             )
     ax.set_xlabel("friction half-angle (deg)")
     ax.set_ylabel("optimal value")
