@@ -185,7 +185,8 @@ def main(argv=None) -> int:
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python "
         f"{platform.python_version()}; load average {load:.1f} at the end. Each case in a fresh "
         f"process limited to {args.mem_gib:g} GiB of address space; peak memory is the "
-        "process's resident high-water mark, interpreter and imports included.\n"
+        "process's resident high-water mark, interpreter and imports included; time is the "
+        "solve's own for the solves, the whole command's (start-up included) for `icropt solve`.\n"
     )
     table = [
         "| input | problem | time | peak memory | outcome |",
