@@ -21,12 +21,20 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import allowed as allowed_sets
-from .cells import MODES, candidate_area, count_candidate_pairs, graspable_cells
+from .cells import (
+    MODES,
+    CellSet,
+    candidate_area,
+    count_candidate_pairs,
+    graspable_cells,
+    local_polygons,
+)
 from .cspace import ConfigurationSpace, configuration_space
 from .errors import ParameterError, SolverError, TooLargeError
 from .force_closure import friction_half_angle, real_number, short
 from .geometry import GraspObject, grasp_object
 from .optimize import CRITERIA, Optimum, optimise
+from .ranges import sides_bound
 from .results import ICR, BoundaryInterval, ContactRegion
 from .tolerances import INSET_RTOL
 
@@ -243,6 +251,47 @@ def _pair_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float:
     return min(r1.length, r2.length, float(np.sqrt(area)))
 
 
+#: Relative margin (of a cell's size) on the extents of a piece in
+#: :func:`_isolated_bound`, far above the tolerance of the pieces' labels.
+ISOLATED_MARGIN_RTOL = 1e-9
+
+
+def _isolated_bound(cells: CellSet, criterion: str) -> float | None:
+    """A bound on any rectangle in G when no two non-empty cells share a side.
+
+    Then every rectangle lies in one cell, in one convex piece: its sides are
+    at most the piece's extents along u and u2, and ``a + b`` at most the
+    spread of ``u + u2`` (the lower-left and upper-right corners) and of
+    ``u - u2`` (the other two) over it. On the pairs of an outline and a small
+    hole the pieces are isolated thin bands, and the bound is far below the
+    rings' lengths and candidate area. None when some cells touch, a cell
+    holds two pieces or a run, or both fingers are on one ring.
+
+    Notes
+    -----
+    O(k log k) for k explicit pieces.
+    """
+    if cells.same_ring or cells.n_full_runs or cells.n_explicit == 0:
+        return None
+    n1, n2 = cells.ring1.n, cells.ring2.n
+    keys = cells.i.astype(np.int64) * n2 + cells.j
+    order = np.sort(keys)
+    if np.any(order[1:] == order[:-1]):
+        return None
+    right = ((cells.i + 1) % n1).astype(np.int64) * n2 + cells.j
+    up = cells.i.astype(np.int64) * n2 + (cells.j + 1) % n2
+    if np.isin(right, order).any() or np.isin(up, order).any():
+        return None
+    l1, l2 = cells.sizes
+    poly, _ = local_polygons(l1, l2, cells.lower, cells.upper)
+    x, y = poly[..., 0], poly[..., 1]
+    margin = ISOLATED_MARGIN_RTOL * (l1 + l2)
+    ext_x = x.max(axis=1) - x.min(axis=1) + margin
+    ext_y = y.max(axis=1) - y.min(axis=1) + margin
+    spread = np.minimum(np.ptp(x + y, axis=1), np.ptp(x - y, axis=1)) + 2 * margin
+    return float(np.max(sides_bound(ext_x, ext_y, spread, criterion)))
+
+
 def search(prep: Prepared, options: Options) -> Found:
     """Stage 3: the exact optimum over the ring pairs, best first.
 
@@ -296,15 +345,20 @@ def search(prep: Prepared, options: Options) -> Found:
             max_explicit=MAX_EXPLICIT_PIECES - n_explicit,
             max_width=options.max_width,
         )
+        searched += 1
+        n_pieces += len(cells)
+        n_explicit += cells.n_explicit + cells.n_full_runs // 3
+        if best is not None:
+            isolated = _isolated_bound(cells, crit)
+            if isolated is not None and isolated <= best[0].value:
+                timings["cells"] += time.perf_counter() - t0
+                continue
         sp = configuration_space(cells)
         t1 = time.perf_counter()
         opt = optimise(sp, options.criterion)
         t2 = time.perf_counter()
         timings["cells"] += t1 - t0
         timings["optimise"] += t2 - t1
-        searched += 1
-        n_pieces += len(cells)
-        n_explicit += cells.n_explicit + cells.n_full_runs // 3
         n_cand += opt.n_candidates
         if opt.rect is not None and (best is None or opt.value > best[0].value):
             best = (opt, sp, pair)

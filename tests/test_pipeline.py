@@ -95,3 +95,55 @@ def test_width_shrink_is_the_least_that_fits():
 def test_width_shrink_refuses_rather_than_return_regions_beyond_the_limit():
     with pytest.raises(SolverError, match="max_width"):
         pipeline._within_width(0.999, _regions_at)
+
+
+# ---------------------------------------------------------------- isolated pieces
+
+
+def _pair_optimum(obj, pair, alpha, criterion):
+    from icropt.cells import graspable_cells
+    from icropt.cspace import configuration_space
+    from icropt.optimize import optimise
+
+    cells = graspable_cells(obj, pair, alpha, "both")
+    return cells, optimise(configuration_space(cells), criterion).value
+
+
+@pytest.mark.parametrize("criterion", ["area", "square"])
+@pytest.mark.parametrize("deg", [5.0, 10.0, 25.0])
+def test_isolated_bound_is_never_below_the_pair_optimum(criterion, deg):
+    from support import random_polygon_with_holes
+
+    alpha = np.radians(deg)
+    used = 0
+    for g in (plate(3), random_polygon_with_holes(2, n_outer=12, n_holes=3), shapes.letter_o(8)):
+        obj = icropt.grasp_object(g)
+        for pair in obj.ring_pairs():
+            cells, value = _pair_optimum(obj, pair, alpha, criterion)
+            bound = pipeline._isolated_bound(cells, criterion)
+            if bound is not None:
+                used += 1
+                assert bound >= value, (pair, bound, value)
+    assert used > 0  # the outline-hole pairs of the plate are isolated
+
+
+def test_isolated_bound_changes_no_answer_and_skips_the_hole_pairs(monkeypatch):
+    """A plate at 10 degrees: the outline-hole pairs cannot be pruned by their lengths or
+    candidate area, but their pieces are isolated thin bands."""
+    from icropt.optimize import optimise
+
+    calls = []
+    monkeypatch.setattr(pipeline, "optimise", lambda *a: calls.append(1) or optimise(*a))
+    g = plate(6)
+    for c in ("area", "square"):
+        calls.clear()
+        res = icropt.optimal_icr(g, 10.0, criterion=c, certify=False)
+        optimised = len(calls)
+        with monkeypatch.context() as m:
+            m.setattr(pipeline, "_isolated_bound", lambda cells, criterion: None)
+            calls.clear()
+            ref = icropt.optimal_icr(g, 10.0, criterion=c, certify=False)
+        assert (res.value, res.regions, res.kind) == (ref.value, ref.regions, ref.kind)
+        assert res.stats["n_ring_pairs_searched"] == ref.stats["n_ring_pairs_searched"]
+        if c == "area":
+            assert optimised < len(calls) == ref.stats["n_ring_pairs_searched"]
