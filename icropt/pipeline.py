@@ -252,7 +252,7 @@ def _pair_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float:
 
 
 #: Relative margin (of a cell's size) on the extents of a piece in
-#: :func:`_isolated_bound`, far above the tolerance of the pieces' labels.
+#: :func:`_isolated_bound`, added to eight times the pieces' length tolerance.
 ISOLATED_MARGIN_RTOL = 1e-9
 
 
@@ -285,7 +285,8 @@ def _isolated_bound(cells: CellSet, criterion: str) -> float | None:
     l1, l2 = cells.sizes
     poly, _ = local_polygons(l1, l2, cells.lower, cells.upper)
     x, y = poly[..., 0], poly[..., 1]
-    margin = ISOLATED_MARGIN_RTOL * (l1 + l2)
+    # the optimiser accepts points within tol of a piece's lines: cover them too
+    margin = ISOLATED_MARGIN_RTOL * (l1 + l2) + 8.0 * cells.tol
     ext_x = x.max(axis=1) - x.min(axis=1) + margin
     ext_y = y.max(axis=1) - y.min(axis=1) + margin
     spread = np.minimum(np.ptp(x + y, axis=1), np.ptp(x - y, axis=1)) + 2 * margin

@@ -147,3 +147,18 @@ def test_isolated_bound_changes_no_answer_and_skips_the_hole_pairs(monkeypatch):
         assert res.stats["n_ring_pairs_searched"] == ref.stats["n_ring_pairs_searched"]
         if c == "area":
             assert optimised < len(calls) == ref.stats["n_ring_pairs_searched"]
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_isolated_bound_agrees_on_random_objects_with_holes(seed, monkeypatch):
+    from support import random_polygon_with_holes
+
+    rng = np.random.default_rng(seed)
+    g = random_polygon_with_holes(seed, n_outer=int(rng.integers(6, 20)), n_holes=1 + seed % 4)
+    for deg in (3.0, 8.0, 20.0):
+        for c in ("area", "square"):
+            res = icropt.optimal_icr(g, deg, criterion=c, certify=False)
+            with monkeypatch.context() as m:
+                m.setattr(pipeline, "_isolated_bound", lambda cells, criterion: None)
+                ref = icropt.optimal_icr(g, deg, criterion=c, certify=False)
+            assert (res.value, res.regions) == (ref.value, ref.regions), (deg, c)
