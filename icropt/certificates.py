@@ -412,27 +412,17 @@ def windowed_constraints(sp: ConfigurationSpace, cell_range, local: np.ndarray):
     return G, hvec, box, np.array([W, H])
 
 
-def _solve_windowed(program: str, box, G, h, sides, cell_range) -> tuple[float, str]:
+def _solve_unscaled(prob, program: str, sides, cell_range) -> tuple[float, str]:
+    """Solve a windowed certificate program; its value in the range's own units.
+
+    The programs work in units of the rectangle's sides ``(W, H)``: the LP's
+    ``t`` in units of ``min(W, H)``, the geometric mean of the unit sides, the
+    log of their product. Infeasible gives 0; any other non-optimal status
+    raises :class:`SolverError` (an inaccurate optimum is returned, for the
+    gap check to judge).
+    """
     import cvxpy as cp
 
-    if G.shape[0] > _MAX_ROWS:  # cannot happen after _presolve: only corner cells have two
-        raise SolverError(
-            f"the {program} certificate of cell range {cell_range} has {G.shape[0]} rows "
-            "with two unknowns; retry with certify=False and report the input"
-        )
-    if program not in _WINDOWED:
-        _WINDOWED[program] = _build_windowed(program)
-    prob, params = _WINDOWED[program]
-    lo, hi, Gp, hp = params[:4]
-    lo.value, hi.value = box[0::2].copy(), box[1::2].copy()
-    Gfull = np.zeros((_MAX_ROWS, 4))
-    hfull = np.ones(_MAX_ROWS)  # padding rows read 1 >= 0
-    Gfull[: G.shape[0]], hfull[: G.shape[0]] = G, h
-    Gp.value, hp.value = Gfull, hfull
-    W, H = sides
-    m = min(W, H)
-    if program == "lp":
-        params[4].value, params[5].value = W / m, H / m
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -454,11 +444,34 @@ def _solve_windowed(program: str, box, G, h, sides, cell_range) -> tuple[float, 
             "it) and report the input"
         )
     v = float(prob.value)
+    W, H = sides
     if program == "lp":
-        return v * m, status
+        return v * min(W, H), status
     if program == "geo_mean":
         return v * v * W * H, status
     return float(np.exp(v)) * W * H, status
+
+
+def _solve_windowed(program: str, box, G, h, sides, cell_range) -> tuple[float, str]:
+    if G.shape[0] > _MAX_ROWS:  # cannot happen after _presolve: only corner cells have two
+        raise SolverError(
+            f"the {program} certificate of cell range {cell_range} has {G.shape[0]} rows "
+            "with two unknowns; retry with certify=False and report the input"
+        )
+    if program not in _WINDOWED:
+        _WINDOWED[program] = _build_windowed(program)
+    prob, params = _WINDOWED[program]
+    lo, hi, Gp, hp = params[:4]
+    lo.value, hi.value = box[0::2].copy(), box[1::2].copy()
+    Gfull = np.zeros((_MAX_ROWS, 4))
+    hfull = np.ones(_MAX_ROWS)  # padding rows read 1 >= 0
+    Gfull[: G.shape[0]], hfull[: G.shape[0]] = G, h
+    Gp.value, hp.value = Gfull, hfull
+    W, H = sides
+    m = min(W, H)
+    if program == "lp":
+        params[4].value, params[5].value = W / m, H / m
+    return _solve_unscaled(prob, program, sides, cell_range)
 
 
 def _width_rows(sp: ConfigurationSpace, cell_range, local, sides, z):
@@ -531,32 +544,7 @@ def _solve_windowed_width(program, box, G, h, sides, cell_range, sp, local):
         prob = cp.Problem(cp.Maximize(cp.geo_mean(cp.hstack([wdt, hgt]))), cons)
     else:
         prob = cp.Problem(cp.Maximize(cp.log(wdt) + cp.log(hgt)), cons)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            prob.solve(solver=SOLVER)
-    except cp.error.SolverError as exc:
-        raise SolverError(
-            f"{SOLVER} failed on the {program} certificate of cell range {cell_range}: "
-            f"{one_line(exc)}; retry with certify=False (the exact optimum does not need it) "
-            "and report the input"
-        ) from exc
-    status = str(prob.status)
-    if status in ("infeasible", "infeasible_inaccurate"):
-        return 0.0, status
-    # "optimal_inaccurate" still has a value: the gap check below judges it
-    if status not in ("optimal", "optimal_inaccurate") or prob.value is None:
-        raise SolverError(
-            f"{SOLVER} returned status {status!r} on the {program} certificate of cell "
-            f"range {cell_range}; retry with certify=False (the exact optimum does not need "
-            "it) and report the input"
-        )
-    v = float(prob.value)
-    if program == "lp":
-        return v * m, status
-    if program == "geo_mean":
-        return v * v * W * H, status
-    return float(np.exp(v)) * W * H, status
+    return _solve_unscaled(prob, program, sides, cell_range)
 
 
 def certify(
