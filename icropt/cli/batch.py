@@ -22,6 +22,7 @@ from ._common import (
     angle_spec,
     jsonable,
     mu_spec,
+    number,
     one_line,
     progress_bar,
 )
@@ -44,12 +45,9 @@ def _positive_int(text: str) -> int:
 
 
 def _seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
-    if not (value > 0 and value < float("inf")):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    value = number(text, "a number of seconds")
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
     return value
 
 
