@@ -52,6 +52,7 @@ _SOLVE = """
 import json, sys, time
 sys.path.insert(0, {here!r})
 import families, icropt
+from _child import peak_kib
 g = families.make({family!r}, {n}, 1)
 t = time.perf_counter()
 try:
@@ -62,10 +63,8 @@ except icropt.errors.ICRError as e:
 except MemoryError:
     out = {{"error": "MemoryError"}}
 out["seconds"] = time.perf_counter() - t
-out["vertices"] = sum(len(p.exterior.coords) - 1 + sum(len(h.coords) - 1 for h in p.interiors)
-                      for p in getattr(g, "geoms", [g]))
-with open("/proc/self/status") as fh:
-    out["peak_kib"] = next(int(l.split()[1]) for l in fh if l.startswith("VmHWM:"))
+out["vertices"] = families._vertex_count(g)
+out["peak_kib"] = peak_kib()
 print(json.dumps(out))
 """
 
@@ -111,13 +110,13 @@ def cli_case(path: str, args, cwd=ROOT) -> dict:
     """``icropt solve PATH --no-certify`` with its wall time, peak memory and stderr."""
     code = (
         "import sys, runpy\n"
+        f"sys.path.append({str(HERE)!r})\n"
+        "from _child import peak_kib\n"
         "sys.argv = ['icropt', 'solve', sys.argv[1], '--no-certify']\n"
         "try:\n"
         "    runpy.run_module('icropt', run_name='__main__')\n"
         "finally:\n"
-        "    with open('/proc/self/status') as fh:\n"
-        "        peak = next(int(l.split()[1]) for l in fh if l.startswith('VmHWM:'))\n"
-        "    sys.stderr.write(f'\\nPEAK {peak}\\n')\n"
+        "    sys.stderr.write(f'\\nPEAK {peak_kib()}\\n')\n"
     )
     res = _run([sys.executable, "-c", code, path], args.mem_gib, args.timeout, cwd=cwd)
     if "proc" not in res:
