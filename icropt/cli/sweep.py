@@ -96,6 +96,12 @@ def _row(a: float, values: dict, gripper: dict, sites: dict | None = None) -> di
     return row
 
 
+def _site(row: dict, criterion: str, k: int) -> float | None:
+    """Site ``k``'s (1-based) value of ``criterion`` in a ``--top`` row, None past the last."""
+    values = row[f"{criterion}_sites"]
+    return values[k - 1] if k <= len(values) else None
+
+
 class _Writer:
     """Streams rows to standard output as they are computed (JSON: one document at the end)."""
 
@@ -118,10 +124,6 @@ class _Writer:
             line += "".join(f"  {f'{c} #{k}':>14}" for c, k in self.sites)
             print(line, flush=True)
 
-    def _site(self, r: dict, c: str, k: int) -> float | None:
-        values = r[f"{c}_sites"]
-        return values[k - 1] if k <= len(values) else None
-
     def _csv(self, cells) -> None:
         buf = io.StringIO()
         csv.writer(buf, lineterminator="\n").writerow(cells)
@@ -130,7 +132,7 @@ class _Writer:
 
     def add(self, r: dict) -> None:
         self.rows.append(r)
-        sites = [self._site(r, c, k) for c, k in self.sites]
+        sites = [_site(r, c, k) for c, k in self.sites]
         if self.fmt == "csv":
             self._csv(
                 [repr(r[k]) for k in self.FIELDS] + ["" if v is None else repr(v) for v in sites]
@@ -159,7 +161,7 @@ def _plot(args: argparse.Namespace, rows: list[dict], fmt: str) -> None:
         # exists); past a few sites one legend entry stands for them all
         top = args.top or 1
         for k in range(2, top + 1):
-            y = [r[f"{c}_sites"][k - 1] if k <= len(r[f"{c}_sites"]) else np.nan for r in rows]
+            y = [np.nan if (v := _site(r, c, k)) is None else v for r in rows]
             name = f"{c}, site {k}" if top <= MAX_LEGEND_SITES else f"{c}, sites 2-{top}"
             ax.plot(
                 x,
