@@ -24,10 +24,10 @@ from support_batch import (
     small_set,
     write_feature_collection,
 )
-from support_cli import run_in_terminal
+from support_cli import run_cli, run_in_terminal
 
 import icropt
-from icropt.cli import EXIT_STATUS, main
+from icropt.cli import EXIT_STATUS
 from icropt.cli.batch import EXIT_ROW_ERRORS
 
 pytest.importorskip("distributed")
@@ -38,10 +38,7 @@ EXAMPLES = ROOT / "examples"
 PROCESS_TIMEOUT = 120
 
 
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
+run = run_cli
 
 
 def rows_of(path: Path) -> list[dict]:
