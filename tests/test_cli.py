@@ -675,6 +675,23 @@ def test_library_solver_messages_name_the_cli_option(capsys, monkeypatch, error)
     assert run(capsys, "solve", RECT, "--no-certify")[0] == 0
 
 
+@pytest.mark.parametrize("command", [("solve", RECT), ("sweep", RECT, "--half-angle", "10:20:10")])
+def test_library_parameter_messages_name_the_cli_options(capsys, monkeypatch, command):
+    """The library says ``max_width``; every command says ``--max-width``."""
+    from icropt import api
+    from icropt.errors import ParameterError
+
+    def refuse(*args, **kwargs):
+        raise ParameterError("max_width must be > 0 and finger_radius must be >= 0, got -1")
+
+    monkeypatch.setattr(api, "optimal_icr", refuse)
+    code, out, err = run(capsys, *command)
+    assert code == 2 and "value" not in out, err  # sweep has printed its header only
+    assert err.strip() == (
+        "icropt: error: --max-width must be > 0 and --finger-radius must be >= 0, got -1"
+    )
+
+
 def test_internal_error(capsys, monkeypatch):
     from icropt import api
 

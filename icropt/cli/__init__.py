@@ -37,9 +37,10 @@ from collections.abc import Sequence
 from typing import Any
 
 from .._version import __version__
-from ..errors import CertificateError, ICRError, SolverError
+from ..errors import CertificateError, ICRError, ParameterError, SolverError
 from . import batch, gspace, solve, sweep
 from ._common import EXIT_CERTIFICATE, PROG, Parser, UsageError, one_line
+from ._gripper import with_option_names
 
 __all__ = ["main", "build_parser", "UsageError", "EXIT_STATUS"]
 
@@ -125,6 +126,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         # the library names its keyword; here the option is what a user can change
         _error(str(e).replace("certify=False", "--no-certify"), kind="solver error")
         return EXIT_SOLVER
+    except ParameterError as e:
+        # the library names its keywords; here the options are what a user can change
+        _error(with_option_names(str(e)))
+        return EXIT_USAGE
     except ICRError as e:
         _error(e)
         return EXIT_USAGE

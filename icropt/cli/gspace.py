@@ -25,7 +25,7 @@ from ._common import (
     save_figure,
     write_stdout,
 )
-from ._gripper import add_gripper, with_option_names
+from ._gripper import add_gripper
 
 #: Output formats of ``gspace --format``.
 FORMATS = ("text", "json")
@@ -142,13 +142,9 @@ def _unreachable(obj, radius: float | None):
     if not radius:
         return ()
     from ..allowed import as_boundary_intervals
-    from ..errors import ParameterError
     from ..reach import unreachable_intervals
 
-    try:
-        return as_boundary_intervals(obj, unreachable_intervals(obj, radius))
-    except ParameterError as e:
-        raise ParameterError(with_option_names(str(e))) from None
+    return as_boundary_intervals(obj, unreachable_intervals(obj, radius))
 
 
 def run(args: argparse.Namespace) -> int:

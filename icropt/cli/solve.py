@@ -8,7 +8,6 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError
 from ..optimize import CRITERIA
 from ._common import (
     add_friction,
@@ -26,7 +25,7 @@ from ._common import (
     save_figure,
     write_stdout,
 )
-from ._gripper import add_gripper, gripper_keywords, unreachable_summary, with_option_names
+from ._gripper import add_gripper, gripper_keywords, unreachable_summary
 
 #: Output formats of ``solve --format``.
 FORMATS = ("text", "json", "geojson")
@@ -344,14 +343,11 @@ def _solve(geom, args, half_angle, mu):
         certify=not args.no_certify,
         **gripper_keywords(args),
     )
-    try:
-        if args.top is None:
-            return None, optimal_icr(geom, **options)
-        results = top_icrs(geom, args.top, **options)
-        # nothing at all: the value-0 result still says what was solved (rings, reach)
-        return results, None if results else optimal_icr(geom, **options)
-    except ParameterError as e:
-        raise ParameterError(with_option_names(str(e))) from None
+    if args.top is None:
+        return None, optimal_icr(geom, **options)
+    results = top_icrs(geom, args.top, **options)
+    # nothing at all: the value-0 result still says what was solved (rings, reach)
+    return results, None if results else optimal_icr(geom, **options)
 
 
 def run(args: argparse.Namespace) -> int:

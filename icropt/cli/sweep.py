@@ -10,7 +10,6 @@ import sys
 
 import numpy as np
 
-from ..errors import ParameterError
 from ._common import (
     EXIT_INTERRUPTED,
     PROG,
@@ -27,7 +26,7 @@ from ._common import (
     progress_bar,
     save_figure,
 )
-from ._gripper import add_gripper, gripper_keywords, with_option_names
+from ._gripper import add_gripper, gripper_keywords
 
 #: Both criteria, in the order of the columns.
 CRITERIA = ("area", "square")
@@ -222,9 +221,6 @@ def run(args: argparse.Namespace) -> int:
             out.add(_row(a, values, gripper, sites))
     except KeyboardInterrupt:
         interrupted = True
-    except ParameterError as e:
-        bar.close()
-        raise ParameterError(with_option_names(str(e))) from None
     finally:
         bar.close()
     out.close()
