@@ -42,6 +42,7 @@ __all__ = [
     "count_candidate_pairs",
     "candidate_area",
     "half_planes",
+    "transposed",
     "piece_polygons",
     "piece_sums",
 ]
@@ -92,6 +93,10 @@ class CellSet:
     wcut : (k,) ndarray of bool or None
         With a width limit: whether the limit may cut each explicit piece (a
         corner is not strictly within it).
+    twin : (k,) ndarray of int or None
+        On one ring, when the pieces ``(i, j)`` with ``i < j`` were computed and
+        the others taken as their mirror images: the index of each explicit
+        piece's mirror image ``(j, i)``. None otherwise.
     """
 
     ring1: Ring
@@ -112,6 +117,7 @@ class CellSet:
     mode: str = "both"
     max_width: float | None = None
     wcut: np.ndarray | None = field(default=None, repr=False)
+    twin: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def same_ring(self) -> bool:
@@ -172,6 +178,7 @@ class CellSet:
             wcut=None
             if self.wcut is None
             else np.concatenate([self.wcut, np.zeros(fi.shape, dtype=bool)])[order],
+            twin=None,
             run_i=empty,
             run_j0=empty,
             run_j1=empty,
@@ -236,7 +243,12 @@ def candidate_area(ring1: Ring, ring2: Ring, alpha: float) -> float:
 
 
 def candidate_pairs(
-    ring1: Ring, ring2: Ring, alpha: float, edges: slice | None = None, windows=None
+    ring1: Ring,
+    ring2: Ring,
+    alpha: float,
+    edges: slice | None = None,
+    windows=None,
+    above: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Edge pairs whose friction cones can oppose each other.
 
@@ -254,6 +266,9 @@ def candidate_pairs(
         Only the edges ``i`` of ring1 in this range.
     windows : tuple, optional
         The result of the windows computation, when already made.
+    above : bool, optional
+        Only the pairs with ``j > i`` (on one ring, the others are their mirror
+        images).
 
     Returns
     -------
@@ -286,6 +301,8 @@ def candidate_pairs(
         keep = np.zeros(ii.shape, dtype=bool)
     if ring1 is ring2:
         keep &= ii != jj
+    if above:
+        keep &= jj > ii
     if ring2.blocked.any():
         keep &= ~ring2.blocked[jj]
     return ii[keep], jj[keep]
@@ -552,6 +569,7 @@ def graspable_cells(
     *,
     max_explicit: int | None = None,
     max_width: float | None = None,
+    mirror: bool = True,
 ) -> CellSet:
     """Every non-empty graspable piece G_ij of a ring pair.
 
@@ -573,6 +591,12 @@ def graspable_cells(
         most this far apart (:mod:`icropt.width`). Its corner values then also
         hold the width margin, and a cell is full only if its corners are
         strictly within the limit too.
+    mirror : bool, optional
+        On one ring, compute the pieces ``(i, j)`` with ``i < j`` only and take
+        every other one as the mirror image of its twin ``(j, i)``: force
+        closure does not depend on which finger is which, so G is symmetric
+        about ``u = u'`` (exactly so, then, in floating point too). False
+        computes every pair.
 
     Returns
     -------
@@ -592,7 +616,8 @@ def graspable_cells(
     ``C_i cap -C'_j`` (Nguyen's condition), never sampled. A cell meets both
     the squeezing and the stretching half of the double cone only where its
     two edges cross, which a valid object rules out, so each piece is one
-    convex polygon of at most six vertices.
+    convex polygon of at most six vertices. On one ring, mirroring halves the
+    work (:func:`transposed`, in O(k log k) on nearly sorted keys).
 
     References
     ----------
@@ -605,6 +630,9 @@ def graspable_cells(
     ring1, ring2 = obj.rings[r1], obj.rings[r2]
     tol = CORNER_RTOL * obj.scale
     kinds = [k for k in (1, -1) if mode == "both" or (k == 1) == (mode == "squeeze")]
+    mirror = mirror and ring1 is ring2
+    # with mirroring, every piece computed is held twice
+    weight = 2 if mirror else 1
     ex: list[tuple] = []
     fu: list[tuple] = []
     held = 0
@@ -617,14 +645,16 @@ def graspable_cells(
         cuts = np.unique(np.searchsorted(cum, np.arange(0, cum[-1], BLOCK_PAIRS), side="right") - 1)
         cuts = np.concatenate([cuts, [ring1.n]])
         for e0, e1 in zip(cuts[:-1], cuts[1:], strict=True):
-            i, j = candidate_pairs(ring1, ring2, alpha, slice(int(e0), int(e1)), windows)
+            i, j = candidate_pairs(
+                ring1, ring2, alpha, slice(int(e0), int(e1)), windows, above=mirror
+            )
             if i.shape[0] == 0:
                 continue
             explicit, full = _block(ring1, ring2, tables, i, j, kinds, tol, max_width)
             ex.append(explicit)
             fu.append(_runs(*full))
             # a run costs about a third of an explicit piece (no half-planes)
-            held += explicit[0].shape[0] + fu[-1][0].shape[0] // 3
+            held += weight * (explicit[0].shape[0] + fu[-1][0].shape[0] // 3)
             if max_explicit is not None and held > max_explicit:
                 raise TooLargeError(
                     f"the object's graspable set has more than {max_explicit:,} partial "
@@ -654,7 +684,7 @@ def graspable_cells(
         corners = np.minimum(corners, margins)
         wcut = ~np.all(margins > tol, axis=1)
     label = np.where(np.all(corners >= -tol, axis=1), FULL, PARTIAL).astype(np.int8)
-    return CellSet(
+    cells = CellSet(
         ring1=ring1,
         ring2=ring2,
         i=i,
@@ -673,6 +703,114 @@ def graspable_cells(
         mode=mode,
         max_width=max_width,
         wcut=wcut,
+    )
+    return _with_mirror(cells) if mirror else cells
+
+
+def _by_second(i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Permutation sorting pairs given sorted by (i, j) by (j, i) instead.
+
+    A stable sort by ``j`` alone; on the nearly sorted keys of a cell set
+    (runs of increasing ``j`` per column) the merge sort is close to linear.
+    """
+    return np.argsort(j, kind="stable")
+
+
+def _transposed_runs(cells: CellSet):
+    """Runs of the full cells ``(j, i)`` for the full cells ``(i, j)`` of ``cells``."""
+    counts = cells.run_j1 - cells.run_j0 + 1
+    fi = np.repeat(cells.run_i, counts)
+    offs = np.arange(fi.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
+    fj = np.repeat(cells.run_j0, counts) + offs
+    fk = np.repeat(cells.run_kind, counts)
+    order = _by_second(fi, fj)
+    return _runs(fj[order], fi[order], fk[order])
+
+
+#: Half-plane coefficients ``(A, B, C)`` with the axes swapped, and corners.
+_SWAP_AXES = [1, 0, 2]
+_SWAP_CORNERS = [LL, UL, LR, UR]
+
+
+def transposed(cells: CellSet) -> CellSet:
+    """The pieces of the swapped ring pair (finger 2 along the columns).
+
+    Piece ``(i, j)`` becomes piece ``(j, i)`` with its axes swapped: the
+    same contact pairs with the fingers' roles exchanged.
+
+    Parameters
+    ----------
+    cells : CellSet
+
+    Returns
+    -------
+    CellSet
+        Sorted by (i, j) like every cell set.
+
+    Notes
+    -----
+    O(k log k + f log f) for k explicit pieces and f full cells (the runs are
+    expanded to be transposed).
+    """
+    eorder = _by_second(cells.i, cells.j)
+    run_i, run_j0, run_j1, run_kind = _transposed_runs(cells)
+    return replace(
+        cells,
+        ring1=cells.ring2,
+        ring2=cells.ring1,
+        i=cells.j[eorder],
+        j=cells.i[eorder],
+        lower=cells.lower[eorder][:, _SWAP_AXES],
+        upper=cells.upper[eorder][:, _SWAP_AXES],
+        kind=cells.kind[eorder],
+        label=cells.label[eorder],
+        corners=cells.corners[eorder][:, _SWAP_CORNERS],
+        wcut=None if cells.wcut is None else cells.wcut[eorder],
+        twin=None,
+        run_i=run_i,
+        run_j0=run_j0,
+        run_j1=run_j1,
+        run_kind=run_kind,
+    )
+
+
+def _with_mirror(half: CellSet) -> CellSet:
+    """One ring's pieces ``(i, j)``, ``i < j``, joined by their mirror images ``(j, i)``."""
+    k = half.n_explicit
+    eorder = _by_second(half.i, half.j)
+    # the mirror images first: in each column their rows (below the diagonal)
+    # come before the computed pieces' rows (above it), so a stable sort by
+    # column alone sorts the union by (i, j)
+    order = np.argsort(np.concatenate([half.j[eorder], half.i]), kind="stable")
+    # each merged item as an index into [every piece mirrored; every piece]
+    sel = np.concatenate([eorder, np.arange(k, 2 * k)])[order]
+    # where each concatenated item went, and so where each piece's twin is
+    where = np.empty(2 * k, dtype=np.int64)
+    where[order] = np.arange(2 * k)
+    twin = np.empty(2 * k, dtype=np.int64)
+    twin[where[:k]] = where[k + eorder]
+    twin[where[k + eorder]] = where[:k]
+
+    def joined(a: np.ndarray, mirrored: np.ndarray | None = None) -> np.ndarray:
+        return np.concatenate([a if mirrored is None else mirrored, a]).take(sel, axis=0)
+
+    run_i, run_j0, run_j1, run_kind = _transposed_runs(half)
+    rorder = np.argsort(np.concatenate([run_i, half.run_i]), kind="stable")
+    return replace(
+        half,
+        i=joined(half.i, half.j),
+        j=joined(half.j, half.i),
+        lower=joined(half.lower, half.lower[:, _SWAP_AXES]),
+        upper=joined(half.upper, half.upper[:, _SWAP_AXES]),
+        kind=joined(half.kind),
+        label=joined(half.label),
+        corners=joined(half.corners, half.corners[:, _SWAP_CORNERS]),
+        wcut=None if half.wcut is None else joined(half.wcut),
+        twin=twin,
+        run_i=np.concatenate([run_i, half.run_i])[rorder],
+        run_j0=np.concatenate([run_j0, half.run_j0])[rorder],
+        run_j1=np.concatenate([run_j1, half.run_j1])[rorder],
+        run_kind=np.concatenate([run_kind, half.run_kind])[rorder],
     )
 
 

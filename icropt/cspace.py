@@ -29,6 +29,7 @@ import numpy as np
 import shapely
 
 from .cells import FULL, CellSet, piece_polygons, piece_sums
+from .intervals import search
 
 __all__ = ["ConfigurationSpace", "configuration_space", "graspable_set_geometry"]
 
@@ -157,7 +158,7 @@ class ConfigurationSpace:
         keys = self._keys
         if keys.shape[0] == 0:
             return np.full(key.shape, -1, dtype=np.int64)
-        pos = np.minimum(np.searchsorted(keys, key), keys.shape[0] - 1)
+        pos = np.minimum(search(keys, key), keys.shape[0] - 1)
         return np.where(inside & (keys[pos] == key), pos, -1)
 
     def full_at(self, col: np.ndarray, row: np.ndarray) -> np.ndarray:
@@ -168,7 +169,7 @@ class ConfigurationSpace:
         if keys.shape[0] == 0:
             return np.zeros(np.broadcast(col, row).shape, dtype=bool)
         inside = (col >= 0) & (col < self.ncols) & (row >= 0) & (row < self.nrows)
-        pos = np.searchsorted(keys, col * self.nrows + row, side="right") - 1
+        pos = search(keys, col * self.nrows + row, side="right") - 1
         p = np.maximum(pos, 0)
         return inside & (pos >= 0) & (self.run_col[p] == col) & (self.run_r1[p] >= row)
 
@@ -189,9 +190,20 @@ class ConfigurationSpace:
         l1, l2 = c.sizes
         step = 1 << 13
         out = np.empty((c.n_explicit, 2))
-        for s in range(0, c.n_explicit, step):  # in blocks that stay in cache
+        # a mirror image has its twin's extremes (x + y does not see the swap)
+        if c.twin is None:
+            own, lower, upper = slice(None), c.lower, c.upper
+        else:
+            own = np.flatnonzero(c.i < c.j)
+            l1, l2 = l1.take(own), l2.take(own)
+            lower, upper = c.lower.take(own, axis=0), c.upper.take(own, axis=0)
+        ext = np.empty((l1.shape[0], 2))
+        for s in range(0, l1.shape[0], step):  # in blocks that stay in cache
             e = slice(s, s + step)
-            out[e] = piece_sums(l1[e], l2[e], c.lower[e], c.upper[e], c.tol)
+            ext[e] = piece_sums(l1[e], l2[e], lower[e], upper[e], c.tol)
+        out[own] = ext
+        if c.twin is not None:
+            out[c.twin[own]] = ext
         return out
 
     @cached_property
@@ -385,4 +397,6 @@ def _subset(cells: CellSet, mask: np.ndarray) -> CellSet:
         kind=cells.kind[mask],
         label=cells.label[mask],
         corners=cells.corners[mask],
+        wcut=None if cells.wcut is None else cells.wcut[mask],
+        twin=None,
     )

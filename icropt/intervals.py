@@ -1,4 +1,5 @@
-"""Sets of integer intervals per group, vectorised: merge and intersect.
+"""Sets of integer intervals per group, vectorised: merge and intersect; fast
+searches in sorted keys.
 
 A *grouped interval set* is three int64 arrays ``(group, lo, hi)``: the
 inclusive integer intervals ``[lo, hi]`` of each group, sorted by
@@ -12,12 +13,51 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["merge", "intersect", "unique"]
+__all__ = ["merge", "intersect", "unique", "search"]
+
+#: :func:`search` sorts its queries first from this many on, into at least
+#: this many keys (below, numpy's search is as fast).
+SORT_QUERIES_MIN = 256
 
 
 def _stride(*his: np.ndarray) -> int:
     top = max((int(h.max()) for h in his if h.shape[0]), default=0)
     return top + 3
+
+
+def search(keys: np.ndarray, q, side: str = "left") -> np.ndarray:
+    """``np.searchsorted(keys, q, side=side)``, fast for many queries into many keys.
+
+    Parameters
+    ----------
+    keys : (k,) ndarray
+        Sorted keys.
+    q : array_like
+        Queries, of any shape.
+    side : {"left", "right"}
+
+    Returns
+    -------
+    ndarray of intp
+        The insertion points, of the shape of ``q``.
+
+    Notes
+    -----
+    Binary searches in random order miss the cache at most of their
+    ``log2 k`` steps; numpy starts the search of a query at the previous
+    query's result when the queries ascend, so in sorted order they walk the
+    keys nearly forwards. With m queries into a few million keys, sorting them
+    first (O(m log m)) makes the whole about six times faster; the results
+    are the same.
+    """
+    q = np.asarray(q)
+    if q.size < SORT_QUERIES_MIN or keys.shape[0] < SORT_QUERIES_MIN:
+        return np.searchsorted(keys, q, side=side)
+    flat = q.ravel()
+    order = np.argsort(flat)
+    out = np.empty(flat.shape, dtype=np.intp)
+    out[order] = np.searchsorted(keys, flat[order], side=side)
+    return out.reshape(q.shape)
 
 
 def unique(x: np.ndarray, return_index: bool = False):
@@ -92,8 +132,8 @@ def intersect(a: tuple, b: tuple):
     stride = _stride(ha, hb)
     kb_lo = gb * stride + lb
     kb_hi = gb * stride + hb
-    first = np.searchsorted(kb_hi, ga * stride + la, side="left")
-    last = np.searchsorted(kb_lo, ga * stride + ha, side="right")
+    first = search(kb_hi, ga * stride + la, side="left")
+    last = search(kb_lo, ga * stride + ha, side="right")
     count = np.maximum(last - first, 0)
     owner = np.repeat(np.arange(ga.shape[0]), count)
     offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(count) - count, count)

@@ -28,10 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cells import CellSet
+from .cells import transposed
 from .cspace import ConfigurationSpace, configuration_space
 from .errors import ParameterError
-from .intervals import unique
+from .intervals import search, unique
 from .ranges import (
     DIRECT_MIN,
     DIRECT_PER_QUERY,
@@ -215,8 +215,8 @@ class _Special:
             return _expand(self.bycol(corner), base + lo, base + hi + 1, self.nrows)
         sp = self.sp
         keys = sp._keys
-        first = np.searchsorted(keys, col * self.nrows + lo)
-        last = np.searchsorted(keys, col * self.nrows + hi + 1)
+        first = search(keys, col * self.nrows + lo)
+        last = search(keys, col * self.nrows + hi + 1)
         owner, p = _spread(first, last - 1)
         ok = self.out(corner)[sp.src[p]]
         return owner[ok], sp.row[p[ok]]
@@ -230,8 +230,8 @@ def _spread(lo, hi):
 
 
 def _expand(keys, lo_key, hi_key, mod):
-    lo = np.searchsorted(keys, lo_key, side="left")
-    hi = np.searchsorted(keys, hi_key, side="left")
+    lo = search(keys, lo_key, side="left")
+    hi = search(keys, hi_key, side="left")
     n = np.maximum(hi - lo, 0)
     owner = np.repeat(np.arange(lo.shape[0]), n)
     offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(n) - n, n)
@@ -695,37 +695,3 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
     X, Y = sp.col_arc, sp.row_arc
     glob = np.array([X[a] + r[0], Y[c] + r[1], X[b] + r[2], Y[d] + r[3]])
     return Optimum(float(val), glob, g, count, r)
-
-
-def transposed(cells: CellSet) -> CellSet:
-    """The pieces of the swapped ring pair (finger 2 along the columns)."""
-    from dataclasses import replace
-
-    from .cells import _runs
-
-    counts = cells.run_j1 - cells.run_j0 + 1
-    fi = np.repeat(cells.run_i, counts)
-    offs = np.arange(fi.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
-    fj = np.repeat(cells.run_j0, counts) + offs
-    fk = np.repeat(cells.run_kind, counts)
-    order = np.lexsort((fi, fj))
-    run_i, run_j0, run_j1, run_kind = _runs(fj[order], fi[order], fk[order])
-    eorder = np.lexsort((cells.i, cells.j))
-    swap = [1, 0, 2]
-    return replace(
-        cells,
-        ring1=cells.ring2,
-        ring2=cells.ring1,
-        i=cells.j[eorder],
-        j=cells.i[eorder],
-        lower=cells.lower[eorder][:, swap],
-        upper=cells.upper[eorder][:, swap],
-        kind=cells.kind[eorder],
-        label=cells.label[eorder],
-        corners=cells.corners[eorder][:, [LL, UL, LR, UR]],
-        wcut=None if cells.wcut is None else cells.wcut[eorder],
-        run_i=run_i,
-        run_j0=run_j0,
-        run_j1=run_j1,
-        run_kind=run_kind,
-    )

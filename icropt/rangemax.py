@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .intervals import search
+
 __all__ = ["RangeMax"]
 
 
@@ -51,8 +53,8 @@ class RangeMax:
         """Maximum over keys ``lo_key <= key < hi_key``, elementwise; -inf when none."""
         lo_key, hi_key = np.broadcast_arrays(np.asarray(lo_key), np.asarray(hi_key))
         shape = lo_key.shape
-        lo = np.searchsorted(self.keys, lo_key.ravel(), side="left") + self.size
-        hi = np.searchsorted(self.keys, hi_key.ravel(), side="left") + self.size
+        lo = search(self.keys, lo_key.ravel(), side="left") + self.size
+        hi = search(self.keys, hi_key.ravel(), side="left") + self.size
         out = np.full(lo.shape, -np.inf)
         if self.keys.shape[0] == 0:
             return out.reshape(shape)

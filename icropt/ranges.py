@@ -19,6 +19,7 @@ from functools import cached_property
 import numpy as np
 
 from .cspace import ConfigurationSpace
+from .intervals import search
 from .rangemax import RangeMax
 
 __all__ = [
@@ -307,8 +308,8 @@ class Thresholds:
         if total == 0 or keys.shape[0] == 0:
             return out
         if which[1] == "x":  # along a column: its pieces are contiguous in the keys
-            first = np.searchsorted(keys, line * self.nrows + lo)
-            n = np.maximum(np.searchsorted(keys, line * self.nrows + hi) - first, 0)
+            first = search(keys, line * self.nrows + lo)
+            n = np.maximum(search(keys, line * self.nrows + hi) - first, 0)
             start = first
         else:  # along a row: look each cell up
             start = lo

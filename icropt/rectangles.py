@@ -19,7 +19,7 @@ from collections.abc import Callable, Iterator
 import numpy as np
 
 from .cspace import ConfigurationSpace
-from .intervals import intersect, merge
+from .intervals import intersect, merge, search
 
 __all__ = ["interior_runs", "interior_vertices", "maximal_rectangles", "LL", "LR", "UL", "UR"]
 
@@ -29,18 +29,27 @@ LL, LR, UL, UR = 0, 1, 2, 3
 
 def _edge_runs(sp: ConfigurationSpace, below: int, above: int):
     """Per cell column c, the vertex rows w where cell (c, w-1) holds corner ``below``
-    and cell (c, w) holds corner ``above``; as a grouped interval set by column."""
+    and cell (c, w) holds corner ``above``; as a grouped interval set by column.
+
+    Only the first period's columns are computed: column ``c + n`` is column
+    ``c`` moved up by ``n`` rows on one ring, by none on two (the layout lays
+    the pieces so), and a column's runs depend on that column alone.
+    """
+    n1 = sp.cells.ring1.n
+    lift = n1 if sp.cells.same_ring else 0
+    m = int(np.searchsorted(sp.col, n1))
+    q = int(np.searchsorted(sp.run_col, n1))
+    run_col, run_r0, run_r1 = sp.run_col[:q], sp.run_r0[:q], sp.run_r1[:q]
     parts_g, parts_lo, parts_hi = [], [], []
     # inside a run of full cells every junction holds
-    inner = sp.run_r1 > sp.run_r0
-    parts_g.append(sp.run_col[inner])
-    parts_lo.append(sp.run_r0[inner] + 1)
-    parts_hi.append(sp.run_r1[inner])
-    m = len(sp)
+    inner = run_r1 > run_r0
+    parts_g.append(run_col[inner])
+    parts_lo.append(run_r0[inner] + 1)
+    parts_hi.append(run_r1[inner])
     if m:
-        col, row = sp.col, sp.row
-        c_below = sp.corner_in(below)
-        c_above = sp.corner_in(above)
+        col, row = sp.col[:m], sp.row[:m]
+        c_below = sp.corner_in(below)[:m]
+        c_above = sp.corner_in(above)[:m]
         # explicit pieces stacked on each other: neighbours in the sorted order
         stacked = (col[1:] == col[:-1]) & (row[1:] == row[:-1] + 1)
         ok = stacked & c_below[:-1] & c_above[1:]
@@ -63,13 +72,19 @@ def _edge_runs(sp: ConfigurationSpace, below: int, above: int):
         parts_lo.append(row[k])
         parts_hi.append(row[k])
     # a run's ends next to another run (runs of one column may follow each other)
-    if sp.run_col.shape[0]:
-        rc, r0 = sp.run_col, sp.run_r0
-        k = sp.full_at(rc, r0 - 1)
-        parts_g.append(rc[k])
-        parts_lo.append(r0[k])
-        parts_hi.append(r0[k])
-    return merge(np.concatenate(parts_g), np.concatenate(parts_lo), np.concatenate(parts_hi))
+    if q:
+        k = sp.full_at(run_col, run_r0 - 1)
+        parts_g.append(run_col[k])
+        parts_lo.append(run_r0[k])
+        parts_hi.append(run_r0[k])
+    g, lo, hi = merge(np.concatenate(parts_g), np.concatenate(parts_lo), np.concatenate(parts_hi))
+    # the second period: the same runs, translated (sorted, as columns n1.. follow)
+    keep = g + n1 < sp.ncols
+    return (
+        np.concatenate([g, g[keep] + n1]),
+        np.concatenate([lo, lo[keep] + lift]),
+        np.concatenate([hi, hi[keep] + lift]),
+    )
 
 
 def interior_runs(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -162,8 +177,8 @@ def maximal_rectangles(
     hi = w1[first_runs]
     while start.shape[0]:
         # successors: runs of column col + 1 overlapping [lo, hi]
-        first = np.searchsorted(key_hi, (col + 1) * stride + lo, side="left")
-        last = np.searchsorted(key_lo, (col + 1) * stride + hi, side="right")
+        first = search(key_hi, (col + 1) * stride + lo, side="left")
+        last = search(key_lo, (col + 1) * stride + hi, side="right")
         count = np.maximum(last - first, 0)
         f = np.minimum(first, n - 1)
         grows = (count > 0) & (w0[f] <= lo) & (w1[f] >= hi) & (v[f] == col + 1)
@@ -172,7 +187,7 @@ def maximal_rectangles(
         if keep is not None:
             k = keep(es, ec, el, eh)
             es, ec, el, eh = es[k], ec[k], el[k], eh[k]
-        p = np.searchsorted(key_lo, (es - 1) * stride + el, side="right") - 1
+        p = search(key_lo, (es - 1) * stride + el, side="right") - 1
         q = np.maximum(p, 0)
         left = (p >= 0) & (v[q] == es - 1) & (w0[q] <= el) & (w1[q] >= eh)
         yield es[~left], ec[~left], el[~left], eh[~left]

@@ -51,7 +51,7 @@ from icropt.cells import (
 from icropt.cspace import graspable_set_geometry
 from icropt.errors import ParameterError
 from icropt.force_closure import SQUEEZE, STRETCH
-from icropt.optimize import transposed
+from icropt.cells import transposed
 
 #: Uniform samples of the whole ring-pair domain per case.
 N_UNIFORM = 2000

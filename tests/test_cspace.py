@@ -32,7 +32,7 @@ from icropt import shapes
 from icropt.cells import FULL, MODES, graspable_cells, piece_polygons
 from icropt.cspace import configuration_space
 from icropt.errors import ParameterError
-from icropt.optimize import transposed
+from icropt.cells import transposed
 
 #: Agreement required between G and the wrench test away from G's boundary.
 AGREEMENT = 0.999
