@@ -47,11 +47,11 @@ from icropt.cells import (
     count_candidate_pairs,
     graspable_cells,
     piece_polygons,
+    transposed,
 )
 from icropt.cspace import graspable_set_geometry
 from icropt.errors import ParameterError
 from icropt.force_closure import SQUEEZE, STRETCH
-from icropt.cells import transposed
 
 #: Uniform samples of the whole ring-pair domain per case.
 N_UNIFORM = 2000

@@ -29,10 +29,9 @@ from support_core import laid_cells, pixel_disc, rotate_start
 
 import icropt
 from icropt import shapes
-from icropt.cells import FULL, MODES, graspable_cells, piece_polygons
+from icropt.cells import FULL, MODES, graspable_cells, piece_polygons, transposed
 from icropt.cspace import configuration_space
 from icropt.errors import ParameterError
-from icropt.cells import transposed
 
 #: Agreement required between G and the wrench test away from G's boundary.
 AGREEMENT = 0.999
