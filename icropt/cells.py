@@ -897,42 +897,44 @@ def piece_sums(
     -----
     O(k): a linear function is extreme at a vertex of the piece, and every
     vertex is a box corner, a line's crossing of a box edge, or the two lines'
-    crossing: 13 candidates per piece, the feasible ones compared. Rounding
-    can only add candidates just outside, so the extremes never shrink.
+    crossing: 13 candidates per piece, the feasible ones compared. A crossing
+    lies on its line and on its box edge by construction, so only its other
+    coordinate and the other line are tested. Rounding can only add
+    candidates just outside, so the extremes never shrink.
     """
     k = l1.shape[0]
-    # candidates along the first axis: elementwise passes over contiguous rows
-    x = np.zeros((13, k))
-    y = np.zeros((13, k))
-    x[1] = x[3] = l1
-    y[2] = y[3] = l2
+    hi = np.full(k, -np.inf)
+    lo = np.full(k, np.inf)
+    (A1, B1, C1), (A2, B2, C2) = np.ascontiguousarray(lower.T), np.ascontiguousarray(upper.T)
+
+    def consider(t, ok):
+        np.maximum(hi, np.where(ok, t, -np.inf), out=hi)
+        np.minimum(lo, np.where(ok, t, np.inf), out=lo)
+
+    def within(v, top):
+        # False for nan and infinities too
+        return (v >= -tol) & (v <= top + tol)
+
+    zero = np.zeros(k)
+    # the box's corners (x, y): inside when both lines hold there
+    for x, y in ((zero, zero), (l1, zero), (zero, l2), (l1, l2)):
+        ok = (A1 * x + B1 * y + C1 >= -tol) & (A2 * x + B2 * y + C2 >= -tol)
+        consider(x + y, ok)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        row = 4
-        for h in (lower, upper):
-            A, B, C = h[:, 0], h[:, 1], h[:, 2]
-            # horizontal box edges y = 0 and y = l2, vertical ones x = 0 and x = l1
-            x[row] = -C / A
-            x[row + 1] = -(B * l2 + C) / A
-            y[row + 1] = l2
-            y[row + 2] = -C / B
-            x[row + 3] = l1
-            y[row + 3] = -(A * l1 + C) / B
-            row += 4
-        (A1, B1, C1), (A2, B2, C2) = lower.T, upper.T
+        for (A, B, C), (Ao, Bo, Co) in (((A1, B1, C1), (A2, B2, C2)), ((A2, B2, C2), (A1, B1, C1))):
+            # a line's crossings of the bottom (y = 0) and top (y = l2) edges ...
+            for y in (zero, l2):
+                x = -(B * y + C) / A
+                consider(x + y, within(x, l1) & (Ao * x + Bo * y + Co >= -tol))
+            # ... and of the left (x = 0) and right (x = l1) ones
+            for x in (zero, l1):
+                y = -(A * x + C) / B
+                consider(x + y, within(y, l2) & (Ao * x + Bo * y + Co >= -tol))
         det = A1 * B2 - A2 * B1
-        x[12] = (B1 * C2 - B2 * C1) / det
-        y[12] = (A2 * C1 - A1 * C2) / det
-    ok = np.isfinite(x) & np.isfinite(y)
-    x[~ok] = 0.0
-    y[~ok] = 0.0
-    ok &= (x >= -tol) & (x <= l1 + tol) & (y >= -tol) & (y <= l2 + tol)
-    for h in (lower, upper):
-        A, B, C = (np.ascontiguousarray(h[:, m]) for m in range(3))
-        ok &= A * x + B * y + C >= -tol
-    t = x + y
-    out = np.empty((k, 2))
-    out[:, 0] = np.where(ok, t, -np.inf).max(axis=0)
-    out[:, 1] = np.where(ok, t, np.inf).min(axis=0)
+        x = (B1 * C2 - B2 * C1) / det
+        y = (A2 * C1 - A1 * C2) / det
+        consider(x + y, within(x, l1) & within(y, l2))
+    out = np.column_stack([hi, lo])
     # a piece too thin for any candidate to pass: fall back on its cell's box
     bad = ~np.isfinite(out)
     if bad.any():

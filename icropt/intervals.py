@@ -44,11 +44,11 @@ def search(keys: np.ndarray, q, side: str = "left") -> np.ndarray:
     Notes
     -----
     Binary searches in random order miss the cache at most of their
-    ``log2 k`` steps; numpy starts the search of a query at the previous
-    query's result when the queries ascend, so in sorted order they walk the
-    keys nearly forwards. With m queries into a few million keys, sorting them
-    first (O(m log m)) makes the whole about six times faster; the results
-    are the same.
+    ``log2 k`` steps. In ascending order numpy starts each search at the
+    previous query's result, and consecutive queries probe nearly the same
+    keys, which are then in the cache. With m queries into a few million
+    keys, sorting them first (O(m log m)) makes the whole about six times
+    faster; the results are the same.
     """
     q = np.asarray(q)
     if q.size < SORT_QUERIES_MIN or keys.shape[0] < SORT_QUERIES_MIN:

@@ -325,6 +325,32 @@ def _trims(special: _Special, M: np.ndarray) -> np.ndarray:
 # ranges of two or more columns and rows
 
 
+def _mirror_nearer(sp: ConfigurationSpace, r: np.ndarray) -> np.ndarray:
+    """Each range of one ring's mirrored space, or its mirror image when that lies nearer.
+
+    G is symmetric to the last bit there (``CellSet.twin``): the map
+    ``(u, u') -> (u', u + L)`` takes the band onto itself, cell ``(x, y)`` to
+    ``(y, x + n)`` with the corners and lines mirrored, so range
+    ``[a..b] x [c..d]`` and ``[c..d] x [a+n..b+n]`` (moved back a period when
+    ``c >= n``) hold the same rectangles, fingers swapped. With the offset
+    ``o = (c + d) - (a + b)`` of a range, its image has ``2 n - o``: keeping
+    the one with ``o <= n`` maps both to one range, so that the search
+    evaluates each pair once. Integer arithmetic, exact.
+    """
+    if not sp.cells.same_ring or sp.cells.twin is None or r.shape[0] == 0:
+        return r
+    n = sp.cells.ring1.n
+    a, b, c, d = (r[:, k] for k in range(4))
+    far = np.flatnonzero((c + d) - (a + b) > n)
+    if far.shape[0] == 0:
+        return r
+    out = r.copy()
+    a, b, c, d = a[far], b[far], c[far], d[far]
+    back = np.where(c >= n, n, 0)
+    out[far] = np.column_stack([c - back, d - back, a + n - back, b + n - back])
+    return out
+
+
 def _unique_ranges(sp: ConfigurationSpace, r: np.ndarray) -> np.ndarray:
     """Unique rows of an (m, 4) array of cell ranges, via one int64 key."""
     nc, nr = sp.ncols, sp.nrows
@@ -380,7 +406,7 @@ def _trim_best_first(sp, thr, special, best: _Best, live, criterion) -> None:
         tr = _trims(special, chunk)
         if tr.shape[0] == 0:
             continue
-        tr = _unique_ranges(sp, tr)
+        tr = _unique_ranges(sp, _mirror_nearer(sp, tr))
         _best_first(sp, thr, best, tr, box_bound(sp, *tr.T, criterion), criterion)
 
 
@@ -444,6 +470,10 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str)
         return []
     cand = np.concatenate([h[0] for h in held])
     bound = np.concatenate([h[1] for h in held])
+    if sp.cells.same_ring and sp.cells.twin is not None:
+        # a maximal rectangle and its mirror image are one candidate
+        cand = _unique_ranges(sp, _mirror_nearer(sp, cand))
+        bound = box_bound(sp, *cand.T, criterion)
     return _best_first(sp, thr, best, cand, bound, criterion, trims=True)
 
 
@@ -536,8 +566,10 @@ def _thin_block(sp, criterion, best, col, r0, r1, piece) -> None:
     # segment's bottom (top) edge
     tx0 = np.full(n, -np.inf)
     tx1 = np.full(n, np.inf)
-    lower = never_binding(n, width, height, lower_left=True)
-    upper = never_binding(n, width, height, lower_left=False)
+    # each segment's row among the explicit pieces' lines, -1 for a run
+    line_of = np.full(n, -1, dtype=np.int64)
+    line_of[ex] = np.arange(ex.shape[0])
+    low = upp = np.zeros((0, 3))
     if ex.shape[0]:
         ext = sp.sums[sp.src[pk]]
         smin[ex] = ext[:, 1]
@@ -550,8 +582,15 @@ def _thin_block(sp, criterion, best, col, r0, r1, piece) -> None:
             up_top = upp[:, 1] * h_ + upp[:, 2]
             cut = upp[:, 0] * w_ + up_top < -sp.tol
             tx1[ex] = np.where(cut, -up_top / upp[:, 0], np.inf)
-        lower[ex] = low
-        upper[ex] = upp
+
+    def lines(seg: np.ndarray, lower_left: bool) -> np.ndarray:
+        # a run's cells are full: a line that holds on the whole segment
+        out = never_binding(seg.shape[0], width[seg], height[seg], lower_left)
+        k = line_of[seg]
+        has_line = k >= 0
+        out[has_line] = (low if lower_left else upp)[k[has_line]]
+        return out
+
     # largest smax from each segment to the top of its chain (chains are
     # contiguous), in arc length, with a margin for rounding (a bound must not shrink)
     base = cb[r0]
@@ -582,7 +621,9 @@ def _thin_block(sp, criterion, best, col, r0, r1, piece) -> None:
             ll_box = np.column_stack([x0lo[ev], zero, width[s_], height[s_]])
             ur_box = np.column_stack([zero, zero, x1hi[ev], height[c_]])
             shift = np.column_stack([zero, lift[ev]])
-            val, rect = solve_ranges(ll_box, lower[s_], ur_box, upper[c_], criterion, shift)
+            val, rect = solve_ranges(
+                ll_box, lines(s_, True), ur_box, lines(c_, False), criterion, shift
+            )
             # a segment that is a run is a block of rows: its corner may lie in any
             # of them; name the row that holds it
             rect, rows = _in_rows(sp, rect, r0[s_], r1[s_], r0[c_], r1[c_])

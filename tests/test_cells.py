@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import functools
 import zlib
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -28,6 +29,7 @@ from support import (
     BOUNDARY_RTOL,
     EXACT_RTOL,
     SAMPLED_HALF_ANGLES,
+    VALUE_RTOL,
     RECT_2x1,
     contacts_on_edges,
     in_g_by_wrench,
@@ -49,9 +51,10 @@ from icropt.cells import (
     piece_polygons,
     transposed,
 )
-from icropt.cspace import graspable_set_geometry
-from icropt.errors import ParameterError
+from icropt.cspace import configuration_space, graspable_set_geometry
+from icropt.errors import ParameterError, TooLargeError
 from icropt.force_closure import SQUEEZE, STRETCH
+from icropt.optimize import optimise
 
 #: Uniform samples of the whole ring-pair domain per case.
 N_UNIFORM = 2000
@@ -878,3 +881,211 @@ def test_restricted_boundary(seed):
         keep = ~(r1.blocked[ref["i"]] | r2.blocked[ref["j"]])
         ref = {key: (v[keep] if key != "kind" else v) for key, v in ref.items()}
         check_against_reference(cells, ref, res.scale)
+
+
+# ---------------------------------------------------------------- one ring: mirrored pieces
+
+#: One-ring shapes for the mirror tests: holes, many short edges, a smooth outline.
+MIRROR_NAMES = ["random0", "random2", "letter_o", "ellipse"]
+MIRROR_DEGS = (10.0, 35.0, 60.0)
+#: Fields a mirrored cell set must reproduce bit for bit.
+EXACT_FIELDS = ("i", "j", "kind", "label", "run_i", "run_j0", "run_j1", "run_kind")
+#: Half-plane coefficients with the axes swapped, and corners LL, LR, UL, UR -> LL, UL, LR, UR.
+SWAP_AXES = [1, 0, 2]
+SWAP_CORNERS = [0, 2, 1, 3]
+
+
+def one_ring_cases(name):
+    """(ring, half-angle, mode) of every one-ring pair of an object, for the mirror tests."""
+    return [
+        (r, deg, mode)
+        for r in range(len(grasp_object(name).rings))
+        for deg in MIRROR_DEGS
+        for mode in MODES
+    ]
+
+
+def mirror_width(name, limited):
+    """The width limit of the mirror tests: half the object's size, or none."""
+    return 0.5 * grasp_object(name).scale if limited else None
+
+
+def mirrored_cells(name, r, deg, mode, limited, mirror=True):
+    return _mirrored_cells(name, int(r), float(deg), mode, bool(limited), bool(mirror))
+
+
+@functools.cache
+def _mirrored_cells(name, r, deg, mode, limited, mirror):
+    width = mirror_width(name, limited)
+    obj = grasp_object(name)
+    return graspable_cells(obj, (r, r), np.deg2rad(deg), mode, max_width=width, mirror=mirror)
+
+
+@pytest.mark.parametrize("limited", [False, True], ids=["free", "width"])
+@pytest.mark.parametrize("name", MIRROR_NAMES)
+def test_mirrored_pieces_are_the_computed_ones(name, limited):
+    # mirroring the pieces (i, j), i < j, gives the pieces computing every pair gives
+    n_explicit = n_runs = 0
+    for r, deg, mode in one_ring_cases(name):
+        where = f"ring {r}, {deg:g} deg, {mode}"
+        mir = mirrored_cells(name, r, deg, mode, limited)
+        full = mirrored_cells(name, r, deg, mode, limited, mirror=False)
+        assert mir.twin is not None and full.twin is None
+        assert mir.max_width == full.max_width == mirror_width(name, limited)
+        for f in EXACT_FIELDS:
+            np.testing.assert_array_equal(
+                getattr(mir, f), getattr(full, f), err_msg=f"{f}, {where}"
+            )
+        for f in ("lower", "upper", "corners"):
+            np.testing.assert_allclose(
+                getattr(mir, f), getattr(full, f), rtol=LINE_ATOL, atol=EXACT_RTOL, err_msg=where
+            )
+        if limited:
+            np.testing.assert_array_equal(mir.wcut, full.wcut, err_msg=where)
+        else:
+            assert mir.wcut is None and full.wcut is None
+        n_explicit += mir.n_explicit
+        n_runs += mir.n_full_runs
+    # the comparison is not vacuous
+    assert n_explicit > 0 and n_runs > 0
+
+
+@pytest.mark.parametrize("limited", [False, True], ids=["free", "width"])
+@pytest.mark.parametrize("name", MIRROR_NAMES)
+def test_twin_is_the_mirror_image(name, limited):
+    for r, deg, mode in one_ring_cases(name):
+        c = mirrored_cells(name, r, deg, mode, limited)
+        k = c.n_explicit
+        twin = c.twin
+        assert twin.shape == (k,) and np.issubdtype(twin.dtype, np.integer)
+        # an involution without fixed points, onto the pieces (j, i)
+        np.testing.assert_array_equal(twin[twin], np.arange(k))
+        assert not np.any(twin == np.arange(k))
+        np.testing.assert_array_equal(c.i[twin], c.j)
+        np.testing.assert_array_equal(c.j[twin], c.i)
+        assert 2 * np.sum(c.i < c.j) == k
+        # the mirror image is the twin with its axes swapped, bit for bit
+        np.testing.assert_array_equal(c.lower[twin], c.lower[:, SWAP_AXES])
+        np.testing.assert_array_equal(c.upper[twin], c.upper[:, SWAP_AXES])
+        np.testing.assert_array_equal(c.corners[twin], c.corners[:, SWAP_CORNERS])
+        np.testing.assert_array_equal(c.kind[twin], c.kind)
+        np.testing.assert_array_equal(c.label[twin], c.label)
+        if c.wcut is not None:
+            np.testing.assert_array_equal(c.wcut[twin], c.wcut)
+
+
+@pytest.mark.parametrize("limited", [False, True], ids=["free", "width"])
+@pytest.mark.parametrize("name", MIRROR_NAMES)
+def test_mirrored_pieces_are_sorted_and_exactly_symmetric(name, limited):
+    for r, deg, mode in one_ring_cases(name):
+        c = mirrored_cells(name, r, deg, mode, limited)
+        n = c.ring1.n
+        # explicit pieces sorted by (i, j), one per cell
+        assert np.all(np.diff(c.i * n + c.j) > 0)
+        # runs sorted by (i, j0), not overlapping within a column
+        assert np.all(np.diff(c.run_i * n + c.run_j0) > 0)
+        assert np.all(c.run_j0 <= c.run_j1)
+        same = c.run_i[1:] == c.run_i[:-1]
+        assert np.all(c.run_j0[1:][same] > c.run_j1[:-1][same])
+        # never across the diagonal
+        assert not np.any((c.run_j0 <= c.run_i) & (c.run_i <= c.run_j1))
+        # G exactly symmetric about u = u': transposing changes no bit
+        tr = transposed(c)
+        for f in (*EXACT_FIELDS, "lower", "upper", "corners"):
+            np.testing.assert_array_equal(getattr(tr, f), getattr(c, f), err_msg=f)
+        if c.wcut is not None:
+            np.testing.assert_array_equal(tr.wcut, c.wcut)
+
+
+@pytest.mark.parametrize(
+    "name, rings",
+    [("random0", (0, 1)), ("random0", (1, 0)), ("letter_o", (0, 1)), ("two_parts", (0, 2))],
+)
+def test_no_twin_on_two_rings(name, rings):
+    obj = grasp_object(name)
+    for mirror in (True, False):
+        c = graspable_cells(obj, rings, np.deg2rad(60.0), "both", mirror=mirror)
+        assert not c.same_ring and c.twin is None
+        assert c.n_explicit > 0
+
+
+@pytest.mark.parametrize("name", MIRROR_NAMES)
+def test_no_twin_without_mirroring(name):
+    for r, deg, mode in one_ring_cases(name):
+        assert mirrored_cells(name, r, deg, mode, False, mirror=False).twin is None
+
+
+@pytest.mark.parametrize("name", MIRROR_NAMES)
+def test_expanded_and_transposed_have_no_twin(name):
+    with_runs = 0
+    for r, deg, mode in one_ring_cases(name):
+        c = mirrored_cells(name, r, deg, mode, False)
+        assert c.twin is not None
+        assert transposed(c).twin is None
+        full = c.expanded()
+        if c.n_full_runs:
+            # the run cells join without twins: the indices no longer hold
+            assert full.twin is None
+            with_runs += 1
+        else:
+            # nothing added, nothing moved: the same cell set, its twins still right
+            assert full is c
+    assert with_runs > 0
+
+
+@pytest.mark.parametrize("name, deg", [("random0", 35.0), ("letter_o", 60.0), ("ellipse", 35.0)])
+def test_explicit_limit_counts_the_mirror_images(name, deg):
+    obj = grasp_object(name)
+    alpha = np.deg2rad(deg)
+    everything = graspable_cells(obj, (0, 0), alpha, "both", mirror=False)
+    mir = graspable_cells(obj, (0, 0), alpha, "both")
+    total = everything.n_explicit
+    computed = int(np.sum(mir.i < mir.j))
+    computed_runs = int(np.sum(mir.run_i < mir.run_j0))
+    assert 2 * computed == total
+    # a limit the computed half stays within, the whole does not
+    limit = total - 1
+    assert computed + computed_runs <= limit
+    with pytest.raises(TooLargeError, match=f"more than {limit:,} partial pieces"):
+        graspable_cells(obj, (0, 0), alpha, "both", max_explicit=limit)
+    with pytest.raises(TooLargeError):
+        graspable_cells(obj, (0, 0), alpha, "both", max_explicit=limit, mirror=False)
+    # a limit above everything held passes
+    roomy = total + everything.n_full_runs
+    kept = graspable_cells(obj, (0, 0), alpha, "both", max_explicit=roomy)
+    np.testing.assert_array_equal(kept.i, everything.i)
+    np.testing.assert_array_equal(kept.j, everything.j)
+
+
+@pytest.mark.parametrize("limited", [False, True], ids=["free", "width"])
+@pytest.mark.parametrize("name", MIRROR_NAMES)
+def test_twin_sums_are_the_computed_ones(name, limited):
+    # the extremes of x + y shared with the twins are those computed piece by piece
+    n_pieces = 0
+    for r, deg, mode in one_ring_cases(name):
+        c = mirrored_cells(name, r, deg, mode, limited)
+        got = configuration_space(c).sums
+        want = configuration_space(replace(c, twin=None)).sums
+        assert got.shape == (c.n_explicit, 2)
+        np.testing.assert_array_equal(got, want)
+        n_pieces += c.n_explicit
+    assert n_pieces > 0
+
+
+@pytest.mark.parametrize("limited", [False, True], ids=["free", "width"])
+@pytest.mark.parametrize("name", MIRROR_NAMES)
+def test_optimum_does_not_depend_on_mirroring(name, limited):
+    found = 0
+    for r, deg, mode in one_ring_cases(name):
+        for criterion in ("area", "square"):
+            values = [
+                optimise(
+                    configuration_space(mirrored_cells(name, r, deg, mode, limited, mirror=m)),
+                    criterion,
+                ).value
+                for m in (True, False)
+            ]
+            a, b = values
+            assert a == pytest.approx(b, rel=VALUE_RTOL, abs=0), (r, deg, mode, criterion)
+            found += b > 0
+    assert found > 0

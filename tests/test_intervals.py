@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from icropt.intervals import intersect, merge, unique
+from icropt.intervals import SORT_QUERIES_MIN, intersect, merge, search, unique
 
 SETTINGS = settings(max_examples=200, deadline=None, derandomize=True, database=None)
 
@@ -118,3 +119,92 @@ def test_unique_is_numpys(values, small):
     np.testing.assert_array_equal(u, want_u)
     np.testing.assert_array_equal(first, want_first)
     np.testing.assert_array_equal(unique(x), want_u)
+
+
+# ---------------------------------------------------------------- search
+
+
+def check_search(keys, q):
+    """``search`` is ``np.searchsorted`` for both sides: values, shape and an integer dtype."""
+    for side in ("left", "right"):
+        got = search(keys, q, side=side)
+        want = np.searchsorted(keys, q, side=side)
+        assert np.shape(got) == np.shape(q), side
+        assert np.issubdtype(np.asarray(got).dtype, np.integer), side
+        np.testing.assert_array_equal(got, want, err_msg=side)
+
+
+#: Key and query counts around the threshold from which queries are sorted first.
+AROUND_THRESHOLD = st.sampled_from(
+    [0, 1, 2, SORT_QUERIES_MIN - 1, SORT_QUERIES_MIN, SORT_QUERIES_MIN + 1, 3 * SORT_QUERIES_MIN]
+)
+
+
+@SETTINGS
+@given(
+    st.lists(st.integers(-50, 50), max_size=40),
+    st.lists(st.integers(-60, 60), max_size=40),
+)
+def test_search_is_numpys_for_small_inputs(keys, queries):
+    keys = np.sort(np.array(keys, dtype=np.int64))
+    check_search(keys, np.array(queries, dtype=np.int64))
+
+
+@SETTINGS
+@given(
+    AROUND_THRESHOLD,
+    AROUND_THRESHOLD,
+    st.booleans(),
+    st.integers(1, 2**40),
+    st.integers(0, 2**32 - 1),
+)
+def test_search_is_numpys_around_the_threshold(n_keys, n_queries, square, span, seed):
+    # small spans: many duplicates in the keys and among the queries
+    rng = np.random.default_rng(seed)
+    keys = np.sort(rng.integers(-span, span + 1, n_keys))
+    q = rng.integers(-span - 2, span + 3, n_queries)
+    if square and n_queries % 2 == 0:
+        q = q.reshape(2, -1)
+    check_search(keys, q)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("n_keys", [0, 5, SORT_QUERIES_MIN - 1, SORT_QUERIES_MIN, 5000])
+@pytest.mark.parametrize(
+    "shape",
+    [(0,), (7,), (SORT_QUERIES_MIN - 1,), (SORT_QUERIES_MIN,), (4000,), (0, 3), (3, 5), (40, 70)],
+)
+def test_search_is_numpys(seed, n_keys, shape):
+    rng = np.random.default_rng(seed)
+    span = [3, 1000, 2**62][seed % 3]
+    keys = np.sort(rng.integers(-span, span, n_keys))
+    if n_keys and seed % 2:
+        # long runs of one key
+        keys = np.sort(np.repeat(keys[: max(1, n_keys // 50)], 50)[:n_keys])
+    q = rng.integers(-span, span, shape)
+    if q.size:
+        # keys themselves (both sides differ there), and beyond both ends
+        hit = rng.uniform(size=shape) < 0.4
+        if n_keys:
+            q = np.where(hit, rng.choice(keys, shape), q)
+        q.flat[0] = np.iinfo(np.int64).min
+        q.flat[-1] = np.iinfo(np.int64).max
+    check_search(keys, q)
+
+
+@pytest.mark.parametrize("n", [SORT_QUERIES_MIN - 1, 3 * SORT_QUERIES_MIN])
+def test_search_of_other_queries(n):
+    rng = np.random.default_rng(n)
+    keys = np.sort(rng.normal(size=n))
+    # floats with infinities and NaN, queries of another dtype, a list, a transposed view, a scalar
+    q = rng.normal(size=(n, 3))
+    q[::17] = np.inf
+    q[5::17] = -np.inf
+    q[9::17] = np.nan
+    check_search(keys, q)
+    check_search(keys, q.T)
+    check_search(keys, rng.integers(-3, 4, n).astype(np.int32))
+    check_search(keys, q[:, 1].tolist())
+    check_search(keys, np.float64(keys[n // 2]))
+    ints = np.sort(rng.integers(0, 10, n))
+    check_search(ints, q.ravel() * 5)

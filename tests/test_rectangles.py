@@ -14,8 +14,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
+from shapely.geometry import Polygon
 from support import objects_with_holes
-from support_core import laid_cells
+from support_core import laid_cells, rotate_start
 
 import icropt
 from icropt import shapes
@@ -45,9 +46,13 @@ def space_of(name, rings, deg, merge=True):
 def ring_pairs(names):
     out = []
     for name in names:
-        k = len(icropt.grasp_object(OBJECTS[name]).rings)
-        out += [(name, (a, b)) for a in range(k) for b in range(k)]
+        out += [(name, rings) for rings in ring_pairs_of(OBJECTS[name])]
     return out
+
+
+def ring_pairs_of(geometry):
+    k = len(icropt.grasp_object(geometry).rings)
+    return [(a, b) for a in range(k) for b in range(k)]
 
 
 CASES = [
@@ -173,6 +178,86 @@ def test_interior_vertices_of_an_empty_space():
     v, w0, w1 = interior_runs(sp)
     assert v.size == w0.size == w1.size == 0
     assert list(maximal_rectangles((v, w0, w1))) == []
+
+
+def rotated(geometry, shift: int):
+    """The polygon with its exterior starting ``shift`` vertices later (the seam moves)."""
+    coords = np.asarray(geometry.exterior.coords)[:-1]
+    return Polygon(rotate_start(coords, shift), [list(h.coords) for h in geometry.interiors])
+
+
+#: Objects whose first ring starts elsewhere: G crosses the seam between the periods
+#: (vertex column n1) at other places.
+SEAM_OBJECTS = {
+    **{f"ellipse@{k}": rotated(OBJECTS["ellipse"], k) for k in (1, 6, 11)},
+    **{f"star@{k}": rotated(OBJECTS["star"], k) for k in (2, 5)},
+    "random1@3": rotated(OBJECTS["random1"], 3),
+    "letter_o": OBJECTS["letter_o"],
+}
+
+
+@functools.cache
+def seam_space_of(name, rings, deg, limited, mode="both"):
+    obj = icropt.grasp_object(SEAM_OBJECTS[name])
+    width = 0.5 * obj.scale if limited else None
+    return configuration_space(graspable_cells(obj, rings, np.deg2rad(deg), mode, max_width=width))
+
+
+SEAM_CASES = [
+    pytest.param(name, rings, deg, limited, id=f"{name}-{rings[0]}{rings[1]}-{deg:g}-{limited}")
+    for name in SEAM_OBJECTS
+    for rings in ring_pairs_of(SEAM_OBJECTS[name])
+    for deg in (35.0, 60.0)
+    for limited in (False, True)
+]
+
+
+@pytest.mark.parametrize("name, rings, deg, limited", SEAM_CASES)
+def test_interior_runs_of_both_periods(name, rings, deg, limited):
+    # the second period's runs are translates of the first's: compare every
+    # vertex column with the dense corners, the seam v = n1 on its own too
+    sp = seam_space_of(name, rings, deg, limited)
+    n1 = sp.cells.ring1.n
+    assert sp.ncols == 2 * n1
+    grid = dense_interior(sp)
+    got = interior_runs(sp)
+    check_runs_format(*got)
+    vv, ww = interior_vertices(sp)
+    # the seam first, then every vertex column
+    for col in [n1, *range(sp.ncols + 1)]:
+        where = "the seam" if col == n1 else "period 1" if col < n1 else "period 2"
+        np.testing.assert_array_equal(
+            ww[vv == col],
+            np.flatnonzero(grid[col]),
+            err_msg=f"vertex column {col} of {sp.ncols} ({where})",
+        )
+    for a, b in zip(got, column_runs(grid), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_interior_runs_cross_the_seam():
+    # the cases above do hold interior vertices on the seam, on one ring and on two
+    seen = set()
+    for p in SEAM_CASES:
+        name, rings, deg, limited = p.values
+        sp = seam_space_of(name, rings, deg, limited)
+        v, _, _ = interior_runs(sp)
+        if np.any(v == sp.cells.ring1.n):
+            seen.add(sp.cells.same_ring)
+    assert seen == {True, False}
+
+
+@pytest.mark.parametrize(
+    "rings, mode",
+    [((0, 0), "squeeze"), ((0, 1), "squeeze"), ((1, 0), "squeeze"), ((1, 1), "stretch")],
+)
+def test_interior_runs_of_both_periods_by_mode(rings, mode):
+    # letter_o: squeezing grasps on the outline and across, stretching ones in the hole
+    sp = seam_space_of("letter_o", rings, 60.0, False, mode)
+    want = column_runs(dense_interior(sp))
+    assert np.any(want[0] == sp.cells.ring1.n)
+    for a, b in zip(interior_runs(sp), want, strict=True):
+        np.testing.assert_array_equal(a, b)
 
 
 # ---------------------------------------------------------------- maximal rectangles
