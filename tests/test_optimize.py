@@ -26,6 +26,7 @@ from support import (
     best_single_cell_value,
     config_space,
     implied_value,
+    objects_with_holes,
     raster_lower_bounds,
     reference_value,
     small_objects,
@@ -369,3 +370,55 @@ def test_square_value_bounds_area_value():
         a, b = (r.length for r in sq.regions)
         assert a * b <= ar.value * (1 + VALUE_RTOL)
         assert implied_value(sq) ** 2 <= ar.value * (1 + VALUE_RTOL)
+
+
+#: One-ring spaces with many maximal rectangles on both sides of the band's middle.
+MIRRORED = {
+    "star": shapes.star(60, 3),
+    "ellipse": shapes.ellipse(40, 2.0, 1.0),
+    "letter_o": objects_with_holes()["letter_o"],
+}
+
+
+@pytest.mark.parametrize("name", list(MIRRORED))
+@pytest.mark.parametrize("criterion", CRITERIA)
+def test_a_range_and_its_mirror_image_are_one_candidate(name, criterion):
+    # on one ring's mirrored space, _mirror_nearer maps a range and its mirror
+    # image to one range nearer the diagonal, holding the same best value
+    from icropt.optimize import _mirror_nearer, _unique_ranges
+    from icropt.ranges import Thresholds, evaluate_ranges
+    from icropt.rectangles import interior_runs, maximal_rectangles
+
+    sp = config_space(MIRRORED[name], (0, 0), 35.0)
+    assert sp.cells.twin is not None
+    n = sp.cells.ring1.n
+    M = np.concatenate(
+        [
+            np.column_stack([v1 - 1, v2, w1 - 1, w2])
+            for v1, v2, w1, w2 in maximal_rectangles(interior_runs(sp))
+        ]
+    )
+    M = M[M[:, 0] < n]  # the optimiser starts in the first period only
+    a, b, c, d = M.T
+    far = (c + d) - (a + b) > n
+    assert far.any() and (~far).any()
+    near = _mirror_nearer(sp, M)
+    np.testing.assert_array_equal(near[~far], M[~far])
+    na, nb, nc, nd = near.T
+    assert np.all((nc + nd) - (na + nb) <= n)
+    assert np.all((na >= 0) & (na < n) & (nb < sp.ncols) & (nd < sp.nrows) & (na < nb) & (nc < nd))
+    # the image of a range nearer than the middle maps back onto that range
+    back = np.where(nc >= n, n, 0)
+    image = np.column_stack([nc - back, nd - back, na + n - back, nb + n - back])
+    inner = (nc + nd) - (na + nb) < n
+    assert inner.any()
+    np.testing.assert_array_equal(_mirror_nearer(sp, image[inner]), near[inner])
+    thr = Thresholds(sp)
+    v_far, _ = evaluate_ranges(sp, thr, *M[far].T, criterion)
+    v_near, _ = evaluate_ranges(sp, thr, *near[far].T, criterion)
+    assert np.any(v_far > 0)
+    np.testing.assert_allclose(
+        v_near, v_far, rtol=VALUE_RTOL, atol=VALUE_RTOL * sp.cells.ring1.arc[-1] ** 2
+    )
+    # both halves collapse: fewer unique candidates than maximal rectangles
+    assert _unique_ranges(sp, near).shape[0] < _unique_ranges(sp, M).shape[0]
