@@ -54,6 +54,8 @@ def search(keys: np.ndarray, q, side: str = "left") -> np.ndarray:
     if q.size < SORT_QUERIES_MIN or keys.shape[0] < SORT_QUERIES_MIN:
         return np.searchsorted(keys, q, side=side)
     flat = q.ravel()
+    if np.all(flat[1:] >= flat[:-1]):  # already ascending (False with nan: sorted below)
+        return np.searchsorted(keys, q, side=side)
     order = np.argsort(flat)
     out = np.empty(flat.shape, dtype=np.intp)
     out[order] = np.searchsorted(keys, flat[order], side=side)
