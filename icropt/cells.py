@@ -716,15 +716,39 @@ def _by_second(i: np.ndarray, j: np.ndarray) -> np.ndarray:
     return np.argsort(j, kind="stable")
 
 
+#: Full cells expanded at a time by :func:`_transposed_runs` (bounds its memory).
+TRANSPOSE_CELLS = 1 << 18
+
+
 def _transposed_runs(cells: CellSet):
-    """Runs of the full cells ``(j, i)`` for the full cells ``(i, j)`` of ``cells``."""
-    counts = cells.run_j1 - cells.run_j0 + 1
-    fi = np.repeat(cells.run_i, counts)
-    offs = np.arange(fi.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
-    fj = np.repeat(cells.run_j0, counts) + offs
-    fk = np.repeat(cells.run_kind, counts)
-    order = _by_second(fi, fj)
-    return _runs(fj[order], fi[order], fk[order])
+    """Runs of the full cells ``(j, i)`` for the full cells ``(i, j)`` of ``cells``.
+
+    The runs are expanded to cells a band of new columns ``j`` at a time,
+    about :data:`TRANSPOSE_CELLS` cells each, so that memory stays bounded on
+    smooth objects (millions of full cells in a few thousand runs).
+    """
+    i0, j0, j1, kind = cells.run_i, cells.run_j0, cells.run_j1, cells.run_kind
+    counts = j1 - j0 + 1
+    if counts.shape[0] == 0:
+        return _runs(i0, j0, kind)
+    # cells per new column, to cut the columns into bands of about equal size
+    top = int(j1.max()) + 2
+    per = np.cumsum(np.bincount(j0, minlength=top) - np.bincount(j1 + 1, minlength=top))
+    cum = np.cumsum(per)
+    cuts = np.unique(np.searchsorted(cum, np.arange(0, cum[-1], TRANSPOSE_CELLS), side="right"))
+    cuts = np.concatenate([[0], cuts[cuts > 0], [top]])
+    parts = []
+    for c0, c1 in zip(cuts[:-1], cuts[1:], strict=True):
+        lo, hi = np.maximum(j0, c0), np.minimum(j1, c1 - 1)
+        sel = np.flatnonzero(lo <= hi)
+        n = hi[sel] - lo[sel] + 1
+        fi = np.repeat(i0[sel], n)
+        offs = np.arange(fi.shape[0]) - np.repeat(np.cumsum(n) - n, n)
+        fj = np.repeat(lo[sel], n) + offs
+        fk = np.repeat(kind[sel], n)
+        order = _by_second(fi, fj)
+        parts.append(_runs(fj[order], fi[order], fk[order]))
+    return tuple(np.concatenate(x) for x in zip(*parts, strict=True))
 
 
 #: Half-plane coefficients ``(A, B, C)`` with the axes swapped, and corners.

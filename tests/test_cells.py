@@ -950,6 +950,24 @@ def test_mirrored_pieces_are_the_computed_ones(name, limited):
     assert n_explicit > 0 and n_runs > 0
 
 
+@pytest.mark.parametrize("band", [1, 7, 64])
+def test_runs_transposed_in_bands(monkeypatch, band):
+    # the full cells are transposed a band of columns at a time: any band size
+    # gives the runs of computing every pair (one column or a few per band here)
+    import icropt.cells as cells_module
+
+    obj = icropt.grasp_object(shapes.ellipse(120, 1.2, 1.0))
+    full = graspable_cells(obj, (0, 0), np.deg2rad(30.0), mirror=False)
+    assert int(np.sum(full.run_j1 - full.run_j0 + 1)) > 20 * band
+    monkeypatch.setattr(cells_module, "TRANSPOSE_CELLS", band)
+    mir = graspable_cells(obj, (0, 0), np.deg2rad(30.0))
+    for f in EXACT_FIELDS:
+        np.testing.assert_array_equal(getattr(mir, f), getattr(full, f), err_msg=f)
+    tr = transposed(full)
+    for f in ("run_i", "run_j0", "run_j1", "run_kind"):
+        np.testing.assert_array_equal(getattr(tr, f), getattr(full, f), err_msg=f)
+
+
 @pytest.mark.parametrize("limited", [False, True], ids=["free", "width"])
 @pytest.mark.parametrize("name", MIRROR_NAMES)
 def test_twin_is_the_mirror_image(name, limited):
