@@ -806,29 +806,32 @@ def _with_mirror(half: CellSet) -> CellSet:
     # come before the computed pieces' rows (above it), so a stable sort by
     # column alone sorts the union by (i, j)
     order = np.argsort(np.concatenate([half.j[eorder], half.i]), kind="stable")
-    # each merged item as an index into [every piece mirrored; every piece]
-    sel = np.concatenate([eorder, np.arange(k, 2 * k)])[order]
-    # where each concatenated item went, and so where each piece's twin is
+    # where each item went: the mirror images (in eorder) and the computed pieces
     where = np.empty(2 * k, dtype=np.int64)
     where[order] = np.arange(2 * k)
+    at_mirror, at_own = where[:k], where[k:]
     twin = np.empty(2 * k, dtype=np.int64)
-    twin[where[:k]] = where[k + eorder]
-    twin[where[k + eorder]] = where[:k]
+    twin[at_mirror] = at_own[eorder]
+    twin[at_own[eorder]] = at_mirror
 
-    def joined(a: np.ndarray, mirrored: np.ndarray | None = None) -> np.ndarray:
-        return np.concatenate([a if mirrored is None else mirrored, a]).take(sel, axis=0)
+    def joined(a: np.ndarray, swap: list[int] | None = None, image=None) -> np.ndarray:
+        out = np.empty((2 * k, *a.shape[1:]), dtype=a.dtype)
+        out[at_own] = a
+        m = (a if image is None else image).take(eorder, axis=0)
+        out[at_mirror] = m if swap is None else m[:, swap]
+        return out
 
     run_i, run_j0, run_j1, run_kind = _transposed_runs(half)
     rorder = np.argsort(np.concatenate([run_i, half.run_i]), kind="stable")
     return replace(
         half,
-        i=joined(half.i, half.j),
-        j=joined(half.j, half.i),
-        lower=joined(half.lower, half.lower[:, _SWAP_AXES]),
-        upper=joined(half.upper, half.upper[:, _SWAP_AXES]),
+        i=joined(half.i, image=half.j),
+        j=joined(half.j, image=half.i),
+        lower=joined(half.lower, _SWAP_AXES),
+        upper=joined(half.upper, _SWAP_AXES),
         kind=joined(half.kind),
         label=joined(half.label),
-        corners=joined(half.corners, half.corners[:, _SWAP_CORNERS]),
+        corners=joined(half.corners, _SWAP_CORNERS),
         wcut=None if half.wcut is None else joined(half.wcut),
         twin=twin,
         run_i=np.concatenate([run_i, half.run_i])[rorder],
