@@ -751,9 +751,30 @@ def _transposed_runs(cells: CellSet):
     return tuple(np.concatenate(x) for x in zip(*parts, strict=True))
 
 
-#: Half-plane coefficients ``(A, B, C)`` with the axes swapped, and corners.
-_SWAP_AXES = [1, 0, 2]
-_SWAP_CORNERS = [LL, UL, LR, UR]
+#: How each per-piece field of a piece's mirror image ``(j, i)`` comes from
+#: the piece ``(i, j)``: the field it is read from, and the columns swapped
+#: (half-plane coefficients ``(A, B, C)`` with the axes swapped; corners LR and
+#: UL trading places).
+_IMAGE = {
+    "i": ("j", None),
+    "j": ("i", None),
+    "lower": ("lower", [1, 0, 2]),
+    "upper": ("upper", [1, 0, 2]),
+    "kind": ("kind", None),
+    "label": ("label", None),
+    "corners": ("corners", [LL, UL, LR, UR]),
+    "wcut": ("wcut", None),
+}
+
+
+def _image(cells: CellSet, field: str, order: np.ndarray) -> np.ndarray | None:
+    """Field ``field`` of the mirror images of the pieces ``order`` of ``cells``."""
+    src, swap = _IMAGE[field]
+    a = getattr(cells, src)
+    if a is None:
+        return None
+    a = a.take(order, axis=0)
+    return a if swap is None else a[:, swap]
 
 
 def transposed(cells: CellSet) -> CellSet:
@@ -782,14 +803,7 @@ def transposed(cells: CellSet) -> CellSet:
         cells,
         ring1=cells.ring2,
         ring2=cells.ring1,
-        i=cells.j[eorder],
-        j=cells.i[eorder],
-        lower=cells.lower[eorder][:, _SWAP_AXES],
-        upper=cells.upper[eorder][:, _SWAP_AXES],
-        kind=cells.kind[eorder],
-        label=cells.label[eorder],
-        corners=cells.corners[eorder][:, _SWAP_CORNERS],
-        wcut=None if cells.wcut is None else cells.wcut[eorder],
+        **{f: _image(cells, f, eorder) for f in _IMAGE},
         twin=None,
         run_i=run_i,
         run_j0=run_j0,
@@ -814,25 +828,22 @@ def _with_mirror(half: CellSet) -> CellSet:
     twin[at_mirror] = at_own[eorder]
     twin[at_own[eorder]] = at_mirror
 
-    def joined(a: np.ndarray, swap: list[int] | None = None, image=None) -> np.ndarray:
+    def joined(field: str) -> np.ndarray | None:
+        # written in place, one field at a time: no temporary of twice the
+        # size (fresh memory is what costs on large sets)
+        a = getattr(half, field)
+        if a is None:
+            return None
         out = np.empty((2 * k, *a.shape[1:]), dtype=a.dtype)
         out[at_own] = a
-        m = (a if image is None else image).take(eorder, axis=0)
-        out[at_mirror] = m if swap is None else m[:, swap]
+        out[at_mirror] = _image(half, field, eorder)
         return out
 
     run_i, run_j0, run_j1, run_kind = _transposed_runs(half)
     rorder = np.argsort(np.concatenate([run_i, half.run_i]), kind="stable")
     return replace(
         half,
-        i=joined(half.i, image=half.j),
-        j=joined(half.j, image=half.i),
-        lower=joined(half.lower, _SWAP_AXES),
-        upper=joined(half.upper, _SWAP_AXES),
-        kind=joined(half.kind),
-        label=joined(half.label),
-        corners=joined(half.corners, _SWAP_CORNERS),
-        wcut=None if half.wcut is None else joined(half.wcut),
+        **{f: joined(f) for f in _IMAGE},
         twin=twin,
         run_i=np.concatenate([run_i, half.run_i])[rorder],
         run_j0=np.concatenate([run_j0, half.run_j0])[rorder],

@@ -127,15 +127,26 @@ class ConfigurationSpace:
         """Upper half-planes ``(A, B, C)`` of the laid explicit pieces ``idx``, (k, 3)."""
         return self.cells.upper[self.src[idx]]
 
-    def corner_in(self, corner: int, strict: bool = False) -> np.ndarray:
+    def corner_in(self, corner: int, strict: bool = False, count: int | None = None) -> np.ndarray:
         """Whether each laid explicit piece contains its cell's given corner, (m,) bool.
 
         ``corner`` is 0, 1, 2, 3 for lower-left, lower-right, upper-left,
         upper-right; closed with tolerance ``tol``, or strictly (beyond ``tol``).
+        With ``count``, only the first ``count`` laid pieces.
         """
         values = self.cells.corners[:, corner]
         inside = values > self.tol if strict else values >= -self.tol
-        return inside[self.src]
+        return inside[self.src[:count]]
+
+    @cached_property
+    def first_period(self) -> tuple[int, int]:
+        """How many laid explicit pieces and laid runs lie in columns ``0 .. n1 - 1``.
+
+        Columns ``n1 .. 2 n1 - 1`` repeat them (moved up by a period on one
+        ring), so searches that start there are translates.
+        """
+        n1 = self.cells.ring1.n
+        return int(np.searchsorted(self.col, n1)), int(np.searchsorted(self.run_col, n1))
 
     def keys(self) -> np.ndarray:
         """Sort keys ``col * nrows + row`` of the explicit pieces (ascending)."""
@@ -187,15 +198,15 @@ class ConfigurationSpace:
         """max and min of ``x + y`` over each explicit piece of :attr:`cells`, (k, 2),
         in its cell's local coordinates (index with :attr:`src` for laid pieces)."""
         c = self.cells
-        l1, l2 = c.sizes
         step = 1 << 13
         out = np.empty((c.n_explicit, 2))
         # a mirror image has its twin's extremes (x + y does not see the swap)
         if c.twin is None:
-            own, lower, upper = slice(None), c.lower, c.upper
+            own, (l1, l2), lower, upper = slice(None), c.sizes, c.lower, c.upper
         else:
             own = np.flatnonzero(c.i < c.j)
-            l1, l2 = l1.take(own), l2.take(own)
+            l1 = c.ring1.edge_lengths[c.i[own]]
+            l2 = c.ring2.edge_lengths[c.j[own]]
             lower, upper = c.lower.take(own, axis=0), c.upper.take(own, axis=0)
         ext = np.empty((l1.shape[0], 2))
         for s in range(0, l1.shape[0], step):  # in blocks that stay in cache

@@ -51,10 +51,13 @@ def search(keys: np.ndarray, q, side: str = "left") -> np.ndarray:
     faster; the results are the same.
     """
     q = np.asarray(q)
-    if q.size < SORT_QUERIES_MIN or keys.shape[0] < SORT_QUERIES_MIN:
-        return np.searchsorted(keys, q, side=side)
     flat = q.ravel()
-    if np.all(flat[1:] >= flat[:-1]):  # already ascending (False with nan: sorted below)
+    # few queries or keys, or queries already ascending (False with nan: sorted below)
+    if (
+        q.size < SORT_QUERIES_MIN
+        or keys.shape[0] < SORT_QUERIES_MIN
+        or np.all(flat[1:] >= flat[:-1])
+    ):
         return np.searchsorted(keys, q, side=side)
     order = np.argsort(flat)
     out = np.empty(flat.shape, dtype=np.intp)

@@ -337,7 +337,7 @@ def _mirror_nearer(sp: ConfigurationSpace, r: np.ndarray) -> np.ndarray:
     the one with ``o <= n`` maps both to one range, so that the search
     evaluates each pair once. Integer arithmetic, exact.
     """
-    if not sp.cells.same_ring or sp.cells.twin is None or r.shape[0] == 0:
+    if sp.cells.twin is None or r.shape[0] == 0:  # a twin only on one ring
         return r
     n = sp.cells.ring1.n
     a, b, c, d = (r[:, k] for k in range(4))
@@ -470,7 +470,7 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str)
         return []
     cand = np.concatenate([h[0] for h in held])
     bound = np.concatenate([h[1] for h in held])
-    if sp.cells.same_ring and sp.cells.twin is not None:
+    if sp.cells.twin is not None:
         # a maximal rectangle and its mirror image are one candidate
         cand = _unique_ranges(sp, _mirror_nearer(sp, cand))
         bound = box_bound(sp, *cand.T, criterion)
@@ -490,9 +490,7 @@ def _segments(sp: ConfigurationSpace):
     """
     # columns n1 .. 2 n1 - 1 repeat columns 0 .. n1 - 1 (shifted up by a period on
     # one ring): their ranges are translates of ranges already swept
-    n1 = sp.cells.ring1.n
-    m = int(np.searchsorted(sp.col, n1))
-    q = int(np.searchsorted(sp.run_col, n1))
+    m, q = sp.first_period
     pos = np.searchsorted(sp._keys[:m], sp._run_keys[:q]) + np.arange(q)
     is_run = np.zeros(m + q, dtype=bool)
     is_run[pos] = True

@@ -37,8 +37,7 @@ def _edge_runs(sp: ConfigurationSpace, below: int, above: int):
     """
     n1 = sp.cells.ring1.n
     lift = n1 if sp.cells.same_ring else 0
-    m = int(np.searchsorted(sp.col, n1))
-    q = int(np.searchsorted(sp.run_col, n1))
+    m, q = sp.first_period
     run_col, run_r0, run_r1 = sp.run_col[:q], sp.run_r0[:q], sp.run_r1[:q]
     parts_g, parts_lo, parts_hi = [], [], []
     # inside a run of full cells every junction holds
@@ -48,8 +47,8 @@ def _edge_runs(sp: ConfigurationSpace, below: int, above: int):
     parts_hi.append(run_r1[inner])
     if m:
         col, row = sp.col[:m], sp.row[:m]
-        c_below = sp.corner_in(below)[:m]
-        c_above = sp.corner_in(above)[:m]
+        c_below = sp.corner_in(below, count=m)
+        c_above = sp.corner_in(above, count=m)
         # explicit pieces stacked on each other: neighbours in the sorted order
         stacked = (col[1:] == col[:-1]) & (row[1:] == row[:-1] + 1)
         ok = stacked & c_below[:-1] & c_above[1:]
