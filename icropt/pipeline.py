@@ -33,6 +33,7 @@ from .cspace import ConfigurationSpace, configuration_space
 from .errors import ParameterError, SolverError, TooLargeError
 from .force_closure import friction_half_angle, real_number, short
 from .geometry import GraspObject, grasp_object
+from .memory import solver_memory
 from .optimize import CRITERIA, Optimum, optimise
 from .ranges import sides_bound
 from .results import ICR, BoundaryInterval, ContactRegion
@@ -293,6 +294,7 @@ def _isolated_bound(cells: CellSet, criterion: str) -> float | None:
     return float(np.max(sides_bound(ext_x, ext_y, spread, criterion)))
 
 
+@solver_memory()
 def search(prep: Prepared, options: Options) -> Found:
     """Stage 3: the exact optimum over the ring pairs, best first.
 
@@ -307,6 +309,10 @@ def search(prep: Prepared, options: Options) -> Found:
         :data:`MAX_CANDIDATE_PAIRS` candidate edge pairs, or their explicit
         pieces exceed :data:`MAX_EXPLICIT_PIECES` (checked as they are made,
         so that the work and memory spent before the error are bounded too).
+
+    Notes
+    -----
+    Runs without numpy's huge-page advice (:func:`icropt.memory.solver_memory`).
     """
     obj = prep.solver_obj
     timings = {"cells": 0.0, "optimise": 0.0}
