@@ -28,8 +28,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .errors import ParameterError, TooLargeError
-from .geometry import GraspObject, Ring
-from .tolerances import CONE_OVERLAP_ATOL, CORNER_RTOL
+from .geometry import GraspObject, Ring, rotation_period
+from .tolerances import CONE_OVERLAP_ATOL, CORNER_RTOL, SYMMETRY_RTOL
 from .width import corner_margins, piece_min_distance
 
 __all__ = [
@@ -97,6 +97,11 @@ class CellSet:
         On one ring, when the pieces ``(i, j)`` with ``i < j`` were computed and
         the others taken as their mirror images: the index of each explicit
         piece's mirror image ``(j, i)``. None otherwise.
+    period : int or None
+        On one ring, its rotation period ``p``
+        (:func:`icropt.geometry.rotation_period`): the pieces of cell
+        ``(i + p, j + p)`` are those of ``(i, j)``, within the symmetry
+        tolerance. None on two rings.
     """
 
     ring1: Ring
@@ -118,6 +123,7 @@ class CellSet:
     max_width: float | None = None
     wcut: np.ndarray | None = field(default=None, repr=False)
     twin: np.ndarray | None = field(default=None, repr=False)
+    period: int | None = None
 
     @property
     def same_ring(self) -> bool:
@@ -703,6 +709,7 @@ def graspable_cells(
         mode=mode,
         max_width=max_width,
         wcut=wcut,
+        period=rotation_period(ring1, SYMMETRY_RTOL * obj.scale) if ring1 is ring2 else None,
     )
     return _with_mirror(cells) if mirror else cells
 

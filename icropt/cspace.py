@@ -148,6 +148,23 @@ class ConfigurationSpace:
         n1 = self.cells.ring1.n
         return int(np.searchsorted(self.col, n1)), int(np.searchsorted(self.run_col, n1))
 
+    @cached_property
+    def period(self) -> int:
+        """Columns ``0 .. period - 1`` start a translate of every range (by whole periods).
+
+        The ring's length ``n1`` on two rings, its rotation period on one
+        (:attr:`CellSet.period`, a divisor of ``n1``): column ``c + period``
+        is then column ``c`` moved up by ``period`` rows.
+        """
+        p = self.cells.period
+        return self.cells.ring1.n if p is None else int(p)
+
+    @cached_property
+    def start_block(self) -> tuple[int, int]:
+        """How many laid explicit pieces and laid runs lie in columns ``0 .. period - 1``."""
+        p = self.period
+        return int(np.searchsorted(self.col, p)), int(np.searchsorted(self.run_col, p))
+
     def keys(self) -> np.ndarray:
         """Sort keys ``col * nrows + row`` of the explicit pieces (ascending)."""
         return self.col.astype(np.int64) * self.nrows + self.row
@@ -410,4 +427,5 @@ def _subset(cells: CellSet, mask: np.ndarray) -> CellSet:
         corners=cells.corners[mask],
         wcut=None if cells.wcut is None else cells.wcut[mask],
         twin=None,
+        period=None,
     )

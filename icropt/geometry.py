@@ -35,12 +35,13 @@ from .errors import GeometryError, ParameterError, TooFewVerticesError
 from .tolerances import (
     CENTRE_RATIO,
     COLLINEAR_RTOL,
+    CONE_OVERLAP_ATOL,
     DUPLICATE_VERTEX_RTOL,
     MAX_EXTENT,
     MIN_SIZE,
 )
 
-__all__ = ["Ring", "GraspObject", "grasp_object"]
+__all__ = ["Ring", "GraspObject", "grasp_object", "rotation_period"]
 
 
 def _frozen(a: np.ndarray, dtype=float) -> np.ndarray:
@@ -217,6 +218,63 @@ class Ring:
     def as_linestring(self) -> LineString:
         """The closed path as a shapely LineString (first vertex repeated), local coordinates."""
         return LineString(np.vstack([self.path_vertices, self.path_vertices[:1]]))
+
+
+def rotation_period(ring: Ring, tol: float, angle_tol: float = CONE_OVERLAP_ATOL) -> int:
+    """Smallest ``p`` such that a rotation of the plane moves every vertex ``k`` to ``k + p``.
+
+    Parameters
+    ----------
+    ring : Ring
+    tol : float
+        Largest distance between a vertex's image and vertex ``k + p``, and
+        largest difference between the lengths of edges ``k`` and ``k + p``
+        (:data:`~icropt.tolerances.SYMMETRY_RTOL` times the object's size in
+        the solver).
+    angle_tol : float, optional
+        Largest angle between the image of edge ``k``'s direction and edge
+        ``k + p``'s.
+
+    Returns
+    -------
+    int
+        A divisor of ``ring.n``: ``ring.n`` itself when no smaller one works
+        (every ring has that period). Blocked edges must map onto blocked
+        edges. A regular n-gon has period 1, a rectangle 2, an ellipse with an
+        even number of vertices at equal parametric steps ``n / 2``.
+
+    Notes
+    -----
+    The rotation is the one taking edge 0's direction to edge ``p``'s, about
+    the mean of the vertices (which such a rotation fixes). O(n d(n)) for the
+    d(n) divisors of n, most of them refused by the edge lengths alone.
+    Force closure depends only on the rings' shape, so G is then the same
+    after the diagonal shift by ``p`` cells: the optimiser searches only the
+    ranges starting in the first ``p`` columns (``docs/algorithms.md``,
+    section 3).
+    """
+    n = ring.n
+    lengths, t, v = ring.edge_lengths, ring.tangents, ring.vertices
+    centre = v.mean(axis=0)
+    rel = v - centre
+    for p in range(1, n):
+        if n % p:
+            continue
+        if np.any(np.abs(np.roll(lengths, -p) - lengths) > tol):
+            continue
+        if np.any(np.roll(ring.blocked, -p) != ring.blocked):
+            continue
+        c, s = float(t[0] @ t[p]), float(t[0, 0] * t[p, 1] - t[0, 1] * t[p, 0])
+        rot = np.array([[c, -s], [s, c]]) / np.hypot(c, s)
+        turned = t @ rot.T
+        tp = np.roll(t, -p, axis=0)
+        cross = turned[:, 0] * tp[:, 1] - turned[:, 1] * tp[:, 0]
+        if np.any(np.abs(np.arctan2(cross, np.sum(turned * tp, axis=1))) > angle_tol):
+            continue
+        if np.any(np.hypot(*(rel @ rot.T - np.roll(rel, -p, axis=0)).T) > tol):
+            continue
+        return p
+    return n
 
 
 @dataclass(frozen=True, eq=False)

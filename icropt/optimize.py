@@ -419,9 +419,10 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str)
     runs = interior_runs(sp)
     if runs[0].shape[0] == 0:
         return []
-    # rectangles whose first column is n1 or more are translates (by a period) of
-    # rectangles whose first column is less: start there only
-    first = runs[0] <= sp.cells.ring1.n
+    # rectangles whose first column is a period or more to the right are
+    # translates of rectangles whose first column is less: start there only (the
+    # period is n1, or the ring's rotation period)
+    first = runs[0] <= sp.period
     held: list[tuple[np.ndarray, np.ndarray]] = []
     size = 0
     refresh = REFRESH
@@ -489,8 +490,9 @@ def _segments(sp: ConfigurationSpace):
     (column, row): they are merged, not sorted again.
     """
     # columns n1 .. 2 n1 - 1 repeat columns 0 .. n1 - 1 (shifted up by a period on
-    # one ring): their ranges are translates of ranges already swept
-    m, q = sp.first_period
+    # one ring), and a symmetric ring's columns repeat with its rotation period:
+    # ranges starting further right are translates of ranges already swept
+    m, q = sp.start_block
     pos = np.searchsorted(sp._keys[:m], sp._run_keys[:q]) + np.arange(q)
     is_run = np.zeros(m + q, dtype=bool)
     is_run[pos] = True

@@ -14,6 +14,12 @@ COLLINEAR_RTOL = 1e-12
 """Consecutive edges whose shared vertex lies within this (times ``scale``) of
 the line through its neighbours, between them, are merged into one solver edge."""
 
+SYMMETRY_RTOL = 1e-12
+"""A ring is taken as mapped onto itself by a rotation that moves its vertex ``k``
+to vertex ``k + p`` when every vertex lands within this (times ``scale``) of its
+image and every edge's length within the same; its directions must agree within
+:data:`CONE_OVERLAP_ATOL` (the friction cones' own resolution)."""
+
 CENTRE_RATIO = 8.0
 """An object whose bounding-box centre is farther than this many times its size
 from the origin (per coordinate) is solved in coordinates centred on itself."""

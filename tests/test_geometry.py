@@ -830,3 +830,98 @@ def test_restricted_twice_is_the_intersection():
     mids = 0.5 * (ring.arc[:-1] + ring.arc[1:])
     want = ~(((mids > 1.0) & (mids < 2.5)) | ((mids > 3.5) & (mids < 4.0)))
     np.testing.assert_array_equal(ring.blocked, want)
+
+
+# ---------------------------------------------------------------- rotation period
+
+
+def _period(geometry, ring: int = 0) -> int:
+    from icropt.geometry import rotation_period
+    from icropt.tolerances import SYMMETRY_RTOL
+
+    obj = icropt.grasp_object(geometry)
+    return rotation_period(obj.rings[ring], SYMMETRY_RTOL * obj.scale)
+
+
+#: A hexagon with three-fold symmetry only: sides alternate 2 and 1 (all angles 120 deg).
+def _alternating_hexagon() -> Polygon:
+    pts, p, ang = [], np.zeros(2), 0.0
+    for side in (2.0, 1.0) * 3:
+        pts.append(p.copy())
+        p = p + side * np.array([np.cos(ang), np.sin(ang)])
+        ang += np.pi / 3
+    return Polygon(pts)
+
+
+@pytest.mark.parametrize(
+    ("geometry", "expected"),
+    [
+        (shapes.regular_polygon(3), 1),
+        (shapes.regular_polygon(12), 1),
+        (shapes.regular_polygon(1000), 1),
+        (shapes.rectangle(2.0, 1.0), 2),
+        (shapes.rectangle(1.0, 1.0), 1),
+        (shapes.ellipse(40, 2.0, 1.0), 20),
+        (shapes.ellipse(41, 2.0, 1.0), 41),
+        (_alternating_hexagon(), 2),
+        (shapes.star(60, 3), 60),
+    ],
+    ids=[
+        "triangle",
+        "12-gon",
+        "1000-gon",
+        "rectangle",
+        "square",
+        "ellipse-40",
+        "ellipse-41",
+        "hexagon-3-fold",
+        "star",
+    ],  # fmt: skip
+)
+def test_rotation_period(geometry, expected):
+    assert _period(geometry) == expected
+
+
+def test_rotation_period_holds_and_is_the_smallest():
+    from icropt.geometry import rotation_period
+
+    obj = icropt.grasp_object(_alternating_hexagon())
+    ring = obj.rings[0]
+    p = rotation_period(ring, 1e-12 * obj.scale)
+    assert ring.n % p == 0
+    # the rotation about the vertex mean by the angle of edge 0 to edge p
+    # maps vertex k onto vertex k + p
+    centre = ring.vertices.mean(axis=0)
+    t0, tp = ring.tangents[0], ring.tangents[p]
+    ang = np.arctan2(t0[0] * tp[1] - t0[1] * tp[0], t0 @ tp)
+    rot = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
+    image = (ring.vertices - centre) @ rot.T + centre
+    np.testing.assert_allclose(image, np.roll(ring.vertices, -p, axis=0), atol=1e-12)
+    # a smaller shift is no symmetry: the edge lengths differ
+    assert all(np.abs(np.roll(ring.edge_lengths, -q) - ring.edge_lengths).max() > 0.5
+               for q in range(1, p))  # fmt: skip
+
+
+def test_rotation_period_tolerance():
+    rng = np.random.default_rng(5)
+    pts = np.asarray(shapes.regular_polygon(24).exterior.coords)[:-1]
+    # moved by far less than the tolerance: still symmetric
+    tiny = pts + rng.uniform(-1, 1, pts.shape) * 1e-15
+    assert _period(Polygon(tiny)) == 1
+    # one vertex moved by 1e-6 of the size: only the trivial period is left
+    moved = pts.copy()
+    moved[5] += [1e-6, 0.0]
+    assert _period(Polygon(moved)) == 24
+
+
+def test_rotation_period_respects_blocked_edges():
+    obj = icropt.grasp_object(shapes.rectangle(1.0, 1.0))
+    L = obj.rings[0].length
+    from icropt.geometry import rotation_period
+
+    # contact allowed on two opposite sides only: a half turn, not a quarter one
+    half = obj.restricted([np.array([[0.0, 0.25 * L], [0.5 * L, 0.75 * L]])])
+    assert rotation_period(half.rings[0], 1e-12 * obj.scale) == 2
+    # on one side only: no symmetry
+    one = obj.restricted([np.array([[0.0, 0.25 * L]])])
+    assert rotation_period(one.rings[0], 1e-12 * obj.scale) == 4

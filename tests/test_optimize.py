@@ -422,3 +422,52 @@ def test_a_range_and_its_mirror_image_are_one_candidate(name, criterion):
     )
     # both halves collapse: fewer unique candidates than maximal rectangles
     assert _unique_ranges(sp, near).shape[0] < _unique_ranges(sp, M).shape[0]
+
+
+#: One-ring objects mapped onto themselves by a rotation (period < n).
+SYMMETRIC = {
+    "hexagon": shapes.regular_polygon(6),
+    "15-gon": shapes.regular_polygon(15),
+    "rectangle": shapes.rectangle(3.0, 1.0),
+    "ellipse": shapes.ellipse(12, 2.0, 1.0),
+    "rounded-square": shapes.regular_polygon(4).buffer(0.3, quad_segs=3),
+}
+
+
+@pytest.mark.parametrize("name", list(SYMMETRIC))
+def test_symmetric_rings_equal_the_exhaustive_reference(name):
+    # the optimiser starts only in the first rotation period; the brute force
+    # reads every range of the laid space
+    g = SYMMETRIC[name]
+    sp0 = config_space(g, (0, 0), 20.0)
+    assert sp0.period < sp0.cells.ring1.n
+    for deg in (8.0, 20.0, 35.0):
+        for mode in MODES:
+            sp = config_space(g, (0, 0), deg, mode)
+            for criterion in CRITERIA:
+                ref, _, _ = exhaustive_optimum(sp, criterion)
+                res = icropt.optimal_icr(g, deg, criterion=criterion, mode=mode, certify=False)
+                where = f"deg={deg} mode={mode} {criterion}"
+                if ref == 0.0:
+                    assert res.value == 0.0, where
+                    continue
+                assert _rel(res.value, ref) <= VALUE_RTOL, (where, res.value, ref)
+                assert_result_consistent(res, n=11)
+
+
+@pytest.mark.parametrize(
+    ("geometry", "deg"),
+    [(shapes.regular_polygon(200), 20.0), (shapes.ellipse(120, 1.5, 1.0), 30.0)],
+    ids=["200-gon", "ellipse-120"],
+)
+@pytest.mark.parametrize("criterion", CRITERIA)
+def test_searching_one_rotation_period_loses_nothing(monkeypatch, geometry, deg, criterion):
+    from icropt import cells as cells_module
+
+    reduced = icropt.optimal_icr(geometry, deg, criterion=criterion, certify=False)
+    monkeypatch.setattr(cells_module, "rotation_period", lambda ring, tol: ring.n)
+    full = icropt.optimal_icr(geometry, deg, criterion=criterion, certify=False)
+    # the translates' pieces agree to rounding only: the values to rounding too
+    assert _rel(reduced.value, full.value) <= VALUE_RTOL
+    assert reduced.stats["n_candidate_ranges"] < full.stats["n_candidate_ranges"]
+    assert_result_consistent(reduced, n=11)
