@@ -100,8 +100,9 @@ class CellSet:
     period : int or None
         On one ring, its rotation period ``p``
         (:func:`icropt.geometry.rotation_period`): the pieces of cell
-        ``(i + p, j + p)`` are those of ``(i, j)``, within the symmetry
-        tolerance. None on two rings.
+        ``(i + p, j + p)`` are those of ``(i, j)`` on a ring within
+        :data:`~icropt.tolerances.SYMMETRY_RTOL` of an exactly symmetric one
+        (``p == n`` when there is no such symmetry). None on two rings.
     """
 
     ring1: Ring

@@ -220,6 +220,13 @@ class Ring:
         return LineString(np.vstack([self.path_vertices, self.path_vertices[:1]]))
 
 
+def _turned(x: np.ndarray, ang: np.ndarray) -> np.ndarray:
+    """Points ``x`` (p, 2) turned by each angle of ``ang`` (m,): (m, p, 2)."""
+    c, s = np.cos(ang)[:, None], np.sin(ang)[:, None]
+    x0, y0 = x[None, :, 0], x[None, :, 1]
+    return np.stack([c * x0 - s * y0, s * x0 + c * y0], axis=-1)
+
+
 def rotation_period(ring: Ring, tol: float, angle_tol: float = CONE_OVERLAP_ATOL) -> int:
     """Smallest ``p`` such that a rotation of the plane moves every vertex ``k`` to ``k + p``.
 
@@ -227,13 +234,16 @@ def rotation_period(ring: Ring, tol: float, angle_tol: float = CONE_OVERLAP_ATOL
     ----------
     ring : Ring
     tol : float
-        Largest distance between a vertex's image and vertex ``k + p``, and
-        largest difference between the lengths of edges ``k`` and ``k + p``
+        Largest distance between vertex ``k p + i`` and the image of vertex
+        ``i`` under the rotation applied ``k`` times, for every ``k`` (not
+        only the first: the errors of successive turns do not add up), and
+        largest difference between the lengths of edges ``k p + i`` and ``i``
         (:data:`~icropt.tolerances.SYMMETRY_RTOL` times the object's size in
         the solver).
     angle_tol : float, optional
-        Largest angle between the image of edge ``k``'s direction and edge
-        ``k + p``'s.
+        Largest angle between the image of edge ``i``'s direction and edge
+        ``k p + i``'s, and between the measured turn and a whole fraction
+        ``2 pi j / (n / p)`` of a full turn.
 
     Returns
     -------
@@ -245,33 +255,41 @@ def rotation_period(ring: Ring, tol: float, angle_tol: float = CONE_OVERLAP_ATOL
 
     Notes
     -----
-    The rotation is the one taking edge 0's direction to edge ``p``'s, about
-    the mean of the vertices (which such a rotation fixes). O(n d(n)) for the
-    d(n) divisors of n, most of them refused by the edge lengths alone.
-    Force closure depends only on the rings' shape, so G is then the same
-    after the diagonal shift by ``p`` cells: the optimiser searches only the
+    The rotation is about the mean of the vertices (which it fixes), by the
+    whole fraction of a turn nearest the angle from edge 0's direction to
+    edge ``p``'s, so that ``n / p`` turns make exactly one. Every vertex is
+    then within ``tol`` of its ideal position on a polygon with that exact
+    symmetry, up to one rigid motion, and every two vertices ``p`` apart
+    within ``2 tol`` of the rotation of each other. O(n) per divisor of n
+    tried, most refused by the edge lengths alone. Force closure depends
+    only on the rings' shape, so G is then the same after the diagonal shift
+    by ``p`` cells, within that tolerance: the optimiser searches only the
     ranges starting in the first ``p`` columns (``docs/algorithms.md``,
     section 3).
     """
     n = ring.n
     lengths, t, v = ring.edge_lengths, ring.tangents, ring.vertices
-    centre = v.mean(axis=0)
-    rel = v - centre
+    rel = v - v.mean(axis=0)
     for p in range(1, n):
         if n % p:
             continue
-        if np.any(np.abs(np.roll(lengths, -p) - lengths) > tol):
+        m = n // p
+        if np.any(np.abs(lengths.reshape(m, p) - lengths[:p]) > tol):
             continue
-        if np.any(np.roll(ring.blocked, -p) != ring.blocked):
+        if np.any(ring.blocked.reshape(m, p) != ring.blocked[:p]):
             continue
-        c, s = float(t[0] @ t[p]), float(t[0, 0] * t[p, 1] - t[0, 1] * t[p, 0])
-        rot = np.array([[c, -s], [s, c]]) / np.hypot(c, s)
-        turned = t @ rot.T
-        tp = np.roll(t, -p, axis=0)
-        cross = turned[:, 0] * tp[:, 1] - turned[:, 1] * tp[:, 0]
-        if np.any(np.abs(np.arctan2(cross, np.sum(turned * tp, axis=1))) > angle_tol):
+        measured = float(np.arctan2(t[0, 0] * t[p, 1] - t[0, 1] * t[p, 0], t[0] @ t[p]))
+        turn = 2.0 * np.pi * np.round(measured * m / (2.0 * np.pi)) / m
+        if abs(measured - turn) > angle_tol:
             continue
-        if np.any(np.hypot(*(rel @ rot.T - np.roll(rel, -p, axis=0)).T) > tol):
+        ang = turn * np.arange(m)
+        tt = _turned(t[:p], ang)
+        tk = t.reshape(m, p, 2)
+        cross = tt[..., 0] * tk[..., 1] - tt[..., 1] * tk[..., 0]
+        if np.any(np.abs(np.arctan2(cross, np.sum(tt * tk, axis=-1))) > angle_tol):
+            continue
+        miss = _turned(rel[:p], ang) - rel.reshape(m, p, 2)
+        if np.any(np.hypot(miss[..., 0], miss[..., 1]) > tol):
             continue
         return p
     return n

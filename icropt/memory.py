@@ -9,17 +9,18 @@ says ``madvise`` (the common default), the first touch of such an array
 makes the kernel find, and zero, 2 MiB of contiguous memory at once; on a
 virtual machine whose host has not yet backed that memory, or on a
 fragmented host, that costs far more than the pass itself. On the
-benchmark machine a comb of 4000 vertices took 6.3 to 7.7 s in a fresh
-process (5 s of it in the kernel) with the advice, 1.9 to 2.4 s without;
-warm calls, and every family that makes fewer explicit pieces, were the
-same either way (``docs/performance.md``, "Memory").
+benchmark machine a comb of 4000 vertices took 6.8 to 8.0 s in a fresh
+process (5 to 6 s of it in the kernel) with the advice, 1.8 to 1.9 s
+without; warm calls, and every family that makes fewer explicit pieces,
+were the same either way (``docs/performance.md``, "Huge pages").
 
 :func:`solver_memory` turns numpy's advice off while the solver runs and
 restores it afterwards. It leaves numpy alone when the user has chosen:
 ``NUMPY_MADVISE_HUGEPAGE`` set in the environment (numpy's own switch,
 read when numpy is imported) wins. The setting is per process, so
 overlapping solves in several threads share one switch: the first to enter
-turns it off and the last to leave restores it.
+turns it off and the last to leave restores it. A process forked during a
+solve starts with no solve running and numpy's advice restored.
 """
 
 from __future__ import annotations
@@ -45,6 +46,21 @@ def _advice_setter() -> Callable[[bool], bool] | None:
     except ImportError:  # pragma: no cover - numpy 1.x
         from numpy.core import multiarray
     return getattr(multiarray, "_set_madvise_hugepage", None)
+
+
+def _after_fork_in_child() -> None:
+    # the child runs none of the parent's solves: forget them, restore the advice
+    global _lock, _depth
+    _lock = threading.Lock()
+    if _depth:
+        _depth = 0
+        setter = _advice_setter()
+        if setter is not None:
+            setter(_saved)
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork_in_child)
 
 
 @contextmanager

@@ -14,11 +14,14 @@ COLLINEAR_RTOL = 1e-12
 """Consecutive edges whose shared vertex lies within this (times ``scale``) of
 the line through its neighbours, between them, are merged into one solver edge."""
 
-SYMMETRY_RTOL = 1e-12
+SYMMETRY_RTOL = 1e-13
 """A ring is taken as mapped onto itself by a rotation that moves its vertex ``k``
-to vertex ``k + p`` when every vertex lands within this (times ``scale``) of its
-image and every edge's length within the same; its directions must agree within
-:data:`CONE_OVERLAP_ATOL` (the friction cones' own resolution)."""
+to vertex ``k + p`` when every vertex lies within this (times ``scale``) of the
+image of its first-period copy turned as often as needed, and every edge's
+length within the same; its directions must agree within
+:data:`CONE_OVERLAP_ATOL` (the friction cones' own resolution). A tenth of
+:data:`CORNER_RTOL`, a hundred times the rounding of a regular polygon's
+coordinates."""
 
 CENTRE_RATIO = 8.0
 """An object whose bounding-box centre is farther than this many times its size

@@ -903,15 +903,25 @@ def test_rotation_period_holds_and_is_the_smallest():
 
 
 def test_rotation_period_tolerance():
+    from icropt.tolerances import SYMMETRY_RTOL
+
     rng = np.random.default_rng(5)
     pts = np.asarray(shapes.regular_polygon(24).exterior.coords)[:-1]
-    # moved by far less than the tolerance: still symmetric
-    tiny = pts + rng.uniform(-1, 1, pts.shape) * 1e-15
-    assert _period(Polygon(tiny)) == 1
-    # one vertex moved by 1e-6 of the size: only the trivial period is left
+    scale = icropt.grasp_object(shapes.regular_polygon(24)).scale
+    # moved by a tenth of the tolerance: still symmetric
+    noise = rng.uniform(-1, 1, pts.shape)
+    assert _period(Polygon(pts + noise * 0.1 * SYMMETRY_RTOL * scale / np.sqrt(2))) == 1
+    # one vertex moved by ten times the tolerance: refused
     moved = pts.copy()
-    moved[5] += [1e-6, 0.0]
+    moved[5] += [10 * SYMMETRY_RTOL * scale, 0.0]
     assert _period(Polygon(moved)) == 24
+
+
+def test_rotation_period_errors_do_not_add_up_over_turns():
+    # a near-circle: one step of 1/4000 turn is within the tolerance, but a
+    # quarter turn misses by 3.5e-11 of the size; only the half turn is exact
+    assert _period(shapes.ellipse(4000, 1.0 + 1e-10, 1.0)) == 2000
+    assert _period(shapes.ellipse(4000, 1.0, 1.0)) == 1
 
 
 def test_rotation_period_respects_blocked_edges():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+import warnings
 
 import pytest
 from support import RECT_2x1
@@ -104,4 +105,26 @@ def test_overlapping_threads_share_one_switch(numpy_advice):
     for t in threads:
         t.join(10)
     assert seen == {"after A": False, "B after A left": False}
+    assert advice() is True
+
+
+def test_a_child_forked_during_a_solve_restores_the_advice(numpy_advice):
+    import os
+
+    if not hasattr(os, "fork"):
+        pytest.skip("no fork on this platform")
+    with solver_memory():
+        with warnings.catch_warnings():
+            # Python 3.12+ warns about forking a process with threads
+            warnings.simplefilter("ignore", DeprecationWarning)
+            pid = os.fork()
+        if pid == 0:  # the child: no solve is running here
+            ok = advice() is True and memory._depth == 0
+            with solver_memory():
+                ok = ok and advice() is False
+            ok = ok and advice() is True
+            os._exit(0 if ok else 1)
+        _, status = os.waitpid(pid, 0)
+        assert advice() is False
+    assert os.waitstatus_to_exitcode(status) == 0
     assert advice() is True

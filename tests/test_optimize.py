@@ -471,3 +471,47 @@ def test_searching_one_rotation_period_loses_nothing(monkeypatch, geometry, deg,
     assert _rel(reduced.value, full.value) <= VALUE_RTOL
     assert reduced.stats["n_candidate_ranges"] < full.stats["n_candidate_ranges"]
     assert_result_consistent(reduced, n=11)
+
+
+def _regular_star(points: int = 6, inner: float = 0.55) -> Polygon:
+    """A star with ``points`` equal tips: six-fold symmetric, concave between the tips."""
+    k = np.arange(2 * points)
+    r = np.where(k % 2 == 0, 1.0, inner)
+    a = np.pi * k / points
+    return Polygon(np.column_stack([r * np.cos(a), r * np.sin(a)]))
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"max_width": 1.2},
+        {"finger_radius": 0.3},
+        {"mode": "squeeze", "criterion": "square"},
+    ],
+    ids=["width-limit", "fingertip", "squeeze-square"],
+)
+def test_searching_one_rotation_period_with_gripper_options(monkeypatch, options):
+    # the fingertip splits the edges where its reach ends: still six-fold symmetric
+    from icropt import cells as cells_module
+
+    g = _regular_star()
+    real = cells_module.rotation_period
+    periods = []
+
+    def spy(ring, tol):
+        periods.append((real(ring, tol), ring.n))
+        return periods[-1][0]
+
+    monkeypatch.setattr(cells_module, "rotation_period", spy)
+    reduced = icropt.optimal_icr(g, 25.0, certify=False, **options)
+    reduced_sites = icropt.top_icrs(g, 3, 25.0, certify=False, **options)
+    assert periods and all(p < n for p, n in periods[:1])
+    monkeypatch.setattr(cells_module, "rotation_period", lambda ring, tol: ring.n)
+    full = icropt.optimal_icr(g, 25.0, certify=False, **options)
+    full_sites = icropt.top_icrs(g, 3, 25.0, certify=False, **options)
+    assert reduced.value > 0
+    assert _rel(reduced.value, full.value) <= VALUE_RTOL
+    assert len(reduced_sites) == len(full_sites) > 1
+    for a, b in zip(reduced_sites, full_sites, strict=True):
+        assert _rel(a.value, b.value) <= VALUE_RTOL
+    assert_result_consistent(reduced, n=11)
