@@ -561,34 +561,45 @@ def _thin_block(sp, criterion, best, col, r0, r1, piece) -> None:
     # (where a lower-left corner can be), max (where an upper-right one can)
     smin = np.zeros(n)
     smax = width + height
-    # bounds on x0 (x1), offsets in the column, from a segment's lower (upper)
-    # line once it lies above the start (below the end): the line at the
-    # segment's bottom (top) edge
-    tx0 = np.full(n, -np.inf)
-    tx1 = np.full(n, np.inf)
-    # each segment's row among the explicit pieces' lines, -1 for a run
-    line_of = np.full(n, -1, dtype=np.int64)
-    line_of[ex] = np.arange(ex.shape[0])
-    low = upp = np.zeros((0, 3))
     if ex.shape[0]:
         ext = sp.sums[sp.src[pk]]
         smin[ex] = ext[:, 1]
         smax[ex] = ext[:, 0]
-        low, upp = sp.lower_of(pk), sp.upper_of(pk)
-        w_, h_ = width[ex], height[ex]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cut = low[:, 2] < -sp.tol
-            tx0[ex] = np.where(cut, -low[:, 2] / low[:, 0], -np.inf)
-            up_top = upp[:, 1] * h_ + upp[:, 2]
-            cut = upp[:, 0] * w_ + up_top < -sp.tol
-            tx1[ex] = np.where(cut, -up_top / upp[:, 0], np.inf)
 
+    # the segments' lines, read only for the ranges still alive (most starts die
+    # at their first bound on spiky objects)
     def lines(seg: np.ndarray, lower_left: bool) -> np.ndarray:
         # a run's cells are full: a line that holds on the whole segment
         out = never_binding(seg.shape[0], width[seg], height[seg], lower_left)
-        k = line_of[seg]
+        k = piece[seg]
         has_line = k >= 0
-        out[has_line] = (low if lower_left else upp)[k[has_line]]
+        out[has_line] = (sp.lower_of if lower_left else sp.upper_of)(k[has_line])
+        return out
+
+    def tx0(seg: np.ndarray) -> np.ndarray:
+        # bound on x0, an offset in the column, from a segment's lower line once it
+        # lies above the start: the line at the segment's bottom edge
+        out = np.full(seg.shape[0], -np.inf)
+        k = np.flatnonzero(piece[seg] >= 0)
+        if k.shape[0]:
+            low = sp.lower_of(piece[seg[k]])
+            with np.errstate(invalid="ignore", divide="ignore"):
+                cut = low[:, 2] < -sp.tol
+                out[k] = np.where(cut, -low[:, 2] / low[:, 0], -np.inf)
+        return out
+
+    def tx1(seg: np.ndarray) -> np.ndarray:
+        # bound on x1 from a segment's upper line once it lies below the end: the
+        # line at the segment's top edge
+        out = np.full(seg.shape[0], np.inf)
+        k = np.flatnonzero(piece[seg] >= 0)
+        if k.shape[0]:
+            s_ = seg[k]
+            upp = sp.upper_of(piece[s_])
+            with np.errstate(invalid="ignore", divide="ignore"):
+                up_top = upp[:, 1] * height[s_] + upp[:, 2]
+                cut = upp[:, 0] * width[s_] + up_top < -sp.tol
+                out[k] = np.where(cut, -up_top / upp[:, 0], np.inf)
         return out
 
     # largest smax from each segment to the top of its chain (chains are
@@ -633,8 +644,8 @@ def _thin_block(sp, criterion, best, col, r0, r1, piece) -> None:
         # top edge, the next segment's lower line binds x0 at its bottom edge
         go = nxt_ok[cur]
         start, cur, x0lo, x1hi = start[go], cur[go] + 1, x0lo[go], x1hi[go]
-        x1hi = np.minimum(x1hi, tx1[cur - 1])
-        x0lo = np.maximum(x0lo, tx0[cur])
+        x1hi = np.minimum(x1hi, tx1(cur - 1))
+        x0lo = np.maximum(x0lo, tx0(cur))
 
 
 def _in_rows(sp, rect, s0, s1, e0, e1):
