@@ -25,6 +25,7 @@ from .cells import (
     MODES,
     CellSet,
     candidate_area,
+    candidate_pairs,
     count_candidate_pairs,
     graspable_cells,
     local_polygons,
@@ -37,7 +38,7 @@ from .memory import solver_memory
 from .optimize import CRITERIA, Optimum, optimise
 from .ranges import sides_bound
 from .results import ICR, BoundaryInterval, ContactRegion
-from .tolerances import INSET_RTOL
+from .tolerances import CORNER_RTOL, INSET_RTOL
 
 __all__ = [
     "MAX_CANDIDATE_PAIRS",
@@ -257,6 +258,56 @@ def _pair_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float:
 ISOLATED_MARGIN_RTOL = 1e-9
 
 
+#: Most candidate edge pairs :func:`_candidate_bound` forms for a ring pair (the
+#: pair of an outline and a small hole has a handful).
+CANDIDATE_BOUND_PAIRS = 1 << 12
+
+
+def _side_neighbours(i: np.ndarray, j: np.ndarray, n1: int, n2: int) -> bool:
+    """Whether two of the cells ``(i, j)`` (sorted by (i, j), none repeated) share a side.
+
+    The cells are taken on the periodic grid of ``n1`` x ``n2`` cells.
+    """
+    keys = i.astype(np.int64) * n2 + j
+    right = ((i + 1) % n1).astype(np.int64) * n2 + j
+    up = i.astype(np.int64) * n2 + (j + 1) % n2
+    return bool(np.isin(right, keys).any() or np.isin(up, keys).any())
+
+
+def _candidate_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float | None:
+    """A bound on any rectangle of a ring pair whose candidate cells share no side.
+
+    Every non-empty cell is a candidate cell (:func:`icropt.cells.candidate_pairs`).
+    When no two candidate cells share a side, no two non-empty ones do, and a
+    rectangle of positive area meeting two cells that touch only at a corner
+    also meets a third, empty one: every rectangle lies in one cell, so its
+    sides are at most the cell's edges. Between an outline and a small hole this
+    is below the best value found on the outline, before any piece is made.
+    None on one ring or when some candidate cells share a side; 0 when there
+    is no candidate.
+
+    Notes
+    -----
+    O(k log k) for the k candidate pairs; called only for k at most
+    :data:`CANDIDATE_BOUND_PAIRS`.
+    """
+    if pair[0] == pair[1]:
+        return None
+    r1, r2 = obj.rings[pair[0]], obj.rings[pair[1]]
+    i, j = candidate_pairs(r1, r2, alpha)
+    if i.shape[0] == 0:
+        return 0.0
+    order = np.argsort(i.astype(np.int64) * r2.n + j, kind="stable")
+    i, j = i[order], j[order]
+    if _side_neighbours(i, j, r1.n, r2.n):
+        return None
+    l1, l2 = r1.edge_lengths[i], r2.edge_lengths[j]
+    # the optimiser accepts points within tol of a piece's lines: cover them too
+    margin = ISOLATED_MARGIN_RTOL * (l1 + l2) + 8.0 * CORNER_RTOL * obj.scale
+    w, h = l1 + margin, l2 + margin
+    return float(np.max(sides_bound(w, h, w + h, criterion)))
+
+
 def _isolated_bound(cells: CellSet, criterion: str) -> float | None:
     """A bound on any rectangle in G when no two non-empty cells share a side.
 
@@ -274,14 +325,10 @@ def _isolated_bound(cells: CellSet, criterion: str) -> float | None:
     """
     if cells.same_ring or cells.n_full_runs or cells.n_explicit == 0:
         return None
-    n1, n2 = cells.ring1.n, cells.ring2.n
-    keys = cells.i.astype(np.int64) * n2 + cells.j
-    order = np.sort(keys)
-    if np.any(order[1:] == order[:-1]):
+    keys = cells.i.astype(np.int64) * cells.ring2.n + cells.j
+    if np.any(keys[1:] == keys[:-1]):  # sorted by (i, j): a cell with two pieces
         return None
-    right = ((cells.i + 1) % n1).astype(np.int64) * n2 + cells.j
-    up = cells.i.astype(np.int64) * n2 + (cells.j + 1) % n2
-    if np.isin(right, order).any() or np.isin(up, order).any():
+    if _side_neighbours(cells.i, cells.j, cells.ring1.n, cells.ring2.n):
         return None
     l1, l2 = cells.sizes
     poly, _ = local_polygons(l1, l2, cells.lower, cells.upper)
@@ -335,7 +382,8 @@ def search(prep: Prepared, options: Options) -> Found:
         if best is not None and _pair_bound(obj, pair, options.alpha, crit) <= best[0].value:
             continue
         # the work of a pair grows with its candidate edge pairs: bound the total
-        candidates += count_candidate_pairs(obj.rings[pair[0]], obj.rings[pair[1]], options.alpha)
+        n_pairs = count_candidate_pairs(obj.rings[pair[0]], obj.rings[pair[1]], options.alpha)
+        candidates += n_pairs
         if candidates > MAX_CANDIDATE_PAIRS:
             raise TooLargeError(
                 f"the object has {prep.obj.n_vertices} vertices on {len(obj.rings)} rings and "
@@ -344,6 +392,11 @@ def search(prep: Prepared, options: Options) -> Found:
                 "--simplify TOL"
             )
         t0 = time.perf_counter()
+        if best is not None and n_pairs <= CANDIDATE_BOUND_PAIRS:
+            bound = _candidate_bound(obj, pair, options.alpha, crit)
+            if bound is not None and bound <= best[0].value:
+                timings["cells"] += time.perf_counter() - t0
+                continue
         cells = graspable_cells(
             obj,
             pair,

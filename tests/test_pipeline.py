@@ -6,6 +6,7 @@ import time
 
 import numpy as np
 import pytest
+from shapely import affinity
 from shapely.geometry import Polygon, box
 from support import VALUE_RTOL
 
@@ -17,10 +18,10 @@ from icropt.errors import SolverError, TooLargeError
 GUARD_SECONDS = 5.0
 
 
-def plate(k: int) -> Polygon:
-    """A square plate with k x k small square holes."""
+def plate(k: int, side: float = 0.6) -> Polygon:
+    """A square plate with k x k small square holes of the given side."""
     holes = [
-        box(1 + 2 * i, 1 + 2 * j, 1.6 + 2 * i, 1.6 + 2 * j).exterior.coords[::-1]
+        box(1 + 2 * i, 1 + 2 * j, 1 + side + 2 * i, 1 + side + 2 * j).exterior.coords[::-1]
         for i in range(k)
         for j in range(k)
     ]
@@ -134,6 +135,8 @@ def test_isolated_bound_changes_no_answer_and_skips_the_hole_pairs(monkeypatch):
 
     calls = []
     monkeypatch.setattr(pipeline, "optimise", lambda *a: calls.append(1) or optimise(*a))
+    # the pieces' bound alone (the candidate cells' bound would skip the pairs first)
+    monkeypatch.setattr(pipeline, "CANDIDATE_BOUND_PAIRS", -1)
     g = plate(6)
     for c in ("area", "square"):
         calls.clear()
@@ -160,5 +163,81 @@ def test_isolated_bound_agrees_on_random_objects_with_holes(seed, monkeypatch):
             res = icropt.optimal_icr(g, deg, criterion=c, certify=False)
             with monkeypatch.context() as m:
                 m.setattr(pipeline, "_isolated_bound", lambda cells, criterion: None)
+                ref = icropt.optimal_icr(g, deg, criterion=c, certify=False)
+            assert (res.value, res.regions) == (ref.value, ref.regions), (deg, c)
+
+
+# ---------------------------------------------------------------- isolated candidate cells
+
+
+def _no_candidate_bound(obj, pair, alpha, criterion):
+    return None
+
+
+@pytest.mark.parametrize("criterion", ["area", "square"])
+@pytest.mark.parametrize("deg", [5.0, 10.0, 25.0])
+def test_candidate_bound_is_never_below_the_pair_optimum(criterion, deg):
+    from support import random_polygon_with_holes
+
+    alpha = np.radians(deg)
+    used = 0
+    for g in (plate(3), random_polygon_with_holes(2, n_outer=12, n_holes=3), shapes.letter_o(8)):
+        obj = icropt.grasp_object(g)
+        for pair in obj.ring_pairs():
+            bound = pipeline._candidate_bound(obj, pair, alpha, criterion)
+            if pair[0] == pair[1]:
+                assert bound is None
+                continue
+            _, value = _pair_optimum(obj, pair, alpha, criterion)
+            if bound is not None:
+                used += 1
+                assert bound >= value, (pair, bound, value)
+    assert used > 0  # the outline-hole pairs of the plate have isolated candidates
+
+
+def test_candidate_bound_is_none_where_candidate_cells_touch():
+    # a ring with many short edges facing the outline: neighbouring candidate cells
+    disc = affinity.translate(shapes.regular_polygon(64, radius=2.0), 5.0, 5.0)
+    g = Polygon(box(0, 0, 10, 10).exterior.coords, [disc.exterior.coords[::-1]])
+    obj = icropt.grasp_object(g)
+    assert pipeline._candidate_bound(obj, (0, 1), np.radians(20.0), "area") is None
+
+
+def test_candidate_bound_skips_small_holes_before_their_pieces(monkeypatch):
+    """A plate at 10 degrees: the pairs of the outline and a small hole are skipped by
+    their candidate cells, with the same answer as when every pair's pieces are made."""
+    from icropt import cells as cells_module
+
+    made = []
+    real = pipeline.graspable_cells
+    monkeypatch.setattr(
+        pipeline, "graspable_cells", lambda *a, **k: made.append(1) or real(*a, **k)
+    )
+    g = plate(6, side=0.2)  # a hole's edge times the outline's is below the optimum
+    for c in ("area", "square"):
+        made.clear()
+        res = icropt.optimal_icr(g, 10.0, criterion=c, certify=False)
+        n_made = len(made)
+        with monkeypatch.context() as m:
+            m.setattr(pipeline, "_candidate_bound", _no_candidate_bound)
+            made.clear()
+            ref = icropt.optimal_icr(g, 10.0, criterion=c, certify=False)
+        assert (res.value, res.regions, res.kind) == (ref.value, ref.regions, ref.kind)
+        if c == "area":
+            assert n_made < len(made)
+    assert cells_module.candidate_pairs is pipeline.candidate_pairs
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_candidate_bound_agrees_on_random_objects_with_holes(seed, monkeypatch):
+    from support import random_polygon_with_holes
+
+    rng = np.random.default_rng(seed)
+    g = random_polygon_with_holes(seed, n_outer=int(rng.integers(6, 20)), n_holes=1 + seed % 4)
+    for deg in (3.0, 8.0, 20.0):
+        for c in ("area", "square"):
+            res = icropt.optimal_icr(g, deg, criterion=c, certify=False)
+            with monkeypatch.context() as m:
+                m.setattr(pipeline, "_candidate_bound", _no_candidate_bound)
                 ref = icropt.optimal_icr(g, deg, criterion=c, certify=False)
             assert (res.value, res.regions) == (ref.value, ref.regions), (deg, c)
