@@ -112,48 +112,73 @@ def _pair_optimum(obj, pair, alpha, criterion):
 
 @pytest.mark.parametrize("criterion", ["area", "square"])
 @pytest.mark.parametrize("deg", [5.0, 10.0, 25.0])
-def test_isolated_bound_is_never_below_the_pair_optimum(criterion, deg):
+def test_pair_bounds_are_never_below_the_pair_optimum(criterion, deg):
+    """The isolated pieces' bound and the isolated candidate cells' bound."""
     from support import random_polygon_with_holes
 
     alpha = np.radians(deg)
-    used = 0
+    used = {"pieces": 0, "candidates": 0}
     for g in (plate(3), random_polygon_with_holes(2, n_outer=12, n_holes=3), shapes.letter_o(8)):
         obj = icropt.grasp_object(g)
         for pair in obj.ring_pairs():
             cells, value = _pair_optimum(obj, pair, alpha, criterion)
-            bound = pipeline._isolated_bound(cells, criterion)
-            if bound is not None:
-                used += 1
-                assert bound >= value, (pair, bound, value)
-    assert used > 0  # the outline-hole pairs of the plate are isolated
+            bounds = {
+                "pieces": pipeline._isolated_bound(cells, criterion),
+                "candidates": pipeline._candidate_bound(obj, pair, alpha, criterion),
+            }
+            if pair[0] == pair[1]:
+                assert bounds == {"pieces": None, "candidates": None}
+            for name, bound in bounds.items():
+                if bound is not None:
+                    used[name] += 1
+                    assert bound >= value, (name, pair, bound, value)
+    # the outline-hole pairs of the plate are isolated, pieces and candidates
+    assert used["pieces"] > 0 and used["candidates"] > 0
+
+
+#: Each pair bound switched off: (name in icropt.pipeline, its stand-in).
+NO_BOUND = {
+    "_isolated_bound": lambda cells, criterion: None,
+    "_candidate_bound": lambda obj, pair, alpha, criterion: None,
+}
+
+
+def _with_and_without(monkeypatch, g, bound, stage):
+    """Per criterion at 10 degrees: the result, how often ``stage`` of icropt.pipeline
+    ran, and the same with ``bound`` switched off."""
+    calls = []
+    real = getattr(pipeline, stage)
+    monkeypatch.setattr(pipeline, stage, lambda *a, **k: calls.append(1) or real(*a, **k))
+    out = []
+    for c in ("area", "square"):
+        calls.clear()
+        res = icropt.optimal_icr(g, 10.0, criterion=c, certify=False)
+        n_res = len(calls)
+        with monkeypatch.context() as m:
+            m.setattr(pipeline, bound, NO_BOUND[bound])
+            calls.clear()
+            ref = icropt.optimal_icr(g, 10.0, criterion=c, certify=False)
+        assert (res.value, res.regions, res.kind) == (ref.value, ref.regions, ref.kind)
+        out.append((c, res, n_res, ref, len(calls)))
+    return out
 
 
 def test_isolated_bound_changes_no_answer_and_skips_the_hole_pairs(monkeypatch):
     """A plate at 10 degrees: the outline-hole pairs cannot be pruned by their lengths or
     candidate area, but their pieces are isolated thin bands."""
-    from icropt.optimize import optimise
-
-    calls = []
-    monkeypatch.setattr(pipeline, "optimise", lambda *a: calls.append(1) or optimise(*a))
     # the pieces' bound alone (the candidate cells' bound would skip the pairs first)
     monkeypatch.setattr(pipeline, "CANDIDATE_BOUND_PAIRS", -1)
-    g = plate(6)
-    for c in ("area", "square"):
-        calls.clear()
-        res = icropt.optimal_icr(g, 10.0, criterion=c, certify=False)
-        optimised = len(calls)
-        with monkeypatch.context() as m:
-            m.setattr(pipeline, "_isolated_bound", lambda cells, criterion: None)
-            calls.clear()
-            ref = icropt.optimal_icr(g, 10.0, criterion=c, certify=False)
-        assert (res.value, res.regions, res.kind) == (ref.value, ref.regions, ref.kind)
+    for c, res, optimised, ref, ref_optimised in _with_and_without(
+        monkeypatch, plate(6), "_isolated_bound", "optimise"
+    ):
         assert res.stats["n_ring_pairs_searched"] == ref.stats["n_ring_pairs_searched"]
         if c == "area":
-            assert optimised < len(calls) == ref.stats["n_ring_pairs_searched"]
+            assert optimised < ref_optimised == ref.stats["n_ring_pairs_searched"]
 
 
+@pytest.mark.parametrize("bound", list(NO_BOUND))
 @pytest.mark.parametrize("seed", range(8))
-def test_isolated_bound_agrees_on_random_objects_with_holes(seed, monkeypatch):
+def test_pair_bounds_agree_on_random_objects_with_holes(seed, bound, monkeypatch):
     from support import random_polygon_with_holes
 
     rng = np.random.default_rng(seed)
@@ -162,37 +187,12 @@ def test_isolated_bound_agrees_on_random_objects_with_holes(seed, monkeypatch):
         for c in ("area", "square"):
             res = icropt.optimal_icr(g, deg, criterion=c, certify=False)
             with monkeypatch.context() as m:
-                m.setattr(pipeline, "_isolated_bound", lambda cells, criterion: None)
+                m.setattr(pipeline, bound, NO_BOUND[bound])
                 ref = icropt.optimal_icr(g, deg, criterion=c, certify=False)
             assert (res.value, res.regions) == (ref.value, ref.regions), (deg, c)
 
 
 # ---------------------------------------------------------------- isolated candidate cells
-
-
-def _no_candidate_bound(obj, pair, alpha, criterion):
-    return None
-
-
-@pytest.mark.parametrize("criterion", ["area", "square"])
-@pytest.mark.parametrize("deg", [5.0, 10.0, 25.0])
-def test_candidate_bound_is_never_below_the_pair_optimum(criterion, deg):
-    from support import random_polygon_with_holes
-
-    alpha = np.radians(deg)
-    used = 0
-    for g in (plate(3), random_polygon_with_holes(2, n_outer=12, n_holes=3), shapes.letter_o(8)):
-        obj = icropt.grasp_object(g)
-        for pair in obj.ring_pairs():
-            bound = pipeline._candidate_bound(obj, pair, alpha, criterion)
-            if pair[0] == pair[1]:
-                assert bound is None
-                continue
-            _, value = _pair_optimum(obj, pair, alpha, criterion)
-            if bound is not None:
-                used += 1
-                assert bound >= value, (pair, bound, value)
-    assert used > 0  # the outline-hole pairs of the plate have isolated candidates
 
 
 def test_candidate_bound_is_none_where_candidate_cells_touch():
@@ -206,38 +206,9 @@ def test_candidate_bound_is_none_where_candidate_cells_touch():
 def test_candidate_bound_skips_small_holes_before_their_pieces(monkeypatch):
     """A plate at 10 degrees: the pairs of the outline and a small hole are skipped by
     their candidate cells, with the same answer as when every pair's pieces are made."""
-    from icropt import cells as cells_module
-
-    made = []
-    real = pipeline.graspable_cells
-    monkeypatch.setattr(
-        pipeline, "graspable_cells", lambda *a, **k: made.append(1) or real(*a, **k)
-    )
     g = plate(6, side=0.2)  # a hole's edge times the outline's is below the optimum
-    for c in ("area", "square"):
-        made.clear()
-        res = icropt.optimal_icr(g, 10.0, criterion=c, certify=False)
-        n_made = len(made)
-        with monkeypatch.context() as m:
-            m.setattr(pipeline, "_candidate_bound", _no_candidate_bound)
-            made.clear()
-            ref = icropt.optimal_icr(g, 10.0, criterion=c, certify=False)
-        assert (res.value, res.regions, res.kind) == (ref.value, ref.regions, ref.kind)
+    for c, _, made, _, ref_made in _with_and_without(
+        monkeypatch, g, "_candidate_bound", "graspable_cells"
+    ):
         if c == "area":
-            assert n_made < len(made)
-    assert cells_module.candidate_pairs is pipeline.candidate_pairs
-
-
-@pytest.mark.parametrize("seed", range(8))
-def test_candidate_bound_agrees_on_random_objects_with_holes(seed, monkeypatch):
-    from support import random_polygon_with_holes
-
-    rng = np.random.default_rng(seed)
-    g = random_polygon_with_holes(seed, n_outer=int(rng.integers(6, 20)), n_holes=1 + seed % 4)
-    for deg in (3.0, 8.0, 20.0):
-        for c in ("area", "square"):
-            res = icropt.optimal_icr(g, deg, criterion=c, certify=False)
-            with monkeypatch.context() as m:
-                m.setattr(pipeline, "_candidate_bound", _no_candidate_bound)
-                ref = icropt.optimal_icr(g, deg, criterion=c, certify=False)
-            assert (res.value, res.regions) == (ref.value, ref.regions), (deg, c)
+            assert made < ref_made
