@@ -736,8 +736,7 @@ def _transposed_runs(cells: CellSet):
     smooth objects (millions of full cells in a few thousand runs).
     """
     i0, j0, j1, kind = cells.run_i, cells.run_j0, cells.run_j1, cells.run_kind
-    counts = j1 - j0 + 1
-    if counts.shape[0] == 0:
+    if i0.shape[0] == 0:
         return _runs(i0, j0, kind)
     # cells per new column, to cut the columns into bands of about equal size
     top = int(j1.max()) + 2

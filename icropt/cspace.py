@@ -145,8 +145,7 @@ class ConfigurationSpace:
         Columns ``n1 .. 2 n1 - 1`` repeat them (moved up by a period on one
         ring), so searches that start there are translates.
         """
-        n1 = self.cells.ring1.n
-        return int(np.searchsorted(self.col, n1)), int(np.searchsorted(self.run_col, n1))
+        return self._before(self.cells.ring1.n)
 
     @cached_property
     def period(self) -> int:
@@ -162,8 +161,11 @@ class ConfigurationSpace:
     @cached_property
     def start_block(self) -> tuple[int, int]:
         """How many laid explicit pieces and laid runs lie in columns ``0 .. period - 1``."""
-        p = self.period
-        return int(np.searchsorted(self.col, p)), int(np.searchsorted(self.run_col, p))
+        return self._before(self.period)
+
+    def _before(self, c: int) -> tuple[int, int]:
+        # laid pieces and runs are sorted by column: those left of column c
+        return int(np.searchsorted(self.col, c)), int(np.searchsorted(self.run_col, c))
 
     def keys(self) -> np.ndarray:
         """Sort keys ``col * nrows + row`` of the explicit pieces (ascending)."""

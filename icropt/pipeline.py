@@ -258,13 +258,19 @@ def _pair_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float:
 ISOLATED_MARGIN_RTOL = 1e-9
 
 
+def _isolated_margin(l1: np.ndarray, l2: np.ndarray, tol: float) -> np.ndarray:
+    """Margin on a cell's extents for the isolated bounds: the optimiser accepts
+    points within ``tol`` of a piece's lines, so the bounds cover them too."""
+    return ISOLATED_MARGIN_RTOL * (l1 + l2) + 8.0 * tol
+
+
 #: Most candidate edge pairs :func:`_candidate_bound` forms for a ring pair (the
 #: pair of an outline and a small hole has a handful).
 CANDIDATE_BOUND_PAIRS = 1 << 12
 
 
 def _side_neighbours(i: np.ndarray, j: np.ndarray, n1: int, n2: int) -> bool:
-    """Whether two of the cells ``(i, j)`` (sorted by (i, j), none repeated) share a side.
+    """Whether two of the cells ``(i, j)`` (in any order) share a side.
 
     The cells are taken on the periodic grid of ``n1`` x ``n2`` cells.
     """
@@ -288,8 +294,8 @@ def _candidate_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> fl
 
     Notes
     -----
-    O(k log k) for the k candidate pairs; called only for k at most
-    :data:`CANDIDATE_BOUND_PAIRS`.
+    O(k log k) for the k candidate pairs (``np.isin``); called only for k at
+    most :data:`CANDIDATE_BOUND_PAIRS`.
     """
     if pair[0] == pair[1]:
         return None
@@ -297,13 +303,10 @@ def _candidate_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> fl
     i, j = candidate_pairs(r1, r2, alpha)
     if i.shape[0] == 0:
         return 0.0
-    order = np.argsort(i.astype(np.int64) * r2.n + j, kind="stable")
-    i, j = i[order], j[order]
     if _side_neighbours(i, j, r1.n, r2.n):
         return None
     l1, l2 = r1.edge_lengths[i], r2.edge_lengths[j]
-    # the optimiser accepts points within tol of a piece's lines: cover them too
-    margin = ISOLATED_MARGIN_RTOL * (l1 + l2) + 8.0 * CORNER_RTOL * obj.scale
+    margin = _isolated_margin(l1, l2, CORNER_RTOL * obj.scale)  # the pieces' tol
     w, h = l1 + margin, l2 + margin
     return float(np.max(sides_bound(w, h, w + h, criterion)))
 
@@ -333,8 +336,7 @@ def _isolated_bound(cells: CellSet, criterion: str) -> float | None:
     l1, l2 = cells.sizes
     poly, _ = local_polygons(l1, l2, cells.lower, cells.upper)
     x, y = poly[..., 0], poly[..., 1]
-    # the optimiser accepts points within tol of a piece's lines: cover them too
-    margin = ISOLATED_MARGIN_RTOL * (l1 + l2) + 8.0 * cells.tol
+    margin = _isolated_margin(l1, l2, cells.tol)
     ext_x = x.max(axis=1) - x.min(axis=1) + margin
     ext_y = y.max(axis=1) - y.min(axis=1) + margin
     spread = np.minimum(np.ptp(x + y, axis=1), np.ptp(x - y, axis=1)) + 2 * margin
