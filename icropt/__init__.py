@@ -17,7 +17,7 @@ from __future__ import annotations
 from . import errors, shapes
 from ._version import __version__
 from .api import grasp_margin, graspable_set, optimal_icr, top_icrs
-from .errors import ICRError
+from .errors import ICRError, ICRWarning, InputWarning
 from .force_closure import geometric_force_closure, wrench_force_closure
 from .geometry import GraspObject, Ring, grasp_object
 from .readers import iter_features, load_geometry, read_geometry_file
@@ -39,6 +39,8 @@ __all__ = [
     "ContactRegion",
     "Certificate",
     "ICRError",
+    "ICRWarning",
+    "InputWarning",
     "GraspObject",
     "Ring",
     "grasp_object",

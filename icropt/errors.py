@@ -19,6 +19,11 @@ The hierarchy::
     └── SolverError (also a RuntimeError): a convex solver failed
         └── CertificateError: the certificate disagrees with the exact optimum
 
+Warnings (not errors: the call goes on)::
+
+    ICRWarning (also a UserWarning)
+    └── InputWarning: the input was changed on reading, or looks suspicious
+
 The command line prints any of them as one line and exits with status 2
 (``icropt: error: <message>``), except solver trouble, which is not the
 input's fault: a :class:`SolverError` exits with status 3 (``icropt: solver
@@ -52,6 +57,8 @@ __all__ = [
     "SolverError",
     "CertificateError",
     "TooLargeError",
+    "ICRWarning",
+    "InputWarning",
 ]
 
 
@@ -114,3 +121,17 @@ class CertificateError(SolverError):
 
 class TooLargeError(ICRError, ValueError):
     """The object is too large to solve within the memory limit; simplify it."""
+
+
+class ICRWarning(UserWarning):
+    """Base class of every warning issued by icropt."""
+
+
+class InputWarning(ICRWarning):
+    """The input was changed on reading, or looks suspicious.
+
+    Issued, for example, when a reader drops specks or fills pin-holes, when
+    simplification moves the outline by more than a stated tolerance, or when
+    a slice passes through a face. The command line prints each as one line on
+    standard error (``icropt: warning: <message>``).
+    """
