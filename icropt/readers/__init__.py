@@ -346,14 +346,14 @@ def _read_raw(src: Source, fmt: str, options: dict[str, Any], max_vertices: int 
     if fmt == "svg":
         from .svg import read_svg
 
-        return read_svg(data, **options)
+        return read_svg(data, max_vertices=max_vertices, **options)
     if fmt == "dxf":
         from .dxf import read_dxf
 
-        return read_dxf(data, **options)
+        return read_dxf(data, max_vertices=max_vertices, **options)
     from .mesh import read_mesh
 
-    return read_mesh(data, _mesh_type(src), **options)
+    return read_mesh(data, _mesh_type(src), max_vertices=max_vertices, **options)
 
 
 def read_outline(
