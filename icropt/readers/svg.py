@@ -41,6 +41,7 @@ import io
 import math
 import re
 import xml.etree.ElementTree as ET
+from collections import Counter
 from dataclasses import dataclass
 from typing import Any
 
@@ -50,11 +51,10 @@ from ..errors import (
     GeometryError,
     NonFiniteError,
     NotPolygonalError,
-    ParameterError,
     ParseError,
     TooLargeError,
 )
-from ..tolerances import MAX_EXTENT
+from ._curves import MIN_FLATTEN_RTOL, Curve, Element, arc, bounds, flatten, tolerance
 from ._raw import Raw
 from ._util import excerpt, missing_extra, plural, positive
 from .nesting import nest
@@ -65,16 +65,13 @@ __all__ = [
     "MAX_DEPTH",
     "MAX_ELEMENTS",
     "MIN_FLATTEN_RTOL",
+    "SINGULAR_RTOL",
     "read_svg",
 ]
 
 DEFAULT_FLATTEN_RTOL = 1e-3
 """Default ``flatten_tolerance``, as a fraction of the diagonal of the drawing's
 bounding box (its shapes' control points, in user units)."""
-
-MIN_FLATTEN_RTOL = 1e-12
-"""Smallest ``flatten_tolerance``, as a fraction of the same diagonal: below it
-chords differ from the curve by less than double precision resolves."""
 
 MAX_ELEMENTS = 100_000
 """Most elements of any kind an SVG may hold, each ``<use>`` copy counted
@@ -389,26 +386,12 @@ def _unit(root: ET.Element) -> _Unit:
 # geometry: svgelements' local segments, mapped by each shape's whole chain
 
 
-@dataclass
-class _Curve:
-    """A curve piece in local coordinates: its chord count, and how to sample it."""
-
-    kind: str  # "bezier" or "arc"
-    data: tuple
-    n: int
-
-
 def _matrix(m: Any) -> np.ndarray:
     return np.array([[m.a, m.c, m.e], [m.b, m.d, m.f], [0.0, 0.0, 1.0]], dtype=float)
 
 
-def _pieces(segments: list, lin: np.ndarray, tol: float | None) -> list[list]:
-    """Split local segments into subpaths of end points and curves.
-
-    Each subpath is a list whose items are ``(x, y)`` end points or
-    :class:`_Curve` pieces (their interior samples), in order. With ``tol``
-    None the chord counts are left at 1 (for the bounding box only).
-    """
+def _subpaths(segments: list) -> list[list]:
+    """svgelements' segments of one shape as subpaths of end points and curves (local)."""
     import svgelements as se
 
     subpaths: list[list] = []
@@ -424,95 +407,26 @@ def _pieces(segments: list, lin: np.ndarray, tol: float | None) -> list[list]:
             cur = [(s.start.x, s.start.y)] if s.start is not None else []
             subpaths.append(cur)
         if isinstance(s, (se.CubicBezier, se.QuadraticBezier)):
-            ctrl = [s.start, s.control1, s.control2, s.end] if hasattr(s, "control1") else None
-            if ctrl is None:
-                ctrl = [s.start, s.control, s.end]
-            c = np.array([[p.x, p.y] for p in ctrl], dtype=float)
-            n = 1
-            if tol is not None:
-                mapped = c @ lin.T
-                second = mapped[2:] - 2 * mapped[1:-1] + mapped[:-2]
-                bound = (len(c) - 1) * (len(c) - 2) * float(np.max(np.hypot(*second.T)))
-                n = _chords(math.sqrt(bound / (8 * tol)))
-            cur.append(_Curve("bezier", (c,), n))
+            ctrl = (
+                [s.start, s.control1, s.control2]
+                if hasattr(s, "control1")
+                else [s.start, s.control]
+            )
+            c = np.array([[p.x, p.y] for p in (*ctrl, s.end)], dtype=float)
+            cur.append(Curve("bezier", (c,)))
         elif isinstance(s, se.Arc) and s.center is not None and s.sweep:
+            # svgelements' own arc mapping assumes the axes stay orthogonal (wrong under a
+            # skew), so the arc is taken in local coordinates, where they are
             centre = np.array([s.center.x, s.center.y], dtype=float)
             u = np.array([s.prx.x, s.prx.y], dtype=float) - centre
             w = np.array([s.pry.x, s.pry.y], dtype=float) - centre
-            if not (u @ u > 0 and w @ w > 0):
-                cur.append((s.end.x, s.end.y))
-                continue
-            rel = np.array([s.start.x, s.start.y], dtype=float) - centre
-            t0 = math.atan2(float(rel @ w) / float(w @ w), float(rel @ u) / float(u @ u))
-            sweep = float(s.sweep)
-            n = 1
-            if tol is not None:
-                # the mapped ellipse's largest radius bounds its second derivative
-                radius = float(np.linalg.svd(lin @ np.column_stack([u, w]), compute_uv=False)[0])
-                n = _chords(abs(sweep) / min(math.sqrt(8 * tol / radius), math.pi / 2))
-            cur.append(_Curve("arc", (centre, u, w, t0, sweep), n))
+            if u @ u > 0 and w @ w > 0:
+                start = np.array([s.start.x, s.start.y], dtype=float)
+                cur.append(arc(centre, u, w, start, float(s.sweep)))
         cur.append((s.end.x, s.end.y))
         if isinstance(s, se.Close):
             cur = None
     return subpaths
-
-
-def _chords(x: float) -> int:
-    """``ceil(x)``, at least 1, without overflowing on a huge count."""
-    if not x < 2**62:
-        return 2**62
-    return max(1, math.ceil(x))
-
-
-def _count(subpaths: list[list]) -> int:
-    """Coordinate positions the subpaths become (closing vertices included)."""
-    return sum(
-        sum(item.n - 1 if isinstance(item, _Curve) else 1 for item in sub) + 1 for sub in subpaths
-    )
-
-
-def _sample(sub: list) -> np.ndarray:
-    """The local points of one subpath: end points, and each curve's interior samples."""
-    out: list[np.ndarray] = []
-    ends: list[tuple[float, float]] = []
-    for item in sub:
-        if not isinstance(item, _Curve):
-            ends.append(item)
-            continue
-        if ends:
-            out.append(np.array(ends, dtype=float))
-            ends = []
-        if item.n <= 1:
-            continue
-        t = np.arange(1, item.n) / item.n
-        if item.kind == "bezier":
-            (c,) = item.data
-            k = len(c) - 1
-            coef = [math.comb(k, i) for i in range(k + 1)]
-            basis = np.stack([coef[i] * t**i * (1 - t) ** (k - i) for i in range(k + 1)], axis=1)
-            out.append(basis @ c)
-        else:
-            centre, u, w, t0, sweep = item.data
-            a = t0 + sweep * t
-            out.append(centre + np.outer(np.cos(a), u) + np.outer(np.sin(a), w))
-    if ends:
-        out.append(np.array(ends, dtype=float))
-    return np.concatenate(out) if out else np.empty((0, 2))
-
-
-def _control_box(subpaths: list[list]) -> np.ndarray:
-    """Local points whose hull holds every curve (control points, ellipse boxes)."""
-    pts: list[np.ndarray] = []
-    for sub in subpaths:
-        for item in sub:
-            if not isinstance(item, _Curve):
-                pts.append(np.array([item], dtype=float))
-            elif item.kind == "bezier":
-                pts.append(item.data[0])
-            else:
-                centre, u, w = item.data[:3]
-                pts.append(centre + np.array([u + w, u - w, -u + w, -u - w]))
-    return np.concatenate(pts) if pts else np.empty((0, 2))
 
 
 def read_svg(
@@ -553,7 +467,8 @@ def read_svg(
         A coordinate or transform is NaN or infinite, or overflows once
         transformed (naming the element).
     icropt.errors.GeometryError
-        A singular transform (``scale(0)``), naming the element and the transform.
+        A singular transform (``scale(0)``), naming the element and the
+        transform; a coordinate beyond :data:`~icropt.tolerances.MAX_EXTENT`.
     icropt.errors.TooLargeError
         More than :data:`MAX_ELEMENTS` elements or ``max_vertices`` vertices.
     icropt.errors.ParameterError
@@ -566,16 +481,12 @@ def read_svg(
 
     Notes
     -----
-    A cubic segment with mapped control points ``P0..P3`` gets ``n = ceil(sqrt(M / (8 tol)))``
-    chords, where ``M = 6 max |P_i - 2 P_i+1 + P_i+2|`` bounds its second
-    derivative (quadratics alike); an arc of the mapped ellipse with largest
-    radius ``r`` gets chords of (parametric) angle at most ``sqrt(8 tol / r)``;
-    both bounds follow from a chord's distance to a curve being at most
-    ``h^2 / 8`` times the curve's largest second derivative over a step ``h``.
-    The counts are known before any point is made, so the work is
-    O(max_vertices) whatever the tolerance. Elements named ``<tag> number k``
-    are the k-th of their tag in the file's order (``<use>`` copies counted
-    again, for the shapes svgelements reads).
+    Chord counts follow :func:`icropt.readers._curves.set_chords` and are
+    known before any point is made, so the work is O(max_vertices) whatever
+    the tolerance. An element without an id is named by its tag and rank
+    (``<rect> number 3``): errors found on the XML count every element of the
+    tag in the file, those found later the shapes svgelements yields (each
+    ``<use>`` copy again).
     """
     if flatten_tolerance is not None:
         flatten_tolerance = positive("flatten_tolerance", flatten_tolerance)
@@ -606,45 +517,14 @@ def read_svg(
     shapes = _shapes(elements, np.linalg.inv(view), doc, ignored)
     if not shapes:
         raise NotPolygonalError("the SVG has no path, polygon, rect, circle or ellipse")
-    diagonal = _diagonal(shapes)
     given = flatten_tolerance is not None
-    if flatten_tolerance is None:
-        if not diagonal > 0:
-            raise NotPolygonalError("the SVG's shapes have no extent (every outline is a point)")
-        flatten_tolerance = DEFAULT_FLATTEN_RTOL * diagonal
-    elif flatten_tolerance < MIN_FLATTEN_RTOL * diagonal:
-        raise ParameterError(
-            f"flatten_tolerance {flatten_tolerance:g} is below what double precision resolves "
-            f"in this drawing ({MIN_FLATTEN_RTOL:g} times its diagonal {diagonal:.6g}, that is "
-            f"{MIN_FLATTEN_RTOL * diagonal:.3g} {unit.plural()}); give a larger one"
-        )
-    tol = flatten_tolerance
-    rings, names = [], []
-    kinds: dict[str, int] = {}
-    total = 0
-    for tag, name, m, segments in shapes:
-        subpaths = _pieces(segments, m[:2, :2], tol)
-        total += _count(subpaths)
-        if max_vertices is not None and total > max_vertices:
-            what = (
-                f"about {total:.3g} vertices once its curves are flattened to within "
-                f"{tol:.3g} {unit.plural()}, more than icropt reads ({max_vertices})"
-            )
-            if given:
-                raise ParameterError(f"flatten_tolerance {tol:g}: the SVG would have {what}")
-            raise TooLargeError(f"the SVG has {what}; simplify the drawing first")
-        before = len(rings)
-        for k, sub in enumerate(subpaths):
-            local = _sample(sub)
-            if len(local) < 3:
-                continue
-            user = local @ m[:2, :2].T + m[:2, 2]
-            rings.append(np.column_stack([user[:, 0], -user[:, 1]]))
-            names.append(f"{name} subpath {k}" if len(subpaths) > 1 else name)
-        if len(rings) > before:
-            kinds[tag] = kinds.get(tag, 0) + 1
-        else:
-            ignored[f"{tag} without area"] = ignored.get(f"{tag} without area", 0) + 1
+    tol = tolerance(flatten_tolerance, bounds(shapes), DEFAULT_FLATTEN_RTOL, unit.plural())
+    rings, names, empty = flatten(
+        shapes, tol, max_vertices=max_vertices, given=given, what="SVG", units=unit.plural()
+    )
+    for tag, k in Counter(empty).items():
+        ignored[f"{tag} without area"] = k
+    kinds = dict(Counter(e.tag for e in shapes) - Counter(empty))
     if not rings:
         raise NotPolygonalError("the SVG has no closed outline with an area")
     geom = nest(rings, names)
@@ -655,15 +535,15 @@ def read_svg(
     note = (
         f"svg: {len(rings)} outline{'s' if len(rings) != 1 else ''} from {what}; "
         f"coordinates in {unit.describe()}; "
-        f"curves flattened to within {flatten_tolerance:.3g} {unit.plural()}; "
+        f"curves flattened to within {tol:.3g} {unit.plural()}; "
         f"{plural(len(parts), 'part')}, {plural(n_holes, 'hole')}"
         + (f"; ignored: {skipped}" if skipped else "")
     )
     details = {
         "n_outlines": len(rings),
-        "elements": dict(kinds),
+        "elements": kinds,
         "ignored": dict(ignored),
-        "flatten_tolerance": flatten_tolerance,
+        "flatten_tolerance": tol,
         "unit": unit.name,
         "unit_mm": unit.mm,
         "n_parts": len(parts),
@@ -672,8 +552,14 @@ def read_svg(
     return Raw(parts, multi, note, details)
 
 
-def _shapes(elements: list, to_user: np.ndarray, doc: Any, ignored: dict[str, int]) -> list:
-    """``(tag, name, matrix to user units, local segments)`` of each shape with an area.
+#: The y flip from SVG's user units to the reader's frame.
+_FLIP = np.diag([1.0, -1.0, 1.0])
+
+
+def _shapes(
+    elements: list, to_user: np.ndarray, doc: Any, ignored: dict[str, int]
+) -> list[Element]:
+    """Every shape that may have an area, mapped to the reader's frame (y up).
 
     Lines, text and images are counted in ``ignored``; a transform chain that
     overflows or is singular is refused, naming the shape.
@@ -694,41 +580,19 @@ def _shapes(elements: list, to_user: np.ndarray, doc: Any, ignored: dict[str, in
         seen[tag] = seen.get(tag, 0) + 1
         name = f"<{tag} id={excerpt(e.id, 24)}>" if e.id else f"<{tag}> number {seen[tag]}"
         with np.errstate(all="ignore"):
-            m = to_user @ _matrix(e.transform)
+            m = _FLIP @ to_user @ _matrix(e.transform)
         if not np.all(np.isfinite(m)):
             raise NonFiniteError(f"{name}: its transform chain {_own_chain(e, doc)} overflows")
         if _singular(m):
             raise GeometryError(f"{name}: its transform chain {_own_chain(e, doc)} is singular")
         try:
-            segments = list(e.segments(transformed=False))
+            subpaths = _subpaths(list(e.segments(transformed=False)))
         except Exception as err:  # svgelements on untrusted input
             raise ParseError(
                 f"{name} does not read ({type(err).__name__}: {excerpt(str(err), 40)})"
             ) from None
-        shapes.append((tag, name, m, segments))
+        shapes.append(Element(name, tag, m[:2], subpaths))
     return shapes
-
-
-def _diagonal(shapes: list) -> float:
-    """The diagonal of the shapes' bounding box in user units; refuse what overflows."""
-    lo, hi = np.full(2, np.inf), np.full(2, -np.inf)
-    with np.errstate(all="ignore"):
-        for _, name, m, segments in shapes:
-            local = _control_box(_pieces(segments, m[:2, :2], None))
-            if not len(local):
-                continue
-            user = local @ m[:2, :2].T + m[:2, 2]
-            if not np.all(np.isfinite(user)):
-                raise NonFiniteError(f"{name} has a coordinate that overflows once transformed")
-            if not np.all(np.abs(user) <= MAX_EXTENT):
-                raise GeometryError(
-                    f"{name} reaches {_far(user)} once transformed, beyond the largest "
-                    f"coordinate icropt supports ({MAX_EXTENT:g})"
-                )
-            lo, hi = np.minimum(lo, user.min(axis=0)), np.maximum(hi, user.max(axis=0))
-    if not np.all(hi >= lo):
-        raise NotPolygonalError("the SVG has no closed outline with an area")
-    return float(np.hypot(*(hi - lo)))
 
 
 def _own_chain(e: Any, doc: Any) -> str:
@@ -738,9 +602,3 @@ def _own_chain(e: Any, doc: Any) -> str:
     if view and text.startswith(view):
         text = text[len(view) :]
     return excerpt(text.strip(), 60) if text.strip() else "(none)"
-
-
-def _far(points: np.ndarray) -> str:
-    """The point farthest out, in the reader's frame (y flipped)."""
-    i = int(np.argmax(np.max(np.abs(points), axis=1)))
-    return f"({points[i, 0]:.3g}, {-points[i, 1]:.3g})"
