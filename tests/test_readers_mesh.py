@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import struct
 import sys
 
 import numpy as np
@@ -9,7 +10,15 @@ import pytest
 from support_readers import RECT_VALUE_20
 
 import icropt
-from icropt.errors import GeometryError, NotPolygonalError, ParameterError, ParseError
+from icropt.errors import (
+    GeometryError,
+    InputWarning,
+    NonFiniteError,
+    NotPolygonalError,
+    ParameterError,
+    ParseError,
+    TooLargeError,
+)
 from icropt.readers import read_geometry_file, read_outline
 from icropt.readers.mesh import plane_frame
 
@@ -95,3 +104,107 @@ def test_missing_extra(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "trimesh", None)
     with pytest.raises(ParseError, match=r"reading meshes needs the optional extra"):
         read_geometry_file(path)
+
+
+# ---------------------------------------------------------------- what the file says, checked
+
+
+def test_a_binary_stl_whose_count_disagrees_with_its_size(tmp_path):
+    """Said "holds no triangles"."""
+    data = bytearray(box(tmp_path, ".stl").read_bytes())
+    for count in (13, 10**9):
+        bad = tmp_path / f"count{count}.stl"
+        bad.write_bytes(bytes(data[:80]) + struct.pack("<I", count) + bytes(data[84:]))
+        match = (
+            rf"the binary STL's header says {count} triangles \({84 + 50 * count} bytes\) "
+            rf"but the file has {len(data)} bytes \(room for 12\)"
+        )
+        with pytest.raises(ParseError, match=match):
+            read_geometry_file(bad)
+
+
+def nan_box(tmp_path, ext: str):
+    mesh = trimesh.creation.box(extents=(2, 1, 3))
+    v = mesh.vertices.copy()
+    v[int(mesh.faces[0, 2])] = [np.nan, -0.5, 0.0]
+    path = tmp_path / f"nan{ext}"
+    trimesh.Trimesh(v, mesh.faces, process=False).export(path)
+    return path, int(mesh.faces[0, 2])
+
+
+@pytest.mark.parametrize("ext", [".stl", ".obj", ".ply", ".off"])
+def test_a_nan_vertex_is_named(tmp_path, ext):
+    """Asked "is the mesh watertight?"."""
+    path, i = nan_box(tmp_path, ext)
+    where = {".stl": "triangle 0 corner 2", ".obj": f"vertex {i + 1}"}.get(ext, f"vertex {i}")
+    with pytest.raises(NonFiniteError, match=rf"{where} is \(nan, -0.5, 0\), not finite"):
+        read_geometry_file(path)
+
+
+def test_the_triangle_count_is_checked_before_trimesh_reads_the_file(tmp_path, monkeypatch):
+    from icropt.readers import mesh
+
+    monkeypatch.setattr(mesh, "MAX_TRIANGLES", 10)
+    monkeypatch.setattr(trimesh, "load", lambda *a, **k: pytest.fail("trimesh was asked to load"))
+    for ext in (".stl", ".obj", ".ply", ".off"):
+        with pytest.raises(TooLargeError, match=r"holds 12 triangles, more than icropt reads"):
+            read_geometry_file(box(tmp_path, ext))
+
+
+def test_the_cut_edges_are_counted_before_they_are_chained(tmp_path):
+    trimesh.creation.cylinder(radius=1, height=2, sections=64).export(tmp_path / "c.stl")
+    with pytest.raises(TooLargeError, match="z = 0 cuts 128 edges of the mesh, more vertices than"):
+        read_outline(tmp_path / "c.stl", max_vertices=50)
+
+
+# ---------------------------------------------------------------- planes through vertices and faces
+
+
+@pytest.mark.parametrize(
+    ("z", "side"), [(0.0, "above it"), (3.0, "below it \\(the top of the mesh\\)")]
+)
+def test_the_bottom_and_the_top_of_the_z_extent_read_alike(tmp_path, z, side):
+    """z = 3 on a z extent [0, 3] was refused while z = 0 was accepted."""
+    path = box(tmp_path, ".stl")
+    with pytest.warns(InputWarning, match=rf"z = {z:g} holds 2 triangles .* just {side}"):
+        out = read_outline(path, slice_z=z)
+    assert out.geometry.bounds == (4.0, 4.5, 6.0, 5.5)
+    assert out.details["n_coplanar"] == 2
+    assert out.details["section_side"] == ("above" if z == 0 else "below")
+
+
+def stepped(tmp_path):
+    """An L-shaped bar: z from 0 to 2, x in [0, 4] below z = 1 and [0, 2] above, y in [0, 3]."""
+    ell = [(0, 0), (4, 0), (4, 1), (2, 1), (2, 2), (0, 2), (0, 1)]  # (x, z), (0, 1) splits x = 0
+    caps = [(0, 1, 2), (0, 2, 3), (0, 3, 6), (6, 3, 4), (6, 4, 5)]
+    k = len(ell)
+    vertices = [(x, 0.0, z) for x, z in ell] + [(x, 3.0, z) for x, z in ell]
+    faces = [c[::-1] for c in caps] + [tuple(i + k for i in c) for c in caps]
+    for i in range(k):
+        j = (i + 1) % k
+        faces += [(i, j, j + k), (i, j + k, i + k)]
+    path = tmp_path / "step.stl"
+    trimesh.Trimesh(vertices, faces, process=False).export(path)
+    return path
+
+
+def test_a_plane_through_a_flat_face_takes_the_section_just_above(tmp_path):
+    path = stepped(tmp_path)
+    with pytest.warns(InputWarning, match=r"z = 1 holds 2 triangles .* just above it"):
+        at = read_geometry_file(path, slice_z=1.0)
+    above = read_geometry_file(path, slice_z=1.5)
+    below = read_geometry_file(path, slice_z=0.5)
+    assert at.area == pytest.approx(above.area) == pytest.approx(6.0)
+    assert below.area == pytest.approx(12.0)
+
+
+def test_a_plane_through_an_edge_only_does_not_warn(tmp_path):
+    """An octahedron cut through its equator: vertices in the plane, no face in it."""
+    mesh = trimesh.Trimesh(
+        [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)],
+        [(0, 2, 4), (2, 1, 4), (1, 3, 4), (3, 0, 4), (2, 0, 5), (1, 2, 5), (3, 1, 5), (0, 3, 5)],
+    )
+    mesh.export(tmp_path / "oct.stl")
+    out = read_outline(tmp_path / "oct.stl")  # filterwarnings = error: no warning
+    assert out.geometry.area == pytest.approx(2.0)
+    assert out.details["section_side"] == "above" and out.details["n_coplanar"] == 0
