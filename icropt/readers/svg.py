@@ -287,9 +287,8 @@ def _positive_length(value: str | None) -> bool:
     return m is None or float(m.group(0)) > 0  # a length we cannot judge counts
 
 
-def _check_transform(text: str, name: str) -> np.ndarray:
-    """Return the 3 x 3 matrix of a ``transform`` attribute; refuse NaN and singular steps."""
-    total = np.eye(3)
+def _check_transform(text: str, name: str) -> None:
+    """Refuse a ``transform`` attribute with a NaN, infinite or singular step, naming it."""
     for m in _FUNCTION.finditer(text):
         kind, args = m.group(1), m.group(2)
         shown = excerpt(m.group(0).strip().lstrip(",").strip(), 40)
@@ -307,8 +306,6 @@ def _check_transform(text: str, name: str) -> np.ndarray:
                 f"{name}: transform {shown} is singular (it flattens the shape onto a line "
                 "or a point)"
             )
-        total = total @ step
-    return total
 
 
 def _singular(m: np.ndarray) -> bool:
