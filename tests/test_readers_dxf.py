@@ -333,6 +333,16 @@ def _lwpolyline(bulge):
             r"LWPOLYLINE #\w+ has vertex 1 at \(1e\+200, 0, 0\), beyond",
         ),
     ],
+    ids=[
+        "nan xscale",
+        "huge yscale",
+        "inf rotation",
+        "nan bulge",
+        "huge bulge",
+        "huge radius",
+        "nan centre",
+        "far vertex",
+    ],
 )
 def test_bad_values_are_named(tmp_path, make, error, match):
     """Each said "no closed outline (1 open LWPOLYLINE)" or the like, or warned of an overflow."""

@@ -208,3 +208,19 @@ def test_a_plane_through_an_edge_only_does_not_warn(tmp_path):
     out = read_outline(tmp_path / "oct.stl")  # filterwarnings = error: no warning
     assert out.geometry.area == pytest.approx(2.0)
     assert out.details["section_side"] == "above" and out.details["n_coplanar"] == 0
+
+
+@pytest.mark.parametrize(
+    ("data", "faces"),
+    [
+        (b"OFF\n# a comment\n8 12 0\n", 12),
+        (b"COFF 8 6 0\n", 6),
+        (b"ply\nformat ascii 1.0\nelement vertex 8\nelement face 7\nend_header\n", 7),
+        (b"OFF\n", None),  # says nothing: trimesh will judge it
+    ],
+)
+def test_declared_face_counts(data, faces):
+    from icropt.readers.mesh import _declared_faces
+
+    kind = "ply" if data.startswith(b"ply") else "off"
+    assert _declared_faces(data, kind) == faces

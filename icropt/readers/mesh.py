@@ -166,8 +166,8 @@ def _declared_faces(data: bytes, file_type: str) -> int | None:
         return int(m.group(1)) if m else None
     lines = (ln.split(b"#")[0].strip() for ln in data[:65536].splitlines())
     words = [w for ln in lines if ln for w in ln.split()]
-    if words[:1] and words[0].upper().endswith(b"OFF"):
-        words = words[1:] if words[0].upper() == b"OFF" else [words[0][:-3], *words[1:]]
+    if words[:1] and words[0].upper().endswith(b"OFF"):  # OFF, COFF, NOFF, ...
+        words = words[1:]  # then the counts: vertices, faces, edges
     try:
         return int(words[1])
     except (IndexError, ValueError):
