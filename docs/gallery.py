@@ -598,7 +598,7 @@ def how_to(slug: str, source: str, expression: str, n: int, n_rings: int) -> lis
         imports = "json, runpy, icropt" if "runpy" in expression else "json, icropt"
         lines.append(
             f'python -c "import {imports}; '
-            f'print(json.dumps(icropt.io.geometry_to_json({expression})))" > {source}'
+            f'print(json.dumps(icropt.readers.geometry_to_json({expression})))" > {source}'
         )
     for criterion in CRITERIA:
         lines.append(f"icropt solve {source} --criterion {criterion} --plot {slug}-{criterion}.png")
@@ -627,7 +627,7 @@ def gallery(work: Path) -> tuple[list[str], list[str]]:
         cwd = ROOT
         if expression:
             cwd = work
-            (work / source).write_text(json.dumps(icropt.io.geometry_to_json(geom)))
+            (work / source).write_text(json.dumps(icropt.readers.geometry_to_json(geom)))
         heading = f"## {title[0].upper()}{title[1:]}"
         sec = [heading, ""] + how_to(slug, source, expression, n, n_rings) + [""]
         table = [

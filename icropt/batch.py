@@ -27,10 +27,10 @@ import logging
 import math
 import os
 import signal
-import sys
 import threading
 import time
 import uuid
+import warnings
 from collections.abc import Callable, Container, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
-from .errors import ICRError, ParameterError, ParseError
+from .errors import ICRError, InputWarning, ParameterError, ParseError
 from .results import ICR, SCHEMA_VERSION
 
 __all__ = [
@@ -47,15 +47,12 @@ __all__ = [
     "MissingExtraError",
     "OutputScan",
     "TaskTimeout",
-    "INPUT_EXTENSIONS",
     "read_objects",
     "record_key",
     "scan_output",
     "solve_many",
 ]
 
-#: File extensions :func:`read_objects` takes from a directory.
-INPUT_EXTENSIONS = (".wkt", ".geojson", ".json")
 #: Times a task is retried when it raises (not when it gives an error record).
 RETRIES = 2
 #: Times a task may lose its worker (killed, out of memory) before it is given up
@@ -75,8 +72,6 @@ VERTEX_JOBS_PER_TASK = 2000
 KEY_FIELDS = ("source", "feature", "criterion", "half_angle_deg", "mu", "mode", "certify")
 #: The gripper's options: in a row (and its key) only when given.
 GRIPPER_FIELDS = ("max_width", "finger_radius")
-#: Prefix of bundled example inputs (as on the command line).
-_EXAMPLE_PREFIX = "example:"
 
 
 class MissingExtraError(ICRError, ImportError):
@@ -277,8 +272,22 @@ def record_key(row: Mapping[str, Any]) -> tuple:
 # ---------------------------------------------------------------- reading inputs
 
 
+def _listed(paths: list[str], limit: int = 5) -> str:
+    shown = ", ".join(repr(p) for p in paths[:limit])
+    return shown + (f" and {len(paths) - limit} more" if len(paths) > limit else "")
+
+
 def _expand(inputs: Sequence[str | os.PathLike]) -> list[str]:
-    """Input files in order: files as given, directories walked, globs matched."""
+    """Input files in order: files as given, directories walked, globs matched.
+
+    A directory is searched for every registered input format
+    (:func:`icropt.readers.registry.extensions`, ``searched``); the other
+    files it holds, and its hidden files, are skipped and listed in one
+    :class:`~icropt.errors.InputWarning` per directory.
+    """
+    from .readers import EXAMPLE_PREFIX, registry
+
+    exts = registry.extensions(searched=True)
     out: list[str] = []
     seen: set[str] = set()
 
@@ -292,20 +301,42 @@ def _expand(inputs: Sequence[str | os.PathLike]) -> list[str]:
         if not isinstance(raw, (str, os.PathLike)):
             raise ParameterError(f"inputs must be paths, got {type(raw).__name__} {raw!r}")
         spec = os.fspath(raw)
-        if spec == "-" or (spec.startswith(_EXAMPLE_PREFIX) and not os.path.exists(spec)):
+        if spec == "-" or spec.startswith(EXAMPLE_PREFIX):
             add(spec)
         elif os.path.isdir(spec):
-            found = []
+            found, skipped, hidden = [], [], 0
             for root, dirs, files in os.walk(spec):
+                hidden += sum(1 for d in dirs if d.startswith("."))
                 dirs[:] = sorted(d for d in dirs if not d.startswith("."))
-                found += [
-                    os.path.join(root, f)
-                    for f in files
-                    if not f.startswith(".") and os.path.splitext(f)[1].lower() in INPUT_EXTENSIONS
-                ]
+                for f in files:
+                    path = os.path.join(root, f)
+                    if f.startswith("."):
+                        hidden += 1
+                    elif os.path.splitext(f)[1].lower() in exts:
+                        found.append(path)
+                    else:
+                        skipped.append(path)
             if not found:
-                exts = ", ".join(INPUT_EXTENSIONS)
-                raise ParseError(f"directory {spec!r} holds no input files ({exts})")
+                raise ParseError(
+                    f"directory {spec!r} holds no input files ({', '.join(exts)})"
+                    + (f"; it holds {_listed(sorted(skipped))}" if skipped else "")
+                )
+            what = []
+            if skipped:
+                s = "s" if len(skipped) != 1 else ""
+                what.append(
+                    f"{len(skipped)} file{s} of another format ({_listed(sorted(skipped))})"
+                )
+            if hidden:
+                s = "s" if hidden != 1 else ""
+                what.append(f"{hidden} hidden file{s} or folder{s}")
+            if what:
+                warnings.warn(
+                    f"directory {spec!r}: skipped {' and '.join(what)}; from a directory batch "
+                    f"reads {', '.join(exts)}",
+                    InputWarning,
+                    stacklevel=3,
+                )
             for f in sorted(found):
                 add(f)
         elif os.path.exists(spec):
@@ -321,31 +352,6 @@ def _expand(inputs: Sequence[str | os.PathLike]) -> list[str]:
     return out
 
 
-def _feature_name(f: Any) -> str | None:
-    if not isinstance(f, Mapping):
-        return None
-    fid = f.get("id")
-    if fid is None:
-        props = f.get("properties")
-        fid = props.get("name") if isinstance(props, Mapping) else None
-    return None if fid is None else str(fid)
-
-
-def _split_feature_collection(data: Mapping, label: str) -> Iterator[tuple[int, str | None, Any]]:
-    """``(index, id, feature)`` for each feature of a GeoJSON FeatureCollection.
-
-    The one place that knows FeatureCollections hold several objects; each
-    feature is then read by :func:`icropt.io.load_geometry` on its own.
-    """
-    feats = data.get("features")
-    if not isinstance(feats, list):
-        raise ParseError(f"{label}: GeoJSON FeatureCollection has no 'features' list")
-    if not feats:
-        raise ParseError(f"{label}: GeoJSON FeatureCollection has no features")
-    for k, f in enumerate(feats):
-        yield k, _feature_name(f), f
-
-
 def _error_item(source, feature, fid, e: BaseException, t0: float) -> BatchItem:
     return BatchItem(
         source=source,
@@ -357,80 +363,59 @@ def _error_item(source, feature, fid, e: BaseException, t0: float) -> BatchItem:
     )
 
 
-def _items_from_file(path: str) -> Iterator[BatchItem]:
-    from .io import load_geometry, read_geometry_file
+def _items_from_file(
+    path: str, options: Mapping[str, Any], names: Mapping[str, str] | None
+) -> Iterator[BatchItem]:
+    """The objects of one input, read as ``icropt solve`` reads it
+    (:func:`icropt.readers.read_features`), each option where it fits the format."""
+    from .readers import read_features
 
     t0 = time.perf_counter()
-    if path.startswith(_EXAMPLE_PREFIX) and not os.path.exists(path):
-        from .shapes import example
-
-        try:
-            geom = load_geometry(example(path[len(_EXAMPLE_PREFIX) :]))
-        except (ICRError, KeyError, ValueError) as e:
-            yield _error_item(path, None, None, e, t0)
-            return
-        yield BatchItem(path, None, None, geom, read_seconds=time.perf_counter() - t0)
-        return
-    label = "standard input" if path == "-" else repr(path)
-    data = None
-    if path == "-" or os.path.splitext(path)[1].lower() in (".json", ".geojson"):
-        try:
-            if path == "-":
-                text = sys.stdin.read()
-            else:
-                with open(path, encoding="utf-8-sig") as fh:
-                    text = fh.read()
-        except (OSError, UnicodeDecodeError, ValueError):
-            text = None  # read_geometry_file below says what is wrong
-        if text is not None and text.lstrip()[:1] == "{":
-            try:
-                data = json.loads(text)
-            except (json.JSONDecodeError, RecursionError):
-                data = None
-        if isinstance(data, Mapping) and data.get("type") == "FeatureCollection":
-            try:
-                feats = list(_split_feature_collection(data, label))
-            except ICRError as e:
-                yield _error_item(path, None, None, e, t0)
-                return
-            for k, fid, f in feats:
-                t1 = time.perf_counter()
-                try:
-                    geom = load_geometry(f)
-                except ICRError as e:
-                    err = type(e)(f"{label} feature {k}: {e}")
-                    yield _error_item(path, k, fid, err, t1)
-                    continue
-                yield BatchItem(path, k, fid, geom, read_seconds=time.perf_counter() - t1)
-            return
-        if path == "-":
-            data = text if data is None else data
+    n = 0
     try:
-        if data is None:
-            geom = read_geometry_file(path)
-        else:
-            try:
-                geom = load_geometry(data)
-            except ICRError as e:
-                raise type(e)(f"{label}: {e}") from None
-    except ICRError as e:
-        yield _error_item(path, None, _feature_name(data), e, t0)
+        for f in read_features(path, fitting_options=True, option_names=names, **options):
+            fid = None if f.name is None else str(f.name)
+            if f.error is not None:
+                yield _error_item(path, f.index, fid, f.error, t0)
+            else:
+                seconds = time.perf_counter() - t0
+                yield BatchItem(path, f.index, fid, f.geometry, read_seconds=seconds)
+            n += 1
+            t0 = time.perf_counter()
+    except ICRError as e:  # the input as a whole does not read: one error row
+        yield _error_item(path, None, None, e, t0)
         return
-    yield BatchItem(path, None, _feature_name(data), geom, read_seconds=time.perf_counter() - t0)
+    if n == 0:  # an empty FeatureCollection: said, not skipped
+        label = "standard input" if path == "-" else repr(path)
+        e = ParseError(f"{label}: the GeoJSON FeatureCollection holds no features")
+        yield _error_item(path, None, None, e, t0)
 
 
-def read_objects(inputs: Sequence[str | os.PathLike]) -> Iterator[BatchItem]:
+def read_objects(
+    inputs: Sequence[str | os.PathLike],
+    *,
+    option_names: Mapping[str, str] | None = None,
+    **options: Any,
+) -> Iterator[BatchItem]:
     """The objects of files, directories, globs and FeatureCollections, one by one.
 
     Parameters
     ----------
     inputs : sequence of str or os.PathLike
-        Each a file (WKT, GeoJSON, icropt's JSON form), a directory (walked
-        recursively for files ending in :data:`INPUT_EXTENSIONS`, hidden ones
-        skipped, in sorted order), a glob pattern (``**`` allowed), ``"-"``
-        (standard input) or ``example:NAME``. A GeoJSON FeatureCollection
-        gives one object per feature, with its index as ``feature`` and its
-        ``id`` or ``properties.name`` as ``id``.
+        Each a file (any format :func:`icropt.readers.read_outline` reads), a
+        directory (walked recursively for files of every input format, by
+        extension, hidden ones skipped, in sorted order; what it skips is
+        listed in an :class:`~icropt.errors.InputWarning`), a glob pattern
+        (``**`` allowed), ``"-"`` (standard input) or ``example:NAME``. A
+        GeoJSON FeatureCollection gives one object per feature, with its
+        index as ``feature`` and its ``id`` or ``properties.name`` as ``id``.
+    option_names : mapping, optional
+        How messages and warnings name the options (the command line passes
+        its flags), as for :func:`icropt.readers.read_outline`.
+    **options
+        Reader options (``pixel_size``, ``simplify_px``, ``flatten_tolerance``,
+        ...; see :func:`icropt.readers.read_outline`), each applied to the
+        files of the formats it fits, left out for the others.
 
     Returns
     -------
@@ -444,17 +429,28 @@ def read_objects(inputs: Sequence[str | os.PathLike]) -> Iterator[BatchItem]:
         Before anything is read, when an input does not exist, a glob matches
         no file or a directory holds no input file.
     icropt.errors.ParameterError
-        When an input is not a path.
+        When an input is not a path, or an option is unknown.
 
     Notes
     -----
-    Each object is validated by :func:`icropt.io.load_geometry`, in O(n log n)
-    for n vertices.
+    Every file is read as ``icropt solve`` reads it (the same strict JSON:
+    duplicate keys refused, huge integers an error row; the same input cap,
+    also for a symlink to ``/dev/zero`` or ``-``), then each object is
+    validated by :func:`icropt.readers.load_geometry`, in O(n log n) for n
+    vertices.
     """
+    from .readers import registry
+
+    known = {o for f in registry.formats().values() for o in f.options}
+    unknown = sorted(k for k in options if k not in known)
+    if unknown:
+        raise ParameterError(
+            f"unknown reader option {unknown[0]!r}; known: {', '.join(sorted(known))}"
+        )
     if isinstance(inputs, (str, os.PathLike)):
         inputs = [inputs]
     paths = _expand(inputs)
-    return (item for path in paths for item in _items_from_file(path))
+    return (item for path in paths for item in _items_from_file(path, options, option_names))
 
 
 def _items_from_objects(objects) -> Iterator[BatchItem]:
@@ -473,7 +469,7 @@ def _items_from_objects(objects) -> Iterator[BatchItem]:
 
 
 def _load_items(pairs) -> Iterator[BatchItem]:
-    from .io import load_geometry
+    from .readers import load_geometry
 
     for k, name, g in pairs:
         if isinstance(g, BatchItem):

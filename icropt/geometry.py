@@ -572,7 +572,7 @@ def grasp_object(geometry, *, merge_collinear: bool = True) -> GraspObject:
     ----------
     geometry : shapely Polygon or MultiPolygon, str, dict, (N, 2) array_like or GraspObject
         A shapely geometry, WKT, GeoJSON, icropt's JSON form, or the vertices
-        of a simple polygon. See :func:`icropt.io.load_geometry`.
+        of a simple polygon. See :func:`icropt.readers.load_geometry`.
     merge_collinear : bool
         Merge exactly collinear consecutive edges (within
         :data:`~icropt.tolerances.COLLINEAR_RTOL` of the object's size) into
@@ -595,7 +595,7 @@ def grasp_object(geometry, *, merge_collinear: bool = True) -> GraspObject:
     """
     if isinstance(geometry, GraspObject):
         return geometry
-    from .io import load_geometry  # input stage; no cycle at import time
+    from .readers import load_geometry  # input stage; no cycle at import time
 
     geom = load_geometry(geometry)
     minx, miny, maxx, maxy = geom.bounds

@@ -38,7 +38,7 @@ from icropt.batch import (
     solve_many,
     time_limit,
 )
-from icropt.errors import ParseError
+from icropt.errors import InputWarning, ParseError
 
 distributed = pytest.importorskip("distributed")
 
@@ -298,7 +298,12 @@ def test_read_objects_walks_directories_globs_and_feature_collections(tmp_path):
     write_feature_collection(
         tmp_path / "fc.geojson", {"rect": icropt.shapes.rectangle()}, [named, line]
     )
-    items = list(read_objects([tmp_path]))
+    with pytest.warns(
+        InputWarning,
+        match=r"skipped 1 file of another format \('.*notes.txt'\) "
+        r"and 1 hidden file or folder; from a directory batch reads \.wkt",
+    ):
+        items = list(read_objects([tmp_path]))
     got = [(os.path.relpath(i.source, tmp_path), i.feature, i.id, i.error_type) for i in items]
     assert got == [
         ("bow.wkt", None, None, "SelfIntersectionError"),
@@ -333,6 +338,49 @@ def test_empty_feature_collection_is_an_error_item(tmp_path):
     p = write_feature_collection(tmp_path / "none.geojson", {})
     (item,) = read_objects([p])
     assert item.geometry is None and "no features" in item.error
+
+
+def test_every_format_is_read_as_solve_reads_it(tmp_path):
+    # masks, SVG and the rest used to be skipped without a word, and a mask's value
+    # came out in px^2: batch had none of the reader options
+    from support_images import photo, rotated_plate, write_photo
+
+    poly = rotated_plate(12)
+    write_photo(tmp_path / "plate.png", photo(poly, 0.2, seed=1))
+    (tmp_path / "a.svg").write_text(
+        '<svg xmlns="http://www.w3.org/2000/svg"><rect width="2" height="1"/></svg>'
+    )
+    (tmp_path / "r.wkt").write_text(icropt.shapes.rectangle().wkt)
+    items = {os.path.basename(i.source): i for i in read_objects([tmp_path], pixel_size=0.2)}
+    assert sorted(items) == ["a.svg", "plate.png", "r.wkt"]
+    assert all(i.error is None for i in items.values()), items
+    plate = items["plate.png"].geometry
+    assert plate.area == pytest.approx(poly.area, rel=0.01)  # mm^2: --pixel-size reached it
+    assert items["a.svg"].geometry.area == pytest.approx(2.0)
+    with pytest.raises(ParameterError, match="unknown reader option 'pixel'"):
+        read_objects([tmp_path], pixel=0.2)
+
+
+def test_inputs_are_as_strict_as_solve_s(tmp_path, monkeypatch):
+    (tmp_path / "dup.json").write_text('{"exterior": [[0, 0], [1, 0], [1, 1]], "exterior": []}')
+    (tmp_path / "huge.json").write_text("[[0, 0], [1, 0], [" + "1" * 4300 + ", 1]]")
+    os.symlink("/dev/zero", tmp_path / "zero.json")
+    items = {os.path.basename(i.source): i for i in read_objects([tmp_path])}
+    assert "duplicate key 'exterior'" in items["dup.json"].error
+    assert items["huge.json"].error_type == "NonFiniteError"
+    assert "a 4300-digit integer" in items["huge.json"].error
+    assert "zero.json': not a text file (NUL byte at offset 0)" in items["zero.json"].error
+    with open("/dev/zero", "rb") as zero:
+        monkeypatch.setattr(sys, "stdin", type("Stdin", (), {"buffer": zero})())
+        (item,) = read_objects(["-"])
+    assert "cannot read standard input: not a text file" in item.error
+
+
+def test_examples_are_never_files(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "example:star").write_text(BOWTIE)
+    (item,) = read_objects(["example:star"])
+    assert item.error is None and item.geometry.equals(icropt.shapes.example("star"))
 
 
 # ---------------------------------------------------------------- output scans

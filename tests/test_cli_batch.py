@@ -122,6 +122,31 @@ def test_all_rows_ok_give_status_0_and_certificates(capsys, tmp_path):
         assert "certificate" in row["timings"]
 
 
+def test_reader_options_and_warnings_reach_batch(capsys, tmp_path):
+    from support_images import photo, rotated_plate, write_photo
+
+    folder = tmp_path / "in"
+    folder.mkdir()
+    poly = rotated_plate(12)
+    image = photo(poly, 0.2, seed=1)
+    image[2:4, 2:4] = 255  # a speck
+    write_photo(folder / "plate.png", image)
+    shutil.copy(EXAMPLES / "rectangle.wkt", folder / "rectangle.wkt")
+    (folder / "README.md").write_text("photos of the plate")
+    out = tmp_path / "out.jsonl"
+    args = ["batch", folder, "--pixel-size", "0.2", "--min-feature-px", "3", "--no-certify"]
+    code, _, err = run(capsys, *args, "--workers", 1, "-o", out)
+    assert code == 0, err
+    rows = {Path(r["source"]).name: r for r in rows_of(out)}
+    want = icropt.optimal_icr(poly, 20, certify=False).value
+    assert rows["plate.png"]["value"] == pytest.approx(want, rel=0.01)  # mm^2, not px^2
+    assert rows["rectangle.wkt"]["value"] == pytest.approx(RECT_AREA_20, rel=1e-6)
+    warned = [line for line in err.splitlines() if line.startswith("icropt: warning: ")]
+    assert len(warned) == 2
+    assert "skipped 1 file of another format" in warned[0] and "README.md" in warned[0]
+    assert "plate.png': noise under --min-feature-px = 3 px dropped: 1 speck" in warned[1]
+
+
 def test_truncated_last_line_is_rewritten(capsys, tmp_path):
     out = tmp_path / "out.jsonl"
     args = ["batch", "example:rectangle", "example:letter-a", "--half-angle", "10:30:10"]

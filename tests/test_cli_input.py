@@ -97,13 +97,17 @@ def test_image_input_prints_the_readers_note(capsys, tmp_path):
     code, out, err = run(capsys, "solve", str(rect_png(tmp_path)), "--pixel-size", "0.01")
     assert code == 0, err
     lines = out.splitlines()
-    assert lines[0].startswith("input: ") and "(8 vertices, 1 ring)" in lines[0]
-    assert (
-        lines[1]
-        == "mask: 1 part, 0 holes, 600 -> 8 vertices (collinear runs merged, tolerance 0 px)"
+    assert lines[0].startswith("input: ") and "(4 vertices, 1 ring)" in lines[0]
+    assert lines[1] == (
+        "image: 1 part, 0 holes, 600 -> 4 vertices (simplified within 0.7 px, traced points "
+        "moved <= 0 px; features under 3 px dropped)"
     )
     value = float(next(ln for ln in lines if ln.startswith("value: ")).split()[1])
-    assert value == pytest.approx(RECT_VALUE_20, rel=0.01)
+    assert value == pytest.approx(RECT_VALUE_20, rel=1e-9)
+    code, out, err = run(capsys, "solve", str(rect_png(tmp_path)), "--format", "json")
+    source = json.loads(out)["source"]
+    assert source["format"] == "image" and source["note"].startswith("image: 1 part")
+    assert source["details"]["simplify_px"] == 0.7 and source["details"]["min_feature_px"] == 3
 
 
 def test_reader_and_simplify_notes_together(capsys, tmp_path):
@@ -114,8 +118,72 @@ def test_reader_and_simplify_notes_together(capsys, tmp_path):
     )
     assert code == 0, err
     lines = out.splitlines()
-    assert lines[1].startswith("mask: 1 part, 0 holes, ") and "tolerance 0.5 px" in lines[1]
+    assert lines[1].startswith("image: 1 part, 0 holes, ") and "within 0.5 px" in lines[1]
     assert lines[2].startswith("simplified with tolerance 2: ")
+
+
+def test_what_the_reader_drops_is_one_warning_line(capsys, tmp_path):
+    m = np.zeros((114, 221), dtype=bool)
+    m[7:107, 14:214] = True
+    m[30:32, 50:52] = False  # a pin-hole
+    m[2:4, 2:4] = True  # a speck
+    code, out, err = run(capsys, "solve", str(write_png(tmp_path / "dust.png", m)), "--no-certify")
+    assert code == 0 and out.startswith("input: ")
+    assert err.splitlines() == [
+        f"icropt: warning: '{tmp_path / 'dust.png'}': noise under --min-feature-px = 3 px "
+        "dropped: 1 speck (4 pixels) removed, 1 pin-hole (4 pixels) filled"
+    ]
+    code, out, err = run(
+        capsys, "solve", str(tmp_path / "dust.png"), "--min-feature-px", "0", "--no-certify"
+    )
+    assert code == 0 and "2 parts, 1 hole" in out
+    assert "1 part smaller than 1% of the largest" in err and len(err.splitlines()) == 1
+
+
+def test_a_checkerboard_is_refused_with_one_line(capsys, tmp_path):
+    k = np.arange(1000)
+    board = ((k[:, None] + k[None, :]) % 2 * 255).astype(np.uint8)
+    path = str(write_png(tmp_path / "board.png", board))
+    line = one_error(*run(capsys, "solve", path, "--min-feature-px", "0"))
+    assert "500000 separate parts, more than icropt traces" in line
+    assert "raise --min-feature-px" in line
+    line = one_error(*run(capsys, "solve", path))
+    assert "no object left once features under --min-feature-px = 3 px are dropped" in line
+
+
+def test_feature_of_a_collection(capsys, tmp_path):
+    path = tmp_path / "set.geojson"
+    square = {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 1]]]}
+    rect = {"type": "Polygon", "coordinates": [[[0, 0], [2, 0], [2, 1], [0, 1]]]}
+    path.write_text(
+        json.dumps(
+            {
+                "type": "FeatureCollection",
+                "features": [
+                    {"type": "Feature", "id": "sq", "properties": {}, "geometry": square},
+                    {"type": "Feature", "properties": {"name": "rect"}, "geometry": rect},
+                ],
+            }
+        )
+    )
+    line = one_error(*run(capsys, "solve", str(path)))
+    assert "holds 2 features: choose one with --feature" in line and "icropt batch" in line
+    for pick in ("rect", "1"):
+        code, out, err = run(capsys, "solve", str(path), "--feature", pick, "--no-certify")
+        assert code == 0, err
+        assert out.splitlines()[1] == "GeoJSON: feature 1 ('rect') of 2"
+        value = float(next(ln for ln in out.splitlines() if ln.startswith("value: ")).split()[1])
+        assert value == pytest.approx(RECT_VALUE_20, rel=1e-9)
+    code, out, err = run(capsys, "sweep", str(path), "--feature", "sq", "--half-angle", "20:20:5")
+    assert code == 0 and "feature 0 ('sq') of 2" in out
+    line = one_error(*run(capsys, "gspace", str(path), "--feature", "7", "--rings", "0", "0"))
+    assert "feature 7: the collection holds 2 features (indices 0 to 1)" in line
+    line = one_error(*run(capsys, "solve", str(path), "--feature", "round"))
+    assert "no feature of the collection has that id or name" in line and "'sq', 'rect'" in line
+    line = one_error(*run(capsys, "solve", RECT, "--feature", "0"))
+    assert "holds one object, not a GeoJSON FeatureCollection; leave --feature out" in line
+    line = one_error(*run(capsys, "solve", str(rect_png(tmp_path)), "--feature", "0"))
+    assert "--feature does not apply" in line and "text (WKT, GeoJSON, JSON) only" in line
 
 
 def test_svg_input_in_every_subcommand(capsys, tmp_path):

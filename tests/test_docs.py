@@ -27,8 +27,8 @@ import pytest
 
 import icropt
 import icropt.force_closure
-import icropt.io
 import icropt.plotting
+import icropt.readers
 import icropt.shapes
 from icropt.cli import build_parser
 
@@ -38,7 +38,7 @@ README = ROOT / "README.md"
 PAGES = sorted(DOCS.glob("*.md"))
 
 #: Modules whose public functions and classes must all have docstrings.
-MODULES = [icropt.io, icropt.force_closure, icropt.shapes, icropt.plotting]
+MODULES = [icropt.readers, icropt.force_closure, icropt.shapes, icropt.plotting]
 
 #: The entry points whose docstrings must have these numpydoc sections.
 MAIN_API = [

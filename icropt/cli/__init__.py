@@ -37,7 +37,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from .._version import __version__
-from ..errors import CertificateError, ICRError, ParameterError, SolverError
+from ..errors import CertificateError, ICRError, ICRWarning, ParameterError, SolverError
 from . import batch, gspace, solve, sweep
 from ._common import EXIT_CERTIFICATE, PROG, Parser, UsageError, one_line
 from ._gripper import with_option_names
@@ -88,7 +88,9 @@ def _error(message: Any, kind: str = "error") -> None:
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    _error(f"{category.__name__}: {message}", kind="warning")
+    # icropt's own warnings (e.g. an input changed on reading) speak for themselves
+    shown = message if issubclass(category, ICRWarning) else f"{category.__name__}: {message}"
+    _error(shown, kind="warning")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -110,6 +112,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning
+            warnings.simplefilter("always", ICRWarning)  # each one line, whatever the filters
             parser = build_parser()
             args = parser.parse_args(None if argv is None else list(argv))
             if args.command is None:

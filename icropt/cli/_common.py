@@ -10,7 +10,7 @@ import os
 import re
 import sys
 from collections.abc import Sequence
-from typing import Any, NoReturn
+from typing import Any, NamedTuple, NoReturn
 
 import numpy as np
 
@@ -33,8 +33,6 @@ PLOT_METADATA: dict[str, dict[str, Any]] = {
 SVG_HASHSALT = "icropt"
 #: Most half-angles one sweep may hold.
 MAX_SWEEP_ANGLES = 10_000
-#: Prefix of bundled example inputs: ``example:NAME`` never reads a file.
-EXAMPLE_PREFIX = "example:"
 #: Longest error or warning line printed (longer messages are cut).
 MAX_MESSAGE_CHARS = 500
 #: With ``--simplify``, inputs may have this many times more vertices than
@@ -43,15 +41,19 @@ SIMPLIFY_VERTEX_FACTOR = 10
 
 #: Reader options: command-line flag -> keyword of :func:`icropt.readers.read_outline`.
 READER_FLAGS = {
+    "--feature": "feature",
     "--pixel-size": "pixel_size",
     "--threshold": "threshold",
     "--invert": "invert",
     "--simplify-px": "simplify_px",
+    "--min-feature-px": "min_feature_px",
     "--flatten-tolerance": "flatten_tolerance",
     "--slice-z": "slice_z",
     "--plane-origin": "plane_origin",
     "--plane-normal": "plane_normal",
 }
+#: How messages name each reader option on the command line (keyword -> flag).
+OPTION_NAMES = {key: flag for flag, key in READER_FLAGS.items()}
 #: Exit status of an interrupted command (Ctrl-C), as :data:`icropt.cli.EXIT_STATUS`.
 EXIT_INTERRUPTED = 130
 #: Exit status when a certificate disagrees with the exact optimum (a bug), as
@@ -240,12 +242,27 @@ def add_input(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "input",
         metavar="INPUT",
-        help="file with WKT, GeoJSON or icropt JSON, an image mask (.png .jpg .tif .bmp), "
-        "SVG, DXF or a mesh (.stl .obj .ply .off); '-' for standard input; "
+        help="file with WKT, GeoJSON or icropt JSON, an image mask or photo (.png .jpg .tif "
+        ".bmp), SVG, DXF or a mesh (.stl .obj .ply .off); '-' for standard input; "
         "or example:NAME (rectangle, triangle, star, ellipse, superellipse, "
         "letter-a, letter-o, two-parts)",
     )
+    add_reader_options(p, feature=True)
+
+
+def add_reader_options(p: argparse.ArgumentParser, *, feature: bool = False) -> None:
+    """Add the reader options (docs/inputs.md), with ``--feature`` when ``feature``."""
+    from ..readers.image import DEFAULT_MIN_FEATURE_PX, DEFAULT_SIMPLIFY_PX
+
     g = p.add_argument_group("input options (each for some formats only)")
+    if feature:
+        g.add_argument(
+            "--feature",
+            default=None,
+            metavar="ID|INDEX",
+            help="GeoJSON FeatureCollection: the feature to read, by its id or name or its "
+            "index from 0 (icropt batch reads them all)",
+        )
     g.add_argument(
         "--pixel-size",
         type=tolerance,
@@ -258,7 +275,8 @@ def add_input(p: argparse.ArgumentParser) -> None:
         type=fraction,
         default=None,
         metavar="T",
-        help="image: object pixels are brighter than T x the full range (default 0.5)",
+        help="image: object pixels are brighter than T x the full range (default 0.5); "
+        "the outline is the grey level T",
     )
     g.add_argument(
         "--invert",
@@ -272,8 +290,16 @@ def add_input(p: argparse.ArgumentParser) -> None:
         type=non_negative,
         default=None,
         metavar="P",
-        help="image: simplify the traced outline with tolerance P pixels "
-        "(default 0: only collinear runs merged)",
+        help=f"image: simplify the traced outline within P pixels, straight edges refitted "
+        f"and corners restored (default {DEFAULT_SIMPLIFY_PX:g}; 0 keeps the raw trace)",
+    )
+    g.add_argument(
+        "--min-feature-px",
+        type=non_negative,
+        default=None,
+        metavar="D",
+        help=f"image: specks, pin-holes and edge notches narrower than D pixels are noise "
+        f"and dropped, with a warning (default {DEFAULT_MIN_FEATURE_PX:g}; 0 keeps every pixel)",
     )
     g.add_argument(
         "--flatten-tolerance",
@@ -573,49 +599,54 @@ def reader_options(args: argparse.Namespace) -> dict[str, Any]:
     return out
 
 
-def load_input(args: argparse.Namespace):
-    """The validated object named by INPUT, read once, and a note for the output.
+class Loaded(NamedTuple):
+    """An INPUT read for a subcommand."""
 
-    Applies the reader options and ``--simplify``. Returns ``(geometry, note)``,
-    the note (None or lines) saying what the reader and ``--simplify`` did.
+    #: The validated object (simplified when ``--simplify`` was given).
+    geometry: Any
+    #: Lines on what the reader and ``--simplify`` did, or None.
+    note: str | None
+    #: The ``source`` block of JSON output: ``format``, the reader's ``note``
+    #: and its ``details`` (tolerances, counts).
+    source: dict[str, Any]
+
+
+def load_source(args: argparse.Namespace) -> Loaded:
+    """The validated object named by INPUT, read once through :func:`icropt.readers.read_outline`.
+
+    Applies the reader options and ``--simplify``; the reader's warnings go to
+    standard error as ``icropt: warning: ...`` lines (see :func:`icropt.cli.main`).
     """
-    from ..readers import MAX_VERTICES, load_geometry, read_outline
+    from ..readers import MAX_VERTICES, read_outline
 
-    spec = args.input
     options = reader_options(args)
     tol = getattr(args, "simplify", None)
     cap = MAX_VERTICES * (SIMPLIFY_VERTEX_FACTOR if tol is not None else 1)
-    flags = {key: flag for flag, key in READER_FLAGS.items()}
     notes = []
-    if spec.startswith(EXAMPLE_PREFIX):
-        from ..shapes import example
-
-        if options:
-            flag = flags[next(iter(options))]
-            raise UsageError(f"{flag} does not apply to {spec} (a bundled example)")
-        geom = load_geometry(example(spec[len(EXAMPLE_PREFIX) :]))
-    else:
-        try:
-            outline = read_outline(spec, max_vertices=cap, option_names=flags, **options)
-        except ParameterError as e:
-            message = str(e)
-            for key, flag in flags.items():
-                message = re.sub(rf"\b{key}\b", flag, message)
-            raise UsageError(message) from None
-        except TooLargeError as e:
-            if tol is None:
-                raise
-            raise UsageError(
-                f"{one_line(e, 200).split(';')[0]}, even with --simplify (which reads up to "
-                f"{cap} vertices); simplify the outline with another tool first"
-            ) from None
-        geom = outline.geometry
-        if outline.note:
-            notes.append(outline.note)
-    geom, note = simplify_input(geom, tol)
+    try:
+        outline = read_outline(args.input, max_vertices=cap, option_names=OPTION_NAMES, **options)
+    except ParameterError as e:  # an option's fault: named by its flag already
+        raise UsageError(str(e)) from None
+    except TooLargeError as e:
+        if tol is None:
+            raise
+        raise UsageError(
+            f"{one_line(e, 200).split(';')[0]}, even with --simplify (which reads up to "
+            f"{cap} vertices); simplify the outline with another tool first"
+        ) from None
+    if outline.note:
+        notes.append(outline.note)
+    geom, note = simplify_input(outline.geometry, tol)
     if note:
         notes.append(note)
-    return geom, "\n".join(notes) or None
+    source = {"format": outline.format, "note": outline.note, "details": dict(outline.details)}
+    return Loaded(geom, "\n".join(notes) or None, jsonable(source))
+
+
+def load_input(args: argparse.Namespace):
+    """``(geometry, note)`` of :func:`load_source`."""
+    loaded = load_source(args)
+    return loaded.geometry, loaded.note
 
 
 def n_vertices(geom) -> int:

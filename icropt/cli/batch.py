@@ -15,16 +15,19 @@ from ..optimize import CRITERIA
 from ._common import (
     EXIT_CERTIFICATE,
     EXIT_INTERRUPTED,
+    OPTION_NAMES,
     PROG,
     UsageError,
     add_mode,
     add_quiet,
+    add_reader_options,
     angle_spec,
     jsonable,
     mu_spec,
     number,
     one_line,
     progress_bar,
+    reader_options,
 )
 from ._gripper import add_gripper, gripper_keywords
 
@@ -64,10 +67,11 @@ def add_parser(sub) -> None:
         "input",
         metavar="INPUT",
         nargs="+",
-        help="files (WKT, GeoJSON, icropt JSON; a FeatureCollection gives one object per "
-        "feature), directories (searched recursively for .wkt, .geojson, .json), globs, "
-        "'-' or example:NAME",
+        help="files of any input format, read as solve reads them (a FeatureCollection gives "
+        "one object per feature), directories (searched recursively for every input "
+        "format; what is skipped is listed), globs, '-' or example:NAME",
     )
+    add_reader_options(p)
     friction = p.add_mutually_exclusive_group()
     friction.add_argument(
         "--half-angle",
@@ -195,7 +199,8 @@ def run(args: argparse.Namespace) -> int:
         args.half_angle = [20.0]
     _check_output(args.output)
     scan = scan_output(args.output)
-    objects = read_objects(args.input)  # checks that every INPUT exists
+    # checks that every INPUT exists; each reader option applies to the formats it fits
+    objects = read_objects(args.input, option_names=OPTION_NAMES, **reader_options(args))
     counts = {"planned": 0, "done": 0, "failed": 0, "skipped": 0, "skipped_failed": 0}
     disagreements = 0  # rows whose certificate disagreed with the optimum: a bug
     errors: list[str] = []

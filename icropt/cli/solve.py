@@ -20,7 +20,7 @@ from ._common import (
     fmt_xy,
     friction,
     json_text,
-    load_input,
+    load_source,
     offscreen_figure,
     save_figure,
     write_stdout,
@@ -196,8 +196,11 @@ def _top_text(results, top: int, empty, spec: str, note: str | None) -> str:
     return "\n".join(lines)
 
 
-def json_document(res, spec: str, simplified: float | None) -> dict[str, Any]:
-    """``solve --format json``: ``res.to_dict()`` with the CLI's ``input`` and ``simplified``.
+def json_document(
+    res, spec: str, simplified: float | None, source: dict | None = None
+) -> dict[str, Any]:
+    """``solve --format json``: ``res.to_dict()`` with the CLI's ``input``, ``simplified``
+    and ``source``.
 
     Parameters
     ----------
@@ -207,6 +210,9 @@ def json_document(res, spec: str, simplified: float | None) -> dict[str, Any]:
         INPUT as given on the command line.
     simplified : float or None
         The ``--simplify`` tolerance.
+    source : dict, optional
+        How INPUT was read (:class:`icropt.cli._common.Loaded` ``source``:
+        the reader's format, note and details); left out when None.
 
     Returns
     -------
@@ -215,7 +221,8 @@ def json_document(res, spec: str, simplified: float | None) -> dict[str, Any]:
     """
     d = res.to_dict()
     head = {k: d.pop(k) for k in ("schema_version", "icropt_version")}
-    return {**head, "input": spec, "simplified": simplified, **d}
+    read = {} if source is None else {"source": source}
+    return {**head, "input": spec, "simplified": simplified, **read, **d}
 
 
 def geojson_document(res, spec: str, simplified: float | None) -> dict[str, Any]:
@@ -244,7 +251,7 @@ def geojson_document(res, spec: str, simplified: float | None) -> dict[str, Any]
 
 
 def top_json_document(
-    results, top: int, empty, spec: str, simplified: float | None
+    results, top: int, empty, spec: str, simplified: float | None, source: dict | None = None
 ) -> dict[str, Any]:
     """``solve --top K --format json``: every alternative's ``ICR.to_dict()`` in a list.
 
@@ -260,6 +267,8 @@ def top_json_document(
         INPUT as given on the command line.
     simplified : float or None
         The ``--simplify`` tolerance.
+    source : dict, optional
+        As for :func:`json_document`.
 
     Returns
     -------
@@ -275,6 +284,7 @@ def top_json_document(
         "icropt_version": __version__,
         "input": spec,
         "simplified": simplified,
+        **({} if source is None else {"source": source}),
         "top": int(top),
         "criterion": first.criterion,
         "half_angle_deg": float(first.half_angle_deg),
@@ -353,7 +363,7 @@ def _solve(geom, args, half_angle, mu):
 def run(args: argparse.Namespace) -> int:
     half_angle, mu = friction(args)
     fmt = check_plot_path(args.plot)
-    geom, note = load_input(args)
+    geom, note, source = load_source(args)
     results, res = _solve(geom, args, half_angle, mu)
     if args.plot is not None:
         from ..plotting import plot_result
@@ -362,14 +372,16 @@ def run(args: argparse.Namespace) -> int:
         plot_result(list(results) if results else res, fig)
         save_figure(fig, args.plot, fmt)
     if results is not None:
-        docs = {"json": top_json_document, "geojson": top_geojson_document}
-        if args.format in docs:
-            doc = docs[args.format](results, args.top, res, args.input, args.simplify)
+        if args.format == "json":
+            doc = top_json_document(results, args.top, res, args.input, args.simplify, source)
+            write_stdout(json_text(doc))
+        elif args.format == "geojson":
+            doc = top_geojson_document(results, args.top, res, args.input, args.simplify)
             write_stdout(json_text(doc))
         else:
             write_stdout(_top_text(results, args.top, res, args.input, note))
     elif args.format == "json":
-        write_stdout(json_text(json_document(res, args.input, args.simplify)))
+        write_stdout(json_text(json_document(res, args.input, args.simplify, source)))
     elif args.format == "geojson":
         write_stdout(json_text(geojson_document(res, args.input, args.simplify)))
     else:

@@ -2,13 +2,17 @@
 
 :func:`load_geometry` reads an in-memory object (a shapely geometry, WKT or
 JSON text, a dict, an array, anything with ``__geo_interface__``);
-:func:`read_geometry_file` reads a file or standard input, choosing the
-reader by the file's extension or, failing that, by its first bytes:
+:func:`read_outline` reads a file, standard input or a bundled example, and
+is the one entry point for files: ``icropt solve``, ``gspace``, ``sweep`` and
+``batch`` read through it, as :func:`read_geometry_file`,
+:func:`iter_features` and :func:`read_features` do. It chooses the reader by
+the file's extension or, failing that, by its first bytes, from the formats
+registered in :mod:`~icropt.readers.registry` (one module per format):
 
 ========================================  ==========================================
 extension                                 reader
 ========================================  ==========================================
-``.png .jpg .jpeg .tif .tiff .bmp``       :mod:`~icropt.readers.image` (masks)
+``.png .jpg .jpeg .tif .tiff .bmp``       :mod:`~icropt.readers.image` (masks, photos)
 ``.svg``                                  :mod:`~icropt.readers.svg`
 ``.dxf``                                  :mod:`~icropt.readers.dxf`
 ``.stl .obj .ply .off``                   :mod:`~icropt.readers.mesh` (a cross-section)
@@ -17,13 +21,15 @@ extension                                 reader
 ========================================  ==========================================
 
 Other files and standard input (``-``) are recognised by their first bytes
-(PNG, JPEG, TIFF, BMP, SVG, DXF, PLY, OFF, ASCII STL), else read as text.
+(PNG, JPEG, TIFF, BMP, SVG, DXF, PLY, OFF, ASCII STL), else read as text;
+``example:NAME`` is the bundled example NAME (:func:`icropt.shapes.example`),
+never a file.
 
 A reader turns bytes into rings and nothing more; :mod:`~icropt.readers.validate`
 then checks them, the same way for every format, naming the ring that is
-wrong. :func:`read_outline` returns the geometry with the reader's note (what
-it simplified, flattened or cut); :func:`iter_features` reads each feature of
-a GeoJSON FeatureCollection as a separate object.
+wrong. What a reader changed or found suspicious (specks dropped, holes
+filled, an outline moved by simplification) is issued as an
+:class:`~icropt.errors.InputWarning` naming the input.
 
 Limits: :data:`MAX_INPUT_BYTES` of input, :data:`MAX_VERTICES` coordinate
 positions (checked right after parsing, before validation),
@@ -34,7 +40,10 @@ positions (checked right after parsing, before validation),
 
 from __future__ import annotations
 
+import importlib
 import os
+import re
+import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -48,12 +57,13 @@ from shapely.geometry.base import BaseGeometry
 from ..errors import (
     ICRError,
     InputError,
+    InputWarning,
     NotPolygonalError,
     ParameterError,
     ParseError,
     TooLargeError,
 )
-from . import geojson, text
+from . import geojson, registry, text
 from ._raw import Raw
 from ._util import clip, excerpt, label, ring
 from .source import MAX_INPUT_BYTES, Source, open_source
@@ -68,45 +78,34 @@ from .validate import (
 from .validate import validate as _validate
 
 __all__ = [
+    "EXAMPLE_PREFIX",
     "FORMATS",
     "MAX_INPUT_BYTES",
     "MAX_VERTICES",
+    "Feature",
     "Outline",
     "geometry_to_json",
     "iter_features",
     "load_geometry",
     "n_vertices",
+    "read_features",
     "read_geometry_file",
     "read_outline",
 ]
 
-#: Each format's reader options (the keyword arguments it accepts).
+#: The reader modules: each registers its format as it is imported, in this order (the
+#: order of sniffing and of messages); text, the fallback, first.
+READER_MODULES = ("text", "image", "svg", "dxf", "mesh")
+for _module in READER_MODULES:
+    importlib.import_module(f"{__name__}.{_module}")
+
+#: Prefix of the bundled examples: ``example:NAME`` is never a file.
+EXAMPLE_PREFIX = "example:"
+
+#: Each format's reader options (the keyword arguments it accepts), from the registry.
 FORMATS: Mapping[str, tuple[str, ...]] = MappingProxyType(
-    {
-        "text": (),
-        "image": ("threshold", "invert", "pixel_size", "simplify_px"),
-        "svg": ("flatten_tolerance",),
-        "dxf": ("flatten_tolerance",),
-        "mesh": ("slice_z", "plane_origin", "plane_normal"),
-    }
+    {name: fmt.options for name, fmt in registry.formats().items()}
 )
-
-#: What each format is called in messages.
-_FORMAT_NAMES = {
-    "text": "text (WKT, GeoJSON, JSON)",
-    "image": "an image",
-    "svg": "SVG",
-    "dxf": "DXF",
-    "mesh": "a mesh",
-}
-
-_EXTENSIONS = {
-    **dict.fromkeys((".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp"), "image"),
-    ".svg": "svg",
-    ".dxf": "dxf",
-    **dict.fromkeys((".stl", ".obj", ".ply", ".off"), "mesh"),
-    **dict.fromkeys((".wkt", ".json", ".geojson", ".txt"), "text"),
-}
 
 _ACCEPTED = (
     "a shapely Polygon or MultiPolygon, WKT, GeoJSON, icropt's JSON form "
@@ -122,11 +121,13 @@ class Outline:
     ----------
     geometry : shapely.Polygon or shapely.MultiPolygon
         The validated object.
-    format : {"text", "image", "svg", "dxf", "mesh"}
-        The reader used.
+    format : {"text", "image", "svg", "dxf", "mesh", "example"}
+        The reader used (``"example"`` for a bundled example).
     note : str or None
-        One line on what the reader did, e.g. ``mask: 2 parts, 3 holes, 5288 ->
-        2644 vertices (collinear runs merged, tolerance 0 px)``; None for text.
+        One line on what the reader did, e.g. ``image: 1 part, 1 hole, 1626 ->
+        22 vertices (simplified within 0.7 px, traced points moved <= 0.41 px;
+        features under 3 px dropped)``; None for text (but for a feature
+        chosen from a collection).
     details : mapping
         The same as numbers (read-only), e.g. ``n_vertices_traced``,
         ``flatten_tolerance``, ``plane_normal``.
@@ -266,94 +267,133 @@ def load_geometry(obj: Any, *, max_vertices: int | None = MAX_VERTICES) -> Polyg
 # files
 
 
-def _format_of(src: Source, format: str | None) -> str:
+def _format_of(src: Source, format: str | None) -> registry.Format:
     if format is not None:
-        if format not in FORMATS:
-            raise ParameterError(
-                f"unknown format {excerpt(format)}; choose one of {', '.join(FORMATS)}"
-            )
-        return format
-    by_ext = _EXTENSIONS.get(src.ext)
-    if by_ext is not None:
-        return by_ext
-    head = src.head
-    what = text.sniff_binary(head)
-    if what is not None and what.endswith("image"):
-        return "image"
-    if what is not None and what.endswith("mesh"):
-        return "mesh"
-    start = head.lstrip()[:256].lower()
-    if (
-        start.startswith(b"<?xml")
-        or start.startswith(b"<svg")
-        or start.startswith(b"<!doctype svg")
-    ):
-        return "svg"
-    if start.startswith(b"0") and b"section" in start[:32]:
-        return "dxf"
-    if start.startswith(b"off") or start.startswith(b"solid"):
-        return "mesh"
-    return "text"
+        return registry.get(format)
+    by_ext = registry.by_extension(src.ext)
+    return by_ext if by_ext is not None else registry.sniff(src.head)
+
+
+def _shown(key: str, names: Mapping[str, str] | None) -> str:
+    return (names or {}).get(key, f"option {key}")
 
 
 def _check_options(
-    fmt: str, options: dict[str, Any], label_: str, names: Mapping[str, str] | None = None
+    fmt: registry.Format,
+    options: Mapping[str, Any],
+    label_: str,
+    names: Mapping[str, str] | None,
+    fitting: bool = False,
 ) -> dict[str, Any]:
+    """The options given (not None) that ``fmt`` takes; the others refused (or, with
+    ``fitting``, left out when another format takes them)."""
     given = {k: v for k, v in options.items() if v is not None}
-    known = {o for opts in FORMATS.values() for o in opts}
+    known = {o for f in registry.formats().values() for o in f.options}
     for k in given:
-        shown = (names or {}).get(k, f"option {k}")
         if k not in known:
             raise ParameterError(
                 f"unknown reader option {excerpt(k)}; known: {', '.join(sorted(known))}"
             )
-        if k not in FORMATS[fmt]:
-            fits = [f for f, opts in FORMATS.items() if k in opts]
+    if fitting:
+        return {k: v for k, v in given.items() if k in fmt.options}
+    for k in given:
+        if k not in fmt.options:
+            fits = [f.title for f in registry.formats().values() if k in f.options]
             raise ParameterError(
-                f"{shown} does not apply to {label_}, read as {_FORMAT_NAMES[fmt]}; "
-                f"it applies to {' and '.join(_FORMAT_NAMES[f] for f in fits)} only"
+                f"{_shown(k, names)} does not apply to {label_}, read as {fmt.title}; "
+                f"it applies to {' and '.join(fits)} only"
             )
     return given
 
 
-def _mesh_type(src: Source) -> str:
-    if src.ext in (".stl", ".obj", ".ply", ".off"):
-        return src.ext[1:]
-    head = src.head.lstrip()[:8].lower()
-    if head.startswith(b"ply"):
-        return "ply"
-    if head.startswith(b"off"):
-        return "off"
-    return "stl"
+def _renamed(message: str, names: Mapping[str, str] | None) -> str:
+    """``message`` with each option named as in ``names``: ``option KEY``, and a KEY that
+    cannot be a plain word (``pixel_size``)."""
+    for key, name in (names or {}).items():
+        pattern = rf"\boption {key}\b" + (rf"|\b{key}\b" if "_" in key else "")
+        message = re.sub(pattern, name, message)
+    return message
 
 
-def _read_raw(src: Source, fmt: str, options: dict[str, Any], max_vertices: int | None) -> Raw:
-    if fmt == "text":
-        text.check_head(src.head)
-        data = src.read_all()
-        decoded = text.decode(data)
-        if not decoded.strip().removeprefix("\ufeff").strip():
-            raise ParseError("is empty")
-        parts, multi = text.parse_text(decoded, max_vertices=max_vertices)
-        return Raw(parts, multi)
-    data = src.read_all()
-    if not data.strip():
-        raise ParseError("is empty")
-    if fmt == "image":
-        from .image import read_image
+def _labelled(e: Exception, name: str, names: Mapping[str, str] | None = None) -> Exception:
+    """The error ``e`` of reading the input ``name``, its message naming it (and the options
+    by their ``names``)."""
+    message = _renamed(str(e), names)
+    if message.startswith((name, f"cannot read {name}")):
+        out = message
+    elif message == "is empty":
+        return ParseError(f"{name} is empty")
+    elif isinstance(e, ParseError) and message.startswith("not a"):
+        out = f"cannot read {name}: {message}"
+    else:
+        out = f"{name}: {message}"
+    return type(e)(clip(out))
 
-        return read_image(data, **options)
-    if fmt == "svg":
-        from .svg import read_svg
 
-        return read_svg(data, **options)
-    if fmt == "dxf":
-        from .dxf import read_dxf
+def _warn(label_: str, found: list[str], names: Mapping[str, str] | None) -> None:
+    for line in found:
+        warnings.warn(f"{label_}: {_renamed(line, names)}", InputWarning, stacklevel=4)
 
-        return read_dxf(data, **options)
-    from .mesh import read_mesh
 
-    return read_mesh(data, _mesh_type(src), **options)
+def _spec(path: Any) -> str | None:
+    """The example name of ``example:NAME``, else None."""
+    if isinstance(path, os.PathLike):
+        path = os.fspath(path)
+    if isinstance(path, str) and path.startswith(EXAMPLE_PREFIX):
+        return path[len(EXAMPLE_PREFIX) :]
+    return None
+
+
+def _example(name: str, path: str, options: Mapping[str, Any], format: Any, names) -> Outline:
+    from ..shapes import example
+
+    given = [k for k, v in options.items() if v is not None]
+    if given or format is not None:
+        what = _shown(given[0], names) if given else "format"
+        raise ParameterError(f"{what} does not apply to {path} (a bundled example)")
+    geom = load_geometry(example(name))
+    return Outline(geom, "example", None, MappingProxyType({"name": name}))
+
+
+def _read_source(
+    path: Any,
+    format: str | None,
+    max_vertices: int | None,
+    names: Mapping[str, str] | None,
+    options: Mapping[str, Any],
+    every: bool,
+    fitting: bool = False,
+) -> tuple[str, registry.Format, Iterator[tuple[int | None, Any, Raw | InputError]]]:
+    """Open a file or standard input, choose its format and read it: ``(label, format,
+    objects)``, the objects ``(index, name, raw or error)`` (one, unless ``every``)."""
+    src = open_source(path)
+    try:
+        fmt = _format_of(src, format)
+        given = _check_options(fmt, options, src.label, names, fitting)
+        try:
+            if fmt.check_head is not None:
+                fmt.check_head(src.head)
+            data = src.read_all()
+            if not data or data.isspace():
+                raise ParseError("is empty")
+            if every and fmt.read_all is not None:
+                items = list(fmt.read_all(data, src.ext, max_vertices=max_vertices, **given))
+            else:
+                items = [(None, None, fmt.read(data, src.ext, max_vertices=max_vertices, **given))]
+        except (InputError, TooLargeError, ParameterError) as e:
+            raise _labelled(e, src.label, names) from None
+    finally:
+        src.close()
+    return src.label, fmt, iter(items)
+
+
+def _validated(raw: Raw, label_: str, max_vertices: int | None, names) -> Polygon | MultiPolygon:
+    try:
+        geom = _validate(raw.parts, raw.multi, max_vertices=max_vertices)
+    except (InputError, TooLargeError) as e:
+        raise _labelled(e, label_, names) from None
+    _warn(label_, raw.warnings, names)
+    return geom
 
 
 def read_outline(
@@ -366,25 +406,36 @@ def read_outline(
 ) -> Outline:
     """Read and validate an object outline from a file, with its reader's note.
 
+    The one entry point for files: the command line and :func:`read_geometry_file`
+    read through it.
+
     Parameters
     ----------
     path : str or os.PathLike
-        The file; ``"-"`` reads standard input.
+        The file; ``"-"`` reads standard input; ``"example:NAME"`` is the
+        bundled example NAME (:func:`icropt.shapes.example`), never a file
+        (write ``./example:x`` for a file of that name).
     format : {"text", "image", "svg", "dxf", "mesh"}, optional
-        The reader to use; default: by the file's extension, else by its
-        first bytes (PNG, JPEG, TIFF, BMP, SVG, DXF, PLY, OFF and ASCII STL
-        are recognised), else text.
+        The reader to use (see :data:`FORMATS`); default: by the file's
+        extension, else by its first bytes (PNG, JPEG, TIFF, BMP, SVG, DXF,
+        PLY, OFF and ASCII STL are recognised), else text.
     max_vertices : int or None, optional
         As for :func:`load_geometry` (checked after the reader's own
         simplification, for images).
     option_names : mapping, optional
-        How messages name each option (the command line passes its flags,
-        ``{"pixel_size": "--pixel-size", ...}``); default ``option pixel_size``.
+        How messages and warnings name each option (the command line passes
+        its flags, ``{"pixel_size": "--pixel-size", ...}``); default
+        ``option pixel_size``.
     **options
         The reader's options (None values count as not given):
 
+        - text: ``feature``, the feature of a GeoJSON FeatureCollection to
+          read (an index from 0, or its id or name; see
+          :func:`icropt.readers.text.read_text`), needed when it holds several;
         - image: ``threshold`` (0.5), ``invert`` (False), ``pixel_size`` (1),
-          ``simplify_px`` (0), see :func:`icropt.readers.image.read_image`;
+          ``simplify_px`` (:data:`~icropt.readers.image.DEFAULT_SIMPLIFY_PX`),
+          ``min_feature_px`` (:data:`~icropt.readers.image.DEFAULT_MIN_FEATURE_PX`),
+          see :func:`icropt.readers.image.read_image`;
         - SVG and DXF: ``flatten_tolerance``, see
           :func:`icropt.readers.svg.read_svg` and :func:`icropt.readers.dxf.read_dxf`;
         - mesh: ``slice_z``, ``plane_origin``, ``plane_normal``, see
@@ -393,44 +444,39 @@ def read_outline(
     Returns
     -------
     Outline
-        The validated geometry, the format read and the reader's note.
+        The validated geometry, the format read (``"example"`` for a bundled
+        example) and the reader's note.
 
     Raises
     ------
     icropt.errors.ParameterError
         An option unknown or not of this format (e.g. ``pixel_size`` for a
-        WKT file), or out of range.
+        WKT file, any option for an example), or out of range; an unknown
+        example.
     icropt.errors.ParseError
         The file is missing, a directory, unreadable, larger than
         :data:`MAX_INPUT_BYTES`, empty, binary where text is expected, or
-        does not read; the message names the path.
+        does not read (a FeatureCollection of several features without
+        ``feature``); the message names the path.
     icropt.errors.InputError
         Any error of :func:`load_geometry`, its message prefixed with the path.
+    icropt.errors.TooLargeError
+        More than ``max_vertices`` vertices, or an image whose trace would be too large.
+
+    Warns
+    -----
+    icropt.errors.InputWarning
+        What the reader changed or found suspicious, one warning each, naming
+        the path (e.g. ``'mask.png': noise under min_feature_px = 3 px dropped:
+        30 specks (largest 4 px) removed``).
     """
-    src = open_source(path)
-    try:
-        fmt = _format_of(src, format)
-        given = _check_options(fmt, options, src.label, option_names)
-        try:
-            raw = _read_raw(src, fmt, given, max_vertices)
-            geom = _validate(raw.parts, raw.multi, max_vertices=max_vertices)
-        except (InputError, TooLargeError) as e:
-            raise _labelled(e, src.label) from None
-    finally:
-        src.close()
-    return Outline(geom, fmt, raw.note, MappingProxyType(dict(raw.details)))
-
-
-def _labelled(e: Exception, name: str) -> Exception:
-    """The error ``e`` of reading the input ``name``, its message naming it."""
-    message = str(e)
-    if message.startswith((name, f"cannot read {name}")):
-        return e
-    if message == "is empty":
-        return ParseError(f"{name} is empty")
-    if isinstance(e, ParseError) and message.startswith("not a"):
-        return ParseError(clip(f"cannot read {name}: {message}"))
-    return type(e)(clip(f"{name}: {message}"))
+    name = _spec(path)
+    if name is not None:
+        return _example(name, os.fspath(path), options, format, option_names)
+    label_, fmt, items = _read_source(path, format, max_vertices, option_names, options, False)
+    _, _, raw = next(items)
+    geom = _validated(raw, label_, max_vertices, option_names)
+    return Outline(geom, fmt.name, raw.note, MappingProxyType(dict(raw.details)))
 
 
 def read_geometry_file(
@@ -444,7 +490,7 @@ def read_geometry_file(
         A file: WKT, GeoJSON, icropt's JSON form or a JSON list of vertices
         (UTF-8 text, or UTF-16/32); an image mask, SVG, DXF or triangle mesh
         (chosen by extension, see the module's table); ``"-"`` reads
-        standard input.
+        standard input; ``"example:NAME"`` a bundled example.
     max_vertices : int or None, optional
         As for :func:`load_geometry`.
     **options
@@ -462,12 +508,116 @@ def read_geometry_file(
         (for text formats) or empty; the message names the path.
     icropt.errors.InputError
         Any error of :func:`load_geometry`, its message prefixed with the path.
+
+    Warns
+    -----
+    icropt.errors.InputWarning
+        As :func:`read_outline`.
     """
     return read_outline(path, max_vertices=max_vertices, **options).geometry
 
 
 # ---------------------------------------------------------------------------
 # several objects in one input
+
+
+@dataclass(frozen=True)
+class Feature:
+    """One object of an input, read and validated, or the reason it could not be.
+
+    Attributes
+    ----------
+    index : int or None
+        Its position in the input's FeatureCollection; None for an input
+        holding one object.
+    name : str, int, float or None
+        The feature's ``id``, else its ``properties.name``, else None.
+    geometry : shapely.Polygon or shapely.MultiPolygon or None
+        The validated object; None when it could not be read.
+    error : icropt.errors.ICRError or None
+        Why it could not be read (an :class:`~icropt.errors.InputError`, or a
+        :class:`~icropt.errors.TooLargeError`), its message naming the input
+        and the feature; None when it was.
+    format : str
+        The reader used (``"text"``, ``"image"``, ..., ``"example"``).
+    """
+
+    index: int | None
+    name: str | int | float | None
+    geometry: Polygon | MultiPolygon | None = field(default=None, repr=False)
+    error: ICRError | None = None
+    format: str = "text"
+
+
+def read_features(
+    path: str | os.PathLike,
+    *,
+    max_vertices: int | None = MAX_VERTICES,
+    fitting_options: bool = False,
+    option_names: Mapping[str, str] | None = None,
+    **options: Any,
+) -> Iterator[Feature]:
+    """Read every object of a file: each feature of a FeatureCollection, else the one object.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        As for :func:`read_outline` (``"-"``, ``"example:NAME"``, any format).
+    max_vertices : int or None, optional
+        As for :func:`load_geometry`, per object.
+    fitting_options : bool, optional
+        Apply each option only where it fits the file's format and leave it
+        out elsewhere (``icropt batch`` reads a directory of several formats
+        so), instead of refusing it (default).
+    option_names : mapping, optional
+        As for :func:`read_outline`.
+    **options
+        Reader options, as for :func:`read_outline` (``format`` too).
+
+    Yields
+    ------
+    Feature
+        In the input's order; a feature that does not read or validate is
+        yielded with its error (its message ``'a.geojson' feature 3: ...``),
+        and the others are read all the same.
+
+    Raises
+    ------
+    icropt.errors.InputError
+        The input as a whole does not read (missing, too large, not text,
+        not JSON, a FeatureCollection without a ``features`` list), naming it.
+    icropt.errors.ParameterError
+        An option unknown or, without ``fitting_options``, not of this format.
+
+    Warns
+    -----
+    icropt.errors.InputWarning
+        As :func:`read_outline`, for each object.
+    """
+    options = dict(options)
+    format = options.pop("format", None)
+    name = _spec(path)
+    if name is not None:
+        outline = _example(
+            name, os.fspath(path), {} if fitting_options else options, format, option_names
+        )
+        yield Feature(None, None, outline.geometry, None, "example")
+        return
+    label_, fmt, items = _read_source(
+        path, format, max_vertices, option_names, options, True, fitting_options
+    )
+    for index, fname, raw in items:
+        where = label_ if index is None else f"{label_} feature {index}"
+        if isinstance(raw, Raw):
+            try:
+                geom = _validated(raw, where, max_vertices, option_names)
+            except (InputError, TooLargeError) as e:
+                yield Feature(index, fname, None, e, fmt.name)
+                continue
+            yield Feature(index, fname, geom, None, fmt.name)
+        else:
+            message = str(raw).removeprefix(f"feature {index}: ")
+            yield Feature(index, fname, None, type(raw)(clip(f"{where}: {message}")), fmt.name)
 
 
 def iter_features(
@@ -482,8 +632,8 @@ def iter_features(
     Parameters
     ----------
     source : str, os.PathLike, bytes, mapping or object with ``__geo_interface__``
-        A file path (``"-"`` for standard input; any format
-        :func:`read_outline` reads), GeoJSON text as bytes, or a parsed
+        A file path (``"-"`` for standard input, ``"example:NAME"``; any
+        format :func:`read_outline` reads), GeoJSON text as bytes, or a parsed
         GeoJSON object (a dict, or e.g. a geopandas GeoDataFrame through its
         ``__geo_interface__``). A str is always a path.
     errors : {"raise", "yield"}, optional
@@ -493,7 +643,7 @@ def iter_features(
     max_vertices : int or None, optional
         As for :func:`load_geometry`, per feature.
     **options
-        Reader options for a non-text file, as for :func:`read_outline`.
+        Reader options for a file, as for :func:`read_outline`.
 
     Yields
     ------
@@ -506,8 +656,8 @@ def iter_features(
         The validated geometry; with ``errors="yield"``, the exception (not
         raised) for a feature that is bad (an :class:`~icropt.errors.InputError`,
         or :class:`~icropt.errors.TooLargeError` for too many vertices), its message starting
-        ``feature i: `` (e.g. ``feature 3: ring 0 self-intersects near (1, 1)
-        (polygon 0 exterior)``).
+        ``feature i: `` (for a file, with the path before it, e.g. ``'a.geojson'
+        feature 3: ring 0 self-intersects near (1, 1) (polygon 0 exterior)``).
 
     Raises
     ------
@@ -530,7 +680,19 @@ def iter_features(
     """
     if errors not in ("raise", "yield"):
         raise ParameterError(f"errors must be 'raise' or 'yield', got {excerpt(errors)}")
-    data = _feature_source(source, max_vertices, dict(options))
+    if isinstance(source, (str, os.PathLike)):
+        for f in read_features(source, max_vertices=max_vertices, **options):
+            if f.error is not None and errors == "raise":
+                raise f.error
+            yield (
+                (0 if f.index is None else f.index),
+                f.name,
+                (f.geometry if f.error is None else f.error),
+            )
+        return
+    if options:
+        raise ParameterError(f"reader options ({', '.join(sorted(options))}) apply to files only")
+    data = _feature_source(source, max_vertices)
     if not isinstance(data, Mapping):
         yield 0, None, data
         return
@@ -539,41 +701,15 @@ def iter_features(
             try:
                 item = _validate(*item, max_vertices=max_vertices)
             except (InputError, TooLargeError) as e:
-                ctx = f"feature {i}: " if data.get("type") == "FeatureCollection" else ""
+                ctx = f"feature {i}: " if geojson.is_collection(data) else ""
                 item = type(e)(clip(f"{ctx}{e}"))
         if isinstance(item, (InputError, TooLargeError)) and errors == "raise":
             raise item
         yield i, name, item
 
 
-def _feature_source(source: Any, max_vertices: int | None, options: dict) -> Any:
-    """Return parsed GeoJSON (a mapping) or an already read and validated geometry."""
-    if isinstance(source, (str, os.PathLike)):
-        src = open_source(source)
-        try:
-            fmt = _format_of(src, options.pop("format", None))
-            given = _check_options(fmt, options, src.label)
-            if fmt != "text":
-                src.close()
-                return read_outline(source, format=fmt, max_vertices=max_vertices, **given).geometry
-            try:
-                text.check_head(src.head)
-                decoded = text.decode(src.read_all()).strip().removeprefix("\ufeff").strip()
-                if not decoded:
-                    raise ParseError("is empty")
-                if decoded[0] != "{":
-                    parts, multi = text.parse_text(decoded, max_vertices=max_vertices)
-                    return _validate(parts, multi, max_vertices=max_vertices)
-                data = text.load_json(decoded, max_vertices=None)
-            except (InputError, TooLargeError) as e:
-                raise _labelled(e, src.label) from None
-        finally:
-            src.close()
-        if not isinstance(data, Mapping):
-            raise ParseError(f"{src.label}: expected a JSON object")
-        return data
-    if options:
-        raise ParameterError(f"reader options ({', '.join(sorted(options))}) apply to files only")
+def _feature_source(source: Any, max_vertices: int | None) -> Any:
+    """Parsed GeoJSON (a mapping) or an already validated geometry, of an in-memory input."""
     if isinstance(source, (bytes, bytearray, memoryview)):
         decoded = text.decode(bytes(source)).strip()
         if decoded.startswith("{"):

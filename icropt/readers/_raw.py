@@ -1,4 +1,4 @@
-"""What a reader hands to validation: raw rings plus a note on what it did."""
+"""What a reader hands to validation: raw rings, a note on what it did, and its warnings."""
 
 from __future__ import annotations
 
@@ -22,9 +22,14 @@ class Raw:
         One line on what the reader did (simplified, flattened, sliced), or None.
     details : dict
         The same as numbers (``n_vertices_before``, ``tolerance``, ...).
+    warnings : list of str
+        What the reader changed or found suspicious, one line each (``3 specks
+        removed ...``); the entry point issues each as an
+        :class:`~icropt.errors.InputWarning` naming the input.
     """
 
     parts: Parts
     multi: bool
     note: str | None = None
     details: dict[str, Any] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)

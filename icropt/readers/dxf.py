@@ -23,6 +23,7 @@ from ..errors import NotPolygonalError, ParameterError, ParseError
 from ._raw import Raw
 from ._util import excerpt, missing_extra, plural, positive
 from .nesting import nest
+from .registry import Format, register
 from .validate import from_shapely
 
 __all__ = ["DEFAULT_FLATTEN_RTOL", "read_dxf"]
@@ -131,3 +132,25 @@ def read_dxf(data: bytes, *, flatten_tolerance: float | None = None) -> Raw:
         "n_holes": n_holes,
     }
     return Raw(parts, multi, note, details)
+
+
+# ---------------------------------------------------------------------------
+# registration (see icropt.readers.registry)
+
+
+def _sniff(head: bytes) -> bool:
+    start = head.lstrip()[:256].lower()
+    return start.startswith(b"0") and b"section" in start[:32]
+
+
+FORMAT = register(
+    Format(
+        name="dxf",
+        title="DXF",
+        extensions=(".dxf",),
+        options=("flatten_tolerance",),
+        read=lambda data, ext, *, max_vertices=None, **options: read_dxf(data, **options),
+        sniff=_sniff,
+        needs="pip install 'icropt[io]' (ezdxf)",
+    )
+)

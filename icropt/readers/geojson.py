@@ -18,10 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, NotPolygonalError, ParseError
-from ._util import Parts, RingCounter, excerpt, label, ring, type_name
+from ..errors import InputError, NotPolygonalError, ParameterError, ParseError
+from ._util import Parts, RingCounter, excerpt, is_number, label, ring, type_name
 
-__all__ = ["read_mapping", "features", "feature_name"]
+__all__ = ["read_mapping", "features", "feature_name", "pick_feature"]
 
 #: GeoJSON geometry types that are valid GeoJSON but not polygonal.
 _NON_POLYGONAL = frozenset(
@@ -135,6 +135,95 @@ def _feature_list(d: Mapping) -> list:
         got = "no 'features' list" if feats is None else f"'features' is {type_name(feats)}"
         raise ParseError(f"GeoJSON FeatureCollection has {got}")
     return list(feats)
+
+
+def is_collection(d: Any) -> bool:
+    """Whether ``d`` is a GeoJSON FeatureCollection (its ``type`` says so)."""
+    return (
+        isinstance(d, Mapping)
+        and isinstance(d.get("type"), str)
+        and d["type"] == "FeatureCollection"
+    )
+
+
+def pick_feature(d: Mapping, feature: Any) -> tuple[int, Any, tuple[Parts, bool]]:
+    """Read the feature of a FeatureCollection that ``feature`` names.
+
+    Parameters
+    ----------
+    d : mapping
+        A GeoJSON FeatureCollection.
+    feature : int, str or None
+        An index from 0; or a feature's ``id`` or ``properties.name`` (a
+        string of digits that names no feature is taken as an index); None
+        for a collection of exactly one feature.
+
+    Returns
+    -------
+    index : int
+    name : str, int, float or None
+        The feature's ``id``, else its ``properties.name``.
+    parts, multi
+        Its raw rings, as :func:`read_mapping`.
+
+    Raises
+    ------
+    icropt.errors.ParseError
+        No ``features`` list; ``feature`` is None and the collection holds
+        more or fewer than one feature (the message names the option
+        ``feature`` and the readers of every feature); a bad feature.
+    icropt.errors.ParameterError
+        ``feature`` names no feature, or several, or is out of range.
+    """
+    feats = _feature_list(d)
+    n = len(feats)
+    if feature is None:
+        if n != 1:
+            raise ParseError(
+                f"the GeoJSON FeatureCollection holds {n} features: choose one with option "
+                "feature (its index from 0, its id or its name), or read each of them "
+                "(icropt.readers.iter_features; icropt batch on the command line)"
+            )
+        k = 0
+    elif isinstance(feature, str):
+        names = [feature_name_or_none(f) for f in feats]
+        hits = [i for i, name in enumerate(names) if name is not None and str(name) == feature]
+        if len(hits) > 1:
+            raise ParameterError(
+                f"feature {excerpt(feature)} names {len(hits)} features "
+                f"({', '.join(map(str, hits[:5]))}{', ...' if len(hits) > 5 else ''}); "
+                "give its index instead"
+            )
+        if hits:
+            k = hits[0]
+        elif feature.strip().isdigit():
+            k = _index(int(feature.strip()), n)
+        else:
+            known = [excerpt(str(x), 20) for x in names if x is not None][:5]
+            shown = f"; ids and names: {', '.join(known)}" if known else ""
+            raise ParameterError(
+                f"feature {excerpt(feature)}: no feature of the collection has that id or "
+                f"name (give an index from 0 to {n - 1}{shown})"
+            )
+    elif is_number(feature) and float(feature) == int(feature):
+        k = _index(int(feature), n)
+    else:
+        raise ParameterError(
+            f"feature must be an index from 0 or a feature's id or name, got {excerpt(feature)}"
+        )
+    ctx = f"feature {k}: "
+    return k, feature_name(feats[k], ctx), read_feature(feats[k], ctx)
+
+
+def _index(k: int, n: int) -> int:
+    if not 0 <= k < n:
+        raise ParameterError(
+            f"feature {k}: the collection holds {n} feature{'s' if n != 1 else ''} "
+            f"(indices 0 to {n - 1})"
+            if n
+            else f"feature {k}: the collection holds no feature"
+        )
+    return k
 
 
 def read_mapping(d: Mapping) -> tuple[Parts, bool]:

@@ -28,6 +28,7 @@ from ..errors import GeometryError, NotPolygonalError, ParameterError, ParseErro
 from ._raw import Raw
 from ._util import excerpt, is_number, missing_extra, xy
 from .nesting import nest
+from .registry import Format, register
 from .validate import from_shapely
 
 __all__ = ["EXTENSIONS", "MERGE_RTOL", "read_mesh", "plane_frame"]
@@ -243,3 +244,35 @@ def read_mesh(
 
 def _fmt(p: np.ndarray) -> str:
     return "(" + ", ".join(f"{float(c):.6g}" for c in p) + ")"
+
+
+# ---------------------------------------------------------------------------
+# registration (see icropt.readers.registry)
+
+
+def _sniff(head: bytes) -> bool:
+    start = head.lstrip()[:8].lower()
+    return head.startswith(b"ply") or start.startswith((b"off", b"solid"))
+
+
+def _file_type(ext: str, head: bytes) -> str:
+    """The trimesh file type: by extension, else by the first bytes (PLY, OFF, else STL)."""
+    if ext in EXTENSIONS:
+        return ext[1:]
+    start = head.lstrip()[:8].lower()
+    return "ply" if start.startswith(b"ply") else "off" if start.startswith(b"off") else "stl"
+
+
+FORMAT = register(
+    Format(
+        name="mesh",
+        title="a mesh",
+        extensions=EXTENSIONS,
+        options=("slice_z", "plane_origin", "plane_normal"),
+        read=lambda data, ext, *, max_vertices=None, **options: read_mesh(
+            data, _file_type(ext, data[:16]), **options
+        ),
+        sniff=_sniff,
+        needs="pip install 'icropt[io]' (trimesh)",
+    )
+)

@@ -30,6 +30,7 @@ from ..errors import NotPolygonalError, ParameterError, ParseError
 from ._raw import Raw
 from ._util import excerpt, missing_extra, plural, positive
 from .nesting import nest
+from .registry import Format, register
 from .validate import from_shapely
 
 __all__ = ["DEFAULT_FLATTEN_RTOL", "read_svg"]
@@ -178,3 +179,25 @@ def read_svg(data: bytes, *, flatten_tolerance: float | None = None) -> Raw:
         "n_holes": n_holes,
     }
     return Raw(parts, multi, note, details)
+
+
+# ---------------------------------------------------------------------------
+# registration (see icropt.readers.registry)
+
+
+def _sniff(head: bytes) -> bool:
+    start = head.lstrip()[:256].lower()
+    return start.startswith((b"<?xml", b"<svg", b"<!doctype svg"))
+
+
+FORMAT = register(
+    Format(
+        name="svg",
+        title="SVG",
+        extensions=(".svg",),
+        options=("flatten_tolerance",),
+        read=lambda data, ext, *, max_vertices=None, **options: read_svg(data, **options),
+        sniff=_sniff,
+        needs="pip install 'icropt[io]' (svgelements)",
+    )
+)

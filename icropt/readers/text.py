@@ -19,18 +19,28 @@ from __future__ import annotations
 import itertools
 import json
 import re
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 import numpy as np
 
-from ..errors import ParseError, TooLargeError
+from ..errors import InputError, ParameterError, ParseError, TooLargeError
 from . import geojson
+from ._raw import Raw
 from ._util import HugeInteger, Parts, excerpt, label, max_depth, ring
+from .registry import Format, register
 from .validate import check_vertex_count
 from .wkt import parse_wkt
 
-__all__ = ["MAX_JSON_DEPTH", "decode", "parse_text", "load_json", "sniff_binary"]
+__all__ = [
+    "MAX_JSON_DEPTH",
+    "decode",
+    "parse_text",
+    "load_json",
+    "sniff_binary",
+    "read_text",
+    "read_text_all",
+]
 
 MAX_JSON_DEPTH = 64
 """Deepest nesting of JSON arrays and objects accepted (GeoJSON needs about 8)."""
@@ -280,3 +290,142 @@ def parse_text(text: str, *, max_vertices: int | None = None) -> tuple[Parts, bo
     if max_vertices is not None:
         check_vertex_count(text.count(",") + 1, max_vertices, about=True)
     return parse_wkt(text)
+
+
+# ---------------------------------------------------------------------------
+# the text format: files and standard input
+
+
+def _document(data: bytes, max_vertices: int | None) -> Any:
+    """Decode a text file and parse it: the JSON value, or the raw rings of WKT."""
+    decoded = decode(data).strip().removeprefix("\ufeff").strip()
+    if not decoded:
+        raise ParseError("is empty")
+    if decoded[0] in "{[":
+        # a collection's vertices are counted per feature, after parsing
+        limit = None if "FeatureCollection" in decoded else max_vertices
+        return load_json(decoded, max_vertices=limit)
+    return parse_text(decoded, max_vertices=max_vertices)
+
+
+def _one_object(feature: Any) -> None:
+    if feature is not None:
+        raise ParameterError(
+            f"feature {excerpt(feature)}: the input holds one object, not a GeoJSON "
+            "FeatureCollection; leave option feature out"
+        )
+
+
+def read_text(
+    data: bytes, ext: str = "", *, max_vertices: int | None = None, feature: Any = None
+) -> Raw:
+    """Read a text file: WKT, GeoJSON, icropt's JSON form or a JSON vertex list (one object).
+
+    Parameters
+    ----------
+    data : bytes
+        The file (UTF-8, or UTF-16/32; see :func:`decode`).
+    ext : str, optional
+        Its extension (not used: text is read by its content).
+    max_vertices : int or None, optional
+        Refuse, before parsing fully, text holding more vertices than this.
+    feature : int or str, optional
+        Of a GeoJSON FeatureCollection, the feature to read: its index from 0,
+        or its ``id`` or ``properties.name`` (see
+        :func:`icropt.readers.geojson.pick_feature`); needed when it holds
+        more than one.
+
+    Returns
+    -------
+    Raw
+        The raw rings; for a feature of a collection, a note naming it
+        (``feature 2 ('bracket') of 5``) and ``details`` ``feature``, ``id``
+        and ``n_features``.
+
+    Raises
+    ------
+    icropt.errors.ParseError
+        Not text, not one of the forms, a collection of several features and
+        no ``feature``.
+    icropt.errors.ParameterError
+        ``feature`` names no feature, or the input is not a collection.
+    icropt.errors.TooLargeError
+        More than ``max_vertices`` vertices.
+    """
+    value = _document(data, max_vertices)
+    if isinstance(value, tuple):
+        _one_object(feature)
+        return Raw(*value)
+    if geojson.is_collection(value):
+        k, name, (parts, multi) = geojson.pick_feature(value, feature)
+        n = len(value["features"])
+        if n == 1 and feature is None:
+            return Raw(parts, multi)
+        shown = "" if name is None else f" ({excerpt(name)})"
+        details = {"feature": k, "id": name, "n_features": n}
+        return Raw(parts, multi, f"GeoJSON: feature {k}{shown} of {n}", details)
+    _one_object(feature)
+    return Raw(*read_json_value(value))
+
+
+def read_text_all(
+    data: bytes, ext: str = "", *, max_vertices: int | None = None, feature: Any = None
+) -> Iterator[tuple[int | None, Any, Raw | InputError]]:
+    """Read every object of a text file: each feature of a FeatureCollection, else the one.
+
+    Parameters
+    ----------
+    data, ext, max_vertices, feature
+        As for :func:`read_text`; with ``feature``, only that feature.
+
+    Yields
+    ------
+    index : int or None
+        The feature's position in the collection; None for a file of one object.
+    name : str, int, float or None
+        The feature's ``id``, else its ``properties.name``.
+    raw : Raw or icropt.errors.InputError
+        Its raw rings, or why this feature does not read (its message
+        starting ``feature i: ``); the other features are read all the same.
+
+    Raises
+    ------
+    icropt.errors.InputError
+        The file as a whole does not read (not text, not JSON, a collection
+        without a ``features`` list).
+    """
+    value = _document(data, max_vertices)
+    if isinstance(value, tuple):
+        _one_object(feature)
+        yield None, None, Raw(*value)
+        return
+    if geojson.is_collection(value):
+        if feature is not None:
+            k, name, parts_multi = geojson.pick_feature(value, feature)
+            yield k, name, Raw(*parts_multi)
+            return
+        for i, name, item in geojson.features(value):
+            yield i, name, item if isinstance(item, InputError) else Raw(*item)
+        return
+    _one_object(feature)
+    name = geojson.feature_name_or_none(value) if _is_feature(value) else None
+    yield None, name, Raw(*read_json_value(value))
+
+
+def _is_feature(value: Any) -> bool:
+    """Whether parsed JSON is a GeoJSON Feature."""
+    return isinstance(value, Mapping) and value.get("type") == "Feature"
+
+
+FORMAT = register(
+    Format(
+        name="text",
+        title="text (WKT, GeoJSON, JSON)",
+        extensions=(".wkt", ".json", ".geojson", ".txt"),
+        options=("feature",),
+        read=read_text,
+        read_all=read_text_all,
+        check_head=check_head,
+        searched=(".wkt", ".json", ".geojson"),
+    )
+)
