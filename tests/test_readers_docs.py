@@ -26,6 +26,7 @@ MODULES = [
     "icropt.readers.geojson",
     "icropt.readers.source",
     "icropt.readers.nesting",
+    "icropt.readers.registry",
     "icropt.readers.image",
     "icropt.readers.svg",
     "icropt.readers.dxf",
@@ -96,11 +97,21 @@ def test_readers_have_docstrings(name):
 
 def test_limits_on_the_page_are_the_code_s():
     from icropt.readers import MAX_INPUT_BYTES, MAX_VERTICES
-    from icropt.readers.image import MAX_IMAGE_PIXELS
+    from icropt.readers.image import (
+        DEFAULT_MIN_FEATURE_PX,
+        DEFAULT_SIMPLIFY_PX,
+        MAX_IMAGE_PIXELS,
+        MAX_RINGS,
+        MAX_TRACED_VERTICES,
+    )
     from icropt.readers.text import MAX_JSON_DEPTH
     from icropt.readers.wkt import MAX_WKT_DEPTH
 
     text = PAGE.read_text(encoding="utf-8")
+    assert f"| {MAX_TRACED_VERTICES:,} vertices".replace(",", " ") in text
+    assert f"| {MAX_RINGS:,} parts and holes |".replace(",", " ") in text
+    assert f"within `simplify_px`** (default {DEFAULT_SIMPLIFY_PX:g} px)" in text
+    assert f"`min_feature_px` (default {DEFAULT_MIN_FEATURE_PX:g})" in text
     assert f"| {MAX_INPUT_BYTES // 2**20} MiB |" in text
     assert f"{MAX_VERTICES:,}".replace(",", " ") in text
     assert f"{MAX_WKT_DEPTH} levels of parentheses in WKT, {MAX_JSON_DEPTH} of brackets" in text

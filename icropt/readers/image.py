@@ -106,7 +106,7 @@ EXTENSIONS = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp")
 MAX_IMAGE_PIXELS = 2**25
 """Largest image read, in pixels (about 33 million, e.g. 5800 x 5800); larger
 images are refused before they are decoded. Reading one that large peaks at
-about 1.3 GiB (measured; see ``docs/inputs.md``)."""
+about 630 MiB (measured; see ``docs/inputs.md``)."""
 
 #: Default ``simplify_px``: the trace is simplified within this many pixels.
 DEFAULT_SIMPLIFY_PX = 0.7
