@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from support_cli import run_cli
+from support_images import checkerboard
 from support_readers import RECT_VALUE_20, svg_path_data, write_png, write_svg
 
 import icropt
@@ -141,9 +142,7 @@ def test_what_the_reader_drops_is_one_warning_line(capsys, tmp_path):
 
 
 def test_a_checkerboard_is_refused_with_one_line(capsys, tmp_path):
-    k = np.arange(1000)
-    board = ((k[:, None] + k[None, :]) % 2 * 255).astype(np.uint8)
-    path = str(write_png(tmp_path / "board.png", board))
+    path = str(write_png(tmp_path / "board.png", checkerboard(1000, 1)))
     line = one_error(*run(capsys, "solve", path, "--min-feature-px", "0"))
     assert "500000 separate parts, more than icropt traces" in line
     assert "raise --min-feature-px" in line

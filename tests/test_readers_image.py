@@ -386,8 +386,11 @@ def test_dusty_bracket_reads_as_one_part(tmp_path):
     res = solve(out.geometry)
     assert res.value == pytest.approx(true.value, rel=PHOTO_RTOL)
     assert faces(res, poly) == faces(true, poly)
-    with pytest.warns(InputWarning, match="15 parts smaller than 1% of the largest"):
+    with pytest.warns(InputWarning) as caught:
         raw = read_photo(tmp_path, image, 0.2, min_feature_px=0)
+    said = [str(w.message).split("': ", 1)[1] for w in caught]
+    assert said[0].startswith("16 parts, grasped together as one object")
+    assert said[1].startswith("15 parts smaller than 1% of the largest")
     assert raw.details["n_parts"] == 16  # the bracket first
     assert raw.geometry.geoms[0].area == pytest.approx(out.geometry.area, rel=0.01)
 

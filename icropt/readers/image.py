@@ -54,9 +54,9 @@ Reading goes in four steps, each bounded before the next:
    ``simplify_px=0`` keeps the raw trace (only runs of collinear vertices
    merged, losslessly).
 
-Parts come largest first (polygon 0 is the largest part); parts smaller than
-:data:`SMALL_PART_FRACTION` of the largest are warned about (dust larger
-than ``min_feature_px``?).
+Parts come largest first (polygon 0 is the largest part); more than
+:data:`MANY_PARTS` parts, and parts smaller than :data:`SMALL_PART_FRACTION`
+of the largest (dust larger than ``min_feature_px``?), are warned about.
 
 The frame is right-handed: origin at the image's bottom-left corner, x to the
 right, y *up* (image rows run down, so rows are flipped), lengths in units of
@@ -91,6 +91,7 @@ __all__ = [
     "FIT_TRIM_PX",
     "MAX_IMAGE_PIXELS",
     "MAX_RINGS",
+    "MANY_PARTS",
     "MAX_TRACED_VERTICES",
     "MERGE_DEG",
     "MOVED_WARNING_PX",
@@ -128,6 +129,8 @@ MERGE_DEG = 5.0
 MOVED_WARNING_PX = 1.0
 #: Parts smaller than this fraction of the largest part's area are warned about.
 SMALL_PART_FRACTION = 0.01
+#: More parts than this are warned about.
+MANY_PARTS = 10
 
 #: Edge bumps and notches are dropped when they reach this many pixels (steps) from the
 #: rest of their side; shallower ones are the edge itself, or left to simplification.
@@ -835,6 +838,11 @@ def _outline(
         found.append(
             f"simplify_px = {simplify_px:g} moved the outline by up to {moved:.3g} px "
             f"(more than {MOVED_WARNING_PX:g} px) from the traced edge"
+        )
+    if len(polys) > MANY_PARTS:
+        found.append(
+            f"{len(polys)} parts, grasped together as one object: is the picture of one "
+            "part? (a threshold or invert that fits it better, or a crop, gives one)"
         )
     small = area[order][1:] < SMALL_PART_FRACTION * area[order][0]
     if small.any():
