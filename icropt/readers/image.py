@@ -724,8 +724,9 @@ def outline_of_image(
     Raw
         The rings (module frame: y up, origin at the bottom-left corner),
         parts largest first; a note such as ``image: 1 part, 1 hole, 1626 ->
-        22 vertices (simplified within 0.7 px, moved <= 0.41 px; features
-        under 3 px dropped: 2 specks (largest 4 px) removed)``; warnings.
+        22 vertices (simplified within 0.7 px, traced points moved <= 0.41 px;
+        features under 3 px dropped: 2 specks (largest 4 pixels) removed)``;
+        its numbers in ``details``; warnings (see the module's description).
 
     Raises
     ------

@@ -12,6 +12,10 @@ text is WKT (:mod:`icropt.readers.wkt`). JSON is read strictly: a NUL
 character, a duplicate key, nesting deeper than :data:`MAX_JSON_DEPTH` or an
 integer too long to convert is a :class:`~icropt.errors.ParseError` naming
 what and where.
+
+:func:`read_text` and :func:`read_text_all` are the text format's readers in
+the registry (:mod:`icropt.readers.registry`): one object of a file (the
+option ``feature`` picks one of a FeatureCollection), or every feature of it.
 """
 
 from __future__ import annotations
