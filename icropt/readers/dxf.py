@@ -51,6 +51,7 @@ from ._curves import MIN_FLATTEN_RTOL, Curve, Element, arc, bounds, flatten, tol
 from ._raw import Raw
 from ._util import clip, excerpt, missing_extra, plural, positive
 from .nesting import nest
+from .registry import Format, register
 from .validate import MAX_VERTICES, from_shapely
 
 __all__ = [
@@ -718,3 +719,27 @@ def read_dxf(
         "n_holes": n_holes,
     }
     return Raw(parts, multi, note, details)
+
+
+# ---------------------------------------------------------------------------
+# registration (see icropt.readers.registry)
+
+
+def _sniff(head: bytes) -> bool:
+    start = head.lstrip()[:256].lower()
+    return start.startswith(b"0") and b"section" in start[:32]
+
+
+FORMAT = register(
+    Format(
+        name="dxf",
+        title="DXF",
+        extensions=(".dxf",),
+        options=("flatten_tolerance",),
+        read=lambda data, ext, *, max_vertices=None, **options: read_dxf(
+            data, max_vertices=max_vertices, **options
+        ),
+        sniff=_sniff,
+        needs="pip install 'icropt[io]' (ezdxf)",
+    )
+)

@@ -36,14 +36,12 @@ from __future__ import annotations
 import io
 import re
 import struct
-import warnings
 from typing import Any
 
 import numpy as np
 
 from ..errors import (
     GeometryError,
-    InputWarning,
     NonFiniteError,
     NotPolygonalError,
     ParameterError,
@@ -54,6 +52,7 @@ from ..tolerances import MAX_EXTENT
 from ._raw import Raw
 from ._util import excerpt, is_number, missing_extra, plural, xy
 from .nesting import nest
+from .registry import Format, register
 from .validate import MAX_VERTICES, from_shapely
 
 __all__ = ["EXTENSIONS", "MAX_TRIANGLES", "MERGE_RTOL", "read_mesh", "plane_frame"]
@@ -408,14 +407,12 @@ def read_mesh(
             f"{plane} cuts {len(segments)} edges of the mesh, more vertices than icropt reads "
             f"({max_vertices}); decimate the mesh first"
         )
+    found = []
     if coplanar:
         where = "above it" if side == "above" else "below it (the top of the mesh)"
-        warnings.warn(
-            InputWarning(
-                f"{plane} holds {plural(coplanar, 'triangle')} of the mesh (a flat face in the "
-                f"plane); the cross-section is the one just {where}"
-            ),
-            stacklevel=2,
+        found.append(
+            f"{plane} holds {plural(coplanar, 'triangle')} of the mesh (a flat face in the "
+            f"plane); the cross-section is the one just {where}"
         )
     rel = segments - (origin if n[2] != 1.0 else np.array([0.0, 0.0, 0.0]))
     flat = np.stack([rel @ u, rel @ v], axis=-1)
@@ -443,8 +440,40 @@ def read_mesh(
         "n_parts": len(parts),
         "n_holes": n_holes,
     }
-    return Raw(parts, multi, note, details)
+    return Raw(parts, multi, note, details, found)
 
 
 def _fmt(p: np.ndarray) -> str:
     return "(" + ", ".join(f"{float(c):.6g}" for c in p) + ")"
+
+
+# ---------------------------------------------------------------------------
+# registration (see icropt.readers.registry)
+
+
+def _sniff(head: bytes) -> bool:
+    start = head.lstrip()[:8].lower()
+    return head.startswith(b"ply") or start.startswith((b"off", b"solid"))
+
+
+def _file_type(ext: str, head: bytes) -> str:
+    """The trimesh file type: by extension, else by the first bytes (PLY, OFF, else STL)."""
+    if ext in EXTENSIONS:
+        return ext[1:]
+    start = head.lstrip()[:8].lower()
+    return "ply" if start.startswith(b"ply") else "off" if start.startswith(b"off") else "stl"
+
+
+FORMAT = register(
+    Format(
+        name="mesh",
+        title="a mesh",
+        extensions=EXTENSIONS,
+        options=("slice_z", "plane_origin", "plane_normal"),
+        read=lambda data, ext, *, max_vertices=None, **options: read_mesh(
+            data, _file_type(ext, data[:16]), max_vertices=max_vertices, **options
+        ),
+        sniff=_sniff,
+        needs="pip install 'icropt[io]' (trimesh)",
+    )
+)

@@ -58,6 +58,7 @@ from ._curves import MIN_FLATTEN_RTOL, Curve, Element, arc, bounds, flatten, tol
 from ._raw import Raw
 from ._util import excerpt, missing_extra, plural, positive
 from .nesting import nest
+from .registry import Format, register
 from .validate import MAX_VERTICES, from_shapely
 
 __all__ = [
@@ -599,3 +600,27 @@ def _own_chain(e: Any, doc: Any) -> str:
     if view and text.startswith(view):
         text = text[len(view) :]
     return excerpt(text.strip(), 60) if text.strip() else "(none)"
+
+
+# ---------------------------------------------------------------------------
+# registration (see icropt.readers.registry)
+
+
+def _sniff(head: bytes) -> bool:
+    start = head.lstrip()[:256].lower()
+    return start.startswith((b"<?xml", b"<svg", b"<!doctype svg"))
+
+
+FORMAT = register(
+    Format(
+        name="svg",
+        title="SVG",
+        extensions=(".svg",),
+        options=("flatten_tolerance",),
+        read=lambda data, ext, *, max_vertices=None, **options: read_svg(
+            data, max_vertices=max_vertices, **options
+        ),
+        sniff=_sniff,
+        needs="pip install 'icropt[io]' (svgelements)",
+    )
+)
