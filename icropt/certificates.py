@@ -479,7 +479,10 @@ def _width_rows(sp: ConfigurationSpace, cell_range, local, sides, z):
 
     Written afresh from the rings (not with the optimiser's width module): the
     four corners and the grid vertices on the sides, each ``|p - p'| <= W``,
-    in the windowed variables ``z`` of :func:`_build_windowed`.
+    in the windowed variables ``z`` of :func:`_build_windowed`. Each is a
+    rotated cone in the frame of one of its two edges (:func:`_cone_in_frame`):
+    near tangency ``W - |p - p'|`` is a relative 1e-9 of ``W`` or less, and
+    ``norm(p - p') <= W`` would leave it to the solver's rounding.
     """
     import cvxpy as cp
 
@@ -491,24 +494,35 @@ def _width_rows(sp: ConfigurationSpace, cell_range, local, sides, z):
     limit = float(sp.cells.max_width)
     unit = max(Wx, Hy)
 
-    def point1(col, off, var):  # a contact of finger 1 on column col at offset off + Wx z[var]
+    # a contact: (vertex, tangent, normal, offset along the edge, (unit step, z index))
+    def point1(col, off, var):
         e = col % n1
-        base = r1.vertices[e] + off * r1.tangents[e]
-        return base, (r1.tangents[e] * Wx, var) if var is not None else None
+        return r1.vertices[e], r1.tangents[e], r1.normals[e], off, (Wx, var)
 
     def point2(row, off, var):
         e = row % n2
-        base = r2.vertices[e] + off * r2.tangents[e]
-        return base, (r2.tangents[e] * Hy, var) if var is not None else None
+        return r2.vertices[e], r2.tangents[e], r2.normals[e], off, (Hy, var)
+
+    def vertex1(col):
+        e = col % n1
+        return r1.vertices[e], r1.tangents[e], r1.normals[e], 0.0, None
+
+    def vertex2(row):
+        e = row % n2
+        return r2.vertices[e], r2.tangents[e], r2.normals[e], 0.0, None
 
     def within(p, q):
-        (bp, vp), (bq, vq) = p, q
-        expr = (bp - bq) / unit
-        if vp is not None:
-            expr = expr + vp[0] / unit * z[vp[1]]
-        if vq is not None:
-            expr = expr - vq[0] / unit * z[vq[1]]
-        return cp.norm(expr, 2) <= limit / unit
+        u, w, v = _cone_in_frame(p, q, limit)
+        # u, w, v: (constant, [(coefficient, z index)]) in lengths; scaled to the unit
+        expr = []
+        for const, terms in (u, w, v):
+            e = const / unit
+            for coef, var in terms:
+                e = e + (coef / unit) * z[var]
+            expr.append(e)
+        beta = max(w[0], 1e-300) / max(abs(v[0]), unit)
+        ue, we, ve = expr
+        return cp.SOC(beta * ue + we / beta, cp.hstack([beta * ue - we / beta, 2 * ve]))
 
     cons = []
     corners1 = {"x0": point1(a, s0, 0), "x1": point1(b, s1, 2)}
@@ -517,12 +531,43 @@ def _width_rows(sp: ConfigurationSpace, cell_range, local, sides, z):
         for q in corners2.values():
             cons.append(within(p, q))
     for j in range(c + 1, d + 1):  # vertices on the left and right sides
-        q = (r2.vertices[j % n2], None)
+        q = vertex2(j)
         cons += [within(corners1["x0"], q), within(corners1["x1"], q)]
     for i in range(a + 1, b + 1):  # vertices on the bottom and top sides
-        p = (r1.vertices[i % n1], None)
+        p = vertex1(i)
         cons += [within(p, corners2["y0"]), within(p, corners2["y1"])]
     return cons
+
+
+def _cone_in_frame(p, q, limit: float):
+    """``|p - q| <= limit`` as ``u w >= v^2`` (``u, w >= 0``) in an edge's frame.
+
+    ``p`` and ``q`` are contacts ``vertex + (offset + step z_k) tangent``.
+    With ``n`` the unit normal and ``m`` the tangent of the edge along which
+    ``p - q`` moves least (at ``z = 0``), ``|p - q|^2 = (n.(p - q))^2 +
+    (m.(p - q))^2``, ``u = limit - sigma n.(p - q)``, ``w = limit + sigma
+    n.(p - q)`` and ``v = m.(p - q)``; ``n.(p - q)`` does not move along that
+    edge, so ``u``'s constant is ``limit`` minus a vertex's distance from the
+    edge's line (and a small term), without the cancellation of ``limit -
+    |p - q|``. Returns ``u, w, v`` as ``(constant, [(coefficient, z index)])``.
+    """
+    (P, tp, np_, op, fp), (Q, tq, nq, oq, fq) = p, q
+    d0 = (P - Q) + op * tp - oq * tq
+    n, m = (np_, tp) if abs(d0 @ tp) <= abs(d0 @ tq) else (nq, tq)
+    # n.(p - q) = n.(P - Q) + (op + ...) n.tp - (oq + ...) n.tq, one of the two 0
+    dn = n @ (P - Q) + op * (n @ tp) - oq * (n @ tq)
+    sigma = 1.0 if dn >= 0 else -1.0
+    n_terms, m_terms = [], []
+    for f, t, sign in ((fp, tp, 1.0), (fq, tq, -1.0)):
+        if f is not None:
+            step, var = f
+            n_terms.append((sign * step * (n @ t), var))
+            m_terms.append((sign * step * (m @ t), var))
+    gap = (limit - sigma * (n @ (P - Q))) - sigma * (op * (n @ tp) - oq * (n @ tq))
+    u = (gap, [(-sigma * k, var) for k, var in n_terms])
+    w = (limit + sigma * dn, [(sigma * k, var) for k, var in n_terms])
+    v = (m @ (P - Q) + op * (m @ tp) - oq * (m @ tq), m_terms)
+    return u, w, v
 
 
 def _solve_windowed_width(program, box, G, h, sides, cell_range, sp, local):

@@ -489,6 +489,21 @@ def _widest(reg1: ContactRegion, reg2: ContactRegion) -> float:
     return float(np.hypot(d[..., 0], d[..., 1]).max())
 
 
+def _beyond(obj: GraspObject, reg1: ContactRegion, reg2: ContactRegion, width: float) -> bool:
+    """Whether some contact pair of the two regions is more than ``width`` apart.
+
+    Decided in the solver's local coordinates, exactly on the regions' path
+    points (:func:`icropt.width.beyond_width`; the largest distance between two
+    paths is between two of their points): near tangency the inset moves the
+    regions' widest pair less than an ulp of ``width`` inside the limit.
+    """
+    from .width import beyond_width
+
+    p = obj.rings[reg1.ring].path(reg1.start, reg1.length)
+    q = obj.rings[reg2.ring].path(reg2.start, reg2.length)
+    return bool(beyond_width(p[:, None, :], q[None, :, :], width).any())
+
+
 #: :func:`icropt.top_icrs` stops before a site whose regions are shorter than this
 #: fraction of the object's size: slivers, not places for a fingertip.
 MIN_SITE_RTOL = 1e-9
@@ -500,7 +515,7 @@ MAX_WIDTH_SHRINK = 0.25
 WIDTH_SHRINK_STEPS = 60
 
 
-def _within_width(max_width: float, regions_at):
+def _within_width(obj: GraspObject, max_width: float, regions_at):
     """The regions ``regions_at(e)`` for the least shrink ``e`` that keeps every
     contact pair within ``max_width``, by bisection (the regions are nested, so
     their widest pair shrinks with ``e``).
@@ -513,7 +528,7 @@ def _within_width(max_width: float, regions_at):
     """
     lo, hi = 0.0, MAX_WIDTH_SHRINK
     best = regions_at(hi)
-    if _widest(*best) > max_width:
+    if _beyond(obj, *best, max_width):
         raise SolverError(
             "the width programs (Clarabel) left the regions of the width-limited optimum "
             f"{_widest(*best) - max_width:.3g} beyond max_width={max_width:g} even when "
@@ -524,7 +539,7 @@ def _within_width(max_width: float, regions_at):
         if mid <= lo or mid >= hi:
             break
         regs = regions_at(mid)
-        if _widest(*regs) > max_width:
+        if _beyond(obj, *regs, max_width):
             lo = mid
         else:
             hi, best = mid, regs
@@ -599,8 +614,9 @@ def build_result(prep: Prepared, options: Options, found: Found, t_start: float)
     pad2 = _inset(span_y + t1 - t0, 2 * L2, floor)
     reg1 = _region(obj, r1, a, s0, b, s1, span_x, pad1)
     reg2 = _region(obj, r2, c, t0, d, t1, span_y, pad2)
-    if options.max_width is not None and _widest(reg1, reg2) > options.max_width:
+    if options.max_width is not None and _beyond(obj, reg1, reg2, options.max_width):
         reg1, reg2 = _within_width(
+            obj,
             options.max_width,
             lambda e: (
                 _region(obj, r1, a, s0, b, s1, span_x, pad1 + e * (span_x + s1 - s0)),

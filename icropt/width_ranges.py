@@ -17,7 +17,7 @@ from scipy import sparse
 from .cspace import ConfigurationSpace
 from .errors import SolverError
 from .ranges import Thresholds, range_bounds, solve_ranges
-from .width import segment_interval
+from .width import corner_cone, segment_interval
 
 __all__ = ["width_touches", "solve_width_ranges", "WIDTH_RTOL"]
 
@@ -28,8 +28,14 @@ __all__ = ["width_touches", "solve_width_ranges", "WIDTH_RTOL"]
 WIDTH_RTOL = 0.0
 
 #: Further solves, centred on the previous answer and in units of its size,
-#: when Clarabel stops short of full accuracy (a limit nearly tangent to G).
-REFINE_PASSES = 2
+#: when Clarabel stops short of full accuracy or the answer is far smaller than
+#: the program's units (a limit nearly tangent to G: the range's rectangle
+#: without the limit, which sets the first program's units, is then far larger).
+REFINE_PASSES = 3
+
+#: An answer smaller than this fraction of its program's units is solved again
+#: in its own units.
+RESCALE = 0.25
 
 
 class width_touches:  # noqa: N801 - a callable index, named for what it answers
@@ -112,6 +118,13 @@ def solve_width_ranges(
     objective's epigraph variable. Its rows: the corners' boxes and lines, the
     intervals the grid vertices on the rectangle's sides allow, four cones
     for the four corners' distances and one for the geometric mean (area).
+    Each distance is a rotated cone in the frame of one of its edges
+    (:func:`icropt.width.corner_cone`), so that a limit a relative 1e-9 above
+    a face distance keeps its digits. Where the answer is far smaller than
+    the first program's units, or Clarabel stops short of full accuracy, the
+    range is solved again centred on the answer and in its units (up to
+    :data:`REFINE_PASSES` times): the value is then exact to about 1e-12
+    (relative) at any distance from tangency.
     """
     import clarabel
 
@@ -175,12 +188,15 @@ def solve_width_ranges(
             x = found[0]
             wdt = shift[k, 0] + x[2] - x[0]
             hgt = shift[k, 1] + x[3] - x[1]
-            if found[1] == "Solved" or wdt <= 0 or hgt <= 0:
+            if wdt <= 0 or hgt <= 0:
                 break
-            # short of full accuracy (a nearly tangent limit): again, centred on
-            # this answer and in units of its own size
+            size = max(float(wdt), float(hgt))
+            if found[1] == "Solved" and size > RESCALE * scale:
+                break
+            # short of full accuracy, or much smaller than its units (a nearly
+            # tangent limit): again, centred on this answer and in its units
             ref = np.clip(x, box[:, 0], box[:, 1])
-            scale = max(float(wdt), float(hgt))
+            scale = size
         if x is None:
             continue
         wdt = shift[k, 0] + x[2] - x[0]
@@ -225,20 +241,19 @@ def _solve_range(clarabel, settings, criterion, box, lo, up, shift, e, r1, r2, W
         A_rows.append(row)
         b_rows.append((shift[1] + ref[3] - ref[1]) / scale)
     cones.append(clarabel.NonnegativeConeT(len(A_rows)))
-    # the four corners' distances: |D + x t - y t'| <= W
+    # the four corners' distances, each a rotated cone u w >= v^2 in the frame
+    # of one of its edges (icropt.width.corner_cone), balanced so that u, w and
+    # v are of one size where it binds: (beta u + w / beta, beta u - w / beta, 2 v)
     for xv, yv in ((0, 1), (2, 3), (0, 3), (2, 1)):
-        ex, ey = e[xv], e[yv]
-        D = r1.vertices[ex] - r2.vertices[ey]
-        t1, t2 = r1.tangents[ex], r2.tangents[ey]
-        base = (D + ref[xv] * t1 - ref[yv] * t2) / scale
-        # s = (W/scale, base + z_x t1 - z_y t2)
-        A_rows.append(np.zeros(5))
-        b_rows.append(W / scale)
-        for dim in (0, 1):
+        cone = corner_cone(r1, e[xv], ref[xv], r2, e[yv], ref[yv], W) / scale
+        cone[:, 1:] *= scale  # derivatives per unit of z (z = offset / scale)
+        beta = max(cone[1, 0], 1e-300) / max(abs(cone[2, 0]), 1.0)
+        rows = (beta * cone[0] + cone[1] / beta, beta * cone[0] - cone[1] / beta, 2.0 * cone[2])
+        for const, dx, dy in rows:
             row = np.zeros(5)
-            row[xv], row[yv] = -t1[dim], t2[dim]
+            row[xv], row[yv] = -dx, -dy
             A_rows.append(row)
-            b_rows.append(base[dim])
+            b_rows.append(const)
         cones.append(clarabel.SecondOrderConeT(3))
     if criterion == "area":
         # tau^2 <= w h, w = w0 + z2 - z0, h = h0 + z3 - z1: (w + h, w - h, 2 tau) in SOC
