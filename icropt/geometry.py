@@ -18,10 +18,13 @@ Two descriptions of each ring are kept:
 
 Coordinates are *local*: far from the origin (more than
 :data:`~icropt.tolerances.CENTRE_RATIO` times its size) an object is moved to
-be centred on the origin before anything is computed, so that every predicate
-(orientation, side and cone tests) is as accurate at ``(1e9, 1e9)`` as at
-``(0, 0)``. :attr:`GraspObject.origin` is the translation; results are
-reported back in the input's coordinates.
+be centred on the origin before anything is computed, by subtracting a point
+near its centre aligned to a power of two, which is exact; every predicate
+(orientation, side and cone tests) and every tolerance then sees the object
+exactly as at ``(0, 0)``. :attr:`GraspObject.origin` is the translation;
+results are reported back in the input's coordinates. An object smaller than
+:data:`~icropt.tolerances.MIN_RESOLUTION` spacings of float64 numbers at its
+coordinates is refused: they cannot hold it.
 """
 
 from __future__ import annotations
@@ -565,6 +568,26 @@ def _make_ring(
     )
 
 
+def _local_origin(minx: float, miny: float, maxx: float, maxy: float, scale: float):
+    """The point subtracted from the input's coordinates, per coordinate.
+
+    0 unless the bounding box's centre is farther than
+    :data:`~icropt.tolerances.CENTRE_RATIO` sizes from it; then the centre
+    rounded to a multiple of ``2^k``, the largest power of two not above the
+    size. Every coordinate of the object is then a multiple of the spacing of
+    floats at that origin (which is at most ``2^k``: validation refuses an
+    object smaller than :data:`~icropt.tolerances.MIN_RESOLUTION` spacings
+    across, :func:`icropt.readers.validate.validate`) and within one size of it, so
+    the subtraction is exact: the local coordinates are those of the input,
+    translated without rounding, and far from the origin the object is solved
+    as it would be at the origin.
+    """
+    step = 2.0 ** np.floor(np.log2(scale))
+    centre = np.array([0.5 * minx + 0.5 * maxx, 0.5 * miny + 0.5 * maxy])
+    aligned = step * np.round(centre / step)
+    return np.where(np.abs(centre) > CENTRE_RATIO * scale, aligned, 0.0)
+
+
 def grasp_object(geometry, *, merge_collinear: bool = True) -> GraspObject:
     """Build a :class:`GraspObject` from any accepted input.
 
@@ -607,8 +630,8 @@ def grasp_object(geometry, *, merge_collinear: bool = True) -> GraspObject:
             f"supported range [{MIN_SIZE:g}, {MAX_EXTENT:g}]; rescale the coordinates "
             "(lengths scale with them, areas with their square)"
         )
-    centre = np.array([0.5 * (minx + maxx), 0.5 * (miny + maxy)])
-    origin = np.where(np.abs(centre) > CENTRE_RATIO * scale, centre, 0.0)
+    # validation refused objects below MIN_RESOLUTION spacings across: exact below
+    origin = _local_origin(minx, miny, maxx, maxy, scale)
     polys = list(geom.geoms) if isinstance(geom, MultiPolygon) else [geom]
     rings: list[Ring] = []
     ctol = COLLINEAR_RTOL * scale if merge_collinear else 0.0

@@ -453,17 +453,19 @@ def _inset(side: float, arc: float, floor: float = 0.0) -> float:
 
 
 def _coordinate_floor(obj: GraspObject, alpha: float) -> float:
-    """The least inset that survives rounding the regions' points to input coordinates.
+    """The least inset that survives rounding the regions' points to local coordinates.
 
-    A point's coordinates are rounded by up to half an ulp of the largest
-    coordinate; that moves it off a force-closure boundary line by at most
-    ``sqrt(2)`` ulps, while moving an end inwards by ``pad`` moves it away by
-    at least ``cos(alpha) pad`` (the lines' coefficients, ``docs/algorithms.md``).
-    Four ulps over ``cos(alpha)`` leave a margin; near the origin this is far
-    below the relative inset, far from it (say 1e8 for an object of size 1)
-    it dominates, as the input's own precision does.
+    A point's coordinates are rounded by up to half an ulp of the object's
+    largest local coordinate; that moves it off a force-closure boundary line
+    by at most ``sqrt(2)`` ulps, while moving an end inwards by ``pad`` moves
+    it away by at least ``cos(alpha) pad`` (the lines' coefficients,
+    ``docs/algorithms.md``). Four ulps over ``cos(alpha)`` leave a margin. It
+    is taken in the solver's local coordinates (the object centred on the
+    origin when it lies far from it, :func:`icropt.geometry.grasp_object`),
+    so it is a relative 1e-15 or so of the object, wherever the object lies:
+    what the input's own coordinates can resolve far from the origin is theirs.
     """
-    far = float(np.max(np.abs(obj.origin))) + float(obj.scale)
+    far = max(float(np.max(np.abs(r.path_vertices))) for r in obj.rings)
     return 4.0 * float(np.spacing(far)) / max(float(np.cos(alpha)), 1e-3)
 
 

@@ -25,7 +25,15 @@ coordinates."""
 
 CENTRE_RATIO = 8.0
 """An object whose bounding-box centre is farther than this many times its size
-from the origin (per coordinate) is solved in coordinates centred on itself."""
+from the origin (per coordinate) is solved in coordinates centred on itself:
+its vertices minus a point near its centre aligned to a power of two below
+its size, a subtraction without rounding (:func:`icropt.grasp_object`)."""
+
+MIN_RESOLUTION = 8.0
+"""Least size of an object (its bounding-box diagonal) in units of the spacing
+of float64 numbers at its largest coordinate: a smaller object lies so far
+from the origin that its coordinates cannot hold its shape (the 2 x 1
+rectangle beyond about 2.2e15), and is refused."""
 
 CORNER_RTOL = 1e-12
 """A half-plane of a piece counts as satisfied at a cell corner when it is

@@ -166,6 +166,8 @@ def solve_width_ranges(
         # normalised unknowns: corner = reference + scale * z, reference the
         # range's best rectangle without the limit, clipped into the boxes
         ref = np.clip(rect0[k], box[:, 0], box[:, 1])
+        if _out_of_reach(box, e, r1, r2, W, ref):
+            continue
         sx = max(float(shift[k, 0] + rect0[k, 2] - rect0[k, 0]), 1e-300)
         sy = max(float(shift[k, 1] + rect0[k, 3] - rect0[k, 1]), 1e-300)
         x = None
@@ -208,6 +210,27 @@ def solve_width_ranges(
     return values, rects
 
 
+def _out_of_reach(box, e, r1, r2, W, ref) -> bool:
+    """Whether some corner of the range is beyond the limit wherever it lies in its box.
+
+    ``u = W - |n.d|`` of each corner's cone (:func:`icropt.width.corner_cone`)
+    is affine: its largest value over the corner's box is at a box corner. On
+    facing sides ``u`` is a constant, and a limit a relative 1e-12 below their
+    distance makes a program that Clarabel may fail to prove infeasible.
+    """
+    for xv, yv in _CORNERS:
+        (u0, ux, uy), _, _ = corner_cone(r1, e[xv], ref[xv], r2, e[yv], ref[yv], W)
+        top = u0 + max(ux * (box[xv, 0] - ref[xv]), ux * (box[xv, 1] - ref[xv]))
+        top += max(uy * (box[yv, 0] - ref[yv]), uy * (box[yv, 1] - ref[yv]))
+        if top < 0:
+            return True
+    return False
+
+
+#: The rectangle's corners as (x, y) variable indices: LL, UR, UL, LR.
+_CORNERS = ((0, 1), (2, 3), (0, 3), (2, 1))
+
+
 def _solve_range(clarabel, settings, criterion, box, lo, up, shift, e, r1, r2, W, ref, scale):
     """One range's program around ``ref`` in units of ``scale``; ``(x, status)`` with
     ``x`` the four corner coordinates, or None when it is infeasible."""
@@ -244,7 +267,7 @@ def _solve_range(clarabel, settings, criterion, box, lo, up, shift, e, r1, r2, W
     # the four corners' distances, each a rotated cone u w >= v^2 in the frame
     # of one of its edges (icropt.width.corner_cone), balanced so that u, w and
     # v are of one size where it binds: (beta u + w / beta, beta u - w / beta, 2 v)
-    for xv, yv in ((0, 1), (2, 3), (0, 3), (2, 1)):
+    for xv, yv in _CORNERS:
         cone = corner_cone(r1, e[xv], ref[xv], r2, e[yv], ref[yv], W) / scale
         cone[:, 1:] *= scale  # derivatives per unit of z (z = offset / scale)
         beta = max(cone[1, 0], 1e-300) / max(abs(cone[2, 0]), 1.0)

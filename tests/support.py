@@ -24,21 +24,25 @@ BOUNDARY_RTOL = 1e-9
 RECT_2x1 = "POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))"
 RECT_AREA_20 = 0.5298973  # (2 tan 20 deg)^2: the 2 x 1 rectangle at 20 degrees
 RECT_SQUARE_20 = 0.7279405  # 2 tan 20 deg
+#: A U: 3 wide, 2 high, a slot 1 wide and 1 deep; its arms, the base under the
+#: slot and the slot's walls are four pairs of facing sides 1 apart.
+U_SHAPE = "POLYGON ((0 0, 3 0, 3 2, 2 2, 2 1, 1 1, 1 2, 0 2, 0 0))"
+#: An L: arms 0.7 wide and 2 long; its two arms are the pairs of facing sides
+#: 0.7 apart, overlapping by 1.3.
+L_SHAPE = "POLYGON ((0 0, 2 0, 2 0.7, 0.7 0.7, 0.7 2, 0 2, 0 0))"
 
 
 def far_rtol(res: icropt.ICR, far: float, base: float = INVARIANCE_RTOL) -> float:
     """How far a value may move when the object's largest coordinate becomes ``far``.
 
-    The regions' points are reported in input coordinates, rounded to half an
-    ulp of them; so that they stay strictly force closure icropt moves each end
-    inwards by at least 4 ulps over cos(alpha) (``icropt.pipeline``), which
-    costs each side up to twice that, relative to the shorter one (both sides
-    count for the area). ``res`` is the result near the origin.
+    Not at all beyond ``base``: far from the origin icropt subtracts a point
+    near the object exactly and solves in those local coordinates, its inset
+    included (``docs/certificates.md``), so an exactly translated object has
+    the value it has at the origin. (Until the inset's floor was taken in local
+    coordinates, it grew with ``far``: -0.6 % at 1.2e12, -33 % at 1e14.)
+    ``res`` (the result near the origin) and ``far`` are kept for the callers.
     """
-    if not res.found:
-        return base
-    pad = 4.0 * np.spacing(abs(far)) / np.cos(np.deg2rad(res.half_angle_deg))
-    return base + 4.0 * pad / min(r.length for r in res.regions)
+    return base
 
 
 def largest_coordinate(geometry) -> float:

@@ -353,3 +353,125 @@ def histogram_best(ok: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> dict[str, 
     from support import _histogram_best
 
     return _histogram_best(ok, xs, ys)
+
+
+# ---------------------------------------------------------------- orthogonal polygons
+
+
+def _faces(geometry) -> list[tuple[int, float, float, float, float]]:
+    """The maximal straight sides of an axis-parallel polygon.
+
+    Each as ``(axis, c, lo, hi, inward)``: the side lies on the line where
+    coordinate ``1 - axis`` is ``c`` and runs over ``[lo, hi]`` along
+    coordinate ``axis``; ``inward`` is the sign of its inward normal's
+    component (along coordinate ``1 - axis``).
+    """
+    from shapely.geometry.polygon import orient
+
+    out = []
+    for part in geometry_parts(geometry):
+        part = orient(part, 1.0)  # material on the left of every ring
+        for ring in [part.exterior, *part.interiors]:
+            v = np.asarray(ring.coords)[:-1]
+            seg = np.roll(v, -1, axis=0) - v
+            keep = np.hypot(seg[:, 0], seg[:, 1]) > 0
+            v, seg = v[keep], seg[keep]
+            axis = np.where(seg[:, 0] != 0, 0, 1)
+            assert np.all((seg[:, 0] == 0) | (seg[:, 1] == 0)), "not an axis-parallel polygon"
+            sign = np.sign(seg[np.arange(len(seg)), axis])
+            n = len(v)
+            # merge consecutive sides of one direction into one face
+            starts = [k for k in range(n) if (axis[k], sign[k]) != (axis[k - 1], sign[k - 1])]
+            for a, k in enumerate(starts):
+                end = starts[(a + 1) % len(starts)]
+                ks = [(k + m) % n for m in range((end - k) % n or n)]
+                ax = int(axis[k])
+                along = [v[q][ax] for q in ks] + [v[(ks[-1] + 1) % n][ax]]
+                c = float(v[k][1 - ax])
+                # the inward normal is the tangent turned counter-clockwise
+                t = np.zeros(2)
+                t[ax] = sign[k]
+                inward = float(np.sign(np.array([-t[1], t[0]])[1 - ax]))
+                out.append((ax, c, float(min(along)), float(max(along)), inward))
+    return out
+
+
+def _band_best(A, B, t: float, criterion: str) -> float:
+    """Best ``|I| |J|`` (or ``min``) for ``I`` in ``A``, ``J`` in ``B`` with ``|x - x'| <= t``.
+
+    With ``p = |I|``, ``q = |J|``: feasible exactly when ``p <= |A|``,
+    ``q <= |B|`` and ``p + q <= M``, ``M = min(2 t, t + A1 - B0, t + B1 - A0)``
+    (the pairs ``(max I, min J)`` and ``(min I, max J)`` are the farthest apart).
+    """
+    LA, LB = A[1] - A[0], B[1] - B[0]
+    M = min(2.0 * t, t + A[1] - B[0], t + B[1] - A[0])
+    if M <= 0 or LA <= 0 or LB <= 0:
+        return 0.0
+    if criterion == "square":
+        return min(LA, LB, 0.5 * M)
+    if M >= LA + LB:
+        return LA * LB
+    p = min(max(0.5 * M, M - LB, 0.0), LA, M)
+    return p * (M - p)
+
+
+def orthogonal_optimum(
+    geometry, half_angle_deg: float, criterion: str, max_width: float | None = None,
+    mode: str = "both",
+) -> float:  # fmt: skip
+    """The exact optimum of an axis-parallel polygon below 45 degrees, in closed form.
+
+    Below 45 degrees two contacts can only hold when their inward normals are
+    opposite, so every grasp squeezes or stretches across two facing sides
+    ``h`` apart (squeeze when each lies on the other's inward side), and a
+    region cannot turn a corner. Two contacts on such sides, ``x`` and ``x'``
+    along them, hold when ``|x - x'| < h tan(alpha)`` and are within the
+    opening ``W`` when ``|x - x'| <= sqrt(W^2 - h^2)``: a band, whose best
+    pair of intervals is :func:`_band_best`. Independent of icropt: only the
+    polygon's coordinates are read. ``W - h`` is formed first, exact
+    (Sterbenz) where ``W`` is close to ``h``.
+    """
+    assert half_angle_deg < 45
+    tan = float(np.tan(np.deg2rad(half_angle_deg)))
+    faces = _faces(geometry)
+    best = 0.0
+    for k, (ax, c, lo, hi, inward) in enumerate(faces):
+        for ax2, c2, lo2, hi2, inward2 in faces[k + 1 :]:
+            if ax2 != ax or inward2 != -inward or c2 == c:
+                continue
+            squeeze = (c2 - c) * inward > 0
+            if mode == ("stretch" if squeeze else "squeeze"):
+                continue
+            h = abs(c2 - c)
+            t = h * tan
+            if max_width is not None:
+                if max_width < h:
+                    continue
+                t = min(t, float(np.sqrt((max_width - h) * (max_width + h))))
+            best = max(best, _band_best((lo, hi), (lo2, hi2), t, criterion))
+    return best
+
+
+def face_distances(geometry, half_angle_deg: float) -> list[float]:
+    """The distances between facing sides of an axis-parallel polygon (sorted, distinct)."""
+    faces = _faces(geometry)
+    out = set()
+    for k, (ax, c, _, _, inward) in enumerate(faces):
+        for ax2, c2, _, _, inward2 in faces[k + 1 :]:
+            if ax2 == ax and inward2 == -inward and c2 != c:
+                out.add(abs(c2 - c))
+    return sorted(out)
+
+
+def inset_rtol(res: icropt.ICR) -> float:
+    """How far below the exact optimum the documented inset may put a result (relative).
+
+    ``docs/certificates.md``: each end of each side moves inwards by a relative
+    ``1e-10`` of the side, at least four ulps of twice its ring's length.
+    """
+    lengths = ring_lengths(res)
+    per_side = [
+        2.0 * max(1e-10, 4.0 * float(np.spacing(2.0 * lengths[r.ring])) / r.length) * (1 + 1e-6)
+        for r in res.regions
+    ]
+    return sum(per_side) if res.criterion == "area" else max(per_side)

@@ -658,8 +658,16 @@ def test_centre_ratio_threshold_per_coordinate(ratio, moved):
         centre = np.array([1.0 + dx, 0.5 + dy])
         want = np.zeros(2)
         if moved:
-            want[axis] = centre[axis]
-        np.testing.assert_allclose(obj.origin, want, rtol=ROUNDING_ATOL)
+            want[axis] = aligned_centre(centre, scale)[axis]
+        np.testing.assert_array_equal(obj.origin, want)
+
+
+def aligned_centre(centre: np.ndarray, scale: float) -> np.ndarray:
+    """The centre rounded to a multiple of the largest power of two not above ``scale``."""
+    step = 2.0 ** np.floor(np.log2(scale))
+    out = step * np.round(np.asarray(centre) / step)
+    assert np.all(np.abs(out - centre) <= step / 2)
+    return out
 
 
 @SETTINGS
@@ -681,7 +689,8 @@ def test_far_objects_have_the_same_local_rings(seed, exponent, direction, revers
     minx, miny, maxx, maxy = far.bounds
     centre = np.array([(minx + maxx) / 2, (miny + maxy) / 2])
     moved = np.abs(centre) > CENTRE_RATIO * far_obj.scale
-    np.testing.assert_array_equal(far_obj.origin, np.where(moved, centre, 0.0))
+    want = np.where(moved, aligned_centre(centre, far_obj.scale), 0.0)
+    np.testing.assert_array_equal(far_obj.origin, want)
     assert far_obj.scale == pytest.approx(near_obj.scale, rel=EXACT_RTOL)
     tol = EXACT_RTOL * near_obj.scale
     offset = far_obj.origin - shift  # local far = near - offset
@@ -693,10 +702,10 @@ def test_far_objects_have_the_same_local_rings(seed, exponent, direction, revers
         np.testing.assert_allclose(b.arc, a.arc, rtol=0, atol=tol)
         np.testing.assert_allclose(b.normals, a.normals, rtol=0, atol=EXACT_RTOL)
         assert (shoelace_area(b.vertices) > 0) == (b.kind == "exterior")
-        # back in input coordinates: the input's own vertices
-        np.testing.assert_allclose(
-            far_obj.to_input(b.path_vertices), coords[b.path_ids], rtol=0, atol=tol
-        )
+        # the subtraction of the origin is exact: back in input coordinates, the
+        # input's own vertices to the last bit
+        np.testing.assert_array_equal(b.path_vertices, coords[b.path_ids] - far_obj.origin)
+        np.testing.assert_array_equal(far_obj.to_input(b.path_vertices), coords[b.path_ids])
         np.testing.assert_allclose(
             far_obj.to_local(far_obj.to_input(b.vertices)), b.vertices, rtol=0, atol=tol
         )

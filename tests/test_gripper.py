@@ -16,12 +16,24 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely import get_coordinates
-from support import RECT_2x1, random_polygon_with_holes, star_with_holes
+from shapely.geometry import Polygon
+from support import (
+    CERT_RTOL,
+    L_SHAPE,
+    RECT_2x1,
+    U_SHAPE,
+    VALUE_RTOL,
+    random_polygon_with_holes,
+    star_with_holes,
+)
 from support_gripper import (
     assert_avoids,
     assert_gripper_sound,
     circular_overlap,
+    face_distances,
+    inset_rtol,
     object_scale,
+    orthogonal_optimum,
     path_contacts,
     raster_lower_bound,
     ring_lengths,
@@ -509,6 +521,131 @@ def test_comb_stretch_grasps_need_fingers_inside_the_slots():
     thin = icropt.optimal_icr(COMB, HALF_ANGLE, mode="stretch", finger_radius=0.3)
     assert thin.found
     assert_gripper_sound(thin)
+
+
+# ---------------------------------------------------------------- an opening just above a face distance
+
+#: The shapes of the closed forms, each with the distance ``d`` between its
+#: nearest facing sides (below 45 degrees no other pair of sides holds).
+TANGENCY_SHAPES = {"rectangle": (RECT_2x1, 1.0), "U": (U_SHAPE, 1.0), "L": (L_SHAPE, 0.7)}
+
+
+def facing_sides_value(d: float, W: float, criterion: str) -> float:
+    """The optimum of two facing sides ``d`` apart, long enough, under an opening ``W``.
+
+    Two contacts ``x`` and ``x'`` along them hold when ``|x - x'| < d tan(alpha)``
+    and are within ``W`` when ``|x - x'| <= sqrt(W^2 - d^2)``; the best pair of
+    intervals then has both of length ``t``, the smaller bound (the two
+    farthest pairs sum to the two lengths). ``W - d`` is exact (Sterbenz).
+    """
+    t = min(d * TAN, math.sqrt((W - d) * (W + d)))
+    return t * t if criterion == "area" else t
+
+
+@pytest.mark.parametrize("name", sorted(TANGENCY_SHAPES))
+@pytest.mark.parametrize("criterion", ["area", "square"])
+@pytest.mark.parametrize(
+    "width, kw", [(1.1, {"criterion": "area"}), (1.01, {"criterion": "square"})]
+)  # fmt: skip
+def test_the_closed_forms_of_the_u_and_the_l_are_independently_right(name, criterion, width, kw):
+    """The closed form against the exhaustive convex program over every cell range
+    (``icropt.reference``, no code shared with the optimiser) and a raster."""
+    geom, d = TANGENCY_SHAPES[name]
+    if kw["criterion"] != criterion:
+        return
+    obj = icropt.grasp_object(geom)
+    W = width * d
+    want = facing_sides_value(d, W, criterion)
+    assert orthogonal_optimum(obj.geometry, HALF_ANGLE, criterion, W) == pytest.approx(want)
+    ref = max(exhaustive_width_optimum(obj, p, ALPHA, criterion, W) for p in obj.ring_pairs())
+    assert ref == pytest.approx(want, rel=1e-8)
+    if width == 1.1:
+        lb = max(
+            raster_lower_bound(obj.geometry, p, ALPHA, max_width=W, n=120)[criterion]
+            for p in obj.ring_pairs()
+        )
+        assert 0.5 * want <= lb <= want * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("name", sorted(TANGENCY_SHAPES))
+@pytest.mark.parametrize("k", range(1, 10))
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_an_opening_just_above_a_face_distance_is_exact_and_certified(name, k, criterion):
+    """``W = d (1 + 10^-k)``: exact to 1e-9 beyond the inset, with and without the
+    certificate, which agrees (it used to fall short by up to 1.4e-2 and to raise
+    CertificateError or SolverError from k = 5 on)."""
+    geom, d = TANGENCY_SHAPES[name]
+    W = d * (1 + 10.0**-k)
+    want = facing_sides_value(d, W, criterion)
+    assert orthogonal_optimum(icropt.load_geometry(geom), HALF_ANGLE, criterion, W) == want
+    for certify in (False, True):
+        res = icropt.optimal_icr(
+            geom, HALF_ANGLE, criterion=criterion, max_width=W, certify=certify
+        )
+        assert want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + 1e-12)
+        assert_gripper_sound(res)
+        if certify:
+            assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps
+            assert res.certificate.values["combinatorial"] == pytest.approx(want, rel=1e-11)
+
+
+@st.composite
+def orthogonal_polygons(draw):
+    """Rectangles, U and L shapes of random sizes on a grid of 1/8, turned by quarter
+    turns, perhaps mirrored, and moved: every coordinate and face distance exact."""
+    def size(lo: int, hi: int) -> float:
+        return draw(st.integers(lo, hi)) / 8.0
+
+    kind = draw(st.sampled_from(["rectangle", "U", "L"]))
+    if kind == "rectangle":
+        a, b = size(4, 32), size(4, 32)
+        pts = [(0, 0), (a, 0), (a, b), (0, b)]
+    elif kind == "U":
+        w, slot, b = size(2, 12), size(2, 12), size(6, 24)
+        depth = size(2, int(8 * b) - 2)
+        a = 2 * w + slot
+        pts = [(0, 0), (a, 0), (a, b), (a - w, b), (a - w, b - depth), (w, b - depth), (w, b),
+               (0, b)]  # fmt: skip
+    else:
+        a, b, w1, w2 = size(8, 32), size(8, 32), size(2, 7), size(2, 7)
+        pts = [(0, 0), (a, 0), (a, w1), (w2, w1), (w2, b), (0, b)]
+    pts = np.asarray(pts, dtype=float)
+    for _ in range(draw(st.integers(0, 3))):
+        pts = np.column_stack([-pts[:, 1], pts[:, 0]])
+    if draw(st.booleans()):
+        pts[:, 0] = -pts[:, 0]
+    pts = pts + np.array([size(-160, 160), size(-160, 160)])
+    return Polygon(pts)
+
+
+@settings(
+    max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+@given(
+    geom=orthogonal_polygons(),
+    which=st.integers(0, 10),
+    exponent=st.floats(9.0, 13.0),
+    below=st.booleans(),
+    half_angle=st.sampled_from([10.0, 20.0, 30.0, 40.0]),
+    criterion=st.sampled_from(["area", "square"]),
+)
+def test_property_openings_within_1e9_of_a_face_distance(
+    geom, which, exponent, below, half_angle, criterion
+):
+    """Orthogonal polygons under an opening a relative 1e-9 to 1e-13 above or below
+    one of their face distances: the optimum of the closed form (beyond the inset),
+    certified, every contact pair within the opening and force closure."""
+    ds = face_distances(geom, half_angle)
+    d = ds[which % len(ds)]
+    W = d * (1 + (-1 if below else 1) * 10.0**-exponent)
+    want = orthogonal_optimum(geom, half_angle, criterion, W)
+    res = icropt.optimal_icr(geom, half_angle, criterion=criterion, max_width=W)
+    if want == 0:
+        assert not res.found
+        return
+    assert want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + 1e-12)
+    assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps
+    assert_gripper_sound(res)
 
 
 # ---------------------------------------------------------------- property tests

@@ -12,12 +12,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely import affinity
 from shapely.geometry import Polygon
 from support import (
     CERT_RTOL,
+    INVARIANCE_RTOL,
+    RECT_2x1,
     VALUE_RTOL,
     assert_regions_force_closure,
     far_rtol,
@@ -26,9 +29,11 @@ from support import (
     reference_value,
     snap_to_grid,
 )
+from support_gripper import ring_parametrisation
 
 import icropt
 from icropt import shapes
+from icropt.errors import GeometryError
 from icropt.force_closure import NONE, geometric_force_closure
 
 SETTINGS = settings(max_examples=40, deadline=None, derandomize=True, database=None)
@@ -133,6 +138,72 @@ def test_exact_translations_up_to_1e9(seed, n, kx, ky, deg, criterion, mode, fam
         assert a.kind == b.kind
 
 
+#: Grid of the objects translated by integers up to 1e15 < 2**50: every
+#: coordinate below 2**50 is a multiple of 2**-3, so such a translation is exact.
+QUANTUM_1E15 = 2.0**-3
+
+
+@pytest.mark.parametrize("offset", [1e8, 1e9, 1.2e12, 1e13, 1e14, 1e15, -1e15, 2.2e15])
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_far_rectangle_has_its_value_at_the_origin(offset, criterion):
+    """The exact 2 x 1 rectangle far away: the value it has at the origin, to the
+    last bit, certified, the certificate's optimum the same; the regions in the
+    input's coordinates. (It used to lose 0.57 % at 1.2e12, 33 % at 1e14 and 44 %
+    at 1e15 to an inset floor taken on the absolute coordinates.)"""
+    here = icropt.optimal_icr(RECT_2x1, 20.0, criterion=criterion)
+    g = affinity.translate(icropt.load_geometry(RECT_2x1), offset, offset)
+    res = icropt.optimal_icr(g, 20.0, criterion=criterion)
+    assert res.value == here.value
+    assert res.certificate.values == here.certificate.values
+    assert res.certificate.max_gap <= CERT_RTOL
+    assert res.value <= res.certificate.values["combinatorial"] <= res.value * (1 + 1e-9)
+    for r, h in zip(res.regions, here.regions, strict=True):
+        assert (r.start, r.length, r.edges) == (h.start, h.length, h.edges)
+        assert np.all(np.abs(r.points - offset - h.points) <= np.spacing(abs(offset)))
+
+
+@pytest.mark.parametrize("offset", [2.3e15, 1e16, -4e15, 1.5e16])
+def test_objects_too_far_for_float64_are_refused(offset):
+    """Beyond what float64 coordinates can hold (fewer than MIN_RESOLUTION steps
+    across the object) a clear refusal naming the problem, not "fewer than three
+    distinct vertices" or a value."""
+    g = affinity.translate(icropt.load_geometry(RECT_2x1), offset, offset)
+    with pytest.raises(GeometryError, match=r"float64 coordinates are .* apart.*nearer the origin"):
+        icropt.optimal_icr(g, 20.0)
+
+
+@settings(max_examples=30, deadline=None, derandomize=True, database=None)
+@given(
+    seed=st.integers(0, 10_000),
+    n=st.integers(5, 24),
+    kx=st.integers(-(10**15), 10**15),
+    ky=st.integers(-(10**15), 10**15),
+    deg=st.sampled_from([10.0, 20.0, 35.0]),
+    criterion=st.sampled_from(["area", "square"]),
+    family=st.sampled_from(["star", "holes", "parts"]),
+)
+def test_exact_translations_up_to_1e15(seed, n, kx, ky, deg, criterion, family):
+    """Objects about 130 across on a grid of 1/8, moved by integers up to 1e15
+    (exactly): the value they have at the origin, to 1e-9."""
+    if family == "star":
+        g = shapes.star(n, seed=seed, r_min=0.3)
+    elif family == "holes":
+        g = random_polygon_with_holes(seed, n_outer=n + 6, n_holes=1 + seed % 3)
+    else:
+        g = affinity.rotate(shapes.two_parts(), seed % 360, origin=(0, 0))
+    g = snap_to_grid(affinity.scale(g, 64.0, 64.0, origin=(0, 0)), QUANTUM_1E15)
+    moved = affinity.translate(g, float(kx), float(ky))
+    np.testing.assert_array_equal(
+        shapely.get_coordinates(moved), shapely.get_coordinates(g) + [kx, ky]
+    )  # the translation is exact
+    a = icropt.optimal_icr(g, deg, criterion=criterion, certify=False)
+    b = icropt.optimal_icr(moved, deg, criterion=criterion, certify=False)
+    assert a.found == b.found
+    if a.found:
+        assert _rel(b.value, a.value) <= INVARIANCE_RTOL, (a.value, b.value)
+        assert a.kind == b.kind
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_rounded_translation_by_1e9(seed):
     """Unsnapped coordinates: the input's own rounding at 1e9 is all that changes."""
@@ -211,6 +282,24 @@ def test_tiny_edges_exact_and_certified(g, deg, criterion):
 # ---------------------------------------------------------------- the guarantee
 
 
+def exact_path(geometry, region, origin: np.ndarray) -> np.ndarray:
+    """A region's path on the object moved by ``-origin`` (exactly: icropt's local
+    coordinates), from its ring, start and length alone: its two ends and the
+    input vertices between them (independent of icropt's own path code)."""
+    v, arc = ring_parametrisation(geometry, region.ring)
+    v = v - origin
+    L = arc[-1]
+    a, b = region.start, region.start + region.length
+    ks = np.arange(int(np.floor(a / L)), int(np.floor(b / L)) + 1)
+    inner = (arc[:-1][None, :] + L * ks[:, None]).ravel()
+    s = np.concatenate([[a], np.sort(inner[(inner > a) & (inner < b)]), [b]])
+    t = np.mod(s, L)
+    k = np.clip(np.searchsorted(arc, t, side="right") - 1, 0, len(v) - 1)
+    k = np.where((s == b) & (t == 0) & (b > 0), len(v) - 1, k)  # the end on the first vertex
+    f = (np.where(k == len(v) - 1, np.where(t == 0, L, t), t) - arc[k]) / (arc[k + 1] - arc[k])
+    return v[k] + f[:, None] * (v[(k + 1) % len(v)] - v[k])
+
+
 @pytest.mark.parametrize(
     "geometry",
     [
@@ -240,19 +329,35 @@ def test_tiny_edges_exact_and_certified(g, deg, criterion):
 @pytest.mark.parametrize("criterion", ["area", "square"])
 def test_strictly_force_closure(geometry, criterion):
     """``docs/certificates.md``: every pair of contacts of the two regions,
-    end points included, is strictly force closure (geometric test, no tolerance)."""
+    end points included, is strictly force closure (geometric test, no tolerance).
+
+    Near the origin on the returned points themselves; far from it on the
+    regions' exact points in icropt's local coordinates (the object moved by
+    its origin, exactly), and the returned points are those rounded to the
+    input's coordinates. (The inset used to grow with the offset to cover that
+    rounding too, at a cost of up to 44 % of the value at 1e15.)"""
     res = icropt.optimal_icr(geometry, 20.0, criterion=criterion)
-    assert (end_pairs_force_closure(res) != NONE).all()
-    # along the paths (not only at vertices): 40 points per region
+    origin = icropt.grasp_object(geometry).origin
+    if not np.any(origin):
+        assert (end_pairs_force_closure(res) != NONE).all()
+        paths = [r.points for r in res.regions]
+    else:
+        paths = [exact_path(geometry, r, origin) for r in res.regions]
+        for r, path in zip(res.regions, paths, strict=True):
+            assert r.points.shape == path.shape
+            ulp = np.spacing(largest_coordinate(geometry))
+            assert np.all(np.abs(r.points - (path + origin)) <= ulp), r.points - (path + origin)
+    # along the paths (not only at vertices): 40 points per region, ends included
     pts, nrm = [], []
-    for r in res.regions:
+    for path in paths:
         t = np.linspace(0, 1, 40)
-        seg = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(r.points, axis=0).T))])
+        seg = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
         s = t * seg[-1]
         k = np.clip(np.searchsorted(seg, s, side="right") - 1, 0, len(seg) - 2)
         f = (s - seg[k]) / (seg[k + 1] - seg[k])
-        p = r.points[k] + f[:, None] * (r.points[k + 1] - r.points[k])
-        d = r.points[k + 1] - r.points[k]
+        p = path[k] + f[:, None] * (path[k + 1] - path[k])
+        p[[0, -1]] = path[[0, -1]]
+        d = path[k + 1] - path[k]
         d /= np.hypot(d[:, 0], d[:, 1])[:, None]
         pts.append(p)
         nrm.append(np.column_stack([-d[:, 1], d[:, 0]]))

@@ -42,7 +42,7 @@ from ..errors import (
     TooFewVerticesError,
     TooLargeError,
 )
-from ..tolerances import DUPLICATE_VERTEX_RTOL, MAX_EXTENT, MIN_SIZE
+from ..tolerances import DUPLICATE_VERTEX_RTOL, MAX_EXTENT, MIN_RESOLUTION, MIN_SIZE
 from ._util import Parts, clip, label, place, xy
 
 __all__ = ["MAX_VERTICES", "validate", "from_shapely", "n_vertices", "check_vertex_count"]
@@ -407,6 +407,15 @@ def validate(
                 f"the object's size {scale:.3g} (coordinates up to {extent:.3g}) is outside "
                 f"the supported range [{MIN_SIZE:g}, {MAX_EXTENT:g}]; rescale the coordinates "
                 "(lengths scale with them, areas with their square)"
+            )
+        spacing = float(np.spacing(extent))
+        if 0 < scale < MIN_RESOLUTION * spacing:
+            raise GeometryError(
+                f"the object is {scale:.3g} across but lies {extent:.3g} from the origin, "
+                f"where float64 coordinates are {spacing:.3g} apart: fewer than "
+                f"{MIN_RESOLUTION:g} steps across it, too coarse to hold its shape (its "
+                "coordinates have already lost it); translate the object nearer the origin "
+                "before writing its coordinates"
             )
     tol = DUPLICATE_VERTEX_RTOL * scale
     centred = []
