@@ -20,9 +20,9 @@ from shapely.geometry import Polygon
 from support import (
     CERT_RTOL,
     L_SHAPE,
-    RECT_2x1,
     U_SHAPE,
     VALUE_RTOL,
+    RECT_2x1,
     random_polygon_with_holes,
     star_with_holes,
 )
@@ -523,7 +523,7 @@ def test_comb_stretch_grasps_need_fingers_inside_the_slots():
     assert_gripper_sound(thin)
 
 
-# ---------------------------------------------------------------- an opening just above a face distance
+# ---------------------------------------------------- an opening just above a face distance
 
 #: The shapes of the closed forms, each with the distance ``d`` between its
 #: nearest facing sides (below 45 degrees no other pair of sides holds).
@@ -543,16 +543,11 @@ def facing_sides_value(d: float, W: float, criterion: str) -> float:
 
 
 @pytest.mark.parametrize("name", sorted(TANGENCY_SHAPES))
-@pytest.mark.parametrize("criterion", ["area", "square"])
-@pytest.mark.parametrize(
-    "width, kw", [(1.1, {"criterion": "area"}), (1.01, {"criterion": "square"})]
-)  # fmt: skip
-def test_the_closed_forms_of_the_u_and_the_l_are_independently_right(name, criterion, width, kw):
+@pytest.mark.parametrize("width, criterion", [(1.1, "area"), (1.01, "square")])
+def test_the_closed_forms_are_independently_right(name, width, criterion):
     """The closed form against the exhaustive convex program over every cell range
     (``icropt.reference``, no code shared with the optimiser) and a raster."""
     geom, d = TANGENCY_SHAPES[name]
-    if kw["criterion"] != criterion:
-        return
     obj = icropt.grasp_object(geom)
     W = width * d
     want = facing_sides_value(d, W, criterion)
@@ -593,6 +588,7 @@ def test_an_opening_just_above_a_face_distance_is_exact_and_certified(name, k, c
 def orthogonal_polygons(draw):
     """Rectangles, U and L shapes of random sizes on a grid of 1/8, turned by quarter
     turns, perhaps mirrored, and moved: every coordinate and face distance exact."""
+
     def size(lo: int, hi: int) -> float:
         return draw(st.integers(lo, hi)) / 8.0
 

@@ -20,8 +20,8 @@ from shapely.geometry import Polygon
 from support import (
     CERT_RTOL,
     INVARIANCE_RTOL,
-    RECT_2x1,
     VALUE_RTOL,
+    RECT_2x1,
     assert_regions_force_closure,
     far_rtol,
     largest_coordinate,
