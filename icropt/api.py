@@ -219,7 +219,9 @@ def top_icrs(
         # ones stop at slivers
         if not claims or (out and min(c.length for c in claims) < MIN_SITE_RTOL * obj.scale):
             break
-        res = build_result(prep, options, found, t_start)
+        # values never rise: a site as good as the one before it (exactly, as
+        # often on symmetric objects) is held to its value, not a few ulps above
+        res = build_result(prep, options, found, t_start, cap=out[-1].value if out else None)
         if not res.found:
             break
         out.append(res)

@@ -578,12 +578,52 @@ def claimed(prep: Prepared, found: Found) -> tuple[BoundaryInterval, ...]:
     return tuple(out)
 
 
-def build_result(prep: Prepared, options: Options, found: Found, t_start: float) -> ICR:
+def _trimmed(obj: GraspObject, reg: ContactRegion, delta: float) -> ContactRegion:
+    """``reg`` shortened by ``delta`` at each end (``delta`` at least an ulp of its end)."""
+    ring = obj.rings[reg.ring]
+    start = reg.start + delta
+    length = reg.length - 2.0 * delta
+    pts = obj.to_input(ring.path(start, length))
+    return ContactRegion(
+        ring=reg.ring, start=float(start), length=float(length), points=pts,
+        edges=ring.input_edges(start, length), normals=reg.normals,
+    )  # fmt: skip
+
+
+def _value(criterion: str, reg1: ContactRegion, reg2: ContactRegion) -> float:
+    la, lb = reg1.length, reg2.length
+    return la * lb if criterion == "area" else min(la, lb)
+
+
+def _capped(obj: GraspObject, criterion: str, reg1, reg2, cap: float):
+    """The regions shortened, both by the same least amount, until their value is at
+    most ``cap`` (:func:`icropt.top_icrs`: an alternative whose exact value equals an
+    earlier one's may come out a few ulps above it)."""
+    value = _value(criterion, reg1, reg2)
+    excess = value - cap
+    total = reg1.length + reg2.length if criterion == "area" else 1.0
+    delta = max(
+        excess / (2.0 * total),
+        float(np.spacing(max(abs(reg1.start) + reg1.length, abs(reg2.start) + reg2.length))),
+    )
+    while True:
+        r1, r2 = _trimmed(obj, reg1, delta), _trimmed(obj, reg2, delta)
+        if _value(criterion, r1, r2) <= cap:
+            return r1, r2
+        delta *= 2.0
+
+
+def build_result(
+    prep: Prepared, options: Options, found: Found, t_start: float, cap: float | None = None
+) -> ICR:
     """Stage 4: regions, certificate and the result.
 
     Each side of the optimal rectangle is moved inwards (:func:`_inset`) so that
     every contact pair of the returned regions is strictly force closure, and
-    the value is that of the returned regions.
+    the value is that of the returned regions. With ``cap``, regions whose value
+    would exceed it are shortened, both by the same least amount, until it does
+    not (the alternatives of :func:`icropt.top_icrs`, exact to rounding, never
+    rise).
     """
     timings = {"geometry": prep.seconds, **found.timings}
     common = dict(
@@ -628,8 +668,10 @@ def build_result(prep: Prepared, options: Options, found: Found, t_start: float)
     if r1 == r2 and reg2.start < reg1.start:
         # the fingers are interchangeable on one ring: report them in arc order
         reg1, reg2 = reg2, reg1
+    if cap is not None and _value(options.criterion, reg1, reg2) > cap:
+        reg1, reg2 = _capped(obj, options.criterion, reg1, reg2, cap)
     la, lb = reg1.length, reg2.length
-    value = la * lb if options.criterion == "area" else min(la, lb)
+    value = _value(options.criterion, reg1, reg2)
     cert = None
     t3 = time.perf_counter()
     if options.certify:

@@ -56,9 +56,6 @@ ANALYTIC_RTOL = 1e-7
 #: Where the opening limit binds, the regions are shrunk in steps until every pair
 #: is within it, which costs up to this much of the value (relative; never more).
 WIDTH_BINDING_RTOL = 1e-6
-#: Successive alternatives' values may grow by this much (relative) at most:
-#: each is exact only to the width programs' tolerance.
-MONOTONE_RTOL = 1e-7
 #: Values below this (times the object's size squared) count as zero.
 ZERO_ATOL = 1e-9
 #: Free boundary shorter than this is ignored by the rectangle's reference (the
@@ -310,8 +307,8 @@ def assert_alternatives_consistent(sites) -> None:
                 and e.length - reg.length <= EXCLUDED_SLACK_RTOL * reg.length + 1e-12 * L
             ]
             assert holders, (reg, site.excluded)
-        if k:
-            assert site.value <= sites[k - 1].value * (1 + MONOTONE_RTOL)
+        if k:  # exactly, not to a tolerance (docs/gripper.md)
+            assert site.value <= sites[k - 1].value, (k, site.value, sites[k - 1].value)
         lengths = ring_lengths(site)
         for reg in site.regions:
             for old in earlier:
@@ -409,6 +406,22 @@ def test_each_rectangle_alternative_is_exact_given_the_previous_ones(criterion, 
         assert_gripper_sound(site)
         ref = rectangle_reference(site.excluded, criterion, max_width)
         assert site.value == pytest.approx(ref, rel=ANALYTIC_RTOL), len(site.excluded)
+
+
+@pytest.mark.parametrize("mode", ["both", "squeeze", "stretch"])
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_alternatives_never_rise_by_an_ulp(mode, criterion):
+    """The U's sites come in mirror pairs of equal exact value; their computed
+    values used to rise by 1 to 3 ulps from one site to the next (e.g. stretch,
+    area, 25 degrees: 0.21744283196702185 then ...197). Now never."""
+    for deg in (15.0, 20.0, 25.0, 30.0):
+        sites = icropt.top_icrs(U_SHAPE, 6, deg, criterion=criterion, mode=mode, certify=False)
+        assert len(sites) >= 2
+        values = [s.value for s in sites]
+        assert all(b <= a for a, b in zip(values[:-1], values[1:], strict=True)), (deg, values)
+        for site in sites:
+            assert_gripper_sound(site)
+        assert_alternatives_consistent(sites)
 
 
 @pytest.mark.parametrize(
