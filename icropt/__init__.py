@@ -14,7 +14,8 @@ optimisers for both of its criteria.
 
 from __future__ import annotations
 
-from . import errors, shapes
+# _interrupt first: on the command line, a Ctrl-C during the imports below ends in one line
+from . import _interrupt, errors, shapes  # noqa: F401 (_interrupt: imported for its effect)
 from ._version import __version__
 from .api import grasp_margin, graspable_set, optimal_icr, top_icrs
 from .errors import ICRError, ICRWarning, InputWarning

@@ -24,9 +24,13 @@ from .pipeline import (
     MAX_CANDIDATE_PAIRS,
     MAX_EXPLICIT_PIECES,
     MIN_SITE_RTOL,
+    Options,
+    Prepared,
+    Reach,
     build_result,
     check_options,
     claimed,
+    fingertip_reach,
     prepare,
     search,
     solve,
@@ -208,12 +212,23 @@ def top_icrs(
         max_width=max_width,
     )
     obj = grasp_object(geometry)
+    # the fingertip's reach depends on the object alone: once for every site
+    reach = fingertip_reach(obj, options.finger_radius) if options.finger_radius else None
+    return _alternatives(prepare(obj, options, reach=reach), options, int(k), reach)
+
+
+def _alternatives(
+    first: Prepared, options: Options, k: int, reach: Reach | None = None, spaces=None
+) -> tuple[ICR, ...]:
+    """:func:`top_icrs`'s sites, the first on ``first`` (and its ``spaces``, see
+    :func:`icropt.pipeline.search`), the next ones on the object without them."""
+    obj = first.obj
     out: list[ICR] = []
     taken: list = []
-    for _ in range(int(k)):
+    for _ in range(k):
         t_start = time.perf_counter()
-        prep = prepare(obj, options, excluded=taken)
-        found = search(prep, options)
+        prep = prepare(obj, options, excluded=taken, reach=reach) if taken else first
+        found = search(prep, options, None if taken else spaces)
         claims = claimed(prep, found)
         # the first site is the optimum, however small (as optimal_icr); later
         # ones stop at slivers
@@ -227,6 +242,55 @@ def top_icrs(
         out.append(res)
         # the next site avoids the whole optimum, not only its inset regions
         taken.extend(claims)
+    return tuple(out)
+
+
+def solve_criteria(
+    prep: Prepared,
+    options: Sequence[Options],
+    top: int | None = None,
+    reach: Reach | None = None,
+) -> tuple[tuple[ICR, ...], ...]:
+    """Several solves of one prepared object at one friction: what ``icropt sweep`` runs.
+
+    Parameters
+    ----------
+    prep : Prepared
+        The object and its allowed boundary (:func:`icropt.pipeline.prepare`,
+        made once for a whole sweep: it depends on neither the friction nor
+        the criterion).
+    options : sequence of Options
+        One per solve, alike but for their criterion
+        (:func:`icropt.pipeline.check_options`).
+    top : int, optional
+        Up to this many sites per solve (:func:`top_icrs`); default one,
+        the optimum (:func:`optimal_icr`, value 0 when none exists).
+    reach : Reach, optional
+        The fingertip's reach the ``prep`` was made with, for the later sites.
+
+    Returns
+    -------
+    tuple of tuple of ICR
+        Per option set, its result (or its sites with ``top``): each the
+        same as :func:`optimal_icr` (:func:`top_icrs`) with those options.
+
+    Notes
+    -----
+    The pieces of G and the configuration spaces, which do not depend on the
+    criterion, are built once for all option sets
+    (:func:`icropt.pipeline.search`'s ``spaces``); a sweep over frictions
+    then costs about one G and one optimiser run per criterion at each
+    friction (``benchmarks/sweep.py``).
+    """
+    spaces: dict = {}
+    out = []
+    for opts in options:
+        if top is None:
+            t_start = time.perf_counter()
+            found = search(prep, opts, spaces)
+            out.append((build_result(prep, opts, found, t_start),))
+        else:
+            out.append(_alternatives(prep, opts, int(top), reach, spaces))
     return tuple(out)
 
 

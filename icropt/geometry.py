@@ -29,6 +29,7 @@ coordinates is refused: they cannot hold it.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -230,6 +231,12 @@ def _turned(x: np.ndarray, ang: np.ndarray) -> np.ndarray:
     return np.stack([c * x0 - s * y0, s * x0 + c * y0], axis=-1)
 
 
+#: Periods already found, by ring (weakly: a ring's entry goes with the ring), then by
+#: tolerances: the period depends on the ring alone, and a sweep asks for it at
+#: every friction.
+_PERIODS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def rotation_period(ring: Ring, tol: float, angle_tol: float = CONE_OVERLAP_ATOL) -> int:
     """Smallest ``p`` such that a rotation of the plane moves every vertex ``k`` to ``k + p``.
 
@@ -264,12 +271,20 @@ def rotation_period(ring: Ring, tol: float, angle_tol: float = CONE_OVERLAP_ATOL
     then within ``tol`` of its ideal position on a polygon with that exact
     symmetry, up to one rigid motion, and every two vertices ``p`` apart
     within ``2 tol`` of the rotation of each other. O(n) per divisor of n
-    tried, most refused by the edge lengths alone. Force closure depends
+    tried, most refused by the edge lengths alone, once per ring and
+    tolerances (remembered while the ring lives). Force closure depends
     only on the rings' shape, so G is then the same after the diagonal shift
     by ``p`` cells, within that tolerance: the optimiser searches only the
     ranges starting in the first ``p`` columns (``docs/algorithms.md``,
     section 3).
     """
+    known = _PERIODS.setdefault(ring, {})
+    if (tol, angle_tol) not in known:
+        known[(tol, angle_tol)] = _rotation_period(ring, tol, angle_tol)
+    return known[(tol, angle_tol)]
+
+
+def _rotation_period(ring: Ring, tol: float, angle_tol: float) -> int:
     n = ring.n
     lengths, t, v = ring.edge_lengths, ring.tangents, ring.vertices
     rel = v - v.mean(axis=0)

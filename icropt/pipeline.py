@@ -45,6 +45,8 @@ __all__ = [
     "MAX_EXPLICIT_PIECES",
     "Options",
     "Prepared",
+    "Reach",
+    "fingertip_reach",
     "Found",
     "check_options",
     "prepare",
@@ -178,7 +180,31 @@ class Prepared:
     seconds: float = 0.0
 
 
-def prepare(geometry, options: Options, excluded=()) -> Prepared:
+@dataclass(frozen=True, eq=False)
+class Reach:
+    """The boundary a disc fingertip can touch (:mod:`icropt.reach`), of one object.
+
+    It depends on neither the friction nor the criterion: a sweep or
+    :func:`icropt.top_icrs` computes it once (:func:`fingertip_reach`) and
+    hands it to every :func:`prepare`.
+    """
+
+    obj: GraspObject
+    radius: float
+    allowed: tuple[np.ndarray, ...]
+    unreachable: tuple[BoundaryInterval, ...]
+
+
+def fingertip_reach(obj: GraspObject, radius: float) -> Reach:
+    """The reachable and unreachable boundary of ``obj`` for a fingertip of ``radius``."""
+    from .reach import reachable_intervals, unreachable_intervals
+
+    allowed = tuple(reachable_intervals(obj, radius))
+    lost = allowed_sets.as_boundary_intervals(obj, unreachable_intervals(obj, radius))
+    return Reach(obj=obj, radius=float(radius), allowed=allowed, unreachable=lost)
+
+
+def prepare(geometry, options: Options, excluded=(), reach: Reach | None = None) -> Prepared:
     """Stage 2: rings and allowed boundary.
 
     Parameters
@@ -187,6 +213,10 @@ def prepare(geometry, options: Options, excluded=()) -> Prepared:
     options : Options
     excluded : iterable of BoundaryInterval or ContactRegion
         Stretches no region may overlap (regions already chosen).
+    reach : Reach, optional
+        The fingertip's reach, computed before for this object and
+        ``options.finger_radius`` (:func:`fingertip_reach`); computed here
+        otherwise.
 
     Raises
     ------
@@ -206,12 +236,9 @@ def prepare(geometry, options: Options, excluded=()) -> Prepared:
     allowed = allowed_sets.whole(obj)
     unreachable: tuple[BoundaryInterval, ...] = ()
     if options.finger_radius:
-        from .reach import reachable_intervals, unreachable_intervals
-
-        allowed = reachable_intervals(obj, options.finger_radius)
-        unreachable = allowed_sets.as_boundary_intervals(
-            obj, unreachable_intervals(obj, options.finger_radius)
-        )
+        if reach is None or reach.obj is not obj or reach.radius != options.finger_radius:
+            reach = fingertip_reach(obj, options.finger_radius)
+        allowed, unreachable = reach.allowed, reach.unreachable
     excluded = tuple(
         BoundaryInterval(int(e.ring), float(e.start), float(e.length)) for e in excluded
     )
@@ -344,12 +371,17 @@ def _isolated_bound(cells: CellSet, criterion: str) -> float | None:
 
 
 @solver_memory()
-def search(prep: Prepared, options: Options) -> Found:
+def search(prep: Prepared, options: Options, spaces: dict | None = None) -> Found:
     """Stage 3: the exact optimum over the ring pairs, best first.
 
     Ring pairs are taken in decreasing order of a bound on what they can hold
     and skipped once it cannot beat the best value found: an object with many
     small holes costs little more than its outline.
+
+    ``spaces``, a dict kept by the caller for one ``prep``, holds the pieces and
+    configuration spaces built, by ring pair, friction, mode and width limit:
+    searches of other criteria on the same ``prep`` reuse them (a sweep solves
+    both criteria at every friction on one G).
 
     Raises
     ------
@@ -399,23 +431,32 @@ def search(prep: Prepared, options: Options) -> Found:
             if bound is not None and bound <= best[0].value:
                 timings["cells"] += time.perf_counter() - t0
                 continue
-        cells = graspable_cells(
-            obj,
-            pair,
-            options.alpha,
-            options.mode,
-            max_explicit=MAX_EXPLICIT_PIECES - n_explicit,
-            max_width=options.max_width,
-        )
+        # G does not depend on the criterion: a sweep builds it once for both
+        key = (pair, options.alpha, options.mode, options.max_width)
+        cells, sp = spaces.get(key, (None, None)) if spaces is not None else (None, None)
+        if cells is None:
+            cells = graspable_cells(
+                obj,
+                pair,
+                options.alpha,
+                options.mode,
+                max_explicit=MAX_EXPLICIT_PIECES - n_explicit,
+                max_width=options.max_width,
+            )
         searched += 1
         n_pieces += len(cells)
         n_explicit += cells.n_explicit + cells.n_full_runs // 3
         if best is not None:
             isolated = _isolated_bound(cells, crit)
             if isolated is not None and isolated <= best[0].value:
+                if spaces is not None:
+                    spaces.setdefault(key, (cells, None))
                 timings["cells"] += time.perf_counter() - t0
                 continue
-        sp = configuration_space(cells)
+        if sp is None:
+            sp = configuration_space(cells)
+            if spaces is not None:
+                spaces[key] = (cells, sp)
         t1 = time.perf_counter()
         opt = optimise(sp, options.criterion)
         t2 = time.perf_counter()

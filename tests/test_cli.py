@@ -453,6 +453,11 @@ def _devnull_full() -> bool:
         ["solve", "examples/rectangle.wkt", "--no-certify", "--format", "json"],
         ["solve", "examples/letter-a.wkt", "--no-certify", "--format", "geojson"],
         ["gspace", "examples/rectangle.wkt", "--rings", "0", "0", "--format", "json"],
+        # sweep streams its rows: it used to end in an internal error (OSError)
+        ["sweep", "examples/rectangle.wkt", "--half-angle", "10:30:10", "--format", "text"],
+        ["sweep", "examples/rectangle.wkt", "--half-angle", "10:30:10", "--format", "csv"],
+        ["sweep", "examples/rectangle.wkt", "--half-angle", "10:30:10", "--format", "jsonl"],
+        ["sweep", "examples/rectangle.wkt", "--half-angle", "10:30:10", "--format", "json"],
     ],
     ids=lambda a: " ".join(a[:1] + a[-1:]),
 )
@@ -471,6 +476,52 @@ def test_full_disk_is_a_clean_error(argv):
     assert proc.stderr.splitlines() == [
         "icropt: error: cannot write to standard output: No space left on device"
     ]
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["solve", "examples/rectangle.wkt", "--no-certify"],
+        ["solve", "examples/rectangle.wkt", "--no-certify", "--format", "json"],
+        ["gspace", "examples/rectangle.wkt", "--rings", "0", "0"],
+        ["sweep", "examples/rectangle.wkt", "--half-angle", "10:30:10"],
+        ["sweep", "examples/rectangle.wkt", "--half-angle", "10:30:10", "--format", "json"],
+    ],
+    ids=lambda a: " ".join(a[:1] + a[-1:]),
+)
+def test_closed_standard_output_is_a_clean_error(argv):
+    """``icropt solve rect.wkt >&-``: Python has no sys.stdout at all; that used to
+    be an internal error (AttributeError) for solve and gspace, and for sweep a
+    silent exit 0 with the rows lost."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "icropt", *argv],
+        stdin=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=ROOT,
+        env=dict(os.environ, MPLBACKEND="Agg"),
+        timeout=120,
+        preexec_fn=lambda: os.close(1),  # as the shell's >&-
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.splitlines() == [
+        "icropt: error: cannot write to standard output: it is closed"
+    ]
+
+
+def test_closed_standard_error_writes_nothing_to_standard_output(tmp_path):
+    """With ``2>&-`` the notes meant for standard error are dropped, not printed
+    among the results (``print(file=None)`` writes to standard output)."""
+    pic = tmp_path / "r.png"
+    proc = subprocess.run(
+        [sys.executable, "-m", "icropt", "solve", "examples/rectangle.wkt", "--no-certify",
+         "--plot", str(pic)],
+        stdout=subprocess.PIPE, text=True, cwd=ROOT, env=dict(os.environ, MPLBACKEND="Agg"),
+        timeout=120, preexec_fn=lambda: os.close(2),
+    )  # fmt: skip
+    assert proc.returncode == 0
+    assert proc.stdout.startswith("input: ") and "picture written" not in proc.stdout
+    assert pic.exists()
 
 
 def test_failed_write_in_process(capsys, monkeypatch):
@@ -685,6 +736,7 @@ def test_library_parameter_messages_name_the_cli_options(capsys, monkeypatch, co
         raise ParameterError("max_width must be > 0 and finger_radius must be >= 0, got -1")
 
     monkeypatch.setattr(api, "optimal_icr", refuse)
+    monkeypatch.setattr(api, "solve_criteria", refuse)  # what sweep calls
     code, out, err = run(capsys, *command)
     assert code == 2 and "value" not in out, err  # sweep has printed its header only
     assert err.strip() == (
@@ -712,9 +764,11 @@ def test_keyboard_interrupt(capsys, monkeypatch):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(api, "optimal_icr", interrupt)
-    code, _, err = run(capsys, "sweep", RECT, "--half-angle", "5:45:5")
-    assert code == 130
-    assert "Traceback" not in err
+    monkeypatch.setattr(api, "solve_criteria", interrupt)  # what sweep calls
+    for command in (("sweep", RECT, "--half-angle", "5:45:5"), ("solve", RECT)):
+        code, _, err = run(capsys, *command)
+        assert code == 130
+        assert "Traceback" not in err and err.count("\n") == 1, err
 
 
 def test_version_and_help(capsys):
@@ -758,6 +812,73 @@ def _python_m(*argv, stdin=None):
         env=env,
         timeout=120,
     )
+
+
+#: A Ctrl-C while ``icropt`` imports numpy (most of its start-up): the import
+#: raises KeyboardInterrupt, as the signal would.
+CTRL_C_DURING_IMPORTS = """
+import builtins, sys
+sys.argv[0] = "icropt"  # what the console script is called
+real = builtins.__import__
+
+def interrupted(name, *args, **kwargs):
+    if name.split(".")[0] == "numpy":
+        raise KeyboardInterrupt
+    return real(name, *args, **kwargs)
+
+builtins.__import__ = interrupted
+from icropt.cli import main
+sys.exit(main(["solve", "examples/rectangle.wkt"]))
+"""
+
+
+def test_ctrl_c_during_the_imports_is_one_line_and_130():
+    """It used to be a KeyboardInterrupt traceback (main's handler is not yet there)."""
+    proc = subprocess.run(
+        [sys.executable, "-c", CTRL_C_DURING_IMPORTS],
+        capture_output=True, text=True, cwd=ROOT, timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr == "icropt: error: interrupted\n"
+    assert proc.stdout == ""
+
+
+@pytest.mark.parametrize("delay", [0.3, 0.6, 1.5])
+def test_real_ctrl_c_at_any_time_is_one_line(delay):
+    """SIGINT to the real ``icropt`` script during its imports (0.3 s: numpy) or
+    its solve: one line, exit status 130, never a traceback."""
+    import signal
+    import time
+
+    script = Path(sys.executable).parent / "icropt"
+    if not script.exists():
+        pytest.skip("no icropt script next to the interpreter")
+    proc = subprocess.Popen(
+        [str(script), "solve", "examples/star-62.wkt"], cwd=ROOT,
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    time.sleep(delay)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert "Traceback" not in err and "Exception" not in err, err
+    if proc.returncode != 0:  # not done before the signal
+        assert proc.returncode == 130, err
+        assert err == "icropt: error: interrupted\n"
+
+
+def test_only_the_command_line_handles_ctrl_c_during_imports(monkeypatch):
+    from icropt import _interrupt
+
+    for argv0, orig, want in (
+        ("/venv/bin/icropt", ["python", "/venv/bin/icropt", "solve"], True),
+        ("-m", ["python", "-m", "icropt", "solve"], True),
+        ("-m", ["python", "-m", "pytest"], False),
+        ("script.py", ["python", "script.py"], False),
+        ("-c", ["python", "-c", "import icropt"], False),
+    ):
+        monkeypatch.setattr(sys, "argv", [argv0])
+        monkeypatch.setattr(sys, "orig_argv", orig, raising=False)
+        assert _interrupt.is_command_line() is want, (argv0, orig)
 
 
 def test_subprocess_solve_and_error(tmp_path):

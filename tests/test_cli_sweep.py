@@ -26,6 +26,8 @@ from icropt.results import SCHEMA_VERSION
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 RECT = str(EXAMPLES / "rectangle.wkt")
+RECT_WKT = Path(RECT).read_text()
+COMB = str(EXAMPLES / "comb.wkt")
 
 #: The 2 x 1 rectangle at 20 degrees, to 7 digits, and the test tolerance.
 AREA_20, SQUARE_20 = 0.5298973, 0.7279405
@@ -105,7 +107,7 @@ def test_sweep_plot(capsys, tmp_path, ext):
 
 @pytest.mark.parametrize("fmt, head", [("text", 2), ("csv", 1), ("jsonl", 0)])
 def test_rows_are_printed_as_they_are_computed(capsys, monkeypatch, fmt, head):
-    real = api.optimal_icr
+    real = api.solve_criteria
     seen = []  # (call number, rows printed before it)
     printed = []
 
@@ -114,12 +116,12 @@ def test_rows_are_printed_as_they_are_computed(capsys, monkeypatch, fmt, head):
         seen.append("".join(printed).count("\n"))
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(api, "optimal_icr", spy)
+    monkeypatch.setattr(api, "solve_criteria", spy)
     code = main(["sweep", RECT, "--half-angle", "10:40:10", "--format", fmt])
     assert code == 0
     out = "".join(printed) + capsys.readouterr().out
-    # two calls (area, square) per angle; angle k starts after k rows were printed
-    assert seen[::2] == [head + k for k in range(4)]
+    # one call (both criteria) per angle; angle k starts after k rows were printed
+    assert seen == [head + k for k in range(4)]
     lines = out.splitlines()[head:]
     assert len(lines) == 4
     if fmt == "jsonl":
@@ -128,22 +130,23 @@ def test_rows_are_printed_as_they_are_computed(capsys, monkeypatch, fmt, head):
         assert rows[1]["area"] == pytest.approx(AREA_20, abs=VALUE_ATOL)
 
 
-def interrupt_after(monkeypatch, calls: int) -> None:
-    real = api.optimal_icr
+def interrupt_after(monkeypatch, angles: int) -> None:
+    """Ctrl-C during the solves of half-angle number ``angles + 1``."""
+    real = api.solve_criteria
     count = [0]
 
     def solve(*args, **kwargs):
         count[0] += 1
-        if count[0] > calls:
+        if count[0] > angles:
             raise KeyboardInterrupt
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(api, "optimal_icr", solve)
+    monkeypatch.setattr(api, "solve_criteria", solve)
 
 
 @pytest.mark.parametrize("fmt", ["text", "csv", "json", "jsonl"])
 def test_ctrl_c_prints_the_rows_done_and_exits_130(capsys, monkeypatch, fmt):
-    interrupt_after(monkeypatch, 5)  # two angles and a half
+    interrupt_after(monkeypatch, 2)  # during the third angle
     code, out, err = run(capsys, "sweep", RECT, "--half-angle", "5:45:5", "--format", fmt)
     assert code == 130
     assert "interrupted: 2 of 9 half-angles done" in err and "Traceback" not in err
@@ -161,7 +164,7 @@ def test_ctrl_c_prints_the_rows_done_and_exits_130(capsys, monkeypatch, fmt):
 
 
 def test_ctrl_c_skips_the_plot(capsys, monkeypatch, tmp_path):
-    interrupt_after(monkeypatch, 2)
+    interrupt_after(monkeypatch, 1)
     pic = tmp_path / "s.png"
     code, out, err = run(capsys, "sweep", RECT, "--half-angle", "5:45:5", "--plot", pic)
     assert code == 130 and not pic.exists()
@@ -337,3 +340,83 @@ def test_top_sites_are_plotted(capsys, tmp_path):
                          "--plot", path)  # fmt: skip
     assert code == 0, err
     assert path.read_bytes().startswith(PNG_MAGIC)
+
+
+# ---------------------------------------------------------------- half-angles next to 90
+
+
+@pytest.mark.parametrize(
+    "spec, shown",
+    [("89.99999999999:89.99999999999:1", "gives 89.99999999999, which is 90"),
+     ("80:89.99999999999:5", "its STOP 89.99999999999 is 90")],
+)  # fmt: skip
+def test_a_range_that_rounds_to_90_says_so_and_names_the_largest(capsys, spec, shown):
+    """Sweep values are kept to 12 digits: 89.99999999999 becomes 90. That used to be
+    refused as "gives 90" without saying why."""
+    code, out, err = run(capsys, "sweep", RECT, "--half-angle", spec)
+    assert code == 2 and out == "" and err.count("\n") == 1, err
+    assert shown in err and "12 significant digits" in err
+    assert "the largest half-angle a range accepts is 89.9999999999" in err
+    code, out, err = run(capsys, "sweep", RECT, "--half-angle", "89.9999999999:90:1")
+    assert code == 0, err
+    assert out.splitlines()[2].split()[0] == "89.9999999999"  # not shown as 90
+
+
+def test_solve_shows_a_half_angle_next_to_90_as_given(capsys):
+    code, out, err = run(capsys, "solve", RECT, "--half-angle", "89.99999999999", "--no-certify")
+    assert code == 0, err
+    assert "half-angle 89.99999999999 deg" in out
+
+
+# ---------------------------------------------------------------- what a sweep reuses
+
+
+def count_calls(monkeypatch, module, name: str) -> list:
+    calls = []
+    real = getattr(module, name)
+
+    def spy(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(module, name, spy)
+    return calls
+
+
+def test_a_sweep_builds_g_once_per_friction_and_the_reach_once(capsys, monkeypatch):
+    """Both criteria share the pieces of G at each friction, and the fingertip's
+    reach is computed once for the whole sweep (it was 2 and 2 per friction)."""
+    from icropt import pipeline, reach
+
+    cells = count_calls(monkeypatch, pipeline, "graspable_cells")
+    reached = count_calls(monkeypatch, reach, "reachable_intervals")
+    code, out, err = run(
+        capsys, "sweep", COMB, "--half-angle", "10:30:10", "--finger-radius", "0.6",
+        "--format", "csv",
+    )  # fmt: skip
+    assert code == 0, err
+    assert len(cells) == 3 and len(reached) == 1
+    rows = list(csv.DictReader(io.StringIO(out)))
+    for r in rows:  # the values optimal_icr gives
+        for c in ("area", "square"):
+            want = icropt.optimal_icr(
+                Path(COMB).read_text(), float(r["half_angle_deg"]), criterion=c,
+                finger_radius=0.6, certify=False,
+            ).value  # fmt: skip
+            assert float(r[c]) == want
+
+
+def test_sweep_with_top_shares_the_first_site_and_equals_top_icrs(capsys, monkeypatch):
+    from icropt import pipeline
+
+    cells = count_calls(monkeypatch, pipeline, "graspable_cells")
+    code, out, err = run(
+        capsys, "sweep", RECT, "--half-angle", "20:20:1", "--top", "3", "--format", "json"
+    )
+    assert code == 0, err
+    (row,) = json.loads(out)
+    # one G for both criteria's first site, then one per further site and criterion
+    assert len(cells) == 1 + 2 * 2
+    for c in ("area", "square"):
+        want = [s.value for s in icropt.top_icrs(RECT_WKT, 3, 20.0, criterion=c, certify=False)]
+        assert row[f"{c}_sites"] == want

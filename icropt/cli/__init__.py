@@ -39,7 +39,7 @@ from typing import Any
 from .._version import __version__
 from ..errors import CertificateError, ICRError, ParameterError, SolverError
 from . import batch, gspace, solve, sweep
-from ._common import EXIT_CERTIFICATE, PROG, Parser, UsageError, one_line
+from ._common import EXIT_CERTIFICATE, PROG, Parser, UsageError, one_line, write_stderr
 from ._gripper import with_option_names
 
 __all__ = ["main", "build_parser", "UsageError", "EXIT_STATUS"]
@@ -84,7 +84,7 @@ def build_parser() -> Parser:
 
 
 def _error(message: Any, kind: str = "error") -> None:
-    print(f"{PROG}: {kind}: {one_line(message)}", file=sys.stderr)
+    write_stderr(f"{PROG}: {kind}: {one_line(message)}")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:

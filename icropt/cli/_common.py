@@ -14,6 +14,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
+from .. import _interrupt
 from ..cells import MODES
 from ..errors import ICRError, ParameterError, TooLargeError
 
@@ -52,8 +53,9 @@ READER_FLAGS = {
     "--plane-origin": "plane_origin",
     "--plane-normal": "plane_normal",
 }
-#: Exit status of an interrupted command (Ctrl-C), as :data:`icropt.cli.EXIT_STATUS`.
-EXIT_INTERRUPTED = 130
+#: Exit status of an interrupted command (Ctrl-C), as :data:`icropt.cli.EXIT_STATUS`
+#: (also that of a Ctrl-C during the imports, :mod:`icropt._interrupt`).
+EXIT_INTERRUPTED = _interrupt.EXIT_INTERRUPTED
 #: Exit status when a certificate disagrees with the exact optimum (a bug), as
 #: :data:`icropt.cli.EXIT_STATUS`.
 EXIT_CERTIFICATE = 5
@@ -152,8 +154,20 @@ def _spec_count(start: float, stop: float, step: float, text: str, what: str) ->
     return int(math.floor(q + 1e-9)) + 1
 
 
-def _range_values(text: str, what: str) -> list[float]:
-    """``START, START+STEP, ..., STOP`` (inclusive) from ``START:STOP:STEP``."""
+#: Significant digits sweep values are kept to (so that ``0.1:0.3:0.1`` gives 0.3,
+#: not 0.30000000000000004).
+SPEC_DIGITS = 12
+#: The largest half-angle a ``START:STOP:STEP`` range can give: 90 less one unit
+#: in the last of :data:`SPEC_DIGITS` digits.
+LARGEST_SPEC_ANGLE = 89.9999999999
+
+
+def _range_values(text: str, what: str, below: float | None = None) -> list[float]:
+    """``START, START+STEP, ..., STOP`` (inclusive) from ``START:STOP:STEP``.
+
+    Values are kept to :data:`SPEC_DIGITS` significant digits; with ``below``, a
+    value under it that those digits round up to it is refused, saying so.
+    """
     parts = text.split(":")
     if len(parts) != 3:
         raise argparse.ArgumentTypeError(f"expected START:STOP:STEP (e.g. 5:45:5), got {text!r}")
@@ -170,19 +184,30 @@ def _range_values(text: str, what: str) -> list[float]:
     if stop < start:
         raise argparse.ArgumentTypeError(f"STOP must not be less than START, got {text!r}")
     n = _spec_count(start, stop, step, text, what)
-    return [float(f"{start + k * step:.12g}") for k in range(n)]
+    raw = [start + k * step for k in range(n)]
+    values = [float(f"{v:.{SPEC_DIGITS}g}") for v in raw]
+    if below is not None and stop < below <= max(values):
+        # 89.99999999999 is 90 to 12 digits: not "gives 90" without saying why
+        v, r = next((v, r) for v, r in zip(values, raw, strict=True) if v >= below)
+        largest = LARGEST_SPEC_ANGLE if below == 90 else f"{np.nextafter(below, 0):.12g}"
+        why = f"{r:.15g}, which is" if r < below else f"{v:g}: its STOP {stop:.15g} is"
+        raise argparse.ArgumentTypeError(
+            f"{text!r} gives {why} {below:g} to the {SPEC_DIGITS} significant digits a "
+            f"range's values are kept to; the largest {what} a range accepts is {largest}"
+        )
+    return values
 
 
-def _values(text: str, what: str, ranges_only: bool) -> list[float]:
+def _values(text: str, what: str, ranges_only: bool, below: float | None = None) -> list[float]:
     """Values of a SPEC: ``START:STOP:STEP``, or (unless ``ranges_only``) one value or a
     comma-separated list of values and ranges."""
     if ranges_only:
-        return _range_values(text.strip(), what)
+        return _range_values(text.strip(), what, below)
     values: list[float] = []
     for part in text.split(","):
         part = part.strip()
         if ":" in part:
-            values += _range_values(part, what)
+            values += _range_values(part, what, below)
         else:
             try:
                 v = float(part)
@@ -202,7 +227,7 @@ def _values(text: str, what: str, ranges_only: bool) -> list[float]:
 
 
 def _angles(text: str, ranges_only: bool) -> list[float]:
-    angles = _values(text, "half-angle", ranges_only)
+    angles = _values(text, "half-angle", ranges_only, below=90.0)
     bad = [a for a in angles if not 0 <= a < 90]
     if bad:
         raise argparse.ArgumentTypeError(
@@ -399,6 +424,12 @@ def fmt_g(x: float, digits: int = 6) -> str:
     return f"{float(x):.{digits}g}"
 
 
+def fmt_angle(deg: float) -> str:
+    """A half-angle in degrees, to six digits unless that would show 90 (it is below)."""
+    text = fmt_g(deg)
+    return text if float(text) < 90 or deg >= 90 else f"{float(deg):.15g}"
+
+
 def fmt_xy(p: np.ndarray) -> str:
     return f"({fmt_g(p[0])}, {fmt_g(p[1])})"
 
@@ -477,19 +508,40 @@ def write_stdout(text: str) -> None:
     ------
     UsageError
         ``cannot write to standard output: <reason>`` when the write or the
-        flush fails (e.g. ``> /dev/full``: "No space left on device"); the
+        flush fails (e.g. ``> /dev/full``: "No space left on device"), or
+        when there is no standard output (``>&-``: "it is closed"); the
         unwritten rest is dropped so that exiting does not fail again.
     BrokenPipeError
         When the reader went away (``| head``); :func:`icropt.cli.main` stops quietly.
     """
+    stream = sys.stdout
+    if stream is None:  # the shell closed it (>&-): Python has no sys.stdout at all
+        raise UsageError("cannot write to standard output: it is closed")
     try:
-        sys.stdout.write(text if text.endswith("\n") else text + "\n")
-        sys.stdout.flush()
+        stream.write(text if text.endswith("\n") else text + "\n")
+        stream.flush()
     except BrokenPipeError:
         raise
-    except OSError as e:
+    except (OSError, ValueError) as e:  # ValueError: "I/O operation on closed file"
         _quiet_stdout()
-        raise UsageError(f"cannot write to standard output: {one_line(e.strerror or e)}") from None
+        reason = e.strerror if isinstance(e, OSError) and e.strerror else e
+        raise UsageError(f"cannot write to standard output: {one_line(reason)}") from None
+
+
+def write_stderr(text: str) -> None:
+    """Write ``text`` and a newline to standard error, flushed; nothing when it is closed.
+
+    ``print(..., file=sys.stderr)`` with standard error closed (``2>&-``,
+    ``sys.stderr`` None) would print onto standard output instead.
+    """
+    stream = sys.stderr
+    if stream is None:
+        return
+    try:
+        stream.write(text if text.endswith("\n") else text + "\n")
+        stream.flush()
+    except (OSError, ValueError):
+        pass
 
 
 def friction(args: argparse.Namespace) -> tuple[float | None, float | None]:

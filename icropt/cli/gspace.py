@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from typing import Any
 
 from .._version import __version__
@@ -23,6 +22,7 @@ from ._common import (
     new_figure,
     ring_number,
     save_figure,
+    write_stderr,
     write_stdout,
 )
 from ._gripper import add_gripper
@@ -232,7 +232,7 @@ def run(args: argparse.Namespace) -> int:
             lines.append(f"fingertip radius {fmt_g(radius)}: unreachable " + ", ".join(shares))
         write_stdout("\n".join(lines))
         if args.plot is not None:
-            print(f"picture written to {args.plot}", file=sys.stderr)
+            write_stderr(f"picture written to {args.plot}")
     return 0
 
 

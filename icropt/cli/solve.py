@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from typing import Any
 
 import numpy as np
@@ -16,6 +15,7 @@ from ._common import (
     add_simplify,
     check_plot_path,
     edge_ranges,
+    fmt_angle,
     fmt_g,
     fmt_xy,
     friction,
@@ -23,6 +23,7 @@ from ._common import (
     load_input,
     offscreen_figure,
     save_figure,
+    write_stderr,
     write_stdout,
 )
 from ._gripper import add_gripper, gripper_keywords, unreachable_summary
@@ -89,7 +90,7 @@ def _header(res, spec: str, note: str | None) -> list[str]:
     if note:
         lines.append(note)
     lines.append(
-        f"criterion: {res.criterion}, half-angle {fmt_g(res.half_angle_deg)} deg "
+        f"criterion: {res.criterion}, half-angle {fmt_angle(res.half_angle_deg)} deg "
         f"(mu {fmt_g(res.mu)}), mode {res.mode}"
     )
     gripper = []
@@ -375,5 +376,5 @@ def run(args: argparse.Namespace) -> int:
     else:
         write_stdout(_solve_text(res, args.input, note))
     if args.plot is not None and args.format == "text":
-        print(f"picture written to {args.plot}", file=sys.stderr)
+        write_stderr(f"picture written to {args.plot}")
     return 0

@@ -6,7 +6,6 @@ import argparse
 import csv
 import io
 import json
-import sys
 
 import numpy as np
 
@@ -25,6 +24,8 @@ from ._common import (
     new_figure,
     progress_bar,
     save_figure,
+    write_stderr,
+    write_stdout,
 )
 from ._gripper import add_gripper, gripper_keywords
 
@@ -102,7 +103,11 @@ def _site(row: dict, criterion: str, k: int) -> float | None:
 
 
 class _Writer:
-    """Streams rows to standard output as they are computed (JSON: one document at the end)."""
+    """Streams rows to standard output as they are computed (JSON: one document at the end).
+
+    Every line goes through :func:`~icropt.cli._common.write_stdout`: a closed or
+    full standard output stops the sweep with one line and exit status 2.
+    """
 
     FIELDS = ("half_angle_deg", "mu", "area", "square")
 
@@ -117,17 +122,14 @@ class _Writer:
         if fmt == "csv":
             self._csv(self.FIELDS + tuple(f"{c}_{k}" for c, k in self.sites))
         elif fmt == "text":
-            for line in header:
-                print(line)
             line = f"{'half-angle':>10}  {'mu':>10}  {'area':>14}  {'square':>14}"
             line += "".join(f"  {f'{c} #{k}':>14}" for c, k in self.sites)
-            print(line, flush=True)
+            write_stdout("\n".join([*header, line]))
 
     def _csv(self, cells) -> None:
         buf = io.StringIO()
         csv.writer(buf, lineterminator="\n").writerow(cells)
-        sys.stdout.write(buf.getvalue())
-        sys.stdout.flush()
+        write_stdout(buf.getvalue())
 
     def add(self, r: dict) -> None:
         self.rows.append(r)
@@ -137,18 +139,20 @@ class _Writer:
                 [repr(r[k]) for k in self.FIELDS] + ["" if v is None else repr(v) for v in sites]
             )
         elif self.fmt == "jsonl":
-            print(json.dumps(jsonable(r), allow_nan=False), flush=True)
+            write_stdout(json.dumps(jsonable(r), allow_nan=False))
         elif self.fmt == "text":
+            # the half-angle as solved (sweep values are kept to 12 digits):
+            # 89.9999999999 is not shown as 90
             line = (
-                f"{r['half_angle_deg']:>10g}  {r['mu']:>10.6f}  "
+                f"{format(r['half_angle_deg'], '.12g'):>10}  {r['mu']:>10.6f}  "
                 f"{r['area']:>14.8g}  {r['square']:>14.8g}"
             )
             line += "".join(f"  {'-' if v is None else format(v, '.8g'):>14}" for v in sites)
-            print(line, flush=True)
+            write_stdout(line)
 
     def close(self) -> None:
         if self.fmt == "json":
-            print(json.dumps(jsonable(self.rows), indent=2, allow_nan=False), flush=True)
+            write_stdout(json.dumps(jsonable(self.rows), indent=2, allow_nan=False))
 
 
 def _plot(args: argparse.Namespace, rows: list[dict], fmt: str) -> None:
@@ -182,28 +186,43 @@ def _plot(args: argparse.Namespace, rows: list[dict], fmt: str) -> None:
     save_figure(fig, args.plot, fmt)
 
 
-def _values(obj, a: float, args: argparse.Namespace, gripper: dict) -> tuple[dict, dict | None]:
-    """Both criteria's optimal values at half-angle ``a`` (with ``--top``, every site's)."""
-    from ..api import optimal_icr, top_icrs
+def _values(prep, reach, a: float, args: argparse.Namespace, gripper: dict):
+    """Both criteria's optimal values at half-angle ``a`` (with ``--top``, every site's).
 
-    options = {"mode": args.mode, "certify": args.certify, **gripper}
+    One G per friction for both criteria, on the object prepared once for the
+    whole sweep (:func:`icropt.api.solve_criteria`).
+    """
+    from ..api import solve_criteria
+    from ..pipeline import check_options
+
+    options = [
+        check_options(a, criterion=c, mode=args.mode, certify=args.certify, **gripper)
+        for c in CRITERIA
+    ]
+    results = solve_criteria(prep, options, top=args.top, reach=reach)
     if args.top is None:
-        values = {c: optimal_icr(obj, a, criterion=c, **options).value for c in CRITERIA}
-        return values, None
+        return {c: r[0].value for c, r in zip(CRITERIA, results, strict=True)}, None
     sites: dict = {"k": args.top}
-    for c in CRITERIA:
-        sites[c] = [r.value for r in top_icrs(obj, args.top, a, criterion=c, **options)]
+    for c, r in zip(CRITERIA, results, strict=True):
+        sites[c] = [x.value for x in r]
     return {c: (sites[c][0] if sites[c] else 0.0) for c in CRITERIA}, sites
 
 
 def run(args: argparse.Namespace) -> int:
     from ..geometry import grasp_object
+    from ..pipeline import check_options, fingertip_reach, prepare
 
     angles = args.half_angle
     fmt = check_plot_path(args.plot)
     geom, note = load_input(args)
     obj = grasp_object(geom)
     gripper = gripper_keywords(args)
+    # what depends on neither the friction nor the criterion, once: the object,
+    # the fingertip's reach, the allowed boundary
+    first = check_options(angles[0], mode=args.mode, certify=args.certify, **gripper)
+    radius = first.finger_radius
+    reach = fingertip_reach(obj, radius) if radius else None
+    prep = prepare(obj, first, reach=reach)
     header = ([note] if note else []) + [f"input: {args.input}, mode {args.mode}"]
     shown = [f"{k.replace('_', ' ')} {fmt_g(v)}" for k, v in gripper.items() if v is not None]
     if args.top is not None:
@@ -216,7 +235,7 @@ def run(args: argparse.Namespace) -> int:
     interrupted = False
     try:
         for a in angles:
-            values, sites = _values(obj, a, args, gripper)
+            values, sites = _values(prep, reach, a, args, gripper)
             bar.update(1)
             out.add(_row(a, values, gripper, sites))
     except KeyboardInterrupt:
@@ -225,13 +244,12 @@ def run(args: argparse.Namespace) -> int:
         bar.close()
     out.close()
     if interrupted:
-        print(
+        write_stderr(
             f"{PROG}: interrupted: {len(out.rows)} of {len(angles)} half-angles done "
-            "(printed above)",
-            file=sys.stderr,
+            "(printed above)"
         )
         return EXIT_INTERRUPTED
     if args.plot is not None:
         _plot(args, out.rows, fmt)
-        print(f"picture written to {args.plot}", file=sys.stderr)
+        write_stderr(f"picture written to {args.plot}")
     return 0
