@@ -31,14 +31,14 @@ from .cells import (
     local_polygons,
 )
 from .cspace import ConfigurationSpace, configuration_space
-from .errors import ParameterError, SolverError, TooLargeError
+from .errors import CertificateError, ParameterError, SolverError, TooLargeError
 from .force_closure import friction_half_angle, real_number, short
 from .geometry import GraspObject, grasp_object
 from .memory import solver_memory
 from .optimize import CRITERIA, Optimum, optimise
 from .ranges import sides_bound
 from .results import ICR, BoundaryInterval, ContactRegion
-from .tolerances import CORNER_RTOL, INSET_RTOL
+from .tolerances import CERTIFICATE_RTOL, CORNER_RTOL, INSET_RTOL
 
 __all__ = [
     "MAX_CANDIDATE_PAIRS",
@@ -697,6 +697,7 @@ def build_result(
     pad2 = _inset(span_y + t1 - t0, 2 * L2, floor)
     reg1 = _region(obj, r1, a, s0, b, s1, span_x, pad1)
     reg2 = _region(obj, r2, c, t0, d, t1, span_y, pad2)
+    inset_value = _value(options.criterion, reg1, reg2)
     if options.max_width is not None and _beyond(obj, reg1, reg2, options.max_width):
         reg1, reg2 = _within_width(
             obj,
@@ -706,6 +707,7 @@ def build_result(
                 _region(obj, r2, c, t0, d, t1, span_y, pad2 + e * (span_y + t1 - t0)),
             ),
         )
+    kept = _value(options.criterion, reg1, reg2)  # below inset_value only if shrunk
     if r1 == r2 and reg2.start < reg1.start:
         # the fingers are interchangeable on one ring: report them in arc order
         reg1, reg2 = reg2, reg1
@@ -719,6 +721,16 @@ def build_result(
         from .certificates import certify
 
         cert = certify(sp, opt.cell_range, opt.value, options.criterion, opt.local)
+        if kept < inset_value * (1 - CERTIFICATE_RTOL):
+            # the value printed must be the one certified, up to the inset
+            raise CertificateError(
+                f"the regions of the width-limited optimum of cell range {cert.cell_range} "
+                f"had to be shortened to keep every contact pair within "
+                f"max_width={options.max_width:g}: they hold {kept:.12g}, the certified "
+                f"optimum is {opt.value:.12g} (relative gap {1 - kept / inset_value:.2g} > "
+                f"{CERTIFICATE_RTOL:g}); this is a bug: please report the input; "
+                "certify=False returns the shortened regions unchecked"
+            )
     timings["certificate"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t_start
     kind = "squeeze" if sp.kind_at(a, c) > 0 else "stretch"

@@ -898,3 +898,34 @@ def test_subprocess_solve_and_error(tmp_path):
     assert err.returncode == 2
     (line,) = err.stderr.splitlines()
     assert line.startswith(f"icropt: error: '{bad}': ring 0 self-intersects near (")
+
+
+# ---------------------------------------------------------------- value and certificate line
+
+
+def _value_and_certificate(out: str) -> tuple[float, float, str]:
+    value = float(re.search(r"^value: (\S+)", out, re.M).group(1))
+    line = re.search(r"^certificate: .*$", out, re.M).group(0)
+    return value, float(re.search(r"combinatorial (\S+?);?\s", line + " ").group(1)), line
+
+
+@pytest.mark.parametrize("offset", [0.0, 1e8, 1e14, 1e15])
+def test_the_value_and_the_certificate_line_agree_far_from_the_origin(capsys, tmp_path, offset):
+    """At 1e14 the certificate line used to print the optimum 0.5298973257 beside
+    ``value: 0.3539`` with exit status 0."""
+    far = tmp_path / "far.wkt"
+    far.write_text(shapely.affinity.translate(shapely.from_wkt(RECT_2x1), offset, offset).wkt)
+    code, out, err = run(capsys, "solve", str(far))
+    assert code == 0, err
+    value, comb, line = _value_and_certificate(out)
+    assert value <= comb <= value * (1 + 1e-9), line
+    assert "before the inset" not in line
+
+
+def test_a_certificate_line_above_the_value_says_it_is_before_the_inset(capsys):
+    """Sides of a few ulps of their ring lose more than 1e-9 to the inset's floor."""
+    code, out, err = run(capsys, "solve", RECT, "--half-angle", "1e-8")
+    assert code == 0, err
+    value, comb, line = _value_and_certificate(out)
+    assert value < comb * (1 - 1e-9)
+    assert f"combinatorial {comb:.10g} before the inset;" in line

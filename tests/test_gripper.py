@@ -597,6 +597,28 @@ def test_an_opening_just_above_a_face_distance_is_exact_and_certified(name, k, c
             assert res.certificate.values["combinatorial"] == pytest.approx(want, rel=1e-11)
 
 
+def test_regions_shortened_to_fit_the_opening_are_a_certificate_error(monkeypatch):
+    """Were the width program's rectangle beyond the opening, the regions would be
+    shortened to fit and hold less than the certified optimum: that is exit 5, not
+    a certified value beside a smaller one (the certificate line and the value
+    must never disagree silently)."""
+    from icropt import width_ranges
+    from icropt.errors import CertificateError
+
+    real = width_ranges.solve_width_ranges
+
+    def too_long(*args, **kwargs):
+        values, rects = real(*args, **kwargs)
+        return values, rects + np.array([0.0, 0.0, 1e-3, 0.0])  # x1 beyond the limit
+
+    monkeypatch.setattr(width_ranges, "solve_width_ranges", too_long)
+    with pytest.raises(CertificateError, match="shortened.*max_width=1.05.*certified optimum"):
+        icropt.optimal_icr(RECT_2x1, HALF_ANGLE, max_width=1.05)
+    res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, max_width=1.05, certify=False)
+    assert_gripper_sound(res)  # shortened, still within the opening
+    assert res.value < facing_sides_value(1.0, 1.05, "area") * (1 - 1e-6)
+
+
 @st.composite
 def orthogonal_polygons(draw):
     """Rectangles, U and L shapes of random sizes on a grid of 1/8, turned by quarter

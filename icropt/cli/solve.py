@@ -30,6 +30,10 @@ from ._gripper import add_gripper, gripper_keywords, unreachable_summary
 
 #: Output formats of ``solve --format``.
 FORMATS = ("text", "json", "geojson")
+#: The certificate line says "before the inset" when the value is lower than the
+#: combinatorial optimum by more than this (relative): the inset is 1e-10 of each
+#: side, more only on sides a few ulps of their ring long.
+INSET_SHOWN = 1e-9
 
 
 def add_parser(sub) -> None:
@@ -144,9 +148,12 @@ def _region_lines(res, indent: str = "") -> list[str]:
             gap = cert.gaps.get(name, float("nan"))
             status = cert.status.get(name, "?")
             progs.append(f"{name} {float(value):.10g} (gap {float(gap):.2g}, {status})")
-        comb = cert.values.get("combinatorial", res.value)
+        comb = float(cert.values.get("combinatorial", res.value))
+        # the regions lie inside the optimum by the inset, a relative 1e-10 per
+        # side: say so where that shows (sides of a few ulps of their ring)
+        inset = "" if res.value >= comb * (1 - INSET_SHOWN) else " before the inset"
         lines.append(
-            f"{indent}certificate: combinatorial {float(comb):.10g}; {'; '.join(progs)}; "
+            f"{indent}certificate: combinatorial {comb:.10g}{inset}; {'; '.join(progs)}; "
             f"solver {cert.solver}"
         )
     return lines
