@@ -177,9 +177,12 @@ def top_icrs(
         finds a grasp; fewer than ``k`` when no further force-closure grasp
         exists (never a result with value 0) or the next one's regions would
         be shorter than :data:`~icropt.pipeline.MIN_SITE_RTOL` times the
-        object's size (slivers, not grasp sites). Each result's ``excluded`` holds the
-        stretches it had to avoid: those of the earlier optimal rectangles,
-        each holding an earlier region.
+        object's size (slivers, not grasp sites: none is returned). Values
+        never increase, exactly: a site whose exact value equals the one
+        before it (mirror sites of a symmetric object) is shortened by the
+        few ulps it would otherwise come out above it. Each result's
+        ``excluded`` holds the stretches it had to avoid: those of the
+        earlier optimal rectangles, each holding an earlier region.
 
     Raises
     ------
@@ -190,7 +193,8 @@ def top_icrs(
     Notes
     -----
     ``k`` solves, each on the object with the chosen regions taken out of the
-    boundary a finger may touch (the same mechanism as ``finger_radius``).
+    boundary a finger may touch (the same mechanism as ``finger_radius``,
+    whose reach is computed once for all of them).
 
     Examples
     --------

@@ -490,26 +490,28 @@ def _width_rows(sp: ConfigurationSpace, cell_range, local, sides, z):
     s0, t0, s1, t1 = (float(x) for x in local)
     Wx, Hy = (float(x) for x in sides)
     r1, r2 = sp.cells.ring1, sp.cells.ring2
-    n1, n2 = r1.n, r2.n
     limit = float(sp.cells.max_width)
     unit = max(Wx, Hy)
 
-    # a contact: (vertex, tangent, normal, offset along the edge, (unit step, z index))
+    # a contact: its edge (start and end vertex, tangent, normal, length), its
+    # offset along the edge and, when free, (unit step, z index)
+    def contact(ring, k, off, free):
+        e = k % ring.n
+        edge = (ring.vertices[e], ring.vertices[(e + 1) % ring.n], ring.tangents[e],
+                ring.normals[e], float(ring.edge_lengths[e]))  # fmt: skip
+        return (*edge, off, free)
+
     def point1(col, off, var):
-        e = col % n1
-        return r1.vertices[e], r1.tangents[e], r1.normals[e], off, (Wx, var)
+        return contact(r1, col, off, (Wx, var))
 
     def point2(row, off, var):
-        e = row % n2
-        return r2.vertices[e], r2.tangents[e], r2.normals[e], off, (Hy, var)
+        return contact(r2, row, off, (Hy, var))
 
     def vertex1(col):
-        e = col % n1
-        return r1.vertices[e], r1.tangents[e], r1.normals[e], 0.0, None
+        return contact(r1, col, 0.0, None)
 
     def vertex2(row):
-        e = row % n2
-        return r2.vertices[e], r2.tangents[e], r2.normals[e], 0.0, None
+        return contact(r2, row, 0.0, None)
 
     def within(p, q):
         u, w, v = _cone_in_frame(p, q, limit)
@@ -542,31 +544,50 @@ def _width_rows(sp: ConfigurationSpace, cell_range, local, sides, z):
 def _cone_in_frame(p, q, limit: float):
     """``|p - q| <= limit`` as ``u w >= v^2`` (``u, w >= 0``) in an edge's frame.
 
-    ``p`` and ``q`` are contacts ``vertex + (offset + step z_k) tangent``.
-    With ``n`` the unit normal and ``m`` the tangent of the edge along which
-    ``p - q`` moves least (at ``z = 0``), ``|p - q|^2 = (n.(p - q))^2 +
-    (m.(p - q))^2``, ``u = limit - sigma n.(p - q)``, ``w = limit + sigma
-    n.(p - q)`` and ``v = m.(p - q)``; ``n.(p - q)`` does not move along that
-    edge, so ``u``'s constant is ``limit`` minus a vertex's distance from the
-    edge's line (and a small term), without the cancellation of ``limit -
-    |p - q|``. Returns ``u, w, v`` as ``(constant, [(coefficient, z index)])``.
+    ``p`` and ``q`` are contacts ``start + (offset + step z_k) tangent`` on
+    their edges. With ``n`` the unit normal and ``m`` the tangent of the edge
+    along which ``p - q`` moves least (at ``z = 0``), ``|p - q|^2 =
+    (n.(p - q))^2 + (m.(p - q))^2``, ``u = limit - sigma n.(p - q)``,
+    ``w = limit + sigma n.(p - q)`` and ``v = m.(p - q)``. ``n.(p - q)`` does
+    not move along that edge; the other contact is measured from its edge's
+    end nearer to it, so ``u``'s constant is ``limit`` minus that end's
+    distance from the frame edge's line and a small term, and near tangency
+    both come from the vertices in exact arithmetic
+    (:func:`icropt.geometry.gap_to_line`, :func:`~icropt.geometry.sine_between`):
+    ``limit - |p - q|`` would lose them to rounding. Returns ``u, w, v`` as
+    ``(constant, [(coefficient, z index)])``.
     """
-    (P, tp, np_, op, fp), (Q, tq, nq, oq, fq) = p, q
-    d0 = (P - Q) + op * tp - oq * tq
-    n, m = (np_, tp) if abs(d0 @ tp) <= abs(d0 @ tq) else (nq, tq)
-    # n.(p - q) = n.(P - Q) + (op + ...) n.tp - (oq + ...) n.tq, one of the two 0
-    dn = n @ (P - Q) + op * (n @ tp) - oq * (n @ tq)
+    from .geometry import gap_to_line, sine_between
+
+    def position(c):  # the contact at z = 0
+        start, _, t, _, _, off, _ = c
+        return start + off * t
+
+    d0 = position(p) - position(q)
+    # the frame contact f (sign sf in p - q) and the other one o (sign so = -sf)
+    f, o, sf = (p, q, 1.0) if abs(d0 @ p[2]) <= abs(d0 @ q[2]) else (q, p, -1.0)
+    so = -sf
+    (A, B, tf, n, _, of, ff), (O0, O1, to, _, lo, oo, fo) = f, o
+    Ob, ob = (O1, lo) if oo > 0.5 * lo else (O0, 0.0)  # the other's nearer end
+    cn = sf * (n @ (A - Ob))  # n.(p - q) with the other contact at Ob
+    k = so * (n @ to)  # n.(p - q) per unit of the other's offset from Ob
+    dn = cn + k * (oo - ob)
     sigma = 1.0 if dn >= 0 else -1.0
+    base_gap = limit - sigma * cn
+    if abs(base_gap) < 1e-6 * limit and sigma * cn > 0:  # near tangency
+        base_gap = gap_to_line(limit, A, B, Ob)
+        k = so * sine_between(A, B, O0, O1)
     n_terms, m_terms = [], []
-    for f, t, sign in ((fp, tp, 1.0), (fq, tq, -1.0)):
-        if f is not None:
-            step, var = f
-            n_terms.append((sign * step * (n @ t), var))
-            m_terms.append((sign * step * (m @ t), var))
-    gap = (limit - sigma * (n @ (P - Q))) - sigma * (op * (n @ tp) - oq * (n @ tq))
-    u = (gap, [(-sigma * k, var) for k, var in n_terms])
-    w = (limit + sigma * dn, [(sigma * k, var) for k, var in n_terms])
-    v = (m @ (P - Q) + op * (m @ tp) - oq * (m @ tq), m_terms)
+    if fo is not None:
+        step, var = fo
+        n_terms.append((step * k, var))
+        m_terms.append((so * step * (tf @ to), var))
+    if ff is not None:
+        step, var = ff
+        m_terms.append((sf * step * (tf @ tf), var))
+    u = (base_gap - sigma * k * (oo - ob), [(-sigma * c, var) for c, var in n_terms])
+    w = (limit + sigma * dn, [(sigma * c, var) for c, var in n_terms])
+    v = (tf @ (sf * A + so * Ob) + sf * of * (tf @ tf) + so * (oo - ob) * (tf @ to), m_terms)
     return u, w, v
 
 

@@ -45,7 +45,14 @@ from .tolerances import (
     MIN_SIZE,
 )
 
-__all__ = ["Ring", "GraspObject", "grasp_object", "rotation_period"]
+__all__ = [
+    "Ring",
+    "GraspObject",
+    "grasp_object",
+    "rotation_period",
+    "gap_to_line",
+    "sine_between",
+]
 
 
 def _frozen(a: np.ndarray, dtype=float) -> np.ndarray:
@@ -222,6 +229,62 @@ class Ring:
     def as_linestring(self) -> LineString:
         """The closed path as a shapely LineString (first vertex repeated), local coordinates."""
         return LineString(np.vstack([self.path_vertices, self.path_vertices[:1]]))
+
+
+def gap_to_line(width: float, a: np.ndarray, b: np.ndarray, q: np.ndarray) -> float:
+    """``W - h``, ``h`` the distance of ``q`` from the line through ``a`` and ``b``, to 3 ulps.
+
+    Parameters
+    ----------
+    width : float
+        W.
+    a, b : (2,) ndarray
+        Two points of the line (an edge's two vertices).
+    q : (2,) ndarray
+        The point.
+
+    Returns
+    -------
+    float
+        Computed as ``(W^2 |e|^2 - c^2) / (|e|^2 (W + h))`` with ``e = b - a`` and
+        ``c = cross(e, q - a)``, the numerator in exact rational arithmetic
+        (floats are rationals): no rounding cancels, however close ``W`` is to
+        ``h``. ``W - h`` computed from a rounded ``h`` would be off by an ulp
+        of ``W``, which near tangency (``W`` a relative 1e-12 above ``h``) is
+        all of it; a float unit normal of a side not along the axes is off by
+        about as much.
+
+    Notes
+    -----
+    A dozen operations on Python fractions (some 20 microseconds): for the few
+    near-tangent pairs of a width-limited program only.
+    """
+    from fractions import Fraction
+
+    ax, ay, bx, by, qx, qy = (Fraction(float(v)) for v in (*a, *b, *q))
+    ex, ey = bx - ax, by - ay
+    c = ex * (qy - ay) - ey * (qx - ax)
+    e2 = ex * ex + ey * ey
+    w = Fraction(float(width))
+    h = abs(float(c)) / np.sqrt(float(e2))
+    return float(w * w * e2 - c * c) / (float(e2) * (float(width) + h))
+
+
+def sine_between(a1: np.ndarray, b1: np.ndarray, a2: np.ndarray, b2: np.ndarray) -> float:
+    """``cross(t1, t2)`` of the unit directions of ``a1 -> b1`` and ``a2 -> b2``.
+
+    Exactly 0 for parallel sides (the cross product of the exact differences
+    is formed in rational arithmetic), where the cross product of two rounded
+    unit tangents would be an ulp or so.
+    """
+    from fractions import Fraction
+
+    x1, y1, u1, v1, x2, y2, u2, v2 = (Fraction(float(v)) for v in (*a1, *b1, *a2, *b2))
+    e1x, e1y, e2x, e2y = u1 - x1, v1 - y1, u2 - x2, v2 - y2
+    c = e1x * e2y - e1y * e2x
+    if c == 0:
+        return 0.0
+    return float(c) / np.sqrt(float(e1x * e1x + e1y * e1y) * float(e2x * e2x + e2y * e2y))
 
 
 def _turned(x: np.ndarray, ang: np.ndarray) -> np.ndarray:

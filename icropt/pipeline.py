@@ -532,19 +532,31 @@ def _widest(reg1: ContactRegion, reg2: ContactRegion) -> float:
     return float(np.hypot(d[..., 0], d[..., 1]).max())
 
 
+#: The regions' contact pairs may exceed the opening by this many ulps of their
+#: coordinates: the rounding of the points themselves, which lie on the object's
+#: edges only to an ulp (docs/algorithms.md, "From the rectangle to the regions").
+WIDTH_ULPS = 4.0
+
+
 def _beyond(obj: GraspObject, reg1: ContactRegion, reg2: ContactRegion, width: float) -> bool:
     """Whether some contact pair of the two regions is more than ``width`` apart.
 
-    Decided in the solver's local coordinates, exactly on the regions' path
-    points (:func:`icropt.width.beyond_width`; the largest distance between two
-    paths is between two of their points): near tangency the inset moves the
-    regions' widest pair less than an ulp of ``width`` inside the limit.
+    Decided in the solver's local coordinates on the regions' path points (the
+    largest distance between two paths is between two of their points),
+    exactly (:func:`icropt.width.beyond_width`): near tangency the inset moves
+    the regions' widest pair less than an ulp of ``width`` inside the limit,
+    where ``hypot`` would decide by its own rounding. The points themselves are
+    rounded to their coordinates' ulp, off the edges by up to that: pairs within
+    :data:`WIDTH_ULPS` ulps beyond the limit count as within it (shortening the
+    regions for the rounding would cost near tangency more than the inset).
     """
     from .width import beyond_width
 
     p = obj.rings[reg1.ring].path(reg1.start, reg1.length)
     q = obj.rings[reg2.ring].path(reg2.start, reg2.length)
-    return bool(beyond_width(p[:, None, :], q[None, :, :], width).any())
+    big = max(float(np.abs(p).max()), float(np.abs(q).max()))
+    slack = WIDTH_ULPS * float(np.spacing(big))
+    return bool(beyond_width(p[:, None, :], q[None, :, :], width + slack).any())
 
 
 #: :func:`icropt.top_icrs` stops before a site whose regions are shorter than this

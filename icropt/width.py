@@ -94,25 +94,40 @@ def piece_min_distance(ring1, ring2, i, j, poly: np.ndarray, count: np.ndarray) 
     return best
 
 
-def segment_interval(p0: np.ndarray, t: np.ndarray, q: np.ndarray, width: float):
+def segment_interval(p0: np.ndarray, t: np.ndarray, q: np.ndarray, width: float, p1=None):
     """Parameters ``u`` with ``|p0 + u t - q| <= W`` (unit ``t``), as ``(lo, hi)``.
 
-    ``lo > hi`` where no point qualifies. Vectorised over the leading axis.
+    ``lo > hi`` where no point qualifies. Vectorised over the leading axis of
+    ``q`` (``p0`` and ``t`` one edge's start and tangent, ``p1`` its end).
 
     The half-width of the interval is ``sqrt(W^2 - h^2)`` with ``h`` the
     distance of ``q`` from the line, written as ``(W - |h|) (W + |h|)``: no
-    term of size ``W^2`` cancels, so an interval only just wider than a point
-    (``W`` a relative 1e-9 above ``h``) keeps its precision (exact for lines
-    along the axes).
+    term of size ``W^2`` cancels. Where ``W - |h|`` is below
+    :data:`NEAR_TANGENCY` of ``W`` and the edge's end ``p1`` is given,
+    ``W^2 - h^2`` is computed from the vertices exactly
+    (:func:`icropt.geometry.gap_to_line`): an interval only just wider than a
+    point (``W`` a relative 1e-9 above ``h``) keeps its precision on any side.
     """
+    from .geometry import gap_to_line
+
     e = p0 - q
     b = e[..., 0] * t[..., 0] + e[..., 1] * t[..., 1]
     h = np.abs(t[..., 0] * e[..., 1] - t[..., 1] * e[..., 0])
     disc = (width - h) * (width + h)
+    if p1 is not None:
+        near = np.flatnonzero(np.abs(width - h) < NEAR_TANGENCY * width)
+        for k in near:
+            disc[k] = gap_to_line(width, p0, p1, q[k]) * (width + h[k])
     root = np.sqrt(np.maximum(disc, 0.0))
     lo = np.where(disc >= 0, -b - root, np.inf)
     hi = np.where(disc >= 0, -b + root, -np.inf)
     return lo, hi
+
+
+#: Where ``W - h`` is below this fraction of ``W``, :func:`corner_cone` and
+#: :func:`segment_interval` compute it exactly from the vertices
+#: (:func:`icropt.geometry.gap_to_line`) instead of from the float unit normal.
+NEAR_TANGENCY = 1e-6
 
 
 def corner_cone(ring1, e1: int, x: float, ring2, e2: int, y: float, width: float):
@@ -124,12 +139,14 @@ def corner_cone(ring1, e1: int, x: float, ring2, e2: int, y: float, width: float
     limit is ``u w >= v^2`` with ``u = W - sigma n.d``, ``w = W + sigma n.d``
     (both >= 0, ``sigma`` the sign of ``n.d``) and ``v = m.d``. ``n.d`` does
     not move along the frame edge, and the other edge's contact is measured
-    from its end nearer to the reference, so ``u``'s constant term is one
-    difference ``W - |h|`` of two close numbers, exact (Sterbenz) where ``h``,
-    a vertex's distance from the frame edge's line, is: for edges along the
-    axes. Near tangency (``W`` a relative 1e-9 above a face distance) this is
-    what keeps the program well conditioned, where ``W - |d|`` would lose all
-    its digits to rounding.
+    from its end nearer to the reference, so ``u``'s constant term is
+    ``W - h``, ``h`` that end's distance from the frame edge's line, and a
+    small term. Near tangency (``W - h`` below :data:`NEAR_TANGENCY` of
+    ``W``: ``W`` a relative 1e-9 above a face distance, say) both are
+    computed from the vertices in exact arithmetic
+    (:func:`icropt.geometry.gap_to_line`, :func:`~icropt.geometry.sine_between`),
+    where ``W - |d|`` or a float unit normal would lose all of ``W - h`` to
+    rounding; that keeps the program well conditioned and exact.
 
     Parameters
     ----------
@@ -148,37 +165,48 @@ def corner_cone(ring1, e1: int, x: float, ring2, e2: int, y: float, width: float
         Rows ``u, w, v``, each ``(constant, d/dx, d/dy)``: the value at the
         reference and its (constant) derivatives.
     """
-    P, t1, n1 = ring1.vertices[e1], ring1.tangents[e1], ring1.normals[e1]
-    Q, t2, n2 = ring2.vertices[e2], ring2.tangents[e2], ring2.normals[e2]
-    l1, l2 = float(ring1.edge_lengths[e1]), float(ring2.edge_lengths[e2])
-    d = P + x * t1 - Q - y * t2
+    from .geometry import gap_to_line, sine_between
+
+    ends1 = ring1.vertices[e1], ring1.vertices[(e1 + 1) % ring1.n]
+    ends2 = ring2.vertices[e2], ring2.vertices[(e2 + 1) % ring2.n]
+    t1, t2 = ring1.tangents[e1], ring2.tangents[e2]
+    d = ends1[0] + x * t1 - ends2[0] - y * t2
     if abs(d @ t1) <= abs(d @ t2):
-        # frame of edge 1: n1.t1 = 0 exactly, so n1.d depends on y alone
-        if y > 0.5 * l2:
-            Q, yb = ring2.vertices[(e2 + 1) % ring2.n], l2
-        else:
-            yb = 0.0
-        base, dy = P - Q, y - yb
-        dn = base @ n1 - dy * (t2 @ n1)
-        sigma = 1.0 if dn >= 0 else -1.0
-        gap = (width - sigma * (base @ n1)) + sigma * dy * (t2 @ n1)
-        u = (gap, 0.0, sigma * (t2 @ n1))
-        w = (width + sigma * dn, 0.0, -sigma * (t2 @ n1))
-        v = (base @ t1 + x * (t1 @ t1) - dy * (t2 @ t1), t1 @ t1, -(t2 @ t1))
+        # frame of edge 1 (p = + its contact), the other contact p' = - edge 2's
+        frame, other, f, o, sf = (ends1, t1, ring1.normals[e1]), (ends2, t2), x, y, 1.0
+        lo = float(ring2.edge_lengths[e2])
     else:
-        # frame of edge 2: n2.t2 = 0 exactly, so n2.d depends on x alone
-        if x > 0.5 * l1:
-            P, xb = ring1.vertices[(e1 + 1) % ring1.n], l1
+        frame, other, f, o, sf = (ends2, t2, ring2.normals[e2]), (ends1, t1), y, x, -1.0
+        lo = float(ring1.edge_lengths[e1])
+    (A, B), tf, nf = frame
+    (O0, O1), to = other
+    # the other contact from its end nearer the reference: o = ob + do
+    Ob, ob = (O1, lo) if o > 0.5 * lo else (O0, 0.0)
+    do = o - ob
+    so = -sf
+    cn = sf * (nf @ (A - Ob))  # n.d at do = 0: +-(Ob's distance from the frame line)
+    k = so * (nf @ to)  # d(n.d)/d(do): n.tf = 0, so n.d does not move with f
+    dn = cn + k * do
+    sigma = 1.0 if dn >= 0 else -1.0
+    base_gap = width - sigma * cn
+    if abs(base_gap) < NEAR_TANGENCY * width and sigma * cn > 0:
+        base_gap = gap_to_line(width, A, B, Ob)
+        k = so * sine_between(A, B, O0, O1)
+    gap = base_gap - sigma * k * do
+    u = (gap, -sigma * k)
+    w = (width + sigma * dn, sigma * k)
+    # v = m.d: m = tf, the frame contact adds sf f tf, the other so (ob + do) to
+    v0 = tf @ (sf * A + so * Ob) + sf * f * (tf @ tf) + so * do * (tf @ to)
+    v = (v0, sf * (tf @ tf), so * (tf @ to))  # d/df, d/do
+    rows = []
+    for const, *grad in (u, w, v):
+        if len(grad) == 1:  # u and w move with the other contact only
+            df, dd = 0.0, grad[0]
         else:
-            xb = 0.0
-        base, dx = P - Q, x - xb
-        dn = base @ n2 + dx * (t1 @ n2)
-        sigma = 1.0 if dn >= 0 else -1.0
-        gap = (width - sigma * (base @ n2)) - sigma * dx * (t1 @ n2)
-        u = (gap, -sigma * (t1 @ n2), 0.0)
-        w = (width + sigma * dn, sigma * (t1 @ n2), 0.0)
-        v = (base @ t2 + dx * (t1 @ t2) - y * (t2 @ t2), t1 @ t2, -(t2 @ t2))
-    return np.array([u, w, v], dtype=float)
+            df, dd = grad
+        dx, dy = (df, dd) if sf > 0 else (dd, df)
+        rows.append((const, dx, dy))
+    return np.array(rows, dtype=float)
 
 
 #: Dekker's splitting constant for float64: ``2**27 + 1``.

@@ -157,8 +157,9 @@ def solve_width_ranges(
             if others.shape[0] == 0:
                 continue
             lo_, hi_ = segment_interval(
-                ring.vertices[edge], ring.tangents[edge], other_ring.vertices[others], W
-            )
+                ring.vertices[edge], ring.tangents[edge], other_ring.vertices[others], W,
+                ring.vertices[(edge + 1) % ring.n],
+            )  # fmt: skip
             box[var, 0] = max(box[var, 0], float(lo_.max()))
             box[var, 1] = min(box[var, 1], float(hi_.min()))
         if np.any(box[:, 0] > box[:, 1]):

@@ -417,7 +417,7 @@ def _band_best(A, B, t: float, criterion: str) -> float:
 
 def orthogonal_optimum(
     geometry, half_angle_deg: float, criterion: str, max_width: float | None = None,
-    mode: str = "both",
+    mode: str = "both", scale: float = 1.0,
 ) -> float:  # fmt: skip
     """The exact optimum of an axis-parallel polygon below 45 degrees, in closed form.
 
@@ -430,10 +430,14 @@ def orthogonal_optimum(
     pair of intervals is :func:`_band_best`. Independent of icropt: only the
     polygon's coordinates are read. ``W - h`` is formed first, exact
     (Sterbenz) where ``W`` is close to ``h``.
+
+    ``scale``: the optimum of the polygon scaled by this factor (an integer:
+    exactly) and turned by any angle, under ``max_width`` (the image of an
+    axis-parallel polygon under a similarity, e.g. with integer coordinates).
     """
     assert half_angle_deg < 45
     tan = float(np.tan(np.deg2rad(half_angle_deg)))
-    faces = _faces(geometry)
+    faces = [(ax, c * scale, lo * scale, hi * scale, i) for ax, c, lo, hi, i in _faces(geometry)]
     best = 0.0
     for k, (ax, c, lo, hi, inward) in enumerate(faces):
         for ax2, c2, lo2, hi2, inward2 in faces[k + 1 :]:
@@ -452,14 +456,15 @@ def orthogonal_optimum(
     return best
 
 
-def face_distances(geometry, half_angle_deg: float) -> list[float]:
-    """The distances between facing sides of an axis-parallel polygon (sorted, distinct)."""
+def face_distances(geometry, scale: float = 1.0) -> list[float]:
+    """The distances between facing sides of an axis-parallel polygon (sorted, distinct),
+    scaled by ``scale`` (as :func:`orthogonal_optimum`)."""
     faces = _faces(geometry)
     out = set()
     for k, (ax, c, _, _, inward) in enumerate(faces):
         for ax2, c2, _, _, inward2 in faces[k + 1 :]:
             if ax2 == ax and inward2 == -inward and c2 != c:
-                out.add(abs(c2 - c))
+                out.add(abs(c2 * scale - c * scale))
     return sorted(out)
 
 

@@ -619,10 +619,18 @@ def test_regions_shortened_to_fit_the_opening_are_a_certificate_error(monkeypatc
     assert res.value < facing_sides_value(1.0, 1.05, "area") * (1 - 1e-6)
 
 
+#: Rotations ``(a, b)`` with ``a^2 + b^2 = c^2`` (Pythagorean triples): the map
+#: ``(x, y) -> (a x - b y, b x + a y)`` turns and scales by ``c``, exactly on a
+#: grid, so a turned polygon keeps exact coordinates and face distances.
+TURNS = ((1, 0), (4, 3), (12, 5), (15, 8))
+
+
 @st.composite
 def orthogonal_polygons(draw):
     """Rectangles, U and L shapes of random sizes on a grid of 1/8, turned by quarter
-    turns, perhaps mirrored, and moved: every coordinate and face distance exact."""
+    turns, perhaps mirrored, and moved (every coordinate and face distance exact),
+    then perhaps turned by a Pythagorean angle (scaled by its ``c``, still exact).
+    Returns ``(polygon, the axis-parallel polygon, c)``."""
 
     def size(lo: int, hi: int) -> float:
         return draw(st.integers(lo, hi)) / 8.0
@@ -646,14 +654,16 @@ def orthogonal_polygons(draw):
     if draw(st.booleans()):
         pts[:, 0] = -pts[:, 0]
     pts = pts + np.array([size(-160, 160), size(-160, 160)])
-    return Polygon(pts)
+    ta, tb = draw(st.sampled_from(TURNS))
+    turned = np.column_stack([ta * pts[:, 0] - tb * pts[:, 1], tb * pts[:, 0] + ta * pts[:, 1]])
+    return Polygon(turned), Polygon(pts), math.hypot(ta, tb)
 
 
 @settings(
     max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
 )
 @given(
-    geom=orthogonal_polygons(),
+    polygon=orthogonal_polygons(),
     which=st.integers(0, 10),
     exponent=st.floats(9.0, 13.0),
     below=st.booleans(),
@@ -661,19 +671,39 @@ def orthogonal_polygons(draw):
     criterion=st.sampled_from(["area", "square"]),
 )
 def test_property_openings_within_1e9_of_a_face_distance(
-    geom, which, exponent, below, half_angle, criterion
+    polygon, which, exponent, below, half_angle, criterion
 ):
-    """Orthogonal polygons under an opening a relative 1e-9 to 1e-13 above or below
-    one of their face distances: the optimum of the closed form (beyond the inset),
-    certified, every contact pair within the opening and force closure."""
-    ds = face_distances(geom, half_angle)
+    """Orthogonal polygons, some turned by Pythagorean angles, under an opening a
+    relative 1e-9 to 1e-13 above or below one of their face distances: the optimum
+    of the closed form (beyond the inset), certified, every contact pair within the
+    opening and force closure."""
+    geom, straight, c = polygon
+    ds = face_distances(straight, c)
     d = ds[which % len(ds)]
     W = d * (1 + (-1 if below else 1) * 10.0**-exponent)
-    want = orthogonal_optimum(geom, half_angle, criterion, W)
+    want = orthogonal_optimum(straight, half_angle, criterion, W, scale=c)
     res = icropt.optimal_icr(geom, half_angle, criterion=criterion, max_width=W)
     if want == 0:
         assert not res.found
         return
+    assert want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + 1e-12)
+    assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps
+    assert_gripper_sound(res)
+
+
+@pytest.mark.parametrize("turn", TURNS[1:])
+@pytest.mark.parametrize("k", [9, 12])
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_facing_sides_not_along_the_axes_are_exact_too(turn, k, criterion):
+    """The 2 x 1 rectangle turned and scaled by a Pythagorean triple (integer
+    coordinates, face distance c exactly): a float unit normal is off by an ulp,
+    which at W = c (1 + 1e-12) used to cost 1e-4 of the value and the certificate."""
+    a, b = turn
+    c = math.hypot(a, b)
+    geom = Polygon([(a * x - b * y, b * x + a * y) for x, y in [(0, 0), (2, 0), (2, 1), (0, 1)]])
+    W = c * (1 + 10.0**-k)
+    want = facing_sides_value(c, W, criterion)
+    res = icropt.optimal_icr(geom, HALF_ANGLE, criterion=criterion, max_width=W)
     assert want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + 1e-12)
     assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps
     assert_gripper_sound(res)
