@@ -19,7 +19,6 @@ from shapely import affinity
 from shapely.geometry import Polygon
 from support import (
     CERT_RTOL,
-    INVARIANCE_RTOL,
     VALUE_RTOL,
     RECT_2x1,
     assert_regions_force_closure,
@@ -108,6 +107,32 @@ def test_far_translations_found_wrong(geometry, offset, kwargs, want):
         assert np.all(np.abs(r.points - np.asarray(offset)) < 10)
 
 
+def family_object(family: str, seed: int, n: int, size: float, quantum: float):
+    """A star, a polygon with holes or two parts, ``size`` times the shapes' own,
+    snapped to a grid of ``quantum``."""
+    if family == "star":
+        g = shapes.star(n, seed=seed, r_min=0.3)
+    elif family == "holes":
+        g = random_polygon_with_holes(seed, n_outer=n + 6, n_holes=1 + seed % 3)
+    else:
+        g = affinity.rotate(shapes.two_parts(), seed % 360, origin=(0, 0))
+    return snap_to_grid(affinity.scale(g, size, size, origin=(0, 0)), quantum)
+
+
+def assert_same_when_moved(g, kx: int, ky: int, **kw) -> None:
+    """The object moved by ``(kx, ky)`` (exactly) has the value it has here, to 1e-9."""
+    moved = affinity.translate(g, float(kx), float(ky))
+    np.testing.assert_array_equal(
+        shapely.get_coordinates(moved), shapely.get_coordinates(g) + [kx, ky]
+    )  # the translation is exact
+    a = icropt.optimal_icr(g, certify=False, **kw)
+    b = icropt.optimal_icr(moved, certify=False, **kw)
+    assert a.found == b.found
+    if a.found:
+        assert _rel(b.value, a.value) <= far_rtol(a, largest_coordinate(moved)), (a.value, b.value)
+        assert a.kind == b.kind
+
+
 @SETTINGS
 @given(
     seed=st.integers(0, 10_000),
@@ -121,21 +146,8 @@ def test_far_translations_found_wrong(geometry, offset, kwargs, want):
 )
 def test_exact_translations_up_to_1e9(seed, n, kx, ky, deg, criterion, mode, family):
     """Stars, polygons with holes and two-part objects, moved by up to 1e9 exactly."""
-    if family == "star":
-        g = shapes.star(n, seed=seed, r_min=0.3)
-    elif family == "holes":
-        g = random_polygon_with_holes(seed, n_outer=n + 6, n_holes=1 + seed % 3)
-    else:
-        g = shapes.two_parts()
-        g = affinity.rotate(g, seed % 360, origin=(0, 0))
-    g = snap_to_grid(g, QUANTUM)
-    moved = affinity.translate(g, float(kx), float(ky))
-    a = icropt.optimal_icr(g, deg, criterion=criterion, mode=mode, certify=False)
-    b = icropt.optimal_icr(moved, deg, criterion=criterion, mode=mode, certify=False)
-    assert a.found == b.found
-    if a.found:
-        assert _rel(b.value, a.value) <= far_rtol(a, largest_coordinate(moved)), (a.value, b.value)
-        assert a.kind == b.kind
+    g = family_object(family, seed, n, 1.0, QUANTUM)
+    assert_same_when_moved(g, kx, ky, half_angle_deg=deg, criterion=criterion, mode=mode)
 
 
 #: Grid of the objects translated by integers up to 1e15 < 2**50: every
@@ -184,24 +196,10 @@ def test_objects_too_far_for_float64_are_refused(offset):
 )
 def test_exact_translations_up_to_1e15(seed, n, kx, ky, deg, criterion, family):
     """Objects about 130 across on a grid of 1/8, moved by integers up to 1e15
-    (exactly): the value they have at the origin, to 1e-9."""
-    if family == "star":
-        g = shapes.star(n, seed=seed, r_min=0.3)
-    elif family == "holes":
-        g = random_polygon_with_holes(seed, n_outer=n + 6, n_holes=1 + seed % 3)
-    else:
-        g = affinity.rotate(shapes.two_parts(), seed % 360, origin=(0, 0))
-    g = snap_to_grid(affinity.scale(g, 64.0, 64.0, origin=(0, 0)), QUANTUM_1E15)
-    moved = affinity.translate(g, float(kx), float(ky))
-    np.testing.assert_array_equal(
-        shapely.get_coordinates(moved), shapely.get_coordinates(g) + [kx, ky]
-    )  # the translation is exact
-    a = icropt.optimal_icr(g, deg, criterion=criterion, certify=False)
-    b = icropt.optimal_icr(moved, deg, criterion=criterion, certify=False)
-    assert a.found == b.found
-    if a.found:
-        assert _rel(b.value, a.value) <= INVARIANCE_RTOL, (a.value, b.value)
-        assert a.kind == b.kind
+    (exactly): the value they have at the origin, to 1e-9 (it used to lose up to
+    44 % there to an inset floor taken on the absolute coordinates)."""
+    g = family_object(family, seed, n, 64.0, QUANTUM_1E15)
+    assert_same_when_moved(g, kx, ky, half_angle_deg=deg, criterion=criterion)
 
 
 @pytest.mark.parametrize("seed", range(6))
