@@ -506,7 +506,8 @@ def _coordinate_floor(obj: GraspObject, alpha: float) -> float:
     so it is a relative 1e-15 or so of the object, wherever the object lies:
     what the input's own coordinates can resolve far from the origin is theirs.
     """
-    far = max(float(np.max(np.abs(r.path_vertices))) for r in obj.rings)
+    # the bounding box's corners in local coordinates bound every vertex's
+    far = float(np.max(np.abs(np.asarray(obj.geometry.bounds).reshape(2, 2) - obj.origin)))
     return 4.0 * float(np.spacing(far)) / max(float(np.cos(alpha)), 1e-3)
 
 
