@@ -551,10 +551,16 @@ def _beyond(obj: GraspObject, reg1: ContactRegion, reg2: ContactRegion, width: f
     :data:`WIDTH_ULPS` ulps beyond the limit count as within it (shortening the
     regions for the rounding would cost near tangency more than the inset).
     """
-    from .width import beyond_width
-
     p = obj.rings[reg1.ring].path(reg1.start, reg1.length)
     q = obj.rings[reg2.ring].path(reg2.start, reg2.length)
+    return _points_beyond(p, q, width)
+
+
+def _points_beyond(p: np.ndarray, q: np.ndarray, width: float) -> bool:
+    """Whether some point of ``p`` (k, 2) is more than ``width`` (and
+    :data:`WIDTH_ULPS` ulps of the coordinates) from some point of ``q`` (m, 2)."""
+    from .width import beyond_width
+
     big = max(float(np.abs(p).max()), float(np.abs(q).max()))
     slack = WIDTH_ULPS * float(np.spacing(big))
     return bool(beyond_width(p[:, None, :], q[None, :, :], width + slack).any())
@@ -571,10 +577,12 @@ MAX_WIDTH_SHRINK = 0.25
 WIDTH_SHRINK_STEPS = 60
 
 
-def _within_width(obj: GraspObject, max_width: float, regions_at):
+def _within_width(max_width: float, regions_at, beyond=None):
     """The regions ``regions_at(e)`` for the least shrink ``e`` that keeps every
     contact pair within ``max_width``, by bisection (the regions are nested, so
-    their widest pair shrinks with ``e``).
+    their widest pair shrinks with ``e``). ``beyond(reg1, reg2)`` says whether
+    a pair is beyond the limit; by default on the regions' own points
+    (:func:`_points_beyond`).
 
     Raises
     ------
@@ -582,9 +590,14 @@ def _within_width(obj: GraspObject, max_width: float, regions_at):
         When even :data:`MAX_WIDTH_SHRINK` does not suffice: the width
         programs' answer is far from feasible.
     """
+    if beyond is None:
+
+        def beyond(reg1, reg2):
+            return _points_beyond(reg1.points, reg2.points, max_width)
+
     lo, hi = 0.0, MAX_WIDTH_SHRINK
     best = regions_at(hi)
-    if _beyond(obj, *best, max_width):
+    if beyond(*best):
         raise SolverError(
             "the width programs (Clarabel) left the regions of the width-limited optimum "
             f"{_widest(*best) - max_width:.3g} beyond max_width={max_width:g} even when "
@@ -595,7 +608,7 @@ def _within_width(obj: GraspObject, max_width: float, regions_at):
         if mid <= lo or mid >= hi:
             break
         regs = regions_at(mid)
-        if _beyond(obj, *regs, max_width):
+        if beyond(*regs):
             lo = mid
         else:
             hi, best = mid, regs
@@ -713,12 +726,12 @@ def build_result(
     inset_value = _value(options.criterion, reg1, reg2)
     if options.max_width is not None and _beyond(obj, reg1, reg2, options.max_width):
         reg1, reg2 = _within_width(
-            obj,
             options.max_width,
             lambda e: (
                 _region(obj, r1, a, s0, b, s1, span_x, pad1 + e * (span_x + s1 - s0)),
                 _region(obj, r2, c, t0, d, t1, span_y, pad2 + e * (span_y + t1 - t0)),
             ),
+            lambda reg1, reg2: _beyond(obj, reg1, reg2, options.max_width),
         )
     kept = _value(options.criterion, reg1, reg2)  # below inset_value only if shrunk
     if r1 == r2 and reg2.start < reg1.start:

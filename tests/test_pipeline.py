@@ -89,7 +89,9 @@ def test_width_shrink_is_the_least_that_fits():
     """Regions beyond the limit shrink by the least fraction (bisection), not more."""
     width = float(np.hypot(0.1 * 0.9, 1.0))  # fits from e = 0.1 on
     reg, other = pipeline._within_width(width, _regions_at)
-    assert pipeline._widest(reg, other) <= width
+    # within the limit up to the points' own rounding (WIDTH_ULPS of their coordinates)
+    assert not pipeline._points_beyond(reg.points, other.points, width)
+    assert pipeline._widest(reg, other) <= width + pipeline.WIDTH_ULPS * np.spacing(1.0)
     assert reg.points[1, 0] == pytest.approx(0.09, abs=1e-12)
 
 
