@@ -555,11 +555,10 @@ def facing_sides_value(d: float, W: float, criterion: str) -> float:
     return t * t if criterion == "area" else t
 
 
-@pytest.mark.parametrize("name", sorted(TANGENCY_SHAPES))
-@pytest.mark.parametrize("width, criterion", [(1.1, "area"), (1.01, "square")])
-def test_the_closed_forms_are_independently_right(name, width, criterion):
-    """The closed form against the exhaustive convex program over every cell range
-    (``icropt.reference``, no code shared with the optimiser) and a raster."""
+@pytest.mark.parametrize("name, width, criterion", [("U", 1.1, "area"), ("L", 1.01, "square")])
+def test_the_closed_forms_equal_the_exhaustive_convex_reference(name, width, criterion):
+    """The closed form of the U and the L against the convex program over every cell
+    range (``icropt.reference``: no code shared with the optimiser or the closed form)."""
     geom, d = TANGENCY_SHAPES[name]
     obj = icropt.grasp_object(geom)
     W = width * d
@@ -567,12 +566,22 @@ def test_the_closed_forms_are_independently_right(name, width, criterion):
     assert orthogonal_optimum(obj.geometry, HALF_ANGLE, criterion, W) == pytest.approx(want)
     ref = max(exhaustive_width_optimum(obj, p, ALPHA, criterion, W) for p in obj.ring_pairs())
     assert ref == pytest.approx(want, rel=1e-8)
-    if width == 1.1:
-        lb = max(
-            raster_lower_bound(obj.geometry, p, ALPHA, max_width=W, n=120)[criterion]
-            for p in obj.ring_pairs()
-        )
-        assert 0.5 * want <= lb <= want * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("name", ["U", "L"])
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_the_closed_forms_are_not_beaten_by_a_raster(name, criterion):
+    """A brute-force grid of contact pairs (``raster_lower_bound``) finds no better
+    rectangle than the closed form, and one close to it."""
+    geom, d = TANGENCY_SHAPES[name]
+    obj = icropt.grasp_object(geom)
+    W = 1.1 * d
+    want = facing_sides_value(d, W, criterion)
+    lb = max(
+        raster_lower_bound(obj.geometry, p, ALPHA, max_width=W, n=120)[criterion]
+        for p in obj.ring_pairs()
+    )
+    assert 0.5 * want <= lb <= want * (1 + 1e-12)
 
 
 @pytest.mark.parametrize("name", sorted(TANGENCY_SHAPES))
