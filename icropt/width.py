@@ -16,8 +16,11 @@ part's corners. Hence (``docs/algorithms.md``, section 3):
   best rectangle of the range is then a small second-order cone program
   (:mod:`icropt.width_ranges`).
 
-This module holds the geometry, for the pieces stage; the per-range program
-is in :mod:`icropt.width_ranges`.
+This module holds the geometry, for the pieces stage and for the per-range
+program (:mod:`icropt.width_ranges`): the corners' cones written so that a
+limit nearly tangent to G keeps its digits (:func:`corner_cone`), the sides'
+vertices' intervals (:func:`segment_interval`), and the exact test of the
+returned regions against the limit (:func:`beyond_width`).
 """
 
 from __future__ import annotations
