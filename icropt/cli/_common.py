@@ -157,9 +157,6 @@ def _spec_count(start: float, stop: float, step: float, text: str, what: str) ->
 #: Significant digits sweep values are kept to (so that ``0.1:0.3:0.1`` gives 0.3,
 #: not 0.30000000000000004).
 SPEC_DIGITS = 12
-#: The largest half-angle a ``START:STOP:STEP`` range can give: 90 less one unit
-#: in the last of :data:`SPEC_DIGITS` digits.
-LARGEST_SPEC_ANGLE = 89.9999999999
 
 
 def _range_values(text: str, what: str, below: float | None = None) -> list[float]:
@@ -189,7 +186,9 @@ def _range_values(text: str, what: str, below: float | None = None) -> list[floa
     if below is not None and stop < below <= max(values):
         # 89.99999999999 is 90 to 12 digits: not "gives 90" without saying why
         v, r = next((v, r) for v, r in zip(values, raw, strict=True) if v >= below)
-        largest = LARGEST_SPEC_ANGLE if below == 90 else f"{np.nextafter(below, 0):.12g}"
+        # one unit in the last of the kept digits below it: 89.9999999999 for 90
+        unit = 10.0 ** (math.floor(math.log10(below)) - SPEC_DIGITS + 1)
+        largest = f"{below - unit:.{SPEC_DIGITS}g}"
         why = f"{r:.15g}, which is" if r < below else f"{v:g}: its STOP {stop:.15g} is"
         raise argparse.ArgumentTypeError(
             f"{text!r} gives {why} {below:g} to the {SPEC_DIGITS} significant digits a "
