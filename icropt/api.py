@@ -24,9 +24,13 @@ from .pipeline import (
     MAX_CANDIDATE_PAIRS,
     MAX_EXPLICIT_PIECES,
     MIN_SITE_RTOL,
+    Options,
+    Prepared,
+    Reach,
     build_result,
     check_options,
     claimed,
+    fingertip_reach,
     prepare,
     search,
     solve,
@@ -173,9 +177,12 @@ def top_icrs(
         finds a grasp; fewer than ``k`` when no further force-closure grasp
         exists (never a result with value 0) or the next one's regions would
         be shorter than :data:`~icropt.pipeline.MIN_SITE_RTOL` times the
-        object's size (slivers, not grasp sites). Each result's ``excluded`` holds the
-        stretches it had to avoid: those of the earlier optimal rectangles,
-        each holding an earlier region.
+        object's size (slivers, not grasp sites: none is returned). Values
+        never increase, exactly: a site whose exact value equals the one
+        before it (mirror sites of a symmetric object) is shortened by the
+        few ulps it would otherwise come out above it. Each result's
+        ``excluded`` holds the stretches it had to avoid: those of the
+        earlier optimal rectangles, each holding an earlier region.
 
     Raises
     ------
@@ -186,7 +193,8 @@ def top_icrs(
     Notes
     -----
     ``k`` solves, each on the object with the chosen regions taken out of the
-    boundary a finger may touch (the same mechanism as ``finger_radius``).
+    boundary a finger may touch (the same mechanism as ``finger_radius``,
+    whose reach is computed once for all of them).
 
     Examples
     --------
@@ -208,23 +216,85 @@ def top_icrs(
         max_width=max_width,
     )
     obj = grasp_object(geometry)
+    # the fingertip's reach depends on the object alone: once for every site
+    reach = fingertip_reach(obj, options.finger_radius) if options.finger_radius else None
+    return _alternatives(prepare(obj, options, reach=reach), options, int(k), reach)
+
+
+def _alternatives(
+    first: Prepared, options: Options, k: int, reach: Reach | None = None, spaces=None
+) -> tuple[ICR, ...]:
+    """:func:`top_icrs`'s sites, the first on ``first`` (and its ``spaces``, see
+    :func:`icropt.pipeline.search`), the next ones on the object without them."""
+    obj = first.obj
     out: list[ICR] = []
     taken: list = []
-    for _ in range(int(k)):
+    for _ in range(k):
         t_start = time.perf_counter()
-        prep = prepare(obj, options, excluded=taken)
-        found = search(prep, options)
+        prep = prepare(obj, options, excluded=taken, reach=reach) if taken else first
+        found = search(prep, options, None if taken else spaces)
         claims = claimed(prep, found)
         # the first site is the optimum, however small (as optimal_icr); later
         # ones stop at slivers
         if not claims or (out and min(c.length for c in claims) < MIN_SITE_RTOL * obj.scale):
             break
-        res = build_result(prep, options, found, t_start)
+        # values never rise: a site as good as the one before it (exactly, as
+        # often on symmetric objects) is held to its value, not a few ulps above
+        res = build_result(prep, options, found, t_start, cap=out[-1].value if out else None)
         if not res.found:
             break
         out.append(res)
         # the next site avoids the whole optimum, not only its inset regions
         taken.extend(claims)
+    return tuple(out)
+
+
+def solve_criteria(
+    prep: Prepared,
+    options: Sequence[Options],
+    top: int | None = None,
+    reach: Reach | None = None,
+) -> tuple[tuple[ICR, ...], ...]:
+    """Several solves of one prepared object at one friction: what ``icropt sweep`` runs.
+
+    Parameters
+    ----------
+    prep : Prepared
+        The object and its allowed boundary (:func:`icropt.pipeline.prepare`,
+        made once for a whole sweep: it depends on neither the friction nor
+        the criterion).
+    options : sequence of Options
+        One per solve, alike but for their criterion
+        (:func:`icropt.pipeline.check_options`).
+    top : int, optional
+        Up to this many sites per solve (:func:`top_icrs`); default one,
+        the optimum (:func:`optimal_icr`, value 0 when none exists).
+    reach : Reach, optional
+        The fingertip's reach the ``prep`` was made with, for the later sites.
+
+    Returns
+    -------
+    tuple of tuple of ICR
+        Per option set, its result (or its sites with ``top``): each the
+        same as :func:`optimal_icr` (:func:`top_icrs`) with those options.
+
+    Notes
+    -----
+    The pieces of G and the configuration spaces, which do not depend on the
+    criterion, are built once for all option sets
+    (:func:`icropt.pipeline.search`'s ``spaces``); a sweep over frictions
+    then costs about one G and one optimiser run per criterion at each
+    friction (``benchmarks/sweep.py``).
+    """
+    spaces: dict = {}
+    out = []
+    for opts in options:
+        if top is None:
+            t_start = time.perf_counter()
+            found = search(prep, opts, spaces)
+            out.append((build_result(prep, opts, found, t_start),))
+        else:
+            out.append(_alternatives(prep, opts, int(top), reach, spaces))
     return tuple(out)
 
 

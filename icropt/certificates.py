@@ -479,7 +479,10 @@ def _width_rows(sp: ConfigurationSpace, cell_range, local, sides, z):
 
     Written afresh from the rings (not with the optimiser's width module): the
     four corners and the grid vertices on the sides, each ``|p - p'| <= W``,
-    in the windowed variables ``z`` of :func:`_build_windowed`.
+    in the windowed variables ``z`` of :func:`_build_windowed`. Each is a
+    rotated cone in the frame of one of its two edges (:func:`_cone_in_frame`):
+    near tangency ``W - |p - p'|`` is a relative 1e-9 of ``W`` or less, and
+    ``norm(p - p') <= W`` would leave it to the solver's rounding.
     """
     import cvxpy as cp
 
@@ -487,28 +490,41 @@ def _width_rows(sp: ConfigurationSpace, cell_range, local, sides, z):
     s0, t0, s1, t1 = (float(x) for x in local)
     Wx, Hy = (float(x) for x in sides)
     r1, r2 = sp.cells.ring1, sp.cells.ring2
-    n1, n2 = r1.n, r2.n
     limit = float(sp.cells.max_width)
     unit = max(Wx, Hy)
 
-    def point1(col, off, var):  # a contact of finger 1 on column col at offset off + Wx z[var]
-        e = col % n1
-        base = r1.vertices[e] + off * r1.tangents[e]
-        return base, (r1.tangents[e] * Wx, var) if var is not None else None
+    # a contact: its edge (start and end vertex, tangent, normal, length), its
+    # offset along the edge and, when free, (unit step, z index)
+    def contact(ring, k, off, free):
+        e = k % ring.n
+        edge = (ring.vertices[e], ring.vertices[(e + 1) % ring.n], ring.tangents[e],
+                ring.normals[e], float(ring.edge_lengths[e]))  # fmt: skip
+        return (*edge, off, free)
+
+    def point1(col, off, var):
+        return contact(r1, col, off, (Wx, var))
 
     def point2(row, off, var):
-        e = row % n2
-        base = r2.vertices[e] + off * r2.tangents[e]
-        return base, (r2.tangents[e] * Hy, var) if var is not None else None
+        return contact(r2, row, off, (Hy, var))
+
+    def vertex1(col):
+        return contact(r1, col, 0.0, None)
+
+    def vertex2(row):
+        return contact(r2, row, 0.0, None)
 
     def within(p, q):
-        (bp, vp), (bq, vq) = p, q
-        expr = (bp - bq) / unit
-        if vp is not None:
-            expr = expr + vp[0] / unit * z[vp[1]]
-        if vq is not None:
-            expr = expr - vq[0] / unit * z[vq[1]]
-        return cp.norm(expr, 2) <= limit / unit
+        u, w, v = _cone_in_frame(p, q, limit)
+        # u, w, v: (constant, [(coefficient, z index)]) in lengths; scaled to the unit
+        expr = []
+        for const, terms in (u, w, v):
+            e = const / unit
+            for coef, var in terms:
+                e = e + (coef / unit) * z[var]
+            expr.append(e)
+        beta = max(w[0], 1e-300) / max(abs(v[0]), unit)
+        ue, we, ve = expr
+        return cp.SOC(beta * ue + we / beta, cp.hstack([beta * ue - we / beta, 2 * ve]))
 
     cons = []
     corners1 = {"x0": point1(a, s0, 0), "x1": point1(b, s1, 2)}
@@ -517,12 +533,62 @@ def _width_rows(sp: ConfigurationSpace, cell_range, local, sides, z):
         for q in corners2.values():
             cons.append(within(p, q))
     for j in range(c + 1, d + 1):  # vertices on the left and right sides
-        q = (r2.vertices[j % n2], None)
+        q = vertex2(j)
         cons += [within(corners1["x0"], q), within(corners1["x1"], q)]
     for i in range(a + 1, b + 1):  # vertices on the bottom and top sides
-        p = (r1.vertices[i % n1], None)
+        p = vertex1(i)
         cons += [within(p, corners2["y0"]), within(p, corners2["y1"])]
     return cons
+
+
+def _cone_in_frame(p, q, limit: float):
+    """``|p - q| <= limit`` as ``u w >= v^2`` (``u, w >= 0``) in an edge's frame.
+
+    ``p`` and ``q`` are contacts ``start + (offset + step z_k) tangent`` on
+    their edges. With ``n`` the unit normal and ``m`` the tangent of the edge
+    along which ``p - q`` moves least (at ``z = 0``), ``|p - q|^2 =
+    (n.(p - q))^2 + (m.(p - q))^2``, ``u = limit - sigma n.(p - q)``,
+    ``w = limit + sigma n.(p - q)`` and ``v = m.(p - q)``. ``n.(p - q)`` does
+    not move along that edge; the other contact is measured from its edge's
+    end nearer to it, so ``u``'s constant is ``limit`` minus that end's
+    distance from the frame edge's line and a small term, and near tangency
+    both come from the vertices in exact arithmetic
+    (:func:`icropt.geometry.gap_to_line`, :func:`~icropt.geometry.sine_between`):
+    ``limit - |p - q|`` would lose them to rounding. Returns ``u, w, v`` as
+    ``(constant, [(coefficient, z index)])``.
+    """
+    from .geometry import gap_to_line, sine_between
+
+    def position(c):  # the contact at z = 0
+        start, _, t, _, _, off, _ = c
+        return start + off * t
+
+    d0 = position(p) - position(q)
+    # the frame contact f (sign sf in p - q) and the other one o (sign so = -sf)
+    f, o, sf = (p, q, 1.0) if abs(d0 @ p[2]) <= abs(d0 @ q[2]) else (q, p, -1.0)
+    so = -sf
+    (A, B, tf, n, _, of, ff), (O0, O1, to, _, lo, oo, fo) = f, o
+    Ob, ob = (O1, lo) if oo > 0.5 * lo else (O0, 0.0)  # the other's nearer end
+    cn = sf * (n @ (A - Ob))  # n.(p - q) with the other contact at Ob
+    k = so * (n @ to)  # n.(p - q) per unit of the other's offset from Ob
+    dn = cn + k * (oo - ob)
+    sigma = 1.0 if dn >= 0 else -1.0
+    base_gap = limit - sigma * cn
+    if abs(base_gap) < 1e-6 * limit and sigma * cn > 0:  # near tangency
+        base_gap = gap_to_line(limit, A, B, Ob)
+        k = so * sine_between(A, B, O0, O1)
+    n_terms, m_terms = [], []
+    if fo is not None:
+        step, var = fo
+        n_terms.append((step * k, var))
+        m_terms.append((so * step * (tf @ to), var))
+    if ff is not None:
+        step, var = ff
+        m_terms.append((sf * step * (tf @ tf), var))
+    u = (base_gap - sigma * k * (oo - ob), [(-sigma * c, var) for c, var in n_terms])
+    w = (limit + sigma * dn, [(sigma * c, var) for c, var in n_terms])
+    v = (tf @ (sf * A + so * Ob) + sf * of * (tf @ tf) + so * (oo - ob) * (tf @ to), m_terms)
+    return u, w, v
 
 
 def _solve_windowed_width(program, box, G, h, sides, cell_range, sp, local):

@@ -18,14 +18,18 @@ Two descriptions of each ring are kept:
 
 Coordinates are *local*: far from the origin (more than
 :data:`~icropt.tolerances.CENTRE_RATIO` times its size) an object is moved to
-be centred on the origin before anything is computed, so that every predicate
-(orientation, side and cone tests) is as accurate at ``(1e9, 1e9)`` as at
-``(0, 0)``. :attr:`GraspObject.origin` is the translation; results are
-reported back in the input's coordinates.
+be centred on the origin before anything is computed, by subtracting a point
+near its centre aligned to a power of two, which is exact; every predicate
+(orientation, side and cone tests) and every tolerance then sees the object
+exactly as at ``(0, 0)``. :attr:`GraspObject.origin` is the translation;
+results are reported back in the input's coordinates. An object smaller than
+:data:`~icropt.tolerances.MIN_RESOLUTION` spacings of float64 numbers at its
+coordinates is refused: they cannot hold it.
 """
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -41,7 +45,14 @@ from .tolerances import (
     MIN_SIZE,
 )
 
-__all__ = ["Ring", "GraspObject", "grasp_object", "rotation_period"]
+__all__ = [
+    "Ring",
+    "GraspObject",
+    "grasp_object",
+    "rotation_period",
+    "gap_to_line",
+    "sine_between",
+]
 
 
 def _frozen(a: np.ndarray, dtype=float) -> np.ndarray:
@@ -220,11 +231,73 @@ class Ring:
         return LineString(np.vstack([self.path_vertices, self.path_vertices[:1]]))
 
 
+def gap_to_line(width: float, a: np.ndarray, b: np.ndarray, q: np.ndarray) -> float:
+    """``W - h``, ``h`` the distance of ``q`` from the line through ``a`` and ``b``, to 3 ulps.
+
+    Parameters
+    ----------
+    width : float
+        W.
+    a, b : (2,) ndarray
+        Two points of the line (an edge's two vertices).
+    q : (2,) ndarray
+        The point.
+
+    Returns
+    -------
+    float
+        Computed as ``(W^2 |e|^2 - c^2) / (|e|^2 (W + h))`` with ``e = b - a`` and
+        ``c = cross(e, q - a)``, the numerator in exact rational arithmetic
+        (floats are rationals): no rounding cancels, however close ``W`` is to
+        ``h``. ``W - h`` computed from a rounded ``h`` would be off by an ulp
+        of ``W``, which near tangency (``W`` a relative 1e-12 above ``h``) is
+        all of it; a float unit normal of a side not along the axes is off by
+        about as much.
+
+    Notes
+    -----
+    A dozen operations on Python fractions (some 20 microseconds): for the few
+    near-tangent pairs of a width-limited program only.
+    """
+    from fractions import Fraction
+
+    ax, ay, bx, by, qx, qy = (Fraction(float(v)) for v in (*a, *b, *q))
+    ex, ey = bx - ax, by - ay
+    c = ex * (qy - ay) - ey * (qx - ax)
+    e2 = ex * ex + ey * ey
+    w = Fraction(float(width))
+    h = abs(float(c)) / np.sqrt(float(e2))
+    return float(w * w * e2 - c * c) / (float(e2) * (float(width) + h))
+
+
+def sine_between(a1: np.ndarray, b1: np.ndarray, a2: np.ndarray, b2: np.ndarray) -> float:
+    """``cross(t1, t2)`` of the unit directions of ``a1 -> b1`` and ``a2 -> b2``.
+
+    Exactly 0 for parallel sides (the cross product of the exact differences
+    is formed in rational arithmetic), where the cross product of two rounded
+    unit tangents would be an ulp or so.
+    """
+    from fractions import Fraction
+
+    x1, y1, u1, v1, x2, y2, u2, v2 = (Fraction(float(v)) for v in (*a1, *b1, *a2, *b2))
+    e1x, e1y, e2x, e2y = u1 - x1, v1 - y1, u2 - x2, v2 - y2
+    c = e1x * e2y - e1y * e2x
+    if c == 0:
+        return 0.0
+    return float(c) / np.sqrt(float(e1x * e1x + e1y * e1y) * float(e2x * e2x + e2y * e2y))
+
+
 def _turned(x: np.ndarray, ang: np.ndarray) -> np.ndarray:
     """Points ``x`` (p, 2) turned by each angle of ``ang`` (m,): (m, p, 2)."""
     c, s = np.cos(ang)[:, None], np.sin(ang)[:, None]
     x0, y0 = x[None, :, 0], x[None, :, 1]
     return np.stack([c * x0 - s * y0, s * x0 + c * y0], axis=-1)
+
+
+#: Periods already found, by ring (weakly: a ring's entry goes with the ring), then by
+#: tolerances: the period depends on the ring alone, and a sweep asks for it at
+#: every friction.
+_PERIODS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def rotation_period(ring: Ring, tol: float, angle_tol: float = CONE_OVERLAP_ATOL) -> int:
@@ -261,12 +334,20 @@ def rotation_period(ring: Ring, tol: float, angle_tol: float = CONE_OVERLAP_ATOL
     then within ``tol`` of its ideal position on a polygon with that exact
     symmetry, up to one rigid motion, and every two vertices ``p`` apart
     within ``2 tol`` of the rotation of each other. O(n) per divisor of n
-    tried, most refused by the edge lengths alone. Force closure depends
+    tried, most refused by the edge lengths alone, once per ring and
+    tolerances (remembered while the ring lives). Force closure depends
     only on the rings' shape, so G is then the same after the diagonal shift
     by ``p`` cells, within that tolerance: the optimiser searches only the
     ranges starting in the first ``p`` columns (``docs/algorithms.md``,
     section 3).
     """
+    known = _PERIODS.setdefault(ring, {})
+    if (tol, angle_tol) not in known:
+        known[(tol, angle_tol)] = _rotation_period(ring, tol, angle_tol)
+    return known[(tol, angle_tol)]
+
+
+def _rotation_period(ring: Ring, tol: float, angle_tol: float) -> int:
     n = ring.n
     lengths, t, v = ring.edge_lengths, ring.tangents, ring.vertices
     rel = v - v.mean(axis=0)
@@ -565,6 +646,26 @@ def _make_ring(
     )
 
 
+def _local_origin(minx: float, miny: float, maxx: float, maxy: float, scale: float):
+    """The point subtracted from the input's coordinates, per coordinate.
+
+    0 unless the bounding box's centre is farther than
+    :data:`~icropt.tolerances.CENTRE_RATIO` sizes from it; then the centre
+    rounded to a multiple of ``2^k``, the largest power of two not above the
+    size. Every coordinate of the object is then a multiple of the spacing of
+    floats at that origin (which is at most ``2^k``: validation refuses an
+    object smaller than :data:`~icropt.tolerances.MIN_RESOLUTION` spacings
+    across, :func:`icropt.readers.validate.validate`) and within one size of it, so
+    the subtraction is exact: the local coordinates are those of the input,
+    translated without rounding, and far from the origin the object is solved
+    as it would be at the origin.
+    """
+    step = 2.0 ** np.floor(np.log2(scale))
+    centre = np.array([0.5 * minx + 0.5 * maxx, 0.5 * miny + 0.5 * maxy])
+    aligned = step * np.round(centre / step)
+    return np.where(np.abs(centre) > CENTRE_RATIO * scale, aligned, 0.0)
+
+
 def grasp_object(geometry, *, merge_collinear: bool = True) -> GraspObject:
     """Build a :class:`GraspObject` from any accepted input.
 
@@ -607,8 +708,8 @@ def grasp_object(geometry, *, merge_collinear: bool = True) -> GraspObject:
             f"supported range [{MIN_SIZE:g}, {MAX_EXTENT:g}]; rescale the coordinates "
             "(lengths scale with them, areas with their square)"
         )
-    centre = np.array([0.5 * (minx + maxx), 0.5 * (miny + maxy)])
-    origin = np.where(np.abs(centre) > CENTRE_RATIO * scale, centre, 0.0)
+    # validation refused objects below MIN_RESOLUTION spacings across: exact below
+    origin = _local_origin(minx, miny, maxx, maxy, scale)
     polys = list(geom.geoms) if isinstance(geom, MultiPolygon) else [geom]
     rings: list[Ring] = []
     ctol = COLLINEAR_RTOL * scale if merge_collinear else 0.0

@@ -31,20 +31,22 @@ from .cells import (
     local_polygons,
 )
 from .cspace import ConfigurationSpace, configuration_space
-from .errors import ParameterError, SolverError, TooLargeError
+from .errors import CertificateError, ParameterError, SolverError, TooLargeError
 from .force_closure import friction_half_angle, real_number, short
 from .geometry import GraspObject, grasp_object
 from .memory import solver_memory
 from .optimize import CRITERIA, Optimum, optimise
 from .ranges import sides_bound
 from .results import ICR, BoundaryInterval, ContactRegion
-from .tolerances import CORNER_RTOL, INSET_RTOL
+from .tolerances import CERTIFICATE_RTOL, CORNER_RTOL, INSET_RTOL
 
 __all__ = [
     "MAX_CANDIDATE_PAIRS",
     "MAX_EXPLICIT_PIECES",
     "Options",
     "Prepared",
+    "Reach",
+    "fingertip_reach",
     "Found",
     "check_options",
     "prepare",
@@ -178,7 +180,31 @@ class Prepared:
     seconds: float = 0.0
 
 
-def prepare(geometry, options: Options, excluded=()) -> Prepared:
+@dataclass(frozen=True, eq=False)
+class Reach:
+    """The boundary a disc fingertip can touch (:mod:`icropt.reach`), of one object.
+
+    It depends on neither the friction nor the criterion: a sweep or
+    :func:`icropt.top_icrs` computes it once (:func:`fingertip_reach`) and
+    hands it to every :func:`prepare`.
+    """
+
+    obj: GraspObject
+    radius: float
+    allowed: tuple[np.ndarray, ...]
+    unreachable: tuple[BoundaryInterval, ...]
+
+
+def fingertip_reach(obj: GraspObject, radius: float) -> Reach:
+    """The reachable and unreachable boundary of ``obj`` for a fingertip of ``radius``."""
+    from .reach import reachable_intervals, unreachable_intervals
+
+    allowed = tuple(reachable_intervals(obj, radius))
+    lost = allowed_sets.as_boundary_intervals(obj, unreachable_intervals(obj, radius))
+    return Reach(obj=obj, radius=float(radius), allowed=allowed, unreachable=lost)
+
+
+def prepare(geometry, options: Options, excluded=(), reach: Reach | None = None) -> Prepared:
     """Stage 2: rings and allowed boundary.
 
     Parameters
@@ -187,6 +213,10 @@ def prepare(geometry, options: Options, excluded=()) -> Prepared:
     options : Options
     excluded : iterable of BoundaryInterval or ContactRegion
         Stretches no region may overlap (regions already chosen).
+    reach : Reach, optional
+        The fingertip's reach, computed before for this object and
+        ``options.finger_radius`` (:func:`fingertip_reach`); computed here
+        otherwise.
 
     Raises
     ------
@@ -206,12 +236,9 @@ def prepare(geometry, options: Options, excluded=()) -> Prepared:
     allowed = allowed_sets.whole(obj)
     unreachable: tuple[BoundaryInterval, ...] = ()
     if options.finger_radius:
-        from .reach import reachable_intervals, unreachable_intervals
-
-        allowed = reachable_intervals(obj, options.finger_radius)
-        unreachable = allowed_sets.as_boundary_intervals(
-            obj, unreachable_intervals(obj, options.finger_radius)
-        )
+        if reach is None or reach.obj is not obj or reach.radius != options.finger_radius:
+            reach = fingertip_reach(obj, options.finger_radius)
+        allowed, unreachable = reach.allowed, reach.unreachable
     excluded = tuple(
         BoundaryInterval(int(e.ring), float(e.start), float(e.length)) for e in excluded
     )
@@ -344,12 +371,17 @@ def _isolated_bound(cells: CellSet, criterion: str) -> float | None:
 
 
 @solver_memory()
-def search(prep: Prepared, options: Options) -> Found:
+def search(prep: Prepared, options: Options, spaces: dict | None = None) -> Found:
     """Stage 3: the exact optimum over the ring pairs, best first.
 
     Ring pairs are taken in decreasing order of a bound on what they can hold
     and skipped once it cannot beat the best value found: an object with many
     small holes costs little more than its outline.
+
+    ``spaces``, a dict kept by the caller for one ``prep``, holds the pieces and
+    configuration spaces built, by ring pair, friction, mode and width limit:
+    searches of other criteria on the same ``prep`` reuse them (a sweep solves
+    both criteria at every friction on one G).
 
     Raises
     ------
@@ -399,23 +431,32 @@ def search(prep: Prepared, options: Options) -> Found:
             if bound is not None and bound <= best[0].value:
                 timings["cells"] += time.perf_counter() - t0
                 continue
-        cells = graspable_cells(
-            obj,
-            pair,
-            options.alpha,
-            options.mode,
-            max_explicit=MAX_EXPLICIT_PIECES - n_explicit,
-            max_width=options.max_width,
-        )
+        # G does not depend on the criterion: a sweep builds it once for both
+        key = (pair, options.alpha, options.mode, options.max_width)
+        cells, sp = spaces.get(key, (None, None)) if spaces is not None else (None, None)
+        if cells is None:
+            cells = graspable_cells(
+                obj,
+                pair,
+                options.alpha,
+                options.mode,
+                max_explicit=MAX_EXPLICIT_PIECES - n_explicit,
+                max_width=options.max_width,
+            )
         searched += 1
         n_pieces += len(cells)
         n_explicit += cells.n_explicit + cells.n_full_runs // 3
         if best is not None:
             isolated = _isolated_bound(cells, crit)
             if isolated is not None and isolated <= best[0].value:
+                if spaces is not None:
+                    spaces.setdefault(key, (cells, None))
                 timings["cells"] += time.perf_counter() - t0
                 continue
-        sp = configuration_space(cells)
+        if sp is None:
+            sp = configuration_space(cells)
+            if spaces is not None:
+                spaces[key] = (cells, sp)
         t1 = time.perf_counter()
         opt = optimise(sp, options.criterion)
         t2 = time.perf_counter()
@@ -453,17 +494,20 @@ def _inset(side: float, arc: float, floor: float = 0.0) -> float:
 
 
 def _coordinate_floor(obj: GraspObject, alpha: float) -> float:
-    """The least inset that survives rounding the regions' points to input coordinates.
+    """The least inset that survives rounding the regions' points to local coordinates.
 
-    A point's coordinates are rounded by up to half an ulp of the largest
-    coordinate; that moves it off a force-closure boundary line by at most
-    ``sqrt(2)`` ulps, while moving an end inwards by ``pad`` moves it away by
-    at least ``cos(alpha) pad`` (the lines' coefficients, ``docs/algorithms.md``).
-    Four ulps over ``cos(alpha)`` leave a margin; near the origin this is far
-    below the relative inset, far from it (say 1e8 for an object of size 1)
-    it dominates, as the input's own precision does.
+    A point's coordinates are rounded by up to half an ulp of the object's
+    largest local coordinate; that moves it off a force-closure boundary line
+    by at most ``sqrt(2)`` ulps, while moving an end inwards by ``pad`` moves
+    it away by at least ``cos(alpha) pad`` (the lines' coefficients,
+    ``docs/algorithms.md``). Four ulps over ``cos(alpha)`` leave a margin. It
+    is taken in the solver's local coordinates (the object centred on the
+    origin when it lies far from it, :func:`icropt.geometry.grasp_object`),
+    so it is a relative 1e-15 or so of the object, wherever the object lies:
+    what the input's own coordinates can resolve far from the origin is theirs.
     """
-    far = float(np.max(np.abs(obj.origin))) + float(obj.scale)
+    # the bounding box's corners in local coordinates bound every vertex's
+    far = float(np.max(np.abs(np.asarray(obj.geometry.bounds).reshape(2, 2) - obj.origin)))
     return 4.0 * float(np.spacing(far)) / max(float(np.cos(alpha)), 1e-3)
 
 
@@ -489,6 +533,39 @@ def _widest(reg1: ContactRegion, reg2: ContactRegion) -> float:
     return float(np.hypot(d[..., 0], d[..., 1]).max())
 
 
+#: The regions' contact pairs may exceed the opening by this many ulps of their
+#: coordinates: the rounding of the points themselves, which lie on the object's
+#: edges only to an ulp (docs/algorithms.md, "From the rectangle to the regions").
+WIDTH_ULPS = 4.0
+
+
+def _beyond(obj: GraspObject, reg1: ContactRegion, reg2: ContactRegion, width: float) -> bool:
+    """Whether some contact pair of the two regions is more than ``width`` apart.
+
+    Decided in the solver's local coordinates on the regions' path points (the
+    largest distance between two paths is between two of their points),
+    exactly (:func:`icropt.width.beyond_width`): near tangency the inset moves
+    the regions' widest pair less than an ulp of ``width`` inside the limit,
+    where ``hypot`` would decide by its own rounding. The points themselves are
+    rounded to their coordinates' ulp, off the edges by up to that: pairs within
+    :data:`WIDTH_ULPS` ulps beyond the limit count as within it (shortening the
+    regions for the rounding would cost near tangency more than the inset).
+    """
+    p = obj.rings[reg1.ring].path(reg1.start, reg1.length)
+    q = obj.rings[reg2.ring].path(reg2.start, reg2.length)
+    return _points_beyond(p, q, width)
+
+
+def _points_beyond(p: np.ndarray, q: np.ndarray, width: float) -> bool:
+    """Whether some point of ``p`` (k, 2) is more than ``width`` (and
+    :data:`WIDTH_ULPS` ulps of the coordinates) from some point of ``q`` (m, 2)."""
+    from .width import beyond_width
+
+    big = max(float(np.abs(p).max()), float(np.abs(q).max()))
+    slack = WIDTH_ULPS * float(np.spacing(big))
+    return bool(beyond_width(p[:, None, :], q[None, :, :], width + slack).any())
+
+
 #: :func:`icropt.top_icrs` stops before a site whose regions are shorter than this
 #: fraction of the object's size: slivers, not places for a fingertip.
 MIN_SITE_RTOL = 1e-9
@@ -500,10 +577,12 @@ MAX_WIDTH_SHRINK = 0.25
 WIDTH_SHRINK_STEPS = 60
 
 
-def _within_width(max_width: float, regions_at):
+def _within_width(max_width: float, regions_at, beyond=None):
     """The regions ``regions_at(e)`` for the least shrink ``e`` that keeps every
     contact pair within ``max_width``, by bisection (the regions are nested, so
-    their widest pair shrinks with ``e``).
+    their widest pair shrinks with ``e``). ``beyond(reg1, reg2)`` says whether
+    a pair is beyond the limit; by default on the regions' own points
+    (:func:`_points_beyond`).
 
     Raises
     ------
@@ -511,9 +590,14 @@ def _within_width(max_width: float, regions_at):
         When even :data:`MAX_WIDTH_SHRINK` does not suffice: the width
         programs' answer is far from feasible.
     """
+    if beyond is None:
+
+        def beyond(reg1, reg2):
+            return _points_beyond(reg1.points, reg2.points, max_width)
+
     lo, hi = 0.0, MAX_WIDTH_SHRINK
     best = regions_at(hi)
-    if _widest(*best) > max_width:
+    if beyond(*best):
         raise SolverError(
             "the width programs (Clarabel) left the regions of the width-limited optimum "
             f"{_widest(*best) - max_width:.3g} beyond max_width={max_width:g} even when "
@@ -524,7 +608,7 @@ def _within_width(max_width: float, regions_at):
         if mid <= lo or mid >= hi:
             break
         regs = regions_at(mid)
-        if _widest(*regs) > max_width:
+        if beyond(*regs):
             lo = mid
         else:
             hi, best = mid, regs
@@ -561,12 +645,52 @@ def claimed(prep: Prepared, found: Found) -> tuple[BoundaryInterval, ...]:
     return tuple(out)
 
 
-def build_result(prep: Prepared, options: Options, found: Found, t_start: float) -> ICR:
+def _trimmed(obj: GraspObject, reg: ContactRegion, delta: float) -> ContactRegion:
+    """``reg`` shortened by ``delta`` at each end (``delta`` at least an ulp of its end)."""
+    ring = obj.rings[reg.ring]
+    start = reg.start + delta
+    length = reg.length - 2.0 * delta
+    pts = obj.to_input(ring.path(start, length))
+    return ContactRegion(
+        ring=reg.ring, start=float(start), length=float(length), points=pts,
+        edges=ring.input_edges(start, length), normals=reg.normals,
+    )  # fmt: skip
+
+
+def _value(criterion: str, reg1: ContactRegion, reg2: ContactRegion) -> float:
+    la, lb = reg1.length, reg2.length
+    return la * lb if criterion == "area" else min(la, lb)
+
+
+def _capped(obj: GraspObject, criterion: str, reg1, reg2, cap: float):
+    """The regions shortened, both by the same least amount, until their value is at
+    most ``cap`` (:func:`icropt.top_icrs`: an alternative whose exact value equals an
+    earlier one's may come out a few ulps above it)."""
+    value = _value(criterion, reg1, reg2)
+    excess = value - cap
+    total = reg1.length + reg2.length if criterion == "area" else 1.0
+    delta = max(
+        excess / (2.0 * total),
+        float(np.spacing(max(abs(reg1.start) + reg1.length, abs(reg2.start) + reg2.length))),
+    )
+    while True:
+        r1, r2 = _trimmed(obj, reg1, delta), _trimmed(obj, reg2, delta)
+        if _value(criterion, r1, r2) <= cap:
+            return r1, r2
+        delta *= 2.0
+
+
+def build_result(
+    prep: Prepared, options: Options, found: Found, t_start: float, cap: float | None = None
+) -> ICR:
     """Stage 4: regions, certificate and the result.
 
     Each side of the optimal rectangle is moved inwards (:func:`_inset`) so that
     every contact pair of the returned regions is strictly force closure, and
-    the value is that of the returned regions.
+    the value is that of the returned regions. With ``cap``, regions whose value
+    would exceed it are shortened, both by the same least amount, until it does
+    not (the alternatives of :func:`icropt.top_icrs`, exact to rounding, never
+    rise).
     """
     timings = {"geometry": prep.seconds, **found.timings}
     common = dict(
@@ -599,25 +723,40 @@ def build_result(prep: Prepared, options: Options, found: Found, t_start: float)
     pad2 = _inset(span_y + t1 - t0, 2 * L2, floor)
     reg1 = _region(obj, r1, a, s0, b, s1, span_x, pad1)
     reg2 = _region(obj, r2, c, t0, d, t1, span_y, pad2)
-    if options.max_width is not None and _widest(reg1, reg2) > options.max_width:
+    inset_value = _value(options.criterion, reg1, reg2)
+    if options.max_width is not None and _beyond(obj, reg1, reg2, options.max_width):
         reg1, reg2 = _within_width(
             options.max_width,
             lambda e: (
                 _region(obj, r1, a, s0, b, s1, span_x, pad1 + e * (span_x + s1 - s0)),
                 _region(obj, r2, c, t0, d, t1, span_y, pad2 + e * (span_y + t1 - t0)),
             ),
+            lambda reg1, reg2: _beyond(obj, reg1, reg2, options.max_width),
         )
+    kept = _value(options.criterion, reg1, reg2)  # below inset_value only if shrunk
     if r1 == r2 and reg2.start < reg1.start:
         # the fingers are interchangeable on one ring: report them in arc order
         reg1, reg2 = reg2, reg1
+    if cap is not None and _value(options.criterion, reg1, reg2) > cap:
+        reg1, reg2 = _capped(obj, options.criterion, reg1, reg2, cap)
     la, lb = reg1.length, reg2.length
-    value = la * lb if options.criterion == "area" else min(la, lb)
+    value = _value(options.criterion, reg1, reg2)
     cert = None
     t3 = time.perf_counter()
     if options.certify:
         from .certificates import certify
 
         cert = certify(sp, opt.cell_range, opt.value, options.criterion, opt.local)
+        if kept < inset_value * (1 - CERTIFICATE_RTOL):
+            # the value printed must be the one certified, up to the inset
+            raise CertificateError(
+                f"the regions of the width-limited optimum of cell range {cert.cell_range} "
+                f"had to be shortened to keep every contact pair within "
+                f"max_width={options.max_width:g}: they hold {kept:.12g}, the certified "
+                f"optimum is {opt.value:.12g} (relative gap {1 - kept / inset_value:.2g} > "
+                f"{CERTIFICATE_RTOL:g}); this is a bug: please report the input; "
+                "certify=False returns the shortened regions unchecked"
+            )
     timings["certificate"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t_start
     kind = "squeeze" if sp.kind_at(a, c) > 0 else "stretch"

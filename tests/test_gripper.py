@@ -16,12 +16,24 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely import get_coordinates
-from support import RECT_2x1, random_polygon_with_holes, star_with_holes
+from shapely.geometry import Polygon
+from support import (
+    CERT_RTOL,
+    L_SHAPE,
+    U_SHAPE,
+    VALUE_RTOL,
+    RECT_2x1,
+    random_polygon_with_holes,
+    star_with_holes,
+)
 from support_gripper import (
     assert_avoids,
     assert_gripper_sound,
     circular_overlap,
+    face_distances,
+    inset_rtol,
     object_scale,
+    orthogonal_optimum,
     path_contacts,
     raster_lower_bound,
     ring_lengths,
@@ -44,9 +56,6 @@ ANALYTIC_RTOL = 1e-7
 #: Where the opening limit binds, the regions are shrunk in steps until every pair
 #: is within it, which costs up to this much of the value (relative; never more).
 WIDTH_BINDING_RTOL = 1e-6
-#: Successive alternatives' values may grow by this much (relative) at most:
-#: each is exact only to the width programs' tolerance.
-MONOTONE_RTOL = 1e-7
 #: Values below this (times the object's size squared) count as zero.
 ZERO_ATOL = 1e-9
 #: Free boundary shorter than this is ignored by the rectangle's reference (the
@@ -298,8 +307,8 @@ def assert_alternatives_consistent(sites) -> None:
                 and e.length - reg.length <= EXCLUDED_SLACK_RTOL * reg.length + 1e-12 * L
             ]
             assert holders, (reg, site.excluded)
-        if k:
-            assert site.value <= sites[k - 1].value * (1 + MONOTONE_RTOL)
+        if k:  # exactly, not to a tolerance (docs/gripper.md)
+            assert site.value <= sites[k - 1].value, (k, site.value, sites[k - 1].value)
         lengths = ring_lengths(site)
         for reg in site.regions:
             for old in earlier:
@@ -397,6 +406,22 @@ def test_each_rectangle_alternative_is_exact_given_the_previous_ones(criterion, 
         assert_gripper_sound(site)
         ref = rectangle_reference(site.excluded, criterion, max_width)
         assert site.value == pytest.approx(ref, rel=ANALYTIC_RTOL), len(site.excluded)
+
+
+@pytest.mark.parametrize("mode", ["both", "squeeze", "stretch"])
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_alternatives_never_rise_by_an_ulp(mode, criterion):
+    """The U's sites come in mirror pairs of equal exact value; their computed
+    values used to rise by 1 to 3 ulps from one site to the next (e.g. stretch,
+    area, 25 degrees: 0.21744283196702185 then ...197). Now never."""
+    for deg in (15.0, 20.0, 25.0, 30.0):
+        sites = icropt.top_icrs(U_SHAPE, 6, deg, criterion=criterion, mode=mode, certify=False)
+        assert len(sites) >= 2
+        values = [s.value for s in sites]
+        assert all(b <= a for a, b in zip(values[:-1], values[1:], strict=True)), (deg, values)
+        for site in sites:
+            assert_gripper_sound(site)
+        assert_alternatives_consistent(sites)
 
 
 @pytest.mark.parametrize(
@@ -509,6 +534,188 @@ def test_comb_stretch_grasps_need_fingers_inside_the_slots():
     thin = icropt.optimal_icr(COMB, HALF_ANGLE, mode="stretch", finger_radius=0.3)
     assert thin.found
     assert_gripper_sound(thin)
+
+
+# ---------------------------------------------------- an opening just above a face distance
+
+#: The shapes of the closed forms, each with the distance ``d`` between its
+#: nearest facing sides (below 45 degrees no other pair of sides holds).
+TANGENCY_SHAPES = {"rectangle": (RECT_2x1, 1.0), "U": (U_SHAPE, 1.0), "L": (L_SHAPE, 0.7)}
+
+
+def facing_sides_value(d: float, W: float, criterion: str) -> float:
+    """The optimum of two facing sides ``d`` apart, long enough, under an opening ``W``.
+
+    Two contacts ``x`` and ``x'`` along them hold when ``|x - x'| < d tan(alpha)``
+    and are within ``W`` when ``|x - x'| <= sqrt(W^2 - d^2)``; the best pair of
+    intervals then has both of length ``t``, the smaller bound (the two
+    farthest pairs sum to the two lengths). ``W - d`` is exact (Sterbenz).
+    """
+    t = min(d * TAN, math.sqrt((W - d) * (W + d)))
+    return t * t if criterion == "area" else t
+
+
+@pytest.mark.parametrize("name, width, criterion", [("U", 1.1, "area"), ("L", 1.01, "square")])
+def test_the_closed_forms_equal_the_exhaustive_convex_reference(name, width, criterion):
+    """The closed form of the U and the L against the convex program over every cell
+    range (``icropt.reference``: no code shared with the optimiser or the closed form)."""
+    geom, d = TANGENCY_SHAPES[name]
+    obj = icropt.grasp_object(geom)
+    W = width * d
+    want = facing_sides_value(d, W, criterion)
+    assert orthogonal_optimum(obj.geometry, HALF_ANGLE, criterion, W) == pytest.approx(want)
+    ref = max(exhaustive_width_optimum(obj, p, ALPHA, criterion, W) for p in obj.ring_pairs())
+    assert ref == pytest.approx(want, rel=1e-8)
+
+
+@pytest.mark.parametrize("name", ["U", "L"])
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_the_closed_forms_are_not_beaten_by_a_raster(name, criterion):
+    """A brute-force grid of contact pairs (``raster_lower_bound``) finds no better
+    rectangle than the closed form, and one close to it."""
+    geom, d = TANGENCY_SHAPES[name]
+    obj = icropt.grasp_object(geom)
+    W = 1.1 * d
+    want = facing_sides_value(d, W, criterion)
+    lb = max(
+        raster_lower_bound(obj.geometry, p, ALPHA, max_width=W, n=120)[criterion]
+        for p in obj.ring_pairs()
+    )
+    assert 0.5 * want <= lb <= want * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("name", sorted(TANGENCY_SHAPES))
+@pytest.mark.parametrize("k", range(1, 10))
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_an_opening_just_above_a_face_distance_is_exact_and_certified(name, k, criterion):
+    """``W = d (1 + 10^-k)``: exact to 1e-9 beyond the inset, with and without the
+    certificate, which agrees (it used to fall short by up to 1.4e-2 and to raise
+    CertificateError or SolverError from k = 5 on)."""
+    geom, d = TANGENCY_SHAPES[name]
+    W = d * (1 + 10.0**-k)
+    want = facing_sides_value(d, W, criterion)
+    assert orthogonal_optimum(icropt.load_geometry(geom), HALF_ANGLE, criterion, W) == want
+    for certify in (False, True):
+        res = icropt.optimal_icr(
+            geom, HALF_ANGLE, criterion=criterion, max_width=W, certify=certify
+        )
+        assert want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + 1e-12)
+        assert_gripper_sound(res)
+        if certify:
+            assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps
+            assert res.certificate.values["combinatorial"] == pytest.approx(want, rel=1e-11)
+
+
+def test_regions_shortened_to_fit_the_opening_are_a_certificate_error(monkeypatch):
+    """Were the width program's rectangle beyond the opening, the regions would be
+    shortened to fit and hold less than the certified optimum: that is exit 5, not
+    a certified value beside a smaller one (the certificate line and the value
+    must never disagree silently)."""
+    from icropt import width_ranges
+    from icropt.errors import CertificateError
+
+    real = width_ranges.solve_width_ranges
+
+    def too_long(*args, **kwargs):
+        values, rects = real(*args, **kwargs)
+        return values, rects + np.array([0.0, 0.0, 1e-3, 0.0])  # x1 beyond the limit
+
+    monkeypatch.setattr(width_ranges, "solve_width_ranges", too_long)
+    with pytest.raises(CertificateError, match="shortened.*max_width=1.05.*certified optimum"):
+        icropt.optimal_icr(RECT_2x1, HALF_ANGLE, max_width=1.05)
+    res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, max_width=1.05, certify=False)
+    assert_gripper_sound(res)  # shortened, still within the opening
+    assert res.value < facing_sides_value(1.0, 1.05, "area") * (1 - 1e-6)
+
+
+#: Rotations ``(a, b)`` with ``a^2 + b^2 = c^2`` (Pythagorean triples): the map
+#: ``(x, y) -> (a x - b y, b x + a y)`` turns and scales by ``c``, exactly on a
+#: grid, so a turned polygon keeps exact coordinates and face distances.
+TURNS = ((1, 0), (4, 3), (12, 5), (15, 8))
+
+
+@st.composite
+def orthogonal_polygons(draw):
+    """Rectangles, U and L shapes of random sizes on a grid of 1/8, turned by quarter
+    turns, perhaps mirrored, and moved (every coordinate and face distance exact),
+    then perhaps turned by a Pythagorean angle (scaled by its ``c``, still exact).
+    Returns ``(polygon, the axis-parallel polygon, c)``."""
+
+    def size(lo: int, hi: int) -> float:
+        return draw(st.integers(lo, hi)) / 8.0
+
+    kind = draw(st.sampled_from(["rectangle", "U", "L"]))
+    if kind == "rectangle":
+        a, b = size(4, 32), size(4, 32)
+        pts = [(0, 0), (a, 0), (a, b), (0, b)]
+    elif kind == "U":
+        w, slot, b = size(2, 12), size(2, 12), size(6, 24)
+        depth = size(2, int(8 * b) - 2)
+        a = 2 * w + slot
+        pts = [(0, 0), (a, 0), (a, b), (a - w, b), (a - w, b - depth), (w, b - depth), (w, b),
+               (0, b)]  # fmt: skip
+    else:
+        a, b, w1, w2 = size(8, 32), size(8, 32), size(2, 7), size(2, 7)
+        pts = [(0, 0), (a, 0), (a, w1), (w2, w1), (w2, b), (0, b)]
+    pts = np.asarray(pts, dtype=float)
+    for _ in range(draw(st.integers(0, 3))):
+        pts = np.column_stack([-pts[:, 1], pts[:, 0]])
+    if draw(st.booleans()):
+        pts[:, 0] = -pts[:, 0]
+    pts = pts + np.array([size(-160, 160), size(-160, 160)])
+    ta, tb = draw(st.sampled_from(TURNS))
+    turned = np.column_stack([ta * pts[:, 0] - tb * pts[:, 1], tb * pts[:, 0] + ta * pts[:, 1]])
+    return Polygon(turned), Polygon(pts), math.hypot(ta, tb)
+
+
+@settings(
+    max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
+@given(
+    polygon=orthogonal_polygons(),
+    which=st.integers(0, 10),
+    exponent=st.floats(9.0, 13.0),
+    below=st.booleans(),
+    half_angle=st.sampled_from([10.0, 20.0, 30.0, 40.0]),
+    criterion=st.sampled_from(["area", "square"]),
+)
+def test_property_openings_within_1e9_of_a_face_distance(
+    polygon, which, exponent, below, half_angle, criterion
+):
+    """Orthogonal polygons, some turned by Pythagorean angles, under an opening a
+    relative 1e-9 to 1e-13 above or below one of their face distances: the optimum
+    of the closed form (beyond the inset), certified, every contact pair within the
+    opening and force closure."""
+    geom, straight, c = polygon
+    ds = face_distances(straight, c)
+    d = ds[which % len(ds)]
+    W = d * (1 + (-1 if below else 1) * 10.0**-exponent)
+    want = orthogonal_optimum(straight, half_angle, criterion, W, scale=c)
+    res = icropt.optimal_icr(geom, half_angle, criterion=criterion, max_width=W)
+    if want == 0:
+        assert not res.found
+        return
+    assert want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + 1e-12)
+    assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps
+    assert_gripper_sound(res)
+
+
+@pytest.mark.parametrize("turn", TURNS[1:])
+@pytest.mark.parametrize("k", [9, 12])
+@pytest.mark.parametrize("criterion", ["area", "square"])
+def test_facing_sides_not_along_the_axes_are_exact_too(turn, k, criterion):
+    """The 2 x 1 rectangle turned and scaled by a Pythagorean triple (integer
+    coordinates, face distance c exactly): a float unit normal is off by an ulp,
+    which at W = c (1 + 1e-12) used to cost 1e-4 of the value and the certificate."""
+    a, b = turn
+    c = math.hypot(a, b)
+    geom = Polygon([(a * x - b * y, b * x + a * y) for x, y in [(0, 0), (2, 0), (2, 1), (0, 1)]])
+    W = c * (1 + 10.0**-k)
+    want = facing_sides_value(c, W, criterion)
+    res = icropt.optimal_icr(geom, HALF_ANGLE, criterion=criterion, max_width=W)
+    assert want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + 1e-12)
+    assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps
+    assert_gripper_sound(res)
 
 
 # ---------------------------------------------------------------- property tests

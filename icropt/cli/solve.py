@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from typing import Any
 
 import numpy as np
@@ -16,6 +15,7 @@ from ._common import (
     add_simplify,
     check_plot_path,
     edge_ranges,
+    fmt_angle,
     fmt_g,
     fmt_xy,
     friction,
@@ -23,12 +23,17 @@ from ._common import (
     load_source,
     offscreen_figure,
     save_figure,
+    write_stderr,
     write_stdout,
 )
 from ._gripper import add_gripper, gripper_keywords, unreachable_summary
 
 #: Output formats of ``solve --format``.
 FORMATS = ("text", "json", "geojson")
+#: The certificate line says "before the inset" when the value is lower than the
+#: combinatorial optimum by more than this (relative): the inset is 1e-10 of each
+#: side, more only on sides a few ulps of their ring long.
+INSET_SHOWN = 1e-9
 
 
 def add_parser(sub) -> None:
@@ -89,7 +94,7 @@ def _header(res, spec: str, note: str | None) -> list[str]:
     if note:
         lines.append(note)
     lines.append(
-        f"criterion: {res.criterion}, half-angle {fmt_g(res.half_angle_deg)} deg "
+        f"criterion: {res.criterion}, half-angle {fmt_angle(res.half_angle_deg)} deg "
         f"(mu {fmt_g(res.mu)}), mode {res.mode}"
     )
     gripper = []
@@ -143,9 +148,12 @@ def _region_lines(res, indent: str = "") -> list[str]:
             gap = cert.gaps.get(name, float("nan"))
             status = cert.status.get(name, "?")
             progs.append(f"{name} {float(value):.10g} (gap {float(gap):.2g}, {status})")
-        comb = cert.values.get("combinatorial", res.value)
+        comb = float(cert.values.get("combinatorial", res.value))
+        # the regions lie inside the optimum by the inset, a relative 1e-10 per
+        # side: say so where that shows (sides of a few ulps of their ring)
+        inset = "" if res.value >= comb * (1 - INSET_SHOWN) else " before the inset"
         lines.append(
-            f"{indent}certificate: combinatorial {float(comb):.10g}; {'; '.join(progs)}; "
+            f"{indent}certificate: combinatorial {comb:.10g}{inset}; {'; '.join(progs)}; "
             f"solver {cert.solver}"
         )
     return lines
@@ -387,5 +395,5 @@ def run(args: argparse.Namespace) -> int:
     else:
         write_stdout(_solve_text(res, args.input, note))
     if args.plot is not None and args.format == "text":
-        print(f"picture written to {args.plot}", file=sys.stderr)
+        write_stderr(f"picture written to {args.plot}")
     return 0
