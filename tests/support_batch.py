@@ -1,9 +1,14 @@
-"""Shared helpers of the batch tests: inputs written to disk, and a row checker."""
+"""Shared helpers of the batch tests: inputs written to disk, a row checker, servers that
+are not Dask schedulers and the sockets of a process tree."""
 
 from __future__ import annotations
 
+import contextlib
+import http.server
 import json
 import math
+import socket
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -135,3 +140,90 @@ def local_cluster(n_workers: int = 2):
         dashboard_address=None,
         scheduler_kwargs={"dashboard_address": ":0"},
     )
+
+
+# ---------------------------------------------------------------- servers that are not Dask's
+
+
+@contextlib.contextmanager
+def fake_server(kind: str):
+    """A server on 127.0.0.1 that is not a Dask scheduler; yields its port.
+
+    ``kind`` is ``"ssh"`` (greets first, as an SSH server does), ``"http"`` (a
+    web server), ``"silent"`` (accepts and says nothing) or ``"closing"``
+    (accepts and closes at once).
+    """
+    if kind == "http":
+
+        class Quiet(http.server.BaseHTTPRequestHandler):
+            def do_GET(self):
+                self.send_response(404)
+                self.end_headers()
+
+            def log_message(self, *args):
+                pass
+
+        server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Quiet)
+        thread = threading.Thread(target=server.serve_forever, daemon=True)
+        thread.start()
+        try:
+            yield server.server_address[1]
+        finally:
+            server.shutdown()
+            server.server_close()
+        return
+    listener = socket.create_server(("127.0.0.1", 0))
+    held: list[socket.socket] = []
+
+    def serve() -> None:
+        while True:
+            try:
+                conn, _ = listener.accept()
+            except OSError:  # closed: the test is over
+                return
+            if kind == "ssh":
+                conn.sendall(b"SSH-2.0-OpenSSH_9.2p1 Debian-2\r\n")
+            if kind == "closing":
+                conn.close()
+            else:
+                held.append(conn)
+
+    threading.Thread(target=serve, daemon=True).start()
+    try:
+        yield listener.getsockname()[1]
+    finally:
+        listener.close()
+        for conn in held:
+            conn.close()
+
+
+def listening_sockets(pid: int) -> list:
+    """``(pid, ip, port)`` of every listening TCP socket of process ``pid`` and its
+    descendants (psutil comes with distributed)."""
+    import psutil
+
+    root = psutil.Process(pid)
+    found = []
+    for proc in [root, *root.children(recursive=True)]:
+        try:
+            conns = proc.net_connections("inet")
+        except psutil.Error:  # ended meanwhile
+            continue
+        found += [(proc.pid, c.laddr.ip, c.laddr.port) for c in conns if c.status == "LISTEN"]
+    return found
+
+
+def answers_http(port: int, timeout: float = 2.0) -> bytes:
+    """What 127.0.0.1:port replies to an HTTP request within ``timeout`` (b"" for nothing)."""
+    with socket.create_connection(("127.0.0.1", port), timeout=timeout) as s:
+        s.sendall(b"GET /info/main/workers.html HTTP/1.0\r\nHost: localhost\r\n\r\n")
+        try:
+            return s.recv(64)
+        except OSError:  # a timeout or a reset: no HTTP
+            return b""
+
+
+def free_port() -> int:
+    """A port of 127.0.0.1 that nothing listens on (free when this returns)."""
+    with socket.create_server(("127.0.0.1", 0)) as s:
+        return s.getsockname()[1]

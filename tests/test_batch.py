@@ -7,8 +7,11 @@ import json
 import math
 import os
 import signal
+import socket
+import ssl
 import subprocess
 import sys
+import threading
 import time
 
 import numpy as np
@@ -16,10 +19,12 @@ import pytest
 from support_batch import (
     BATCH_RTOL,
     BOWTIE,
+    answers_http,
     check_row,
     ellipse,
     expected_value,
-    local_cluster,
+    fake_server,
+    listening_sockets,
     small_set,
     write_feature_collection,
 )
@@ -27,11 +32,17 @@ from support_schema import assert_valid
 
 import icropt
 from icropt.batch import (
+    _HTTP_PROBE_SECONDS,
     JOBS_PER_TASK,
+    MAX_TASK_TIMEOUT,
     BatchItem,
     BatchRecord,
     ParameterError,
     TaskTimeout,
+    _dashboard_address,
+    _get_watchdog,
+    _solve_one,
+    dask_client,
     read_objects,
     record_key,
     scan_output,
@@ -44,15 +55,14 @@ distributed = pytest.importorskip("distributed")
 
 #: Seconds a stopped task may overrun its time limit.
 STOP_SLACK = 0.5
+#: Seconds a failed connection may take beyond its timeout and the HTTP probe's.
+CONNECT_SLACK = 5.0
 
 
 @pytest.fixture(scope="module")
 def client():
-    """A real LocalCluster of two worker processes with one thread each."""
-    with (
-        local_cluster() as cluster,
-        distributed.Client(cluster, set_as_default=False) as c,
-    ):
+    """The batch's own local cluster: two worker processes of one thread, over TLS."""
+    with dask_client(None, 2) as c:
         yield c
 
 
@@ -184,10 +194,7 @@ def test_task_timeout_gives_error_rows_and_stops_the_solve(client):
 
 def test_killed_worker_loses_nothing():
     objs = {f"e{k}": ellipse(300 + 20 * k) for k in range(6)}
-    with (
-        local_cluster() as cluster,
-        distributed.Client(cluster, set_as_default=False) as c,
-    ):
+    with dask_client(None, 2) as c:
         pids = list(c.run(os.getpid).values())
         rows = []
         for r in solve_many(objs, [10, 20, 30], certify=False, client=c, window=4):
@@ -232,6 +239,71 @@ def test_time_limit_races_leave_no_stray_exception():
         pass
 
 
+def test_a_row_over_its_limit_is_a_timeout_even_when_the_raise_is_swallowed(monkeypatch):
+    """The watchdog's raise can land where Python swallows it (a garbage-collector callback,
+    a ``__del__``): the elapsed time decides, not whether the raise arrived."""
+    import icropt.api
+
+    limit, slow = 0.5, 0.8
+    real = icropt.api.optimal_icr
+
+    def swallowing(obj, *args, criterion="area", **kwargs):
+        t0 = time.perf_counter()
+        while criterion == "square" and time.perf_counter() - t0 < slow:
+            try:
+                while time.perf_counter() - t0 < slow:
+                    pass
+            except TaskTimeout:
+                pass  # as a gc callback does
+        while True:
+            try:
+                return real(obj, *args, criterion=criterion, **kwargs)
+            except TaskTimeout:
+                pass
+
+    monkeypatch.setattr(icropt.api, "optimal_icr", swallowing)
+    rect = icropt.shapes.rectangle()
+    entries, seconds = _solve_one(rect, 20.0, None, ("area", "square"), "both", False, limit)
+    by = {c: (res, etype) for c, res, etype, _ in entries}
+    assert by["area"][0] is not None and by["area"][1] is None  # done within the limit
+    assert by["square"] == (None, "TaskTimeout") and seconds >= slow
+
+
+def test_a_tiny_task_timeout_makes_every_row_a_timeout(client):
+    objs = {**small_set(), "rect": icropt.shapes.rectangle()}
+    rows = list(
+        solve_many(
+            objs, [10, 20, 30], criterion=["area", "square"], certify=False, client=client,
+            task_timeout=1e-9,
+        )
+    )  # fmt: skip
+    assert len(rows) == len(objs) * 3 * 2
+    assert {r.error_type for r in rows} == {"TaskTimeout"}
+    assert all(r.result is None and "1e-09 s" in r.error for r in rows)
+
+
+def test_time_limits_are_checked_and_the_watchdog_outlives_a_far_deadline():
+    for bad in (1e308, MAX_TASK_TIMEOUT * 2, float("nan"), -1.0, 0, "1", True):
+        with pytest.raises(ParameterError, match="seconds"):
+            with time_limit(bad):
+                pass
+    with pytest.raises(ParameterError, match="grace"):
+        with time_limit(1.0, grace=float("inf")):
+            pass
+    dog = _get_watchdog()
+    token = dog.add(1e308, 1e308)  # past what a timer takes: the watchdog sleeps its longest
+    try:
+        time.sleep(0.1)
+        alive = [t for t in threading.enumerate() if t.name == "icropt-time-limit"]
+        assert alive and all(t.is_alive() for t in alive)
+    finally:
+        dog.remove(token)
+    with pytest.raises(TaskTimeout):
+        with time_limit(0.05):
+            while True:
+                pass
+
+
 def test_time_limit_ends_a_process_stuck_in_a_c_call():
     code = (
         "import time\nfrom icropt.batch import time_limit\n"
@@ -259,6 +331,8 @@ def test_time_limit_ends_a_process_stuck_in_a_c_call():
         ({"certify": "yes"}, ["certify"]),
         ({"task_timeout": 0}, ["task_timeout"]),
         ({"task_timeout": float("inf")}, ["task_timeout"]),
+        ({"task_timeout": 1e308}, ["task_timeout", "at most"]),
+        ({"workers": 10**6}, ["workers", "at most", "memory"]),
         ({"window": 0}, ["window"]),
         ({"retries": -1}, ["retries"]),
         ({"workers": 1.5}, ["workers"]),
@@ -412,3 +486,94 @@ def test_bad_gripper_options_are_refused_before_anything_runs():
     for kw, word in (({"max_width": 0}, "max_width"), ({"finger_radius": -1}, "finger_radius")):
         with pytest.raises(ParameterError, match=word):
             solve_many([icropt.shapes.rectangle()], 20, **kw)
+
+
+# ---------------------------------------------------------------- the cluster and connections
+
+
+def test_the_local_cluster_listens_on_loopback_over_tls_without_http(client):
+    assert client.scheduler.address.startswith("tls://127.0.0.1:")
+    assert all(a.startswith("tls://127.0.0.1:") for a in client.nthreads())
+    assert client.dashboard_link == ""
+    sockets = listening_sockets(os.getpid())
+    assert sockets and all(ip == "127.0.0.1" for _, ip, _ in sockets), sockets
+    port = int(client.scheduler.address.rsplit(":", 1)[1])
+    assert answers_http(port) == b""
+    # a client with credentials of its own, trusting any server, is refused by the scheduler
+    ctx = distributed.Security.temporary().get_connection_args("client")["ssl_context"]
+    ctx.verify_mode = ssl.CERT_NONE
+    with socket.create_connection(("127.0.0.1", port), timeout=5) as raw:
+        with pytest.raises(ssl.SSLError, match="(?i)alert"):
+            with ctx.wrap_socket(raw) as tls:
+                tls.recv(8)
+
+
+def test_a_dashboard_only_on_request_and_on_loopback():
+    with dask_client(None, 1, dashboard="127.0.0.1:0") as c:
+        url = c.dashboard_link
+        assert url.startswith("http://127.0.0.1:") and url.endswith("/status")
+        port = int(url.split(":")[2].split("/")[0])
+        assert answers_http(port).startswith(b"HTTP/1.1 200")
+        assert all(ip == "127.0.0.1" for _, ip, _ in listening_sockets(os.getpid()))
+
+
+@pytest.mark.parametrize(
+    "given, address",
+    [
+        (True, "127.0.0.1:8787"),
+        ("9000", "127.0.0.1:9000"),
+        (":9000", "127.0.0.1:9000"),
+        ("0.0.0.0:9000", "0.0.0.0:9000"),
+        ("[::1]:9000", "[::1]:9000"),
+        ("localhost:0", "localhost:0"),
+    ],
+)
+def test_dashboard_addresses(given, address):
+    assert _dashboard_address(given) == address
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"connect_timeout": 0}, ["connect_timeout", "> 0"]),
+        ({"connect_timeout": float("inf")}, ["connect_timeout"]),
+        ({"security": "tls"}, ["security", "distributed.Security"]),
+        ({"security": "temporary"}, ["security", "local cluster"]),
+        ({"client": "tcp://127.0.0.1:1", "dashboard": True}, ["dashboard", "local cluster"]),
+        ({"dashboard": "parts/"}, ["dashboard", "HOST:PORT"]),
+        ({"dashboard": "127.0.0.1:99999"}, ["dashboard", "0..65535"]),
+        ({"workers": 10**6}, ["workers", "at most", "memory"]),
+    ],
+)
+def test_bad_cluster_options_are_refused_before_anything_starts(kwargs, words):
+    if kwargs.get("security") == "temporary":
+        kwargs = {**kwargs, "security": distributed.Security()}
+    with pytest.raises(ParameterError) as e:
+        with dask_client(**kwargs):
+            pass
+    for w in words:
+        assert w in str(e.value)
+
+
+@pytest.mark.parametrize(
+    "kind, words",
+    [
+        ("ssh", ["greeted with 'SSH-2.0-OpenSSH_9.2p1 Debian-2'"]),
+        ("http", ["an HTTP server answered", "404"]),
+        ("silent", ["no Dask greeting within 0.5 s", "tls://"]),
+        ("closing", ["closed the connection"]),
+    ],
+)
+def test_a_server_that_is_not_a_dask_scheduler_is_named_in_bounded_time(kind, words):
+    timeout = 0.5
+    with fake_server(kind) as port:
+        t0 = time.monotonic()
+        with pytest.raises(ParameterError) as e:
+            with dask_client(f"tcp://127.0.0.1:{port}", connect_timeout=timeout):
+                pass
+        assert time.monotonic() - t0 < timeout + _HTTP_PROBE_SECONDS + CONNECT_SLACK
+    message = str(e.value)
+    assert message.startswith(f"cannot connect to the Dask scheduler at 'tcp://127.0.0.1:{port}'")
+    assert "\n" not in message
+    for w in words:
+        assert w in message
