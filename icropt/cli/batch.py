@@ -6,11 +6,20 @@ import argparse
 import contextlib
 import json
 import os
+import re
 import signal
+import stat
 import sys
 import threading
 import time
 
+from ..batch import (
+    CONNECT_TIMEOUT,
+    DASHBOARD_ADDRESS,
+    MAX_CONNECT_TIMEOUT,
+    MAX_TASK_TIMEOUT,
+)
+from ..errors import ParameterError
 from ..optimize import CRITERIA
 from ._common import (
     EXIT_CERTIFICATE,
@@ -44,11 +53,16 @@ def _positive_int(text: str) -> int:
     return value
 
 
-def _seconds(text: str) -> float:
-    value = number(text, "a number of seconds")
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
+def _seconds_up_to(upper: float):
+    """An argparse type: a number of seconds in (0, upper]."""
+
+    def seconds(text: str) -> float:
+        value = number(text, "a number of seconds")
+        if not 0 < value <= upper:
+            raise argparse.ArgumentTypeError(f"must be > 0 and at most {upper:g}, got {text}")
+        return value
+
+    return seconds
 
 
 def add_parser(sub) -> None:
@@ -103,26 +117,61 @@ def add_parser(sub) -> None:
         "-o",
         required=True,
         metavar="FILE.jsonl",
-        help="JSON-lines file of the rows; rows already in it are skipped (resume)",
+        help="JSON-lines file of the rows (a regular file, locked while the batch runs); rows "
+        "already in it are skipped (resume); '-' writes them to standard output (no resume)",
     )
-    where = p.add_mutually_exclusive_group()
+    cluster = p.add_argument_group("cluster options")
+    where = cluster.add_mutually_exclusive_group()
     where.add_argument(
         "--workers",
         type=_positive_int,
         default=None,
         metavar="N",
-        help="worker processes of the local Dask cluster (default: one per core)",
+        help="worker processes of the local Dask cluster (default: one per core; at most "
+        "what the machine's memory and open-file limit allow)",
     )
     where.add_argument(
         "--scheduler",
         default=None,
         metavar="ADDRESS",
         help="run on an existing Dask cluster: its scheduler's address "
-        "(e.g. tcp://10.0.0.5:8786) or scheduler file",
+        "(e.g. tcp://10.0.0.5:8786, tls://10.0.0.5:8786) or scheduler file",
+    )
+    cluster.add_argument(
+        "--dashboard",
+        nargs="?",
+        const=True,
+        default=None,
+        metavar="ADDRESS",
+        help="serve the local cluster's dashboard on HOST:PORT (default "
+        f"{DASHBOARD_ADDRESS}); without it no HTTP server runs",
+    )
+    cluster.add_argument(
+        "--connect-timeout",
+        type=_seconds_up_to(MAX_CONNECT_TIMEOUT),
+        default=None,
+        metavar="SECONDS",
+        help=f"seconds --scheduler has to answer (default {CONNECT_TIMEOUT:g})",
+    )
+    cluster.add_argument(
+        "--tls-ca-file",
+        default=None,
+        metavar="FILE",
+        help="the --scheduler cluster's CA certificate (PEM), for tls:// (default: dask's "
+        "configuration, distributed.comm.tls.*)",
+    )
+    cluster.add_argument(
+        "--tls-cert",
+        default=None,
+        metavar="FILE",
+        help="this client's certificate (PEM) for that cluster; may hold the key too",
+    )
+    cluster.add_argument(
+        "--tls-key", default=None, metavar="FILE", help="this client's private key (PEM)"
     )
     p.add_argument(
         "--task-timeout",
-        type=_seconds,
+        type=_seconds_up_to(MAX_TASK_TIMEOUT),
         default=None,
         metavar="SECONDS",
         help="time limit of one object at one friction (all criteria); past it those "
@@ -132,14 +181,213 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
+#: What ``stat`` calls the kinds of file that are not regular files.
+_FILE_KINDS = (
+    (stat.S_ISDIR, "a directory"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISFIFO, "a named pipe"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def _not_regular(path: str, mode: int) -> UsageError:
+    kind = next((name for test, name in _FILE_KINDS if test(mode)), "not a regular file")
+    return UsageError(
+        f"--output {path!r} is {kind}, not a regular file; give a file, or - for standard output"
+    )
+
+
 def _check_output(path: str) -> None:
-    if os.path.isdir(path):
-        raise UsageError(f"--output {path!r} is a directory")
+    """``--output`` names a regular file or none yet, in a writable directory (checked first)."""
+    if path == "-":
+        return
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        st = None
+    except OSError as e:
+        raise UsageError(f"--output {path!r}: {e.strerror}") from None
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        raise _not_regular(path, st.st_mode)
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise UsageError(f"--output {path!r}: directory {folder!r} does not exist")
-    if not os.access(folder, os.W_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
+    if not os.access(folder, os.W_OK) or (st is not None and not os.access(path, os.W_OK)):
         raise UsageError(f"--output {path!r} is not writable")
+
+
+def _lock_holder(st: os.stat_result) -> str:
+    """Who holds the lock on the file of ``st``: ``"PID 123: icropt batch ..."``, from
+    ``/proc/locks`` (Linux), or a sentence saying it is not known."""
+    try:
+        with open("/proc/locks", encoding="ascii", errors="replace") as fh:
+            lines = fh.read().splitlines()
+    except OSError:
+        return "its PID is not known on this system"
+    want = (os.major(st.st_dev), os.minor(st.st_dev), st.st_ino)
+    for line in lines:
+        fields = line.split()
+        if "->" in fields:  # a process waiting for the lock, not holding it
+            continue
+        for k, field in enumerate(fields[1:], start=1):
+            m = re.fullmatch(r"([0-9a-f]+):([0-9a-f]+):(\d+)", field)
+            if m and (int(m[1], 16), int(m[2], 16), int(m[3])) == want:
+                pid = fields[k - 1]
+                if pid.isdigit() and int(pid) > 0:
+                    return f"PID {pid}{_command_of(int(pid))}"
+    return "its PID is not known here"
+
+
+def _command_of(pid: int) -> str:
+    """``": icropt batch a.geojson -o out.jsonl"`` for process ``pid``, or ``""``."""
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as fh:
+            args = fh.read().decode("utf-8", "replace").split("\0")
+    except OSError:
+        return ""
+    args = [a for a in args if a]
+    if len(args) > 1 and os.path.basename(args[0]).startswith("python"):
+        args = args[2:] if args[1] == "-m" else args[1:]  # python [-m] icropt batch ...
+    if args:
+        args[0] = os.path.basename(args[0])
+    text = " ".join(args)
+    return f": {text[:77] + '...' if len(text) > 80 else text}" if text else ""
+
+
+def _open_output(stack: contextlib.ExitStack, path: str):
+    """The output file opened for appending, locked for the whole run, and its scan.
+
+    Returns ``(file, scan)``. A second ``icropt batch`` on the same file (or
+    any process holding a ``flock`` on it) makes this refuse at once, naming
+    that process. A file made here and left empty by an error is removed.
+    """
+    from ..batch import OutputScan, _scan_lines
+
+    if path == "-":
+        return sys.stdout.buffer, OutputScan({}, 0, 0)
+    flags = os.O_RDWR | os.O_APPEND | os.O_NONBLOCK  # a pipe put there now cannot block
+    flags |= getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NOCTTY", 0)
+    try:
+        try:
+            fd = os.open(path, flags | os.O_CREAT | os.O_EXCL, 0o666)
+            created = True
+        except FileExistsError:
+            fd = os.open(path, flags)
+            created = False
+    except OSError as e:
+        raise UsageError(f"--output {path!r}: cannot open it ({e.strerror})") from None
+    fh = stack.enter_context(os.fdopen(fd, "ab"))
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode):  # replaced since _check_output
+        raise _not_regular(path, st.st_mode)
+    os.set_blocking(fd, True)
+    try:
+        import fcntl
+    except ImportError:  # Windows: no advisory locks
+        fcntl = None
+    if fcntl is not None:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise UsageError(
+                f"--output {path!r} is being written by another process ({_lock_holder(st)}); "
+                "wait for it to end, or choose another --output"
+            ) from None
+        except OSError as e:  # a file system without locks
+            print(
+                f"{PROG}: warning: cannot lock --output {path!r} ({e.strerror}); make sure "
+                "no other batch writes to it",
+                file=sys.stderr,
+            )
+    if created:
+
+        def remove_if_empty(*exc) -> None:
+            with contextlib.suppress(OSError):
+                if exc[0] is not None and os.fstat(fd).st_size == 0:
+                    if os.stat(path).st_ino == st.st_ino:
+                        os.unlink(path)
+
+        stack.push(remove_if_empty)
+    with os.fdopen(os.dup(fd), "rb") as reader:  # shares the offset; writes append anyway
+        reader.seek(0)
+        scan = _scan_lines(reader, path)
+    if scan.dropped:
+        os.ftruncate(fd, scan.valid_bytes)  # an incomplete last line, from a crash
+    return fh, scan
+
+
+def _check_cluster_options(args: argparse.Namespace) -> None:
+    """Options of a remote cluster need ``--scheduler``, the dashboard the local one."""
+    tls = {"--tls-ca-file": args.tls_ca_file, "--tls-cert": args.tls_cert}
+    tls["--tls-key"] = args.tls_key
+    remote_only = {**tls, "--connect-timeout": args.connect_timeout}
+    if args.dashboard not in (None, True):
+        from ..batch import _dashboard_address
+
+        try:
+            _dashboard_address(args.dashboard)
+        except ParameterError as e:
+            raise UsageError(
+                f"{_with_options(str(e))} (--dashboard takes the argument after it as its "
+                "ADDRESS: put it after the inputs, or write --dashboard=HOST:PORT)"
+            ) from None
+    if args.scheduler is None:
+        for flag, value in remote_only.items():
+            if value is not None:
+                raise UsageError(
+                    f"{flag} is for --scheduler (the local cluster makes its own credentials "
+                    "and needs no time to connect)"
+                )
+        return
+    if args.dashboard is not None:
+        raise UsageError(
+            "--dashboard is for the local cluster; the cluster at --scheduler serves its own"
+        )
+    if (args.tls_ca_file is None) != (args.tls_cert is None) or (
+        args.tls_key is not None and args.tls_cert is None
+    ):
+        raise UsageError(
+            "--tls-ca-file and --tls-cert go together (with --tls-key, unless the key is in "
+            "the --tls-cert file)"
+        )
+    for flag, value in tls.items():
+        if value is not None and not (os.path.isfile(value) and os.access(value, os.R_OK)):
+            raise UsageError(f"{flag} {value!r}: no such readable file")
+
+
+def _security(args: argparse.Namespace):
+    """The TLS settings of ``--tls-*`` as a ``distributed.Security``, or None for dask's own."""
+    if args.tls_ca_file is None:
+        return None
+    from ..batch import _import_distributed
+
+    distributed = _import_distributed()
+    return distributed.Security(
+        require_encryption=True,
+        tls_ca_file=args.tls_ca_file,
+        tls_client_cert=args.tls_cert,
+        tls_client_key=args.tls_key,
+    )
+
+
+#: The library's keywords in its messages, and the options that set them here.
+_OPTION_OF = {"workers": "--workers", "connect_timeout": "--connect-timeout"}
+_OPTION_OF["dashboard"] = "--dashboard"
+_TLS_KEYWORDS = (
+    "tls_ca_file, tls_client_cert, tls_client_key",
+    "--tls-ca-file, --tls-cert, --tls-key",
+)
+
+
+def _with_options(message: str) -> str:
+    """A library message with its keywords replaced by these options."""
+    message = message.replace(*_TLS_KEYWORDS)
+    return re.sub(
+        r"(?<![\w-])(workers|connect_timeout|dashboard)(?=\)| must| is | ')",
+        lambda m: _OPTION_OF[m[1]],
+        message,
+    )
 
 
 class _Interrupts:
@@ -188,45 +436,62 @@ def _where(row: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..batch import read_objects, scan_output, solve_many
+    from .. import batch
 
     t_start = time.perf_counter()
     if args.half_angle is None and args.mu is None:
         args.half_angle = [20.0]
-    _check_output(args.output)
-    scan = scan_output(args.output)
-    objects = read_objects(args.input)  # checks that every INPUT exists
+    _check_output(args.output)  # first: nothing is read or started for a bad output
+    _check_cluster_options(args)
+    objects = batch.read_objects(args.input)  # checks that every INPUT exists
+    security = _security(args)
+    where = "standard output" if args.output == "-" else args.output
     counts = {"planned": 0, "done": 0, "failed": 0, "skipped": 0, "skipped_failed": 0}
     disagreements = 0  # rows whose certificate disagreed with the optimum: a bug
     errors: list[str] = []
-    bar = progress_bar(0, quiet=args.quiet, desc="batch", unit="row")
-
-    def on_plan(n_rows: int, skipped: list) -> None:
-        counts["planned"] += n_rows
-        counts["skipped"] += len(skipped)
-        counts["skipped_failed"] += sum(1 for k in skipped if not scan.keys.get(k, True))
-        bar.total = counts["planned"] - counts["skipped"]
-        bar.refresh()
-
-    rows = solve_many(
-        objects,
-        args.half_angle,
-        mu=args.mu,
-        criterion=args.criterion,
-        mode=args.mode,
-        certify=not args.no_certify,
-        **gripper_keywords(args),
-        client=args.scheduler,
-        workers=args.workers,
-        task_timeout=args.task_timeout,
-        skip=scan.keys,
-        on_plan=on_plan,
-    )
     interrupted = False
-    with open(args.output, "ab") as fh, _Interrupts() as interrupts:
-        if scan.dropped:
-            fh.truncate(scan.valid_bytes)  # an incomplete last line, from a crash
+    with contextlib.ExitStack() as stack:
+        fh, scan = _open_output(stack, args.output)
+        bar = progress_bar(0, quiet=args.quiet, desc="batch", unit="row")
+        stack.callback(bar.close)
+
+        def on_plan(n_rows: int, skipped: list) -> None:
+            counts["planned"] += n_rows
+            counts["skipped"] += len(skipped)
+            counts["skipped_failed"] += sum(1 for k in skipped if not scan.keys.get(k, True))
+            bar.total = counts["planned"] - counts["skipped"]
+            bar.refresh()
+
+        interrupts = stack.enter_context(_Interrupts())
         try:
+            try:
+                client = stack.enter_context(
+                    batch.dask_client(
+                        args.scheduler,
+                        args.workers,
+                        security=security,
+                        connect_timeout=args.connect_timeout or batch.CONNECT_TIMEOUT,
+                        dashboard=args.dashboard,
+                    )
+                )
+            except ParameterError as e:
+                raise UsageError(_with_options(str(e))) from None
+            if args.dashboard is not None:
+                print(f"{PROG}: dashboard at {client.dashboard_link}", file=sys.stderr)
+            rows = batch.solve_many(
+                objects,
+                args.half_angle,
+                mu=args.mu,
+                criterion=args.criterion,
+                mode=args.mode,
+                certify=not args.no_certify,
+                **gripper_keywords(args),
+                client=client,
+                task_timeout=args.task_timeout,
+                skip=scan.keys,
+                on_plan=on_plan,
+            )
+            stack.callback(rows.close)  # cancels what is in flight, before the client closes
             for rec in rows:
                 row = jsonable(rec.to_dict())
                 line = json.dumps(row, allow_nan=False).encode("utf-8") + b"\n"
@@ -246,9 +511,6 @@ def run(args: argparse.Namespace) -> int:
                 bar.update(1)
         except KeyboardInterrupt:
             interrupted = True
-        finally:
-            rows.close()
-            bar.close()
     seconds = time.perf_counter() - t_start
     failed = counts["failed"] + counts["skipped_failed"]
     if not args.quiet or interrupted:
@@ -263,7 +525,7 @@ def run(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
         else:
-            print(f"{PROG}: batch: {summary}; rows in {args.output}", file=sys.stderr)
+            print(f"{PROG}: batch: {summary}; rows in {where}", file=sys.stderr)
             for e in errors:
                 print(f"{PROG}: failed row: {one_line(e)}", file=sys.stderr)
             if failed > len(errors):
