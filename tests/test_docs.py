@@ -17,6 +17,7 @@ import importlib.metadata
 import importlib.util
 import inspect
 import io
+import json
 import os
 import re
 import subprocess
@@ -52,9 +53,11 @@ MAIN_API = [
 ]
 SECTIONS = ("Parameters", "Returns", "Notes", "References")
 
-#: Pages whose ``>>>`` examples run as doctests, and whose ```python blocks run.
-DOCTEST_PAGES = ["getting-started.md", "concepts.md", "certificates.md"]
-EXEC_PAGES = ["getting-started.md", "api.md"]
+#: Pages with ``>>>`` examples, each run as a doctest (```python blocks without
+#: prompts run as scripts: test_every_example_runs_as_a_script).
+DOCTEST_PAGES = sorted(p.name for p in PAGES if re.search(r"^>>> ", p.read_text("utf-8"), re.M))
+#: Pages known to hold doctests (guards the discovery above).
+KNOWN_DOCTEST_PAGES = {"getting-started.md", "concepts.md", "certificates.md", "algorithms.md"}
 
 #: Pictures that docs/gallery.py draws (benchmark plots belong to benchmarks/run.py).
 OWN_PICTURES = ("demo.png", "concept_*.png", "gallery_*.png", "cli_*.png")
@@ -236,8 +239,13 @@ def test_cli_reference_documents_exit_statuses():
 # ---------------------------------------------------------------- examples on the pages
 
 
+def test_doctest_pages_are_found():
+    assert KNOWN_DOCTEST_PAGES <= set(DOCTEST_PAGES)
+
+
 @pytest.mark.parametrize("page", DOCTEST_PAGES)
-def test_page_examples_run(page):
+def test_page_examples_run(page, examples_folder, monkeypatch):
+    monkeypatch.chdir(examples_folder)  # examples read examples/ and write files of their own
     path = DOCS / page
     parser = doctest.DocTestParser()
     test = parser.get_doctest(path.read_text(encoding="utf-8"), {}, page, str(path), 0)
@@ -248,24 +256,147 @@ def test_page_examples_run(page):
     assert result.failed == 0, out.getvalue()
 
 
-@pytest.mark.parametrize("page", EXEC_PAGES)
-def test_page_python_blocks_run(page, tmp_path, monkeypatch):
-    import matplotlib
+# ---------------------------------------------------------------- examples as scripts
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+#: What a page includes (``--8<-- "snippets/x.py"``).
+INCLUDE = re.compile(r'^--8<--\s+"([^"]+)"\s*$', re.M)
+#: Examples that start worker processes run alone, as ``python script.py``: only there does
+#: a missing ``if __name__ == "__main__":`` guard show (the workers re-import the script).
+OWN_PROCESS = re.compile(r"\bsolve_many\b|\bdask_client\b|\bdistributed\b|multiprocessing")
+#: Marks the start of each example's output in a group of examples run in one process.
+MARK = "----- docs example "
 
-    blocks = re.findall(
-        r"^```python\n(.*?)^```", (DOCS / page).read_text(encoding="utf-8"), re.M | re.S
+
+def python_blocks(page: Path) -> list[tuple[str, str]]:
+    """``(name, code)`` of each ```python block of a page, includes resolved; the name is
+    ``page:line``."""
+    text = page.read_text(encoding="utf-8")
+    found = []
+    for m in re.finditer(r"^```python\n(.*?)^```", text, re.M | re.S):
+        code = INCLUDE.sub(lambda inc: (DOCS / inc[1]).read_text(encoding="utf-8"), m[1])
+        found.append((f"{page.name}:{text[: m.start()].count(chr(10)) + 1}", code))
+    return found
+
+
+def undefined_names(code: str) -> set[str]:
+    """Names ``code`` uses that it neither defines nor imports (builtins aside)."""
+    import builtins
+    import symtable
+
+    top = symtable.symtable(code, "<example>", "exec")
+    defined = {s.get_name() for s in top.get_symbols() if s.is_assigned() or s.is_imported()}
+    used: set[str] = set()
+
+    def walk(table) -> None:
+        for sym in table.get_symbols():
+            if sym.is_referenced() and (table is top or sym.is_global()):
+                used.add(sym.get_name())
+        for child in table.get_children():
+            walk(child)
+
+    walk(top)
+    return used - defined - set(dir(builtins))
+
+
+def example_scripts() -> list[tuple[str, str]]:
+    """Every ```python block of docs/ in a script: ``(name, code)``.
+
+    ``>>>`` blocks are doctests (:func:`test_page_examples_run`). A block that
+    defines or imports every name it uses is a complete example and starts a
+    script; a block that uses names an earlier one defined (a continuation, as
+    a reader types them) joins the script before it on its page.
+    """
+    scripts: list[list[str]] = []
+    for page in PAGES:
+        first = len(scripts)
+        for name, code in python_blocks(page):
+            if code.lstrip().startswith(">>>"):
+                continue
+            if not undefined_names(code) or len(scripts) == first:
+                scripts.append([name, code])
+            else:
+                scripts[-1][0] += f"+{name.split(':')[1]}"
+                scripts[-1][1] += f"\n# {name}\n{code}"
+    return [(name, code) for name, code in scripts]
+
+
+@pytest.fixture
+def examples_folder(tmp_path):
+    """A folder like the one a reader runs the examples from: the repository's examples/
+    and docs/, an output of ``icropt batch`` (glyphs.jsonl) and a folder of parts."""
+    from icropt.batch import BatchRecord
+
+    for name in ("examples", "docs"):
+        (tmp_path / name).symlink_to(ROOT / name)
+    rows = [
+        BatchRecord("g.geojson", k, None, "area", 10.0 * (1 + k % 2), 0.2, "both", False,
+                    error=None if k else "x", error_type=None if k else "ParseError")
+        for k in range(4)
+    ]  # fmt: skip
+    (tmp_path / "glyphs.jsonl").write_text(
+        "".join(json.dumps({**r.to_dict(), "value": 0.5 * k}) + "\n" for k, r in enumerate(rows))
     )
-    assert blocks, f"{page} has no python blocks"
-    monkeypatch.chdir(tmp_path)
-    namespace: dict = {"__name__": "__docs__"}
-    try:
-        for code in blocks:
-            exec(compile(code, f"{page} (python block)", "exec"), namespace)
-    finally:
-        plt.close("all")
+    (tmp_path / "parts").mkdir()
+    (tmp_path / "parts" / "rectangle.wkt").write_text(
+        (ROOT / "examples" / "rectangle.wkt").read_text()
+    )
+    return tmp_path
+
+
+def start_script(path: Path, cwd: Path) -> subprocess.Popen:
+    """``python path`` from ``cwd``, as a reader runs a saved example (this Python's icropt
+    on PATH, no plot windows)."""
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    env["PATH"] = os.path.dirname(sys.executable) + os.pathsep + env.get("PATH", "")
+    return subprocess.Popen(
+        [sys.executable, str(path)], cwd=cwd, env=env, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )  # fmt: skip
+
+
+def test_every_python_block_is_in_a_whole_script():
+    scripts = example_scripts()
+    names = {name.split(":")[0] for name, _ in scripts}
+    assert {"api.md", "batch.md", "cli.md", "getting-started.md", "gripper.md"} <= names
+    assert any(n.startswith("getting-started.md:") and "+" in n for n, _ in scripts)  # joined
+    lost = {name: sorted(undefined_names(code)) for name, code in scripts if undefined_names(code)}
+    assert not lost, f"examples that use names no block before them defines: {lost}"
+    assert undefined_names("import os\nprint(os.sep, len([x for x in 'ab']))") == set()
+    assert undefined_names("fig.savefig('a.png')\ndef f():\n    return res") == {"fig", "res"}
+
+
+def test_every_example_runs_as_a_script(examples_folder):
+    """Each example is saved as a script and run with ``python``, as a reader would: those
+    that start worker processes alone, the others one after another in one process
+    (``runpy``, each as ``__main__``); what gripper.md says its example prints, it prints."""
+    alone, grouped = [], []
+    for n, (name, code) in enumerate(example_scripts()):
+        path = examples_folder / f"example_{n:02d}.py"
+        path.write_text(f"# {name}\n{code}", encoding="utf-8")
+        (alone if OWN_PROCESS.search(code) else grouped).append((name, path))
+    assert alone and grouped
+    driver = examples_folder / "run_examples.py"
+    driver.write_text(
+        "import runpy, sys\n"
+        f"for name, path in {[(name, str(path)) for name, path in grouped]!r}:\n"
+        f"    print({MARK!r} + name, flush=True)\n"
+        "    runpy.run_path(path, run_name='__main__')\n"
+    )
+    runs = [("the examples run in one process", driver), *alone]
+    procs = [start_script(path, examples_folder) for _, path in runs]  # side by side
+    failures = []
+    for (name, path), proc in zip(runs, procs, strict=True):
+        try:
+            stdout, stderr = proc.communicate(timeout=600)
+        finally:
+            proc.kill()
+        if proc.returncode != 0 or "Traceback" in stderr:
+            failures.append(f"{name}: exit status {proc.returncode}\n{stderr[-3000:]}")
+        if path == driver:
+            outputs = dict(part.split("\n", 1) for part in stdout.split(MARK)[1:])
+    assert not failures, "\n\n".join(failures)
+    gripper = next(o for name, o in outputs.items() if name.startswith("gripper.md"))
+    assert gripper == (DOCS / "snippets" / "gripper-api-output.txt").read_text(encoding="utf-8")
 
 
 # ---------------------------------------------------------------- the site
