@@ -777,15 +777,27 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, previous)
 
 
-def _ignore_sigint_plugin(distributed):
-    """A worker plugin making the worker process ignore SIGINT (Ctrl-C is the client's)."""
+def _worker_plugin(distributed):
+    """A plugin for the local cluster's workers: the worker process ignores SIGINT (Ctrl-C
+    is the client's), and a heartbeat that fails while the worker is closing (the
+    scheduler went first, as at the end of a batch or on Ctrl-C) logs no traceback."""
 
-    class IgnoreSigint(distributed.WorkerPlugin):  # defined here: distributed loads lazily
+    class ClosingHeartbeat(logging.Filter):
+        def __init__(self, worker) -> None:
+            super().__init__()
+            self.worker = worker
+
+        def filter(self, record: logging.LogRecord) -> bool:
+            closing = str(getattr(self.worker.status, "name", "")).startswith("clos")
+            return not (closing and "during heartbeat" in str(record.msg))
+
+    class BatchWorker(distributed.WorkerPlugin):  # defined here: distributed loads lazily
         def setup(self, worker) -> None:
             with contextlib.suppress(ValueError):  # not the main thread: nothing to do
                 signal.signal(signal.SIGINT, signal.SIG_IGN)
+            logging.getLogger("distributed.worker").addFilter(ClosingHeartbeat(worker))
 
-    return IgnoreSigint()
+    return BatchWorker()
 
 
 @contextlib.contextmanager
@@ -1015,7 +1027,7 @@ def _local_client(stack: contextlib.ExitStack, distributed, workers, dashboard):
             raise ParameterError(f"the local Dask cluster did not start: {_one_line(e)}") from None
     stack.enter_context(cluster)
     c = stack.enter_context(distributed.Client(cluster, security=security, set_as_default=False))
-    c.register_plugin(_ignore_sigint_plugin(distributed), name="icropt-ignore-sigint")
+    c.register_plugin(_worker_plugin(distributed), name="icropt-batch-worker")
     return c
 
 
