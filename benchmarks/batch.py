@@ -6,12 +6,17 @@ run this measures
 * **speed-up**: ``--objects`` glyphs (seeded random sample) at ``--frictions``
   half-angles (criterion area, no certificate): a serial loop calling
   :func:`icropt.optimal_icr` in this process, and :func:`icropt.solve_many`
-  on a ``LocalCluster`` of 2 worker processes (1 thread each) started
-  beforehand (its start-up is reported apart), alternating over four slices of
-  the sample so that both see the same background load;
+  on the batch's own local cluster of 2 worker processes (1 thread each, TLS
+  on 127.0.0.1) started beforehand (its start-up is reported apart),
+  alternating over four slices of the sample so that all runs see the same
+  background load;
 * **overhead**: ``(workers x wall - sum of the solves' own seconds) / pairs``
   on the cluster, i.e. everything an (object, friction) pair costs beyond its
   solve (scheduling, transfer, the client's reading and writing, idle workers);
+* **what security costs**: the same rows, in the same rounds, on a plain-TCP
+  ``LocalCluster`` of 2 workers without credentials (what batches ran on
+  before the local cluster used TLS): its overhead per pair and per Dask task
+  and its start-up, against the TLS cluster's;
 * **granularity**: the same rows as one task per (object, friction) instead
   of one per object;
 * **peak memory per worker**: ``ru_maxrss`` of each worker process at the end;
@@ -28,7 +33,7 @@ picture ``docs/img/batch_glyphs.png`` (value against friction, over the glyphs).
 
 Usage::
 
-    .venv/bin/python benchmarks/batch.py              # about 8 minutes on 2 cores
+    .venv/bin/python benchmarks/batch.py              # about 9 minutes on 2 cores
     .venv/bin/python benchmarks/batch.py --quick      # a small run, about a minute
 """
 
@@ -120,6 +125,40 @@ class OtherLoad:
     @property
     def cores(self) -> float:
         return self.other / self.wall if self.wall else 0.0
+
+
+@contextlib.contextmanager
+def plain_client(workers: int):
+    """A client of a plain-TCP ``LocalCluster`` without credentials (for comparison only:
+    any local user may connect to it)."""
+    import logging
+
+    import distributed
+
+    with (
+        distributed.LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        ) as cluster,
+        distributed.Client(cluster, set_as_default=False) as client,
+    ):
+        yield client
+
+
+def round_trips(clients: dict, blocks: int = 10, per_block: int = 20) -> dict:
+    """Seconds from submitting a trivial task to holding its result, one at a time, on each
+    client, alternating in blocks so that all see the same background load."""
+    times: dict = {name: [] for name in clients}
+    for b in range(blocks):
+        for name, client in clients.items():
+            for k in range(per_block):
+                t0 = time.perf_counter()
+                client.submit(abs, -(b * per_block + k), pure=False).result()
+                times[name].append(time.perf_counter() - t0)
+    return times
 
 
 def serial(items, angles) -> tuple[float, list]:
@@ -290,13 +329,20 @@ def main(argv=None) -> int:
     # serial and cluster runs alternate over ROUNDS slices of the sample, so that
     # both see the same background load of a shared machine
     t_serial = t_cluster = t_fine = task_seconds = fine_seconds = 0.0
+    t_plain = plain_seconds = 0.0
+    n_dask_tasks = 0
     serial_values: list = []
     rows: list = []
     load_serial, load_cluster = OtherLoad(), OtherLoad()
     t0 = time.perf_counter()
-    with dask_client(None, WORKERS) as client:
-        t_start = time.perf_counter() - t0
+    with contextlib.ExitStack() as stack:
+        client = stack.enter_context(dask_client(None, WORKERS))
         client.submit(abs, 1).result()  # the workers are up and connected
+        t_start = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        plain = stack.enter_context(plain_client(WORKERS))
+        plain.submit(abs, 1).result()
+        t_plain_start = time.perf_counter() - t0
         for r in range(ROUNDS):
             part = sample[r::ROUNDS]
             print(f"round {r + 1} of {ROUNDS}: serial loop ...", file=sys.stderr)
@@ -313,6 +359,17 @@ def main(argv=None) -> int:
                 {(g.feature, g.half_angle_deg): g.timings["worker"] for g in got}.values()
             )
             rows += got
+            n_dask_tasks += len({g.feature for g in got})  # one task per glyph (10 frictions)
+            print(f"round {r + 1} of {ROUNDS}: plain-TCP cluster ...", file=sys.stderr)
+            t0 = time.perf_counter()
+            again = list(solve_many(part, angles, certify=False, client=plain))
+            t_plain += time.perf_counter() - t0
+            plain_seconds += sum(
+                {(g.feature, g.half_angle_deg): g.timings["worker"] for g in again}.values()
+            )
+            assert {(g.feature, g.half_angle_deg, g.value) for g in again} == {
+                (g.feature, g.half_angle_deg, g.value) for g in got
+            }, "the two clusters disagree"
             t0 = time.perf_counter()
             pairs = [(i.geometry, a) for i in part for a in angles]
             futs = client.map(per_friction_task, *zip(*pairs, strict=True), pure=False)
@@ -321,6 +378,8 @@ def main(argv=None) -> int:
             fine_seconds += sum(s for _, s in fine)
             del futs, fine
         peaks = client.run(lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+        print("round trips of a trivial task ...", file=sys.stderr)
+        trips = round_trips({"tls": client, "plain": plain})
     order = [item for r in range(ROUNDS) for item in sample[r::ROUNDS]]
     by_key = {(r.feature, r.half_angle_deg): r.value for r in rows}
     cluster_values = [by_key[item.feature, a] for item in order for a in angles]
@@ -332,6 +391,8 @@ def main(argv=None) -> int:
     projected = load_serial.own / (load_cluster.own / min(WORKERS, os.cpu_count() or 1))
     overhead = (WORKERS * t_cluster - task_seconds) / n_tasks
     overhead_fine = (WORKERS * t_fine - fine_seconds) / n_tasks
+    overhead_plain = (WORKERS * t_plain - plain_seconds) / n_tasks
+    per_task = n_tasks / n_dask_tasks  # (object, friction) pairs per Dask task
 
     print("time limit ...", file=sys.stderr)
     tl = time_limit_figures()
@@ -380,6 +441,29 @@ def main(argv=None) -> int:
         f"(target under 5 ms; a solve takes {1e3 * task_seconds / n_tasks:.1f} ms "
         f"on average on the cluster), {1e3 * overhead_fine:.2f} ms with one task per "
         "(object, friction).",
+        "",
+        "**What security costs** (the same rows in the same rounds, on the batch's TLS "
+        "cluster and on a plain-TCP `LocalCluster` without credentials, as batches ran "
+        "before):",
+        "",
+        "| cluster | wall time | overhead per (object, friction) | per Dask task | start-up |",
+        "| --- | ---: | ---: | ---: | ---: |",
+        f"| TLS on 127.0.0.1, credentials made for the run, no HTTP server | {t_cluster:.1f} s "
+        f"| {1e3 * overhead:.2f} ms | {1e3 * overhead * per_task:.1f} ms | {t_start:.1f} s |",
+        f"| plain TCP, any local user may connect | {t_plain:.1f} s | "
+        f"{1e3 * overhead_plain:.2f} ms | {1e3 * overhead_plain * per_task:.1f} ms | "
+        f"{t_plain_start:.1f} s |",
+        f"| TLS minus plain | {t_cluster - t_plain:+.1f} s | "
+        f"{1e3 * (overhead - overhead_plain):+.2f} ms | "
+        f"{1e3 * (overhead - overhead_plain) * per_task:+.1f} ms | "
+        f"{t_start - t_plain_start:+.1f} s |",
+        "",
+        f"A trivial task submitted alone and its result fetched ({len(trips['tls'])} on each "
+        "cluster, alternating in blocks of 20) takes "
+        f"{1e3 * statistics.median(trips['tls']):.2f} ms with TLS and "
+        f"{1e3 * statistics.median(trips['plain']):.2f} ms without (medians; ratio "
+        f"{statistics.median(trips['tls']) / statistics.median(trips['plain']):.2f}): the "
+        "cost of the encryption alone, per task, load aside.",
         "",
         "**Peak memory per worker** (`ru_maxrss` at the end): "
         + ", ".join(f"{kb / 1024:.0f} MiB" for kb in peaks.values())

@@ -1023,8 +1023,11 @@ def _local_client(stack: contextlib.ExitStack, distributed, workers, dashboard):
                 silence_logs=logging.ERROR,
                 name="icropt-batch",
             )
-        except OSError as e:  # e.g. the dashboard's address cannot be listened on
-            raise ParameterError(f"the local Dask cluster did not start: {_one_line(e)}") from None
+        except (OSError, RuntimeError) as e:  # e.g. no listening on the dashboard's address
+            where = f" (dashboard {http})" if http is not None else ""
+            raise ParameterError(
+                f"the local Dask cluster did not start{where}: {_one_line(e)}"
+            ) from None
     stack.enter_context(cluster)
     c = stack.enter_context(distributed.Client(cluster, security=security, set_as_default=False))
     c.register_plugin(_worker_plugin(distributed), name="icropt-batch-worker")
