@@ -705,7 +705,7 @@ page (times change from run to run; this page does not).
 
 def cli_snippets() -> None:
     transcript("help.txt", ["--help"])
-    for command in ("solve", "gspace", "sweep"):
+    for command in ("solve", "gspace", "sweep", "batch"):
         transcript(f"help-{command}.txt", [command, "--help"])
     transcript("solve-rectangle-json.txt", ["solve", "examples/rectangle.wkt", "--format", "json"])
     transcript(
