@@ -16,7 +16,25 @@ family             what it is
                    edges, every collinear lattice vertex kept
 ``comb``           a base with many thin teeth of seeded lengths
 ``plate``          a square plate with m x m small square holes
+``lbracket``       filleted L-bracket: an L-shaped line string buffered (round
+                   caps, a round outer corner, a sharp inner one)
+``tbracket``       filleted T-bracket: a T of two line strings buffered
+``stadium``        a slot: one segment buffered (two half-discs, two sides)
+``slotted-plate``  a rounded rectangle with two stadium-shaped slots
+``roundrect``      a rectangle with rounded corners (a box buffered)
+``bracket-holes``  the L-bracket with two round bolt holes
+``circle-jit1e-9`` regular n-gon with seeded relative radial noise of 1e-9
+``circle-jit1e-6`` the same with noise of 1e-6
+``circle-uneven``  circle sampled at unevenly spaced angles
+``regular-moved``  regular n-gon with one vertex moved out by 0.2 / n
 =================  ==========================================================
+
+The filleted families are CAD outlines as shapely buffers make them: long
+straight edges joined by circular arcs of many short edges (shapely's
+``quad_segs`` chosen for about n vertices in all); they are neither seeded
+nor shifted (every seed gives the same polygon). The near-symmetric circles
+are regular polygons just off exact symmetry (the symmetry shortcut of the
+optimiser does not apply); their seed selects the noise.
 
 For the analytic families (circle, ellipses, superellipses) seed 0 is exactly
 the :mod:`icropt.shapes` polygon; another seed shifts the vertices along the
@@ -34,7 +52,7 @@ from functools import partial
 
 import numpy as np
 from scipy import ndimage
-from shapely.geometry import Polygon
+from shapely.geometry import LineString, MultiLineString, Point, Polygon, box
 
 from icropt import shapes
 
@@ -55,6 +73,15 @@ __all__ = [
     "trace_mask",
     "comb",
     "plate",
+    "lbracket",
+    "tbracket",
+    "stadium",
+    "slotted_plate",
+    "roundrect",
+    "bracket_holes",
+    "circle_jitter",
+    "circle_uneven",
+    "regular_moved",
     "family",
     "make",
 ]
@@ -410,6 +437,219 @@ def plate(n: int, seed: int = 0) -> Polygon:
     return Polygon([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)], holes)
 
 
+# -------------------------------------------------------------- filleted outlines
+
+
+def _sized(build: Callable[[int], Polygon], n: int) -> Polygon:
+    """``build(q)`` with the arc resolution ``q`` (shapely's ``quad_segs``) that
+    gives about n vertices: the count is affine in q, so two trial sizes fix it."""
+    k1, k2 = _vertex_count(build(8)), _vertex_count(build(16))
+    q = max(2, round(8 + 8 * (n - k1) / max(k2 - k1, 1)))
+    return build(q)
+
+
+def _lbracket(q: int, radius: float = 0.3) -> Polygon:
+    return LineString([(0, 2), (0, 0), (3, 0)]).buffer(radius, quad_segs=q)
+
+
+def lbracket(n: int, seed: int = 0) -> Polygon:
+    """Filleted L-bracket: the line string (0, 2)-(0, 0)-(3, 0) buffered by 0.3.
+
+    Parameters
+    ----------
+    n : int
+        Vertices wanted (>= 40); shapely's ``quad_segs`` is chosen for about n.
+    seed : int
+        Unused (the shape is fixed).
+
+    Returns
+    -------
+    shapely.Polygon
+        Two arms of width 0.6 with round ends, a quarter-circle outer corner
+        and a sharp inner one.
+    """
+    return _sized(_lbracket, _check_n(n, 40))
+
+
+def tbracket(n: int, seed: int = 0) -> Polygon:
+    """Filleted T-bracket: the segments (-1.5, 0)-(1.5, 0) and (0, 0)-(0, -2) buffered by 0.3.
+
+    Parameters
+    ----------
+    n : int
+        Vertices wanted (>= 40).
+    seed : int
+        Unused.
+
+    Returns
+    -------
+    shapely.Polygon
+        Three arms with round ends and two sharp inner corners.
+    """
+    lines = MultiLineString([[(-1.5, 0), (1.5, 0)], [(0, 0), (0, -2)]])
+    return _sized(lambda q: lines.buffer(0.3, quad_segs=q), _check_n(n, 40))
+
+
+def stadium(n: int, seed: int = 0) -> Polygon:
+    """A slot (stadium): the segment (0, 0)-(2, 0) buffered by 0.5.
+
+    Parameters
+    ----------
+    n : int
+        Vertices wanted (>= 40).
+    seed : int
+        Unused.
+
+    Returns
+    -------
+    shapely.Polygon
+        Two half-discs of radius 0.5 joined by two straight sides of length 2.
+    """
+    seg = LineString([(0, 0), (2, 0)])
+    return _sized(lambda q: seg.buffer(0.5, quad_segs=q), _check_n(n, 40))
+
+
+def slotted_plate(n: int, seed: int = 0) -> Polygon:
+    """A rounded plate with two slots: ``box(0, 0, 4, 2)`` buffered by 0.25, minus
+    a horizontal and a vertical stadium of radius 0.2.
+
+    Parameters
+    ----------
+    n : int
+        Vertices wanted in all three rings (>= 60).
+    seed : int
+        Unused.
+
+    Returns
+    -------
+    shapely.Polygon
+        Three rings: the outline and two slot-shaped holes.
+    """
+
+    def build(q: int) -> Polygon:
+        plate = box(0, 0, 4, 2).buffer(0.25, quad_segs=q)
+        slot1 = LineString([(0.8, 1.0), (1.6, 1.0)]).buffer(0.2, quad_segs=q)
+        slot2 = LineString([(2.8, 0.6), (2.8, 1.4)]).buffer(0.2, quad_segs=q)
+        return plate.difference(slot1).difference(slot2)
+
+    return _sized(build, _check_n(n, 60))
+
+
+def roundrect(n: int, seed: int = 0) -> Polygon:
+    """A rounded rectangle: ``box(0, 0, 3, 1.6)`` buffered by 0.2.
+
+    Parameters
+    ----------
+    n : int
+        Vertices wanted (>= 40).
+    seed : int
+        Unused.
+
+    Returns
+    -------
+    shapely.Polygon
+        A 3.4 x 2 rectangle whose corners are quarter circles of radius 0.2.
+    """
+    rect = box(0, 0, 3, 1.6)
+    return _sized(lambda q: rect.buffer(0.2, quad_segs=q), _check_n(n, 40))
+
+
+def bracket_holes(n: int, seed: int = 0) -> Polygon:
+    """The L-bracket buffered by 0.35 with two bolt holes of radius 0.15 at
+    (2.4, 0) and (0, 1.5).
+
+    Parameters
+    ----------
+    n : int
+        Vertices wanted in all three rings (>= 60).
+    seed : int
+        Unused.
+
+    Returns
+    -------
+    shapely.Polygon
+        Three rings: the outline and two round holes.
+    """
+
+    def build(q: int) -> Polygon:
+        out = _lbracket(q, 0.35)
+        for c in ((2.4, 0.0), (0.0, 1.5)):
+            out = out.difference(Point(c).buffer(0.15, quad_segs=q))
+        return out
+
+    return _sized(build, _check_n(n, 60))
+
+
+# ------------------------------------------------------------ near-symmetric circles
+
+
+def circle_jitter(n: int, seed: int = 0, noise: float = 1e-9) -> Polygon:
+    """Regular n-gon whose radii carry seeded relative noise, uniform in +-``noise``.
+
+    Parameters
+    ----------
+    n : int
+        Number of vertices (>= 3).
+    seed : int
+        Seed of the noise.
+    noise : float
+        Largest relative change of a radius.
+
+    Returns
+    -------
+    shapely.Polygon
+        Far beyond the symmetry tolerance of the optimiser, far below anything
+        visible.
+    """
+    n = _check_n(n)
+    t = 2 * np.pi * np.arange(n) / n
+    r = 1.0 + noise * np.random.default_rng(seed).uniform(-1.0, 1.0, n)
+    return Polygon(np.column_stack([r * np.cos(t), r * np.sin(t)]))
+
+
+def circle_uneven(n: int, seed: int = 0) -> Polygon:
+    """The unit circle sampled at n unevenly spaced angles: each of the equal
+    steps' angles moved by a seeded fraction of a step, uniform in +-0.3.
+
+    Parameters
+    ----------
+    n : int
+        Number of vertices (>= 3).
+    seed : int
+        Seed of the angles.
+
+    Returns
+    -------
+    shapely.Polygon
+    """
+    n = _check_n(n)
+    step = np.random.default_rng(seed).uniform(-0.3, 0.3, n)
+    t = 2 * np.pi * (np.arange(n) + step) / n
+    return Polygon(np.column_stack([np.cos(t), np.sin(t)]))
+
+
+def regular_moved(n: int, seed: int = 0) -> Polygon:
+    """Regular n-gon inscribed in the unit circle with its first vertex moved
+    outwards by 0.2 / n.
+
+    Parameters
+    ----------
+    n : int
+        Number of vertices (>= 3).
+    seed : int
+        Unused.
+
+    Returns
+    -------
+    shapely.Polygon
+    """
+    n = _check_n(n)
+    t = 2 * np.pi * np.arange(n) / n
+    r = np.ones(n)
+    r[0] += 0.2 / n
+    return Polygon(np.column_stack([r * np.cos(t), r * np.sin(t)]))
+
+
 # ------------------------------------------------------------------------ registry
 
 
@@ -478,6 +718,40 @@ def _build_registry() -> dict[str, Family]:
             plate,
             seeded=True,
             description="unit plate with m x m square holes (n = 4 + 4 m^2)",
+        ),
+        Family("lbracket", lbracket, description="filleted L-bracket (a buffered L)"),
+        Family("tbracket", tbracket, description="filleted T-bracket (a buffered T)"),
+        Family("stadium", stadium, description="slot: one segment buffered"),
+        Family(
+            "slotted-plate",
+            slotted_plate,
+            description="rounded plate with two stadium slots, 3 rings",
+        ),
+        Family("roundrect", roundrect, description="rectangle with rounded corners"),
+        Family(
+            "bracket-holes",
+            bracket_holes,
+            description="filleted L-bracket with two round bolt holes, 3 rings",
+        ),
+        Family(
+            "circle-jit1e-9",
+            partial(circle_jitter, noise=1e-9),
+            description="regular n-gon, relative radial noise 1e-9",
+        ),
+        Family(
+            "circle-jit1e-6",
+            partial(circle_jitter, noise=1e-6),
+            description="regular n-gon, relative radial noise 1e-6",
+        ),
+        Family(
+            "circle-uneven",
+            circle_uneven,
+            description="circle at unevenly spaced angles (+-0.3 of a step)",
+        ),
+        Family(
+            "regular-moved",
+            regular_moved,
+            description="regular n-gon, one vertex moved out by 0.2 / n",
         ),
     ]
     return {f.name: f for f in fams}
