@@ -62,16 +62,16 @@ def test_direct_and_tree_answers_are_the_brute_force_maximum(
 def test_special_cells_read_directly_are_those_of_the_sorted_keys(
     monkeypatch, geometry, rings, deg, corner
 ):
-    import icropt.optimize as optimize
+    import icropt.trims as trims
 
     sp = config_space(geometry, rings, deg)
     rng = np.random.default_rng(11)
     p = rng.integers(0, len(sp), N_QUERIES)
     found = []
     for per_query, least in ((10**9, 10**9), (-1, -1)):
-        monkeypatch.setattr(optimize, "DIRECT_PER_QUERY", per_query)
-        monkeypatch.setattr(optimize, "DIRECT_MIN", least)
-        special = optimize._Special(sp)
+        monkeypatch.setattr(trims, "DIRECT_PER_QUERY", per_query)
+        monkeypatch.setattr(trims, "DIRECT_MIN", least)
+        special = trims._Special(sp)
         lo = np.maximum(sp.row[p] - rng.integers(0, 6, N_QUERIES), 0)
         hi = np.minimum(lo + rng.integers(-1, 12, N_QUERIES), sp.nrows - 1)
         by_col = special.along_col(corner, sp.col[p], lo, hi)
