@@ -42,7 +42,7 @@ from .ranges import (
     trim_bound,
 )
 from .rectangles import interior_runs, maximal_rectangles
-from .trims import _Special, _trims
+from .trims import _Special, trims
 
 __all__ = ["CRITERIA", "Optimum", "optimise"]
 
@@ -222,7 +222,11 @@ def _best_first(sp, thr, best: _Best, cand: np.ndarray, bound: np.ndarray, crite
 
 
 def _trim_best_first(sp, thr, special, best: _Best, live, criterion) -> None:
-    """The trims of maximal rectangles whose trim bound beats ``best``, best bound first."""
+    """The trims of maximal rectangles whose trim bound beats ``best``, best bound first.
+
+    The trims come in blocks of bounded size (:func:`icropt.trims.trims`), each
+    evaluated best first.
+    """
     if not live:
         return
     cand = np.concatenate([x[0] for x in live])
@@ -233,11 +237,11 @@ def _trim_best_first(sp, thr, special, best: _Best, live, criterion) -> None:
     while s < cand.shape[0] and bound[s] > best.value:
         chunk = cand[s : s + CHUNK][bound[s : s + CHUNK] > best.value]
         s += CHUNK
-        tr = _trims(special, chunk)
-        if tr.shape[0] == 0:
-            continue
-        tr = _unique_ranges(sp, _mirror_nearer(sp, tr))
-        _best_first(sp, thr, best, tr, box_bound(sp, *tr.T, criterion), criterion)
+        for tr in trims(special, chunk, criterion, lambda: best.value, best.width is None):
+            if tr.shape[0] == 0:
+                continue
+            tr = _unique_ranges(sp, _mirror_nearer(sp, tr))
+            _best_first(sp, thr, best, tr, box_bound(sp, *tr.T, criterion), criterion)
 
 
 def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str):

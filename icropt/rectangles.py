@@ -27,9 +27,10 @@ __all__ = ["interior_runs", "interior_vertices", "maximal_rectangles", "LL", "LR
 LL, LR, UL, UR = 0, 1, 2, 3
 
 
-def _edge_runs(sp: ConfigurationSpace, below: int, above: int):
+def _edge_runs(sp: ConfigurationSpace, below: int, above: int, strict: bool = False):
     """Per cell column c, the vertex rows w where cell (c, w-1) holds corner ``below``
     and cell (c, w) holds corner ``above``; as a grouped interval set by column.
+    With ``strict``, only where both hold it strictly (beyond the tolerance).
 
     Only the first period's columns are computed: column ``c + n`` is column
     ``c`` moved up by ``n`` rows on one ring, by none on two (the layout lays
@@ -47,8 +48,8 @@ def _edge_runs(sp: ConfigurationSpace, below: int, above: int):
     parts_hi.append(run_r1[inner])
     if m:
         col, row = sp.col[:m], sp.row[:m]
-        c_below = sp.corner_in(below, count=m)
-        c_above = sp.corner_in(above, count=m)
+        c_below = sp.corner_in(below, strict=strict, count=m)
+        c_above = sp.corner_in(above, strict=strict, count=m)
         # explicit pieces stacked on each other: neighbours in the sorted order
         stacked = (col[1:] == col[:-1]) & (row[1:] == row[:-1] + 1)
         ok = stacked & c_below[:-1] & c_above[1:]
@@ -86,12 +87,18 @@ def _edge_runs(sp: ConfigurationSpace, below: int, above: int):
     )
 
 
-def interior_runs(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def interior_runs(
+    sp: ConfigurationSpace, strict: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Runs of interior grid vertices, per vertex column.
 
     Parameters
     ----------
     sp : ConfigurationSpace
+    strict : bool
+        Only the *strictly* interior vertices: each of the four cells around
+        holds it beyond the tolerance (a strictly full cell holds all its
+        corners so). The trims use them to decide that a side is pinned.
 
     Returns
     -------
@@ -107,8 +114,8 @@ def interior_runs(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray, np.nd
     ``v - 1`` (cells ``(v-1, w-1)`` and ``(v-1, w)`` hold their upper-right
     and lower-right corners) and a left-edge vertex of column ``v``.
     """
-    rg, rlo, rhi = _edge_runs(sp, UR, LR)
-    lg, llo, lhi = _edge_runs(sp, UL, LL)
+    rg, rlo, rhi = _edge_runs(sp, UR, LR, strict)
+    lg, llo, lhi = _edge_runs(sp, UL, LL, strict)
     return intersect((rg + 1, rlo, rhi), (lg, llo, lhi))
 
 

@@ -3,18 +3,42 @@
 An optimal range lies inside a maximal rectangle ``M`` of interior vertices
 with each of its sides either M's own or moved to a *special* position on M's
 border (a cell whose corner lies outside its piece), at most two sides moved
-(``docs/algorithms.md``, section 3). :class:`_Special` finds the special cells
-along rows and columns, :func:`_trims` forms the trims.
+(``docs/algorithms.md``, section 3, "Why a few trims of each maximal
+rectangle suffice" and "Which trims: pinned sides"). :class:`_Special` finds
+the special cells along rows and columns, :func:`trims` forms the trims of a
+batch of maximal rectangles in blocks of bounded size.
+
+Which trims are formed: every side of an optimal range is *pinned* (a special
+cell or a grid vertex that is not strictly interior stops it from moving
+out), so a trim is formed only when the sides it keeps from M are pinned as
+well, each move only by the rules that the sides it leaves allow, and the
+trims that several rectangles share (a staircase of maximal rectangles along
+a fillet shares two sides) only once. Without a width limit all of this
+applies; with one, the pins of the kept sides are not tested.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable, Iterator
 
 import numpy as np
 
 from .cspace import ConfigurationSpace
 from .intervals import search, unique
 from .ranges import DIRECT_MIN, DIRECT_PER_QUERY
-from .rectangles import LL, LR, UL, UR
+from .rectangles import LL, LR, UL, UR, interior_runs
+
+#: Whether trims are pruned by their pins and shared trims formed once (False:
+#: every trim of every rectangle, the search as it was; for the tests).
+PRUNE_TRIMS = True
+#: Most trims formed at a time (one block of candidates).
+TRIM_BLOCK = 1 << 16
+#: Most cells along the sides of the rectangles whose moves are found at a time.
+SIDE_BLOCK = 1 << 20
+
+#: Bit masks of the rule that found a move: by the side's first line (row C for
+#: the sides a and b, column A for c and d) or by its second (row D, column B).
+FIRST, SECOND = 1, 2
 
 
 class _Special:
@@ -31,6 +55,16 @@ class _Special:
         self._out = {}
         self._byrow = {}
         self._bycol = {}
+        self.vertices: _Vertices | None = None  # the strict vertices, made on first use
+        self._row_keys: np.ndarray | None = None
+
+    def row_keys(self) -> np.ndarray:
+        """Sort keys ``row * ncols + col`` of the laid pieces in row-major order."""
+        if self._row_keys is None:
+            sp = self.sp
+            rm = sp.row_major
+            self._row_keys = sp.row[rm] * sp.ncols + sp.col[rm]
+        return self._row_keys
 
     def out(self, corner: int) -> np.ndarray:
         """Whether each explicit piece of the cells is special at ``corner``, (k,) bool."""
@@ -53,6 +87,14 @@ class _Special:
             sel = np.flatnonzero(self.out(corner)[sp.src])  # (col, row) order: sorted keys
             self._bycol[corner] = sp.col[sel] * sp.nrows + sp.row[sel]
         return self._bycol[corner]
+
+    def at(self, corner: int, col, row) -> np.ndarray:
+        """Whether each cell ``(col, row)`` is an explicit piece special at ``corner``."""
+        p = self.sp.lookup(col, row)
+        out = np.zeros(p.shape, dtype=bool)
+        ok = p >= 0
+        out[ok] = self.out(corner)[self.sp.src[p[ok]]]
+        return out
 
     def _short(self, lo, hi) -> bool:
         total = int(np.maximum(hi - lo + 1, 0).sum())
@@ -100,55 +142,681 @@ def _expand(keys, lo_key, hi_key, mod):
     return owner, keys[pos] % mod
 
 
-def _moves(special: _Special, A, B, C, D):
-    """Positions each side of ranges ``[A..B] x [C..D]`` may move to, other than its own.
+class _Vertices:
+    """The strictly interior grid vertices (runs per vertex column), for the pins.
 
-    Returns four ``(owner, position)`` pairs, for the sides a, b, c, d.
+    A vertex is strictly interior when the four cells around it hold it beyond
+    the tolerance. A side is pinned by a vertex that is not: testing with the
+    strict set can only find more pins than the exact one, never fewer.
+    """
+
+    def __init__(self, sp: ConfigurationSpace):
+        v, w0, w1 = interior_runs(sp, strict=True)
+        self.stride = sp.nrows + 3
+        self.v, self.w1 = v, w1
+        self.key = v * self.stride + w0
+
+    def run_end(self, v, w) -> np.ndarray:
+        """Last row of the strict run of vertex column ``v`` holding row ``w``, or
+        ``w - 1`` where vertex ``(v, w)`` is not strictly interior."""
+        v, w = np.broadcast_arrays(np.asarray(v, dtype=np.int64), np.asarray(w, dtype=np.int64))
+        if self.key.shape[0] == 0:
+            return w - 1
+        pos = search(self.key, v * self.stride + w, side="right") - 1
+        p = np.maximum(pos, 0)
+        inside = (pos >= 0) & (self.v[p] == v) & (self.w1[p] >= w)
+        return np.where(inside, self.w1[p], w - 1)
+
+    def strict(self, v, w) -> np.ndarray:
+        """Whether vertices ``(v, w)`` are strictly interior."""
+        return self.run_end(v, w) >= w
+
+    def col_next(self, v, z) -> np.ndarray:
+        """The first row ``j > z`` where vertex ``(v, j)`` is not strictly interior."""
+        return self.run_end(v, np.asarray(z) + 1) + 1
+
+
+def _cell_thresholds(sp: ConfigurationSpace, p: np.ndarray):
+    """``(tx0, ty0, tx1, ty1)`` of laid explicit pieces ``p`` (-1: none), as offsets in
+    their cells: where the lower line meets the bottom and the left edge, the upper
+    line the top and the right edge (``-inf`` / ``+inf`` where the line cuts no corner)."""
+    c = sp.cells
+    has = p >= 0
+    src = sp.src[np.where(has, p, 0)] if len(sp) else np.zeros(p.shape, dtype=np.int64)
+    out = [np.full(p.shape, -np.inf), np.full(p.shape, -np.inf)]
+    out += [np.full(p.shape, np.inf), np.full(p.shape, np.inf)]
+    if not has.any():
+        return out
+    s = src[has]
+    L, U = c.lower[s], c.upper[s]
+    w = c.ring1.edge_lengths[c.i[s]]
+    h = c.ring2.edge_lengths[c.j[s]]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cut = L[:, 2] < -sp.tol
+        out[0][has] = np.where(cut, -L[:, 2] / L[:, 0], -np.inf)
+        out[1][has] = np.where(cut, -L[:, 2] / L[:, 1], -np.inf)
+        cut = U[:, 0] * w + U[:, 1] * h + U[:, 2] < -sp.tol
+        out[2][has] = np.where(cut, -(U[:, 1] * h + U[:, 2]) / U[:, 0], np.inf)
+        out[3][has] = np.where(cut, -(U[:, 0] * w + U[:, 2]) / U[:, 1], np.inf)
+    return out
+
+
+class _Sides:
+    """The cells along the sides of a block of maximal rectangles ``M`` and just outside.
+
+    For each rectangle ``(A, B, C, D)``: the rows ``C - 1``, ``C``, ``D``, ``D + 1``
+    over its columns ``A..B`` and the columns ``A - 1``, ``A``, ``B``, ``B + 1``
+    over its rows ``C..D``, as dense ``(m, length)`` arrays (the pieces found by
+    binary search in the sorted layout, a pass over the pieces of those lines,
+    not a lookup per cell). From them, without another search:
+
+    * the moves of each side (:meth:`moves`): the special cells along M's sides;
+    * the thresholds along M's own sides and their running extremes, so that a
+      bound on a trim (:class:`_Bounds`) is a few reads;
+    * the pins of the kept sides (:meth:`pinned`), with the strictly interior
+      vertices of the rows ``C`` and ``D + 1`` (the columns are read from the
+      strict runs).
+    """
+
+    def __init__(self, special: _Special, verts: _Vertices | None, M: np.ndarray):
+        sp = special.sp
+        self.sp, self.verts, self.M = sp, verts, M
+        A, B, C, D = (M[:, k] for k in range(4))
+        self.W = int((B - A).max()) + 1
+        self.H = int((D - C).max()) + 1
+        rk = special.row_keys()
+        self.piece = {}
+        for name, line in (("c-1", C - 1), ("c", C), ("d", D), ("d+1", D + 1)):
+            self.piece[name] = self._line(rk, sp.row_major, sp.col, line, A, B, sp.ncols, True)
+        keys, ident = sp._keys, np.arange(len(sp))
+        for name, line in (("a-1", A - 1), ("a", A), ("b", B), ("b+1", B + 1)):
+            self.piece[name] = self._line(keys, ident, sp.row, line, C, D, sp.nrows, False)
+        corners, tol = sp.cells.corners, sp.cells.tol
+        self.bits = {}
+        for name, p in self.piece.items():
+            has = p >= 0
+            out = (corners[sp.src[np.where(has, p, 0)]] <= tol) if len(sp) else None
+            bits = np.zeros(p.shape, dtype=np.uint8)
+            if out is not None:
+                weights = np.array([1, 2, 4, 8], dtype=np.uint8)
+                bits[has] = (out[has] * weights).sum(axis=-1).astype(np.uint8)
+            self.bits[name] = bits
+        self._verts_rows = None
+
+    def _line(self, keys, perm, pos_of, line, lo, hi, mod, is_row: bool) -> np.ndarray:
+        """Laid pieces along ``line`` (a row or a column per rectangle) at positions
+        ``lo..hi``, dense (-1: none). ``keys`` are ``line * mod + position``, sorted,
+        of the pieces ``perm``."""
+        m = lo.shape[0]
+        sp = self.sp
+        out = np.full((m, self.W if is_row else self.H), -1, dtype=np.int64)
+        ok = (line >= 0) & (line < (sp.nrows if is_row else sp.ncols))
+        first = search(keys, np.where(ok, line * mod + lo, 0))
+        last = np.where(ok, search(keys, line * mod + hi + 1), first)
+        owner, j = _spread(first, last - 1)
+        piece = perm[j]
+        out[owner, pos_of[piece] - lo[owner]] = piece
+        return out
+
+    # ---------------------------------------------------------------- moves
+
+    def bit(self, name: str, o, pos, corner: int) -> np.ndarray:
+        """Whether the cell at ``pos`` on line ``name`` of rectangle ``o`` is special there."""
+        k = 0 if name[0] in "cd" else 2
+        return (self.bits[name][o, pos - self.M[o, k]] >> corner) & 1 > 0
+
+    def moves(self):
+        """The moves of the sides a, b, c, d: ``(owner, position, rules)`` each, sorted
+        (the rules of :func:`_moves`, read from the lines)."""
+        M = self.M
+        A, B, C, D = (M[:, k] for k in range(4))
+        out = []
+        for side in range(4):
+            if side < 2:
+                n, lo, hi, base = self.W, A + 1, B - 1, A
+            else:
+                n, lo, hi, base = self.H, C + 1, D - 1, C
+            k = np.arange(n)[None, :]
+            inside = (k >= (lo - base)[:, None]) & (k <= (hi - base)[:, None])
+            sh = lambda name, d: np.roll(self.bits[name], -d, axis=1)  # noqa: E731
+            if side == 0:  # (x, C) LL, (x-1, C) LR | (x-1, D) UR
+                first = (sh("c", 0) >> LL) & 1 | (sh("c", -1) >> LR) & 1
+                second = (sh("d", -1) >> UR) & 1
+            elif side == 1:  # (y+1, C) LL | (y, D) UR, (y+1, D) UL
+                first = (sh("c", 1) >> LL) & 1
+                second = (sh("d", 0) >> UR) & 1 | (sh("d", 1) >> UL) & 1
+            elif side == 2:  # (A, z) LL, (A, z-1) UL | (B, z-1) UR
+                first = (sh("a", 0) >> LL) & 1 | (sh("a", -1) >> UL) & 1
+                second = (sh("b", -1) >> UR) & 1
+            else:  # (A, w+1) LL | (B, w) UR, (B, w+1) LR
+                first = (sh("a", 1) >> LL) & 1
+                second = (sh("b", 0) >> UR) & 1 | (sh("b", 1) >> LR) & 1
+            rules = (first.astype(np.int64) * FIRST + second.astype(np.int64) * SECOND) * inside
+            o, j = np.nonzero(rules)
+            out.append((o.astype(np.int64), j + base[o], rules[o, j]))
+        return out
+
+    # ----------------------------------------------------------------- pins
+
+    def _row_next(self, name: str, o, e) -> np.ndarray:
+        """First vertex column after ``e`` (up to B) on row C (``name`` "c") or row D + 1
+        ("d+1") of rectangle ``o`` whose vertex is not strictly interior (B + 1: none)."""
+        if self._verts_rows is None:
+            A, B, C, D = (self.M[:, k] for k in range(4))
+            k = np.arange(self.W)[None, :]
+            i = A[:, None] + k  # vertex columns A .. A + W - 1
+            valid = (k >= 1) & (i <= B[:, None])
+            far = (B + 1)[:, None] + np.zeros_like(k)
+            rows = {}
+            for key, w in (("c", C), ("d+1", D + 1)):
+                bad = ~self.verts.strict(i, w[:, None] + np.zeros_like(k)) & valid
+                nxt = np.where(bad, i, far)
+                rows[key] = np.minimum.accumulate(nxt[:, ::-1], axis=1)[:, ::-1]
+            self._verts_rows = rows
+        rows = self._verts_rows[name]
+        j = e + 1 - self.M[o, 0]
+        inside = j < self.W
+        return np.where(inside, rows[o, np.minimum(j, self.W - 1)], self.M[o, 1] + 1)
+
+    def pin_parts(self, side: int, o, first=None, second=None):
+        """Side ``side`` (kept) of rectangle ``o`` between the ends ``first`` and ``second``
+        (None: the rectangle's own): (pinned by a cell at the first end, at the second
+        end, the first position after the first end whose vertex is not strictly
+        interior, the second end)."""
+        M = self.M
+        k = 2 if side < 2 else 0
+        e1 = M[o, k] if first is None else first
+        e2 = M[o, k + 1] if second is None else second
+        bit = self.bit
+        if side == 0:
+            p1 = bit("a", o, e1, LL) | bit("a-1", o, e1, LR)
+            p2 = bit("a-1", o, e2, UR)
+            nxt = self.verts.col_next(M[o, 0], e1)
+        elif side == 1:
+            p1 = bit("b+1", o, e1, LL)
+            p2 = bit("b", o, e2, UR) | bit("b+1", o, e2, UL)
+            nxt = self.verts.col_next(M[o, 1] + 1, e1)
+        elif side == 2:
+            p1 = bit("c", o, e1, LL) | bit("c-1", o, e1, UL)
+            p2 = bit("c-1", o, e2, UR)
+            nxt = self._row_next("c", o, e1)
+        else:
+            p1 = bit("d+1", o, e1, LL)
+            p2 = bit("d", o, e2, UR) | bit("d+1", o, e2, LR)
+            nxt = self._row_next("d+1", o, e1)
+        return p1, p2, nxt, e2
+
+    def pinned(self, side: int, o, first=None, second=None) -> np.ndarray:
+        """Whether the kept side ``side`` of rectangle ``o`` is pinned (:meth:`pin_parts`)."""
+        p1, p2, nxt, e2 = self.pin_parts(side, o, first, second)
+        return p1 | p2 | (nxt <= e2)
+
+
+class _Bounds:
+    """Upper bounds on the trims of a block from the thresholds along M's sides.
+
+    The best rectangle of a range ``[a..b] x [c..d]`` has ``x0`` at least the
+    largest threshold of column a's lower lines over rows ``(c, d]``, ``y0`` at
+    least that of row c over columns ``(a, b]``, ``x1`` at most the least of
+    column b's upper lines over rows ``[c, d)``, ``y1`` of row d over ``[a, b)``
+    (:func:`icropt.ranges.range_bounds`). Over a part of such a stretch the
+    extreme can only be weaker, so any part gives a bound: a stretch along one
+    of M's kept sides is read from its running extremes, a stretch inside M is
+    cut to its cell on M's side, or dropped (the grid line). Each part then
+    depends on one move, the bound of a pair combines two moves' parts, and
+    the bound of a move and a chunk of partners the chunk's extremes. Every
+    bound holds with a margin of a few ulps of the arc lengths.
+    """
+
+    def __init__(self, sides: _Sides, criterion: str, best: Callable[[], float]):
+        self.sides, self.best = sides, best
+        sp, M = sides.sp, sides.M
+        self.X, self.Y = sp.col_arc, sp.row_arc
+        self.area = criterion == "area"
+        top = max(float(sp.col_arc[-1]), float(sp.row_arc[-1]), 1.0)
+        self.margin = 8.0 * float(np.spacing(top))
+        A, B, C, D = (M[:, k] for k in range(4))
+        t = {name: _cell_thresholds(sp, p) for name, p in sides.piece.items()
+             if name in ("a", "b", "c", "d")}  # fmt: skip
+        self.cell = {
+            "c": {"ty0": t["c"][1], "tx1": t["c"][2]},
+            "d": {"tx0": t["d"][0], "ty1": t["d"][3]},
+            "a": {"tx0": t["a"][0], "ty1": t["a"][3]},
+            "b": {"ty0": t["b"][1], "tx1": t["b"][2]},
+        }
+        # running extremes along the own sides: the first cell of row C and column A
+        # (the stretches start after them), the last of row D and column B (they end
+        # before them) left out
+        self.run = {}
+        for name, key, low, n, lo, hi in (
+            ("c", "ty0", True, sides.W, A, B),
+            ("d", "ty1", False, sides.W, A, B),
+            ("a", "tx0", True, sides.H, C, D),
+            ("b", "tx1", False, sides.H, C, D),
+        ):
+            v = self.cell[name][key].copy()
+            k = np.arange(n)[None, :]
+            drop = np.broadcast_to((k == 0) if low else (k == (hi - lo)[:, None]), v.shape)
+            v[drop] = -np.inf if low else np.inf
+            acc = np.maximum.accumulate if low else np.minimum.accumulate
+            self.run[name] = (acc(v, axis=1), acc(v[:, ::-1], axis=1)[:, ::-1])
+
+    def _at(self, arr, name: str, o, pos) -> np.ndarray:
+        base = self.sides.M[o, 0 if name in "cd" else 2]
+        return arr[o, pos - base]
+
+    # the coordinates' bounds, in the extended grid's arc length
+    def x0_cell(self, name: str, o, col, at) -> np.ndarray:
+        """x0 >= column ``col`` with the threshold of the cell at ``at`` on line ``name``."""
+        t = self._at(self.cell[name]["tx0"], name, o, at)
+        return self.X[col] + np.maximum(t, 0.0)
+
+    def y0_cell(self, name: str, o, row, at) -> np.ndarray:
+        t = self._at(self.cell[name]["ty0"], name, o, at)
+        return self.Y[row] + np.maximum(t, 0.0)
+
+    def x1_cell(self, name: str, o, col, at) -> np.ndarray:
+        t = self._at(self.cell[name]["tx1"], name, o, at)
+        return self.X[col] + np.minimum(t, self.X[col + 1] - self.X[col])
+
+    def y1_cell(self, name: str, o, row, at) -> np.ndarray:
+        t = self._at(self.cell[name]["ty1"], name, o, at)
+        return self.Y[row] + np.minimum(t, self.Y[row + 1] - self.Y[row])
+
+    def low_run(self, name: str, o, pos, forward: bool) -> np.ndarray:
+        """The largest threshold along the own side ``name`` ("c": ty0 of row C, "a": tx0
+        of column A) over positions ``(line start, pos]`` (forward) or ``[pos, end]``,
+        added to the side's grid line (x0 or y0)."""
+        pre, suf = self.run[name]
+        t = self._at(pre if forward else suf, name, o, pos)
+        line = self.Y[self.sides.M[o, 2]] if name == "c" else self.X[self.sides.M[o, 0]]
+        return line + np.maximum(t, 0.0)
+
+    def high_run(self, name: str, o, pos, forward: bool) -> np.ndarray:
+        """The least threshold along ``name`` ("d": ty1 of row D, "b": tx1 of column B)
+        over ``[line start, pos]`` or ``[pos, end)``, added to the side's grid line."""
+        pre, suf = self.run[name]
+        t = self._at(pre if forward else suf, name, o, pos)
+        M = self.sides.M
+        if name == "d":
+            line, size = self.Y[M[o, 3]], self.Y[M[o, 3] + 1] - self.Y[M[o, 3]]
+        else:
+            line, size = self.X[M[o, 1]], self.X[M[o, 1] + 1] - self.X[M[o, 1]]
+        return line + np.minimum(t, size)
+
+    def of(self, x0, y0, x1, y1) -> np.ndarray:
+        """The bound of corners at least ``(x0, y0)`` and at most ``(x1, y1)``."""
+        w = np.maximum(x1 - x0 + self.margin, 0.0)
+        h = np.maximum(y1 - y0 + self.margin, 0.0)
+        return w * h if self.area else np.minimum(w, h)
+
+    # ------------------------------------------------------------ the trims
+
+    def single(self, side: int, o, x) -> np.ndarray:
+        """The bound of the trims moving side ``side`` of rectangles ``o`` to ``x``."""
+        M = self.sides.M
+        A, C = M[o, 0], M[o, 2]
+        if side == 0:  # [x..B] x [C..D]
+            corners = (
+                self.x0_cell("d", o, x, x),
+                self.low_run("c", o, x + 1, False),
+                self.high_run("b", o, C, False),
+                self.high_run("d", o, x, False),
+            )
+        elif side == 1:  # [A..x] x [C..D]
+            corners = (
+                self.low_run("a", o, C + 1, False),
+                self.low_run("c", o, x, True),
+                self.x1_cell("c", o, x, x),
+                self.high_run("d", o, x - 1, True),
+            )
+        elif side == 2:  # [A..B] x [x..D]
+            corners = (
+                self.low_run("a", o, x + 1, False),
+                self.y0_cell("b", o, x, x),
+                self.high_run("b", o, x, False),
+                self.high_run("d", o, A, False),
+            )
+        else:  # [A..B] x [C..x]
+            corners = (
+                self.low_run("a", o, x, True),
+                self.low_run("c", o, A + 1, False),
+                self.high_run("b", o, x - 1, True),
+                self.y1_cell("a", o, x, x),
+            )
+        return self.of(*corners)
+
+    def adjacent(self, s1: int, s2: int, o1, p, o2, q):
+        """The bounds' parts of the column moves ``p`` (of rectangles ``o1``) and the row
+        moves ``q`` (of ``o2``) of trims moving the sides ``s1`` and ``s2``."""
+        if (s1, s2) == (0, 2):  # [p..B] x [q..D]
+            first = {"x0": self.x0_cell("d", o1, p, p), "y1": self.high_run("d", o1, p, False)}
+            second = {"y0": self.y0_cell("b", o2, q, q), "x1": self.high_run("b", o2, q, False)}
+        elif (s1, s2) == (0, 3):  # [p..B] x [C..q]
+            first = {"x0": self.X[p], "y0": self.low_run("c", o1, p + 1, False)}
+            second = {"x1": self.high_run("b", o2, q - 1, True), "y1": self.Y[q + 1]}
+        elif (s1, s2) == (1, 2):  # [A..p] x [q..D]
+            first = {"x1": self.X[p + 1], "y1": self.high_run("d", o1, p - 1, True)}
+            second = {"x0": self.low_run("a", o2, q + 1, False), "y0": self.Y[q]}
+        else:  # [A..p] x [C..q]
+            first = {"y0": self.low_run("c", o1, p, True), "x1": self.x1_cell("c", o1, p, p)}
+            second = {"x0": self.low_run("a", o2, q, True), "y1": self.y1_cell("a", o2, q, q)}
+        return first, second
+
+    def opposite(self, s1: int, o1, x, o2, y):
+        """The bounds' parts of the first and second moves of trims moving two opposite sides."""
+        M = self.sides.M
+        if s1 == 0:  # [x..y] x [C..D]
+            first = {
+                "x0": self.x0_cell("d", o1, x, x),
+                "y0": self.y0_cell("c", o1, M[o1, 2], x + 1),
+            }
+            second = {
+                "x1": self.x1_cell("c", o2, y, y),
+                "y1": self.y1_cell("d", o2, M[o2, 3], y - 1),
+            }
+        else:  # [A..B] x [x..y]
+            first = {
+                "x0": self.x0_cell("a", o1, M[o1, 0], x + 1),
+                "y0": self.y0_cell("b", o1, x, x),
+            }
+            second = {
+                "x1": self.x1_cell("b", o2, M[o2, 1], y - 1),
+                "y1": self.y1_cell("a", o2, y, y),
+            }
+        return first, second
+
+
+def _spans(lo, hi, limit: int) -> Iterator[slice]:
+    """Consecutive slices of items whose counts ``hi - lo`` sum to at most ``limit``
+    each (an item larger than the limit on its own)."""
+    n = np.maximum(hi - lo, 0)
+    if n.shape[0] == 0:
+        return
+    ends = np.cumsum(n)
+    start = 0
+    while start < n.shape[0]:
+        base = ends[start] - n[start]
+        stop = int(np.searchsorted(ends, base + limit, side="right"))
+        stop = max(stop, start + 1)
+        yield slice(start, stop)
+        start = stop
+
+
+def _gather(lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """``(item, k)`` for every ``lo[item] <= k < hi[item]``."""
+    return _spread(lo, hi - 1)
+
+
+#: Partners of a move bounded together (:func:`_bounded_pairs`).
+PARTNER_CHUNK = 32
+_LOWS = ("x0", "y0")
+
+
+def _bounded_pairs(bnd: _Bounds | None, lo, hi, first: dict, second: dict, limit: int):
+    """``(i, k)`` for the first moves ``i`` and their partners ``lo[i] <= k < hi[i]``
+    whose bound beats the best value (all of them without ``bnd``), in blocks.
+
+    ``first`` and ``second`` hold the bounds' parts of the first moves and of
+    the second moves (by coordinate ``x0``, ``y0``, ``x1``, ``y1``, each from
+    one of them). The partners are taken by chunks of :data:`PARTNER_CHUNK`
+    first: a chunk's least lows and largest highs bound all of it, and only the
+    chunks that may win are expanded. The pairs and the (move, chunk) units are
+    counted before they are formed.
+    """
+    if lo.shape[0] == 0:
+        return
+    if bnd is None:
+        for part in _spans(lo, hi, limit):
+            item, k = _gather(lo[part], hi[part])
+            yield item + part.start, k
+        return
+    n2 = next(iter(second.values())).shape[0]
+    if n2 == 0:
+        return
+    ch = PARTNER_CHUNK
+    nch = -(-n2 // ch)
+    pad = nch * ch - n2
+    agg = {}
+    for key, v in second.items():
+        fill = np.inf if key in _LOWS else -np.inf
+        blocks = np.concatenate([v, np.full(pad, fill)]).reshape(nch, ch)
+        agg[key] = blocks.min(axis=1) if key in _LOWS else blocks.max(axis=1)
+    c_lo = lo // ch
+    c_hi = np.where(hi > lo, (hi - 1) // ch + 1, c_lo)
+    for part in _spans(c_lo, c_hi, limit):
+        item, chunk = _gather(c_lo[part], c_hi[part])
+        item = item + part.start
+        parts = {k: v[item] for k, v in first.items()}
+        parts.update({k: v[chunk] for k, v in agg.items()})
+        keep = bnd.of(**parts) > bnd.best()
+        item, chunk = item[keep], chunk[keep]
+        s = np.maximum(lo[item], chunk * ch)
+        e = np.minimum(hi[item], (chunk + 1) * ch)
+        for sub in _spans(s, e, limit):
+            it, k = _gather(s[sub], e[sub])
+            it = item[sub][it]
+            parts = {key: v[it] for key, v in first.items()}
+            parts.update({key: v[k] for key, v in second.items()})
+            keep = bnd.of(**parts) > bnd.best()
+            yield it[keep], k[keep]
+
+
+def _single(sides: _Sides, bnd: _Bounds | None, side: int, moves, pinned: bool) -> np.ndarray:
+    """The trims moving one side whose bound beats the best value and whose kept
+    sides are pinned."""
+    M = sides.M
+    o, x, _ = moves
+    if bnd is not None and o.shape[0]:
+        keep = bnd.single(side, o, x) > bnd.best()
+        o, x = o[keep], x[keep]
+    if pinned and o.shape[0]:
+        # the two sides next to the moved one end at it: at their first end for a
+        # and c, at their second for b and d
+        ends = {"first": x} if side % 2 == 0 else {"second": x}
+        k1, k2 = (2, 3) if side < 2 else (0, 1)
+        keep = sides.pinned(k1, o, **ends) & sides.pinned(k2, o, **ends)
+        o, x = o[keep], x[keep]
+    r = M[o].copy()
+    r[:, side] = x
+    return r
+
+
+#: The adjacent pairs of sides moved together: (column side, row side, the rule
+#: each move needs, the kept column side, the kept row side). A side moves
+#: together with an adjacent one only by a rule of the sides it keeps.
+_ADJACENT = (
+    (0, 2, SECOND, SECOND, 1, 3),  # a by row D, c by column B; B and D kept
+    (0, 3, FIRST, SECOND, 1, 2),  # a by row C, d by column B; B and C kept
+    (1, 2, SECOND, FIRST, 0, 3),  # b by row D, c by column A; A and D kept
+    (1, 3, FIRST, FIRST, 0, 2),  # b by row C, d by column A; A and C kept
+)
+
+
+def _adjacent(sides, bnd, spec, first, second, pinned, limit) -> Iterator[np.ndarray]:
+    """Trims moving a column side and a row side, each shared trim once.
+
+    The rectangles that keep the same two sides (``spec``, one row of
+    :data:`_ADJACENT`) form a group; a move's rule, pins and bound depend only
+    on the kept sides and its position, so the trims of a group are the pairs
+    of its moves that lie in one of its rectangles, formed once however many
+    rectangles hold them.
+    """
+    M = sides.M
+    s1, s2, rule1, rule2, k1, k2 = spec
+    o1, p, m1 = first
+    o2, q, m2 = second
+    ok1, ok2 = (m1 & rule1) > 0, (m2 & rule2) > 0
+    o1, p, o2, q = o1[ok1], p[ok1], o2[ok2], q[ok2]
+    if pinned:
+        # the kept row side ends at the column move, the kept column side at the row move
+        end1 = {"first": p} if s1 == 0 else {"second": p}
+        end2 = {"first": q} if s2 == 2 else {"second": q}
+        keep1 = sides.pinned(k2, o1, **end1)
+        keep2 = sides.pinned(k1, o2, **end2)
+        o1, p, o2, q = o1[keep1], p[keep1], o2[keep2], q[keep2]
+    if o1.shape[0] == 0 or o2.shape[0] == 0:
+        return
+    # groups of rectangles keeping the same two sides
+    kept = M[:, k1].astype(np.int64) * (int(M[:, k2].max()) + 1) + M[:, k2]
+    _, group = np.unique(kept, return_inverse=True)
+    # a column move u = +-p lies in rectangle M when u > U(M), a row move t = +-q
+    # when t > T(M): a minus sign for the sides b and d, whose moves lie below M's
+    sign1 = 1 if s1 == 0 else -1
+    sign2 = 1 if s2 == 2 else -1
+    U = sign1 * M[:, s1]
+    T = sign2 * M[:, s2]
+    off = int(max(np.abs(M).max(), 1)) + 2
+    span = 2 * off + 1
+    # per group, the rectangles by U and the least T among those with smaller U
+    mkey = group * span + (U + off)
+    order = np.argsort(mkey, kind="stable")
+    mkey, Ts, gs = mkey[order], T[order], group[order]
+    lifted = (Ts + off) - gs * span  # each group starts below every earlier one
+    tmin = np.minimum.accumulate(lifted) + gs * span - off
+    # the moves of each group, once (each with a rectangle that holds it)
+    ukey, ui = unique(group[o1] * span + (sign1 * p + off), return_index=True)
+    tkey, ti = unique(group[o2] * span + (sign2 * q + off), return_index=True)
+    o1, p, o2, q = o1[ui], p[ui], o2[ti], q[ti]
+    g1 = ukey // span
+    idx = search(mkey, ukey, side="left") - 1  # the last rectangle of the group with U < u
+    lo = search(tkey, g1 * span + (tmin[idx] + off), side="right")
+    hi = search(tkey, (g1 + 1) * span, side="left")
+    parts = ({}, {}) if bnd is None else bnd.adjacent(s1, s2, o1, p, o2, q)
+    for item, k in _bounded_pairs(bnd, lo, hi, parts[0], parts[1], limit):
+        r = np.empty((item.shape[0], 4), dtype=np.int64)
+        r[:, k1] = M[o1[item], k1]
+        r[:, k2] = M[o1[item], k2]
+        r[:, s1] = p[item]
+        r[:, s2] = q[k]
+        yield r
+
+
+def _opposite(sides, bnd, s1, s2, first, second, pinned, limit) -> Iterator[np.ndarray]:
+    """Trims moving two opposite sides (a and b, or c and d) of each rectangle.
+
+    Each kept side is pinned by the first move alone, by the second alone, or
+    by a vertex beyond it between the two: ``P(x) | Q(y) | y >= next(x)``. For
+    each first move, the second moves that pass one kept side's test are two
+    stretches of sorted arrays, counted before they are formed; the shorter
+    of the two sides' choices is bounded, then tested against both.
+    """
+    M = sides.M
+    o1, x, _ = first
+    o2, y, _ = second
+    if o1.shape[0] == 0 or o2.shape[0] == 0:
+        return
+    stride = int(M.max()) + 3
+    ykey = o2 * stride + y  # sorted
+    end = search(ykey, (o1 + 1) * stride)
+    after = search(ykey, o1 * stride + x + 1)  # the first second move beyond x
+    parts = ({}, {}) if bnd is None else bnd.opposite(s1, o1, x, o2, y)
+    # stretches of partners: (first index, end index, partner indices or None)
+    stretches = []
+    if not pinned:
+        stretches.append((after, end, None))
+    else:
+        P, N, Q, choices = [], [], [], []
+        for side in (2, 3) if s1 == 0 else (0, 1):
+            by_x, _, nxt, _ = sides.pin_parts(side, o1, first=x)
+            _, by_y, _, _ = sides.pin_parts(side, o2, second=y)
+            P.append(by_x)
+            N.append(nxt)
+            Q.append(by_y)
+            # pinned by x: every y beyond x; else the y from next(x) on, and the y
+            # that pin the side by themselves before it
+            t = np.minimum(np.maximum(nxt, x + 1), stride - 1)
+            lo = np.where(by_x, after, search(ykey, o1 * stride + t))
+            qidx = np.flatnonzero(by_y)
+            qkey = ykey[qidx]
+            q_lo = search(qkey, o1 * stride + x + 1)
+            q_hi = np.where(by_x, q_lo, search(qkey, o1 * stride + t))
+            choices.append((lo, qidx, q_lo, q_hi, (end - lo) + (q_hi - q_lo)))
+        pick = choices[0][4] <= choices[1][4]
+        lo = np.where(pick, choices[0][0], choices[1][0])
+        stretches.append((lo, end, None))
+        for k, (_, qidx, q_lo, q_hi, _) in enumerate(choices):
+            mine = pick == (k == 0)
+            stretches.append((np.where(mine, q_lo, 0), np.where(mine, q_hi, 0), qidx))
+    for lo, hi, qidx in stretches:
+        second_parts = parts[1] if qidx is None else {k: v[qidx] for k, v in parts[1].items()}
+        for item, k in _bounded_pairs(bnd, lo, hi, parts[0], second_parts, limit):
+            idx = k if qidx is None else qidx[k]
+            yy = y[idx]
+            if pinned:
+                ok = (P[0][item] | Q[0][idx] | (yy >= N[0][item])) & (
+                    P[1][item] | Q[1][idx] | (yy >= N[1][item])
+                )
+                item, yy = item[ok], yy[ok]
+            r = M[o1[item]].copy()
+            r[:, s1] = x[item]
+            r[:, s2] = yy
+            yield r
+
+
+def _moves(special: _Special, A, B, C, D):
+    """Positions each side of ranges ``[A..B] x [C..D]`` may move to, other than its own,
+    by the special cells along the sides (:class:`_Special`; the search without pruning).
+
+    Returns four ``(owner, position, rules)`` triples, for the sides a, b, c, d,
+    sorted by (owner, position); ``rules`` is the bit mask of the lines whose
+    special cells gave the move (:data:`FIRST`: row C for a and b, column A for
+    c and d; :data:`SECOND`: row D, column B).
     """
     s = special
-
-    def cat(*parts):
-        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
-
-    def shift(pair, k):
-        return pair[0], pair[1] + k
-
-    ma = cat(
-        s.along_row(LL, C, A + 1, B - 1),
-        shift(s.along_row(LR, C, A, B - 2), +1),
-        shift(s.along_row(UR, D, A, B - 2), +1),
+    ma = _ruled(
+        [
+            (s.along_row(LL, C, A + 1, B - 1), 0, FIRST),
+            (s.along_row(LR, C, A, B - 2), 1, FIRST),
+            (s.along_row(UR, D, A, B - 2), 1, SECOND),
+        ]
     )
-    mb = cat(
-        s.along_row(UR, D, A + 1, B - 1),
-        shift(s.along_row(LL, C, A + 2, B), -1),
-        shift(s.along_row(UL, D, A + 2, B), -1),
+    mb = _ruled(
+        [
+            (s.along_row(UR, D, A + 1, B - 1), 0, SECOND),
+            (s.along_row(LL, C, A + 2, B), -1, FIRST),
+            (s.along_row(UL, D, A + 2, B), -1, SECOND),
+        ]
     )
-    mc = cat(
-        s.along_col(LL, A, C + 1, D - 1),
-        shift(s.along_col(UL, A, C, D - 2), +1),
-        shift(s.along_col(UR, B, C, D - 2), +1),
+    mc = _ruled(
+        [
+            (s.along_col(LL, A, C + 1, D - 1), 0, FIRST),
+            (s.along_col(UL, A, C, D - 2), 1, FIRST),
+            (s.along_col(UR, B, C, D - 2), 1, SECOND),
+        ]
     )
-    md = cat(
-        s.along_col(UR, B, C + 1, D - 1),
-        shift(s.along_col(LL, A, C + 2, D), -1),
-        shift(s.along_col(LR, B, C + 2, D), -1),
+    md = _ruled(
+        [
+            (s.along_col(UR, B, C + 1, D - 1), 0, SECOND),
+            (s.along_col(LL, A, C + 2, D), -1, FIRST),
+            (s.along_col(LR, B, C + 2, D), -1, SECOND),
+        ]
     )
     return ma, mb, mc, md
 
 
-def _unique_moves(pair):
-    """Sorted unique (owner, position) pairs."""
-    o, x = pair
+def _ruled(parts) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Unique ``(owner, position)`` moves sorted, with the bit mask of the rules that found them.
+
+    ``parts`` holds ``((owner, position), shift, bit)`` triples.
+    """
+    o = np.concatenate([p[0][0] for p in parts])
+    x = np.concatenate([p[0][1] + p[1] for p in parts])
+    bit = np.concatenate([np.full(p[0][0].shape[0], p[2], dtype=np.int64) for p in parts])
     if o.shape[0] == 0:
-        return o, x
-    key = unique(o.astype(np.int64) * (1 << 32) + x)
-    return key >> 32, key & ((1 << 32) - 1)
+        z = np.zeros(0, dtype=np.int64)
+        return z, z, z
+    key = o.astype(np.int64) * (1 << 32) + x
+    order = np.argsort(key, kind="stable")
+    key, bit = key[order], bit[order]
+    first = np.flatnonzero(np.concatenate([[True], key[1:] != key[:-1]]))
+    return key[first] >> 32, key[first] & ((1 << 32) - 1), np.bitwise_or.reduceat(bit, first)
 
 
 def _pairs(p, q, m):
     """All (owner, x, y) with x from ``p`` and y from ``q`` of the same owner."""
-    po, px = p
-    qo, qx = q
+    po, px = p[0], p[1]
+    qo, qx = q[0], q[1]
     cq = np.bincount(qo, minlength=m)
     sq = np.cumsum(cq) - cq
     rep = cq[po]
@@ -158,25 +826,108 @@ def _pairs(p, q, m):
     return owner, np.repeat(px, rep), y
 
 
-def _trims(special: _Special, M: np.ndarray) -> np.ndarray:
-    """Every range that moves one side, or two sides, of each M to a special position.
-
-    ``M`` is (m, 4) of ``(A, B, C, D)``. O(sum of s_i s_j) for s moves per side.
-    """
-    A, B, C, D = (M[:, k] for k in range(4))
+def _all_pairs(M, s1, s2, first, second, limit) -> Iterator[np.ndarray]:
+    """Every pair of moves of two sides of each rectangle (the search without pruning)."""
     m = M.shape[0]
-    moves = [_unique_moves(x) for x in _moves(special, A, B, C, D)]
-    out = []
-    for side, (o, x) in enumerate(moves):
+    c1 = np.bincount(first[0], minlength=m)
+    c2 = np.bincount(second[0], minlength=m)
+    cum = np.concatenate([[0], np.cumsum(c1)])
+    for part in _spans(np.zeros(m, dtype=np.int64), c1 * c2, limit):
+        o_lo, o_hi = part.start, part.stop
+        i1 = slice(cum[o_lo], cum[o_hi])
+        sel2 = (second[0] >= o_lo) & (second[0] < o_hi)
+        o, x, y = _pairs(
+            (first[0][i1] - o_lo, first[1][i1]), (second[0][sel2] - o_lo, second[1][sel2]),
+            o_hi - o_lo,
+        )  # fmt: skip
+        r = M[o + o_lo].copy()
+        r[:, s1] = x
+        r[:, s2] = y
+        yield r[(r[:, 0] < r[:, 1]) & (r[:, 2] < r[:, 3])]
+
+
+def trims(
+    special: _Special,
+    M: np.ndarray,
+    criterion: str = "area",
+    best: Callable[[], float] | None = None,
+    pinned: bool = True,
+) -> Iterator[np.ndarray]:
+    """The trims of maximal rectangles ``M`` that may beat the best value, in blocks.
+
+    Parameters
+    ----------
+    special : _Special
+        The special cells of the space.
+    M : (m, 4) ndarray of int
+        Rectangles ``(A, B, C, D)``: cell ranges whose inner grid vertices are
+        interior, each maximal.
+    criterion : {"area", "square"}
+    best : callable, optional
+        ``best()`` is the best value so far: only the trims whose bound
+        (:class:`_Bounds`) beats it are formed (None: every trim).
+    pinned : bool
+        Test the pins of the kept sides (no width limit: with one, the limit
+        may stop a side too, and they are not tested).
+
+    Yields
+    ------
+    (k, 4) ndarray of int
+        Ranges ``(a, b, c, d)`` with ``a < b`` and ``c < d``, at most
+        :data:`TRIM_BLOCK` at a time (or one move's partners, if more).
+
+    Notes
+    -----
+    The rectangles are taken in blocks whose sides hold at most
+    :data:`SIDE_BLOCK` cells (the block's count times its longest side); every
+    pair of moves, and every move with a chunk of partners, is counted before
+    it is formed. O(perimeter) per rectangle for its sides, then O(1) per move
+    and per (move, chunk of partners) bounded. With :data:`PRUNE_TRIMS` off,
+    every one- and two-side trim of every rectangle is formed (O(sum of s_i
+    s_j) for s moves per side), in the same blocks.
+    """
+    if M.shape[0] == 0:
+        return
+    A, B, C, D = M.T
+    # blocks of rectangles of similar size: their sides are held as dense arrays
+    order = np.argsort(-(B - A) - (D - C), kind="stable")
+    M = M[order]
+    A, B, C, D = M.T
+    longest = np.maximum((B - A) + 1, (D - C) + 1)
+    start = 0
+    while start < M.shape[0]:
+        count = max(1, SIDE_BLOCK // (8 * int(longest[start])))
+        block = M[start : start + count]
+        start += count
+        if not PRUNE_TRIMS:
+            yield from _unpruned(special, block)
+            continue
+        verts = None
+        if pinned:
+            if special.vertices is None:
+                special.vertices = _Vertices(special.sp)
+            verts = special.vertices
+        sides = _Sides(special, verts, block)
+        bnd = None if best is None else _Bounds(sides, criterion, best)
+        moves = sides.moves()
+        for side in range(4):
+            yield _single(sides, bnd, side, moves[side], pinned)
+        for spec in _ADJACENT:
+            yield from _adjacent(
+                sides, bnd, spec, moves[spec[0]], moves[spec[1]], pinned, TRIM_BLOCK
+            )
+        for s1, s2 in ((0, 1), (2, 3)):
+            yield from _opposite(sides, bnd, s1, s2, moves[s1], moves[s2], pinned, TRIM_BLOCK)
+
+
+def _unpruned(special: _Special, M: np.ndarray) -> Iterator[np.ndarray]:
+    """Every one- and two-side trim of the rectangles ``M`` (the search without pruning)."""
+    moves = _moves(special, *M.T)
+    for side in range(4):
+        o, x, _ = moves[side]
         r = M[o].copy()
         r[:, side] = x
-        out.append(r)
+        yield r[(r[:, 0] < r[:, 1]) & (r[:, 2] < r[:, 3])]
     for s1 in range(4):
         for s2 in range(s1 + 1, 4):
-            o, x, y = _pairs(moves[s1], moves[s2], m)
-            r = M[o].copy()
-            r[:, s1] = x
-            r[:, s2] = y
-            out.append(r)
-    cand = np.concatenate(out) if out else np.zeros((0, 4), dtype=np.int64)
-    return cand[(cand[:, 0] < cand[:, 1]) & (cand[:, 2] < cand[:, 3])]
+            yield from _all_pairs(M, s1, s2, moves[s1], moves[s2], TRIM_BLOCK)
