@@ -176,31 +176,58 @@ def maximal_rectangles(
     key_lo = v * stride + w0
     key_hi = v * stride + w1
     n = v.shape[0]
+    # each run's successors (the runs of the next column that overlap it) and
+    # predecessors, as stretches of the sorted runs: a walk's successors are those
+    # of its current run that overlap its rows (on a band-shaped G one, or none)
+    s_lo = search(key_hi, (v + 1) * stride + w0, side="left")
+    s_hi = search(key_lo, (v + 1) * stride + w1, side="right")
+    p_lo = search(key_hi, (v - 1) * stride + w0, side="left")
+    p_hi = search(key_lo, (v - 1) * stride + w1, side="right")
     first_runs = np.arange(n) if starts is None else np.flatnonzero(starts)
+    origin = first_runs.copy()  # the run each walk started in
+    cur = first_runs.copy()  # the run it is in
     start = v[first_runs]
     col = start.copy()
     lo = w0[first_runs]
     hi = w1[first_runs]
     while start.shape[0]:
         # successors: runs of column col + 1 overlapping [lo, hi]
-        first = search(key_hi, (col + 1) * stride + lo, side="left")
-        last = search(key_lo, (col + 1) * stride + hi, side="right")
-        count = np.maximum(last - first, 0)
+        first, last = s_lo[cur], s_hi[cur]
         f = np.minimum(first, n - 1)
-        grows = (count > 0) & (w0[f] <= lo) & (w1[f] >= hi) & (v[f] == col + 1)
+        one = last - first == 1
+        if np.all(last - first <= 1):
+            fits = one & (w1[f] >= lo) & (w0[f] <= hi)
+            last = first + fits
+        else:  # rows narrower than the run: search among its successors
+            first = search(key_hi, (col + 1) * stride + lo, side="left")
+            last = search(key_lo, (col + 1) * stride + hi, side="right")
+            f = np.minimum(first, n - 1)
+        count = np.maximum(last - first, 0)
+        grows = (count > 0) & (w0[f] <= lo) & (w1[f] >= hi)
         emit = np.flatnonzero(~grows)
-        es, ec, el, eh = start[emit], col[emit], lo[emit], hi[emit]
+        es, ec, el, eh, eo = start[emit], col[emit], lo[emit], hi[emit], origin[emit]
         if keep is not None:
             k = keep(es, ec, el, eh)
-            es, ec, el, eh = es[k], ec[k], el[k], eh[k]
-        p = search(key_lo, (es - 1) * stride + el, side="right") - 1
-        q = np.maximum(p, 0)
-        left = (p >= 0) & (v[q] == es - 1) & (w0[q] <= el) & (w1[q] >= eh)
+            es, ec, el, eh, eo = es[k], ec[k], el[k], eh[k], eo[k]
+        # maximal on the left unless a run of the column before holds all the rows:
+        # one of the start run's predecessors
+        a, b = p_lo[eo], p_hi[eo]
+        if np.all(b - a <= 1):
+            q = np.minimum(a, n - 1)
+            left = (b > a) & (w0[q] <= el) & (w1[q] >= eh)
+        else:
+            p = search(key_lo, (es - 1) * stride + el, side="right") - 1
+            q = np.maximum(p, 0)
+            left = (p >= 0) & (v[q] == es - 1) & (w0[q] <= el) & (w1[q] >= eh)
         yield es[~left], ec[~left], el[~left], eh[~left]
-        owner = np.repeat(np.arange(start.shape[0]), count)
-        offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(count) - count, count)
-        nxt = np.repeat(first, count) + offs
-        start = start[owner]
+        if np.all(count <= 1):
+            owner = np.flatnonzero(count)
+            nxt = first[owner]
+        else:
+            owner = np.repeat(np.arange(start.shape[0]), count)
+            offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(count) - count, count)
+            nxt = np.repeat(first, count) + offs
+        start, origin, cur = start[owner], origin[owner], nxt
         col = col[owner] + 1
         lo = np.maximum(lo[owner], w0[nxt])
         hi = np.minimum(hi[owner], w1[nxt])
