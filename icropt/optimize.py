@@ -55,6 +55,8 @@ REFRESH = 1 << 18
 THIN_BLOCK = 1 << 15
 #: One run in SAMPLE starts the walks that give the first lower bound.
 SAMPLE = 16
+#: The trims of this many of the best sampled rectangles join the first lower bound.
+SAMPLE_TRIMS = 64
 
 
 @dataclass(frozen=True)
@@ -235,16 +237,17 @@ def _trim_best_first(sp, thr, special, best: _Best, live, criterion) -> None:
     cand, bound = cand[order], bound[order]
     s = 0
     while s < cand.shape[0] and bound[s] > best.value:
-        chunk = cand[s : s + CHUNK][bound[s : s + CHUNK] > best.value]
+        alive = bound[s : s + CHUNK] > best.value
+        chunk, cb = cand[s : s + CHUNK][alive], bound[s : s + CHUNK][alive]
         s += CHUNK
-        for tr in trims(special, chunk, criterion, lambda: best.value, best.width is None):
+        for tr in trims(special, chunk, criterion, lambda: best.value, best.width is None, cb):
             if tr.shape[0] == 0:
                 continue
             tr = _unique_ranges(sp, _mirror_nearer(sp, tr))
             _best_first(sp, thr, best, tr, box_bound(sp, *tr.T, criterion), criterion)
 
 
-def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str):
+def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str, special):
     """Maximal rectangles of interior vertices, evaluated best first (their trims later).
 
     Returns the rectangles whose trims may still beat ``best``
@@ -281,8 +284,14 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str)
         cand = np.concatenate([t[0] for t in top])
         bnd = np.concatenate([t[1] for t in top])
         k = np.argsort(-bnd)[:CHUNK]
-        val, rect = evaluate_ranges(sp, thr, *cand[k].T, criterion)
-        best.offer(val, rect, cand[k])
+        cand = cand[k]
+        val, rect = evaluate_ranges(sp, thr, *cand.T, criterion)
+        best.offer(val, rect, cand)
+        # and the trims of the few best of them: where the optimum needs a trim (a
+        # near-circle's), the walks below then hold and bound far fewer rectangles
+        tight = trim_bound(sp, *cand.T, criterion)
+        k = np.argsort(-tight)[:SAMPLE_TRIMS]
+        _trim_best_first(sp, thr, special, best, [(cand[k], tight[k])], criterion)
     for v1, v2, w1, w2 in maximal_rectangles(runs, keep=promising, starts=first):
         if v1.shape[0] == 0:
             continue
@@ -545,7 +554,8 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
         return Optimum(0.0, None, None, 0)
     thr = Thresholds(sp)
     best = _Best(0.0, sp)
-    live = _two_d(sp, thr, best, criterion)
+    special = _Special(sp)
+    live = _two_d(sp, thr, best, criterion, special)
     # ranges one column wide: at most one cell wide and a ring long. Before the
     # trims: on spiky objects they are where the best value is, and it prunes them
     w_max = _max_size(sp.col_arc)
@@ -553,7 +563,7 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
     bound = w_max * other if criterion == "area" else w_max
     if bound > best.value:
         _thin_columns(sp, criterion, best)
-    _trim_best_first(sp, thr, _Special(sp), best, live, criterion)
+    _trim_best_first(sp, thr, special, best, live, criterion)
     best.resolve(sp, thr, criterion)
     results = [(best.value, best.rect, best.range, best.count, False)]
     # ranges one row high: the columns of the transposed space. On one ring

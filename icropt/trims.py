@@ -201,122 +201,189 @@ def _cell_thresholds(sp: ConfigurationSpace, p: np.ndarray):
     return out
 
 
+def _running(values: np.ndarray, owner: np.ndarray, low: bool, reverse: bool) -> np.ndarray:
+    """Running maximum (``low``) or minimum of ``values`` within each owner's stretch
+    (owners non-decreasing), forwards or backwards: exact, by ranks."""
+    n = values.shape[0]
+    if n == 0:
+        return values.copy()
+    x = values if low else -values
+    g = owner
+    if reverse:
+        x, g = x[::-1], owner[-1] - owner[::-1]
+    order = np.argsort(x, kind="stable")
+    rank = np.empty(n, dtype=np.int64)
+    rank[order] = np.arange(n)
+    lift = g.astype(np.int64) * n
+    out = x[order[np.maximum.accumulate(rank + lift) - lift]]
+    if reverse:
+        out = out[::-1]
+    return out if low else -out
+
+
+class _Line:
+    """The explicit pieces along one line (a row or a column) of each rectangle of a block.
+
+    Sparse: sorted keys ``owner * stride + position`` with the laid piece and the
+    bit mask of the corners at which it is special. Lookups are binary searches
+    in these few keys (the pieces of the rectangles' sides, not every cell).
+    """
+
+    def __init__(self, sp, keys, perm, pos_of, line, lo, hi, mod, valid, stride):
+        ok = (line >= 0) & (line < valid)
+        first = search(keys, np.where(ok, line * mod + lo, 0))
+        last = np.where(ok, search(keys, line * mod + hi + 1), first)
+        owner, j = _spread(first, last - 1)
+        self.piece = perm[j]
+        self.owner = owner
+        self.pos = pos_of[self.piece]
+        self.stride = stride
+        self.keys = owner * stride + self.pos
+        if self.piece.shape[0]:
+            bad = sp.cells.corners[sp.src[self.piece]] <= sp.cells.tol
+            self.bits = (bad * np.array([1, 2, 4, 8])).sum(axis=1)
+        else:
+            self.bits = np.zeros(0, dtype=np.int64)
+
+    def find(self, o, pos) -> tuple[np.ndarray, np.ndarray]:
+        """Index of the piece at ``pos`` of rectangle ``o``'s line and whether there is one."""
+        key = np.asarray(o) * self.stride + pos
+        if self.keys.shape[0] == 0:
+            return np.zeros(key.shape, dtype=np.int64), np.zeros(key.shape, dtype=bool)
+        k = np.minimum(search(self.keys, key), self.keys.shape[0] - 1)
+        return k, self.keys[k] == key
+
+    def bit(self, o, pos, corner: int) -> np.ndarray:
+        k, hit = self.find(o, pos)
+        return hit & ((self.bits[k] >> corner) & 1 > 0) if self.bits.shape[0] else hit
+
+    def value(self, arr: np.ndarray, o, pos, neutral: float) -> np.ndarray:
+        """``arr`` (one value per piece of the line) at ``pos``; ``neutral`` where none."""
+        k, hit = self.find(o, pos)
+        return np.where(hit, arr[k], neutral) if arr.shape[0] else np.full(hit.shape, neutral)
+
+    def before(self, arr: np.ndarray, o, pos, neutral: float) -> np.ndarray:
+        """``arr`` at the last piece of rectangle ``o`` at or before ``pos``."""
+        key = np.asarray(o) * self.stride + pos
+        k = search(self.keys, key, side="right") - 1
+        kk = np.maximum(k, 0)
+        ok = (k >= 0) & (self.owner[kk] == o) if self.keys.shape[0] else np.zeros(key.shape, bool)
+        return np.where(ok, arr[kk], neutral) if arr.shape[0] else np.full(key.shape, neutral)
+
+    def after(self, arr: np.ndarray, o, pos, neutral: float) -> np.ndarray:
+        """``arr`` at the first piece of rectangle ``o`` at or after ``pos``."""
+        key = np.asarray(o) * self.stride + pos
+        n = self.keys.shape[0]
+        k = search(self.keys, key, side="left")
+        kk = np.minimum(k, max(n - 1, 0))
+        ok = (k < n) & (self.owner[kk] == o) if n else np.zeros(key.shape, bool)
+        return np.where(ok, arr[kk], neutral) if arr.shape[0] else np.full(key.shape, neutral)
+
+
 class _Sides:
     """The cells along the sides of a block of maximal rectangles ``M`` and just outside.
 
-    For each rectangle ``(A, B, C, D)``: the rows ``C - 1``, ``C``, ``D``, ``D + 1``
-    over its columns ``A..B`` and the columns ``A - 1``, ``A``, ``B``, ``B + 1``
-    over its rows ``C..D``, as dense ``(m, length)`` arrays (the pieces found by
-    binary search in the sorted layout, a pass over the pieces of those lines,
-    not a lookup per cell). From them, without another search:
+    For each rectangle ``(A, B, C, D)``: the explicit pieces of the rows ``C - 1``,
+    ``C``, ``D``, ``D + 1`` over its columns ``A..B`` and of the columns ``A - 1``,
+    ``A``, ``B``, ``B + 1`` over its rows ``C..D`` (:class:`_Line`: two binary
+    searches per line and rectangle). From them:
 
     * the moves of each side (:meth:`moves`): the special cells along M's sides;
-    * the thresholds along M's own sides and their running extremes, so that a
-      bound on a trim (:class:`_Bounds`) is a few reads;
+    * the thresholds along M's own sides and their running extremes
+      (:class:`_Bounds`), so that a bound on a trim is a few reads;
     * the pins of the kept sides (:meth:`pinned`), with the strictly interior
-      vertices of the rows ``C`` and ``D + 1`` (the columns are read from the
-      strict runs).
+      vertices (:class:`_Vertices`) of the columns ``A`` and ``B + 1`` and of
+      the rows ``C`` and ``D + 1`` (on one mirrored ring a row is a column of
+      the mirror image; otherwise the rows are read over M's columns).
     """
 
     def __init__(self, special: _Special, verts: _Vertices | None, M: np.ndarray):
         sp = special.sp
         self.sp, self.verts, self.M = sp, verts, M
         A, B, C, D = (M[:, k] for k in range(4))
-        self.W = int((B - A).max()) + 1
-        self.H = int((D - C).max()) + 1
+        self.stride = max(sp.ncols, sp.nrows) + 3
         rk = special.row_keys()
-        self.piece = {}
+        self.lines: dict[str, _Line] = {}
         for name, line in (("c-1", C - 1), ("c", C), ("d", D), ("d+1", D + 1)):
-            self.piece[name] = self._line(rk, sp.row_major, sp.col, line, A, B, sp.ncols, True)
-        keys, ident = sp._keys, np.arange(len(sp))
+            self.lines[name] = _Line(
+                sp, rk, sp.row_major, sp.col, line, A, B, sp.ncols, sp.nrows, self.stride
+            )
+        ident = np.arange(len(sp))
         for name, line in (("a-1", A - 1), ("a", A), ("b", B), ("b+1", B + 1)):
-            self.piece[name] = self._line(keys, ident, sp.row, line, C, D, sp.nrows, False)
-        corners, tol = sp.cells.corners, sp.cells.tol
-        self.bits = {}
-        for name, p in self.piece.items():
-            has = p >= 0
-            out = (corners[sp.src[np.where(has, p, 0)]] <= tol) if len(sp) else None
-            bits = np.zeros(p.shape, dtype=np.uint8)
-            if out is not None:
-                weights = np.array([1, 2, 4, 8], dtype=np.uint8)
-                bits[has] = (out[has] * weights).sum(axis=-1).astype(np.uint8)
-            self.bits[name] = bits
-        self._verts_rows = None
-
-    def _line(self, keys, perm, pos_of, line, lo, hi, mod, is_row: bool) -> np.ndarray:
-        """Laid pieces along ``line`` (a row or a column per rectangle) at positions
-        ``lo..hi``, dense (-1: none). ``keys`` are ``line * mod + position``, sorted,
-        of the pieces ``perm``."""
-        m = lo.shape[0]
-        sp = self.sp
-        out = np.full((m, self.W if is_row else self.H), -1, dtype=np.int64)
-        ok = (line >= 0) & (line < (sp.nrows if is_row else sp.ncols))
-        first = search(keys, np.where(ok, line * mod + lo, 0))
-        last = np.where(ok, search(keys, line * mod + hi + 1), first)
-        owner, j = _spread(first, last - 1)
-        piece = perm[j]
-        out[owner, pos_of[piece] - lo[owner]] = piece
-        return out
-
-    # ---------------------------------------------------------------- moves
+            self.lines[name] = _Line(
+                sp, sp._keys, ident, sp.row, line, C, D, sp.nrows, sp.ncols, self.stride
+            )
+        self._rows = None
 
     def bit(self, name: str, o, pos, corner: int) -> np.ndarray:
         """Whether the cell at ``pos`` on line ``name`` of rectangle ``o`` is special there."""
-        k = 0 if name[0] in "cd" else 2
-        return (self.bits[name][o, pos - self.M[o, k]] >> corner) & 1 > 0
+        return self.lines[name].bit(o, pos, corner)
 
     def moves(self):
         """The moves of the sides a, b, c, d: ``(owner, position, rules)`` each, sorted
         (the rules of :func:`_moves`, read from the lines)."""
-        M = self.M
-        A, B, C, D = (M[:, k] for k in range(4))
+        M, L = self.M, self.lines
+
+        def with_bit(name, corner, shift, rule):
+            line = L[name]
+            sel = (line.bits >> corner) & 1 > 0
+            return (line.owner[sel], line.pos[sel]), shift, rule
+
+        parts = [
+            # a: (x, C) LL, (x - 1, C) LR | (x - 1, D) UR
+            [with_bit("c", LL, 0, FIRST), with_bit("c", LR, 1, FIRST)]
+            + [with_bit("d", UR, 1, SECOND)],
+            # b: (y + 1, C) LL | (y, D) UR, (y + 1, D) UL
+            [with_bit("c", LL, -1, FIRST), with_bit("d", UR, 0, SECOND)]
+            + [with_bit("d", UL, -1, SECOND)],
+            # c: (A, z) LL, (A, z - 1) UL | (B, z - 1) UR
+            [with_bit("a", LL, 0, FIRST), with_bit("a", UL, 1, FIRST)]
+            + [with_bit("b", UR, 1, SECOND)],
+            # d: (A, w + 1) LL | (B, w) UR, (B, w + 1) LR
+            [with_bit("a", LL, -1, FIRST), with_bit("b", UR, 0, SECOND)]
+            + [with_bit("b", LR, -1, SECOND)],
+        ]
         out = []
-        for side in range(4):
-            if side < 2:
-                n, lo, hi, base = self.W, A + 1, B - 1, A
-            else:
-                n, lo, hi, base = self.H, C + 1, D - 1, C
-            k = np.arange(n)[None, :]
-            inside = (k >= (lo - base)[:, None]) & (k <= (hi - base)[:, None])
-            sh = lambda name, d: np.roll(self.bits[name], -d, axis=1)  # noqa: E731
-            if side == 0:  # (x, C) LL, (x-1, C) LR | (x-1, D) UR
-                first = (sh("c", 0) >> LL) & 1 | (sh("c", -1) >> LR) & 1
-                second = (sh("d", -1) >> UR) & 1
-            elif side == 1:  # (y+1, C) LL | (y, D) UR, (y+1, D) UL
-                first = (sh("c", 1) >> LL) & 1
-                second = (sh("d", 0) >> UR) & 1 | (sh("d", 1) >> UL) & 1
-            elif side == 2:  # (A, z) LL, (A, z-1) UL | (B, z-1) UR
-                first = (sh("a", 0) >> LL) & 1 | (sh("a", -1) >> UL) & 1
-                second = (sh("b", -1) >> UR) & 1
-            else:  # (A, w+1) LL | (B, w) UR, (B, w+1) LR
-                first = (sh("a", 1) >> LL) & 1
-                second = (sh("b", 0) >> UR) & 1 | (sh("b", 1) >> LR) & 1
-            rules = (first.astype(np.int64) * FIRST + second.astype(np.int64) * SECOND) * inside
-            o, j = np.nonzero(rules)
-            out.append((o.astype(np.int64), j + base[o], rules[o, j]))
+        for side, part in enumerate(parts):
+            o, x, rules = _ruled(part)
+            lo, hi = (M[o, 0] + 1, M[o, 1] - 1) if side < 2 else (M[o, 2] + 1, M[o, 3] - 1)
+            ok = (x >= lo) & (x <= hi)
+            out.append((o[ok], x[ok], rules[ok]))
         return out
 
     # ----------------------------------------------------------------- pins
 
     def _row_next(self, name: str, o, e) -> np.ndarray:
-        """First vertex column after ``e`` (up to B) on row C (``name`` "c") or row D + 1
-        ("d+1") of rectangle ``o`` whose vertex is not strictly interior (B + 1: none)."""
-        if self._verts_rows is None:
-            A, B, C, D = (self.M[:, k] for k in range(4))
-            k = np.arange(self.W)[None, :]
-            i = A[:, None] + k  # vertex columns A .. A + W - 1
-            valid = (k >= 1) & (i <= B[:, None])
-            far = (B + 1)[:, None] + np.zeros_like(k)
+        """The first vertex column after ``e`` (up to B) on row C (``name`` "c") or row
+        D + 1 ("d+1") of rectangle ``o`` whose vertex is not strictly interior (B + 1:
+        none)."""
+        M, sp = self.M, self.sp
+        w = M[o, 2] if name == "c" else M[o, 3] + 1
+        B = M[o, 1]
+        if sp.cells.twin is not None:
+            # one mirrored ring: vertex (i, w) is vertex (w, i + n) of the mirror image,
+            # or (w - n, i) a period back
+            n = sp.cells.ring1.n
+            back = w >= 2 * n
+            col = np.where(back, w - n, w)
+            lift = np.where(back, 0, n)
+            nxt = self.verts.col_next(col, e + lift) - lift
+            nxt = np.where((w <= 0) | (col >= 2 * n), e + 1, nxt)  # the grid's edge: a pin
+            return np.minimum(nxt, B + 1)
+        if self._rows is None:
+            # the rows read over each rectangle's columns (A, B]
+            A_, B_, C_, D_ = (M[:, k] for k in range(4))
             rows = {}
-            for key, w in (("c", C), ("d+1", D + 1)):
-                bad = ~self.verts.strict(i, w[:, None] + np.zeros_like(k)) & valid
-                nxt = np.where(bad, i, far)
-                rows[key] = np.minimum.accumulate(nxt[:, ::-1], axis=1)[:, ::-1]
-            self._verts_rows = rows
-        rows = self._verts_rows[name]
-        j = e + 1 - self.M[o, 0]
-        inside = j < self.W
-        return np.where(inside, rows[o, np.minimum(j, self.W - 1)], self.M[o, 1] + 1)
+            for key, row in (("c", C_), ("d+1", D_ + 1)):
+                owner, i = _spread(A_ + 1, B_)
+                bad = ~self.verts.strict(i, row[owner])
+                rows[key] = owner[bad] * self.stride + i[bad]
+            self._rows = rows
+        keys = self._rows[name]
+        k = search(keys, o * self.stride + e + 1)
+        kk = np.minimum(k, max(keys.shape[0] - 1, 0))
+        hit = (k < keys.shape[0]) & (keys[kk] // self.stride == o) if keys.shape[0] else False
+        return np.where(hit, keys[kk] - o * self.stride, B + 1)
 
     def pin_parts(self, side: int, o, first=None, second=None):
         """Side ``side`` (kept) of rectangle ``o`` between the ends ``first`` and ``second``
@@ -368,6 +435,11 @@ class _Bounds:
     bound holds with a margin of a few ulps of the arc lengths.
     """
 
+    #: (line, threshold) of the cells read on each own side, by index in
+    #: :func:`_cell_thresholds`: row C ty0 and tx1, row D tx0 and ty1, column A
+    #: tx0 and ty1, column B ty0 and tx1.
+    CELLS = {"c": (1, 2), "d": (0, 3), "a": (0, 3), "b": (1, 2)}
+
     def __init__(self, sides: _Sides, criterion: str, best: Callable[[], float]):
         self.sides, self.best = sides, best
         sp, M = sides.sp, sides.M
@@ -375,52 +447,44 @@ class _Bounds:
         self.area = criterion == "area"
         top = max(float(sp.col_arc[-1]), float(sp.row_arc[-1]), 1.0)
         self.margin = 8.0 * float(np.spacing(top))
-        A, B, C, D = (M[:, k] for k in range(4))
-        t = {name: _cell_thresholds(sp, p) for name, p in sides.piece.items()
-             if name in ("a", "b", "c", "d")}  # fmt: skip
-        self.cell = {
-            "c": {"ty0": t["c"][1], "tx1": t["c"][2]},
-            "d": {"tx0": t["d"][0], "ty1": t["d"][3]},
-            "a": {"tx0": t["a"][0], "ty1": t["a"][3]},
-            "b": {"ty0": t["b"][1], "tx1": t["b"][2]},
-        }
-        # running extremes along the own sides: the first cell of row C and column A
-        # (the stretches start after them), the last of row D and column B (they end
-        # before them) left out
+        self.cell = {}
         self.run = {}
-        for name, key, low, n, lo, hi in (
-            ("c", "ty0", True, sides.W, A, B),
-            ("d", "ty1", False, sides.W, A, B),
-            ("a", "tx0", True, sides.H, C, D),
-            ("b", "tx1", False, sides.H, C, D),
-        ):
+        for name, (k1, k2) in self.CELLS.items():
+            line = sides.lines[name]
+            t = _cell_thresholds(sp, line.piece)
+            self.cell[name] = {"tx0ty0tx1ty1"[3 * k : 3 * k + 3]: t[k] for k in (k1, k2)}
+        # running extremes along the own sides: the first cell of row C and column A
+        # (the stretches start after them) and the last of row D and column B (they
+        # end before them) left out
+        for name, key, low, end in (("c", "ty0", True, 0), ("d", "ty1", False, 1),
+                                    ("a", "tx0", True, 2), ("b", "tx1", False, 3)):  # fmt: skip
+            line = sides.lines[name]
             v = self.cell[name][key].copy()
-            k = np.arange(n)[None, :]
-            drop = np.broadcast_to((k == 0) if low else (k == (hi - lo)[:, None]), v.shape)
-            v[drop] = -np.inf if low else np.inf
-            acc = np.maximum.accumulate if low else np.minimum.accumulate
-            self.run[name] = (acc(v, axis=1), acc(v[:, ::-1], axis=1)[:, ::-1])
+            v[line.pos == M[line.owner, end]] = -np.inf if low else np.inf
+            self.run[name] = (
+                _running(v, line.owner, low, reverse=False),
+                _running(v, line.owner, low, reverse=True),
+            )
 
-    def _at(self, arr, name: str, o, pos) -> np.ndarray:
-        base = self.sides.M[o, 0 if name in "cd" else 2]
-        return arr[o, pos - base]
+    def _cellv(self, name: str, key: str, o, pos, low: bool) -> np.ndarray:
+        return self.sides.lines[name].value(
+            self.cell[name][key], o, pos, -np.inf if low else np.inf
+        )
 
     # the coordinates' bounds, in the extended grid's arc length
     def x0_cell(self, name: str, o, col, at) -> np.ndarray:
         """x0 >= column ``col`` with the threshold of the cell at ``at`` on line ``name``."""
-        t = self._at(self.cell[name]["tx0"], name, o, at)
-        return self.X[col] + np.maximum(t, 0.0)
+        return self.X[col] + np.maximum(self._cellv(name, "tx0", o, at, True), 0.0)
 
     def y0_cell(self, name: str, o, row, at) -> np.ndarray:
-        t = self._at(self.cell[name]["ty0"], name, o, at)
-        return self.Y[row] + np.maximum(t, 0.0)
+        return self.Y[row] + np.maximum(self._cellv(name, "ty0", o, at, True), 0.0)
 
     def x1_cell(self, name: str, o, col, at) -> np.ndarray:
-        t = self._at(self.cell[name]["tx1"], name, o, at)
+        t = self._cellv(name, "tx1", o, at, False)
         return self.X[col] + np.minimum(t, self.X[col + 1] - self.X[col])
 
     def y1_cell(self, name: str, o, row, at) -> np.ndarray:
-        t = self._at(self.cell[name]["ty1"], name, o, at)
+        t = self._cellv(name, "ty1", o, at, False)
         return self.Y[row] + np.minimum(t, self.Y[row + 1] - self.Y[row])
 
     def low_run(self, name: str, o, pos, forward: bool) -> np.ndarray:
@@ -428,21 +492,24 @@ class _Bounds:
         of column A) over positions ``(line start, pos]`` (forward) or ``[pos, end]``,
         added to the side's grid line (x0 or y0)."""
         pre, suf = self.run[name]
-        t = self._at(pre if forward else suf, name, o, pos)
-        line = self.Y[self.sides.M[o, 2]] if name == "c" else self.X[self.sides.M[o, 0]]
-        return line + np.maximum(t, 0.0)
+        line = self.sides.lines[name]
+        t = line.before(pre, o, pos, -np.inf) if forward else line.after(suf, o, pos, -np.inf)
+        M = self.sides.M
+        base = self.Y[M[o, 2]] if name == "c" else self.X[M[o, 0]]
+        return base + np.maximum(t, 0.0)
 
     def high_run(self, name: str, o, pos, forward: bool) -> np.ndarray:
         """The least threshold along ``name`` ("d": ty1 of row D, "b": tx1 of column B)
         over ``[line start, pos]`` or ``[pos, end)``, added to the side's grid line."""
         pre, suf = self.run[name]
-        t = self._at(pre if forward else suf, name, o, pos)
+        line = self.sides.lines[name]
+        t = line.before(pre, o, pos, np.inf) if forward else line.after(suf, o, pos, np.inf)
         M = self.sides.M
         if name == "d":
-            line, size = self.Y[M[o, 3]], self.Y[M[o, 3] + 1] - self.Y[M[o, 3]]
+            base, size = self.Y[M[o, 3]], self.Y[M[o, 3] + 1] - self.Y[M[o, 3]]
         else:
-            line, size = self.X[M[o, 1]], self.X[M[o, 1] + 1] - self.X[M[o, 1]]
-        return line + np.minimum(t, size)
+            base, size = self.X[M[o, 1]], self.X[M[o, 1] + 1] - self.X[M[o, 1]]
+        return base + np.minimum(t, size)
 
     def of(self, x0, y0, x1, y1) -> np.ndarray:
         """The bound of corners at least ``(x0, y0)`` and at most ``(x1, y1)``."""
@@ -852,6 +919,7 @@ def trims(
     criterion: str = "area",
     best: Callable[[], float] | None = None,
     pinned: bool = True,
+    bound: np.ndarray | None = None,
 ) -> Iterator[np.ndarray]:
     """The trims of maximal rectangles ``M`` that may beat the best value, in blocks.
 
@@ -861,7 +929,7 @@ def trims(
         The special cells of the space.
     M : (m, 4) ndarray of int
         Rectangles ``(A, B, C, D)``: cell ranges whose inner grid vertices are
-        interior, each maximal.
+        interior, each maximal; the most promising first.
     criterion : {"area", "square"}
     best : callable, optional
         ``best()`` is the best value so far: only the trims whose bound
@@ -869,6 +937,9 @@ def trims(
     pinned : bool
         Test the pins of the kept sides (no width limit: with one, the limit
         may stop a side too, and they are not tested).
+    bound : (m,) ndarray, optional
+        A bound on every trim of each rectangle: a block skips the rectangles
+        whose bound no longer beats ``best()``.
 
     Yields
     ------
@@ -878,27 +949,30 @@ def trims(
 
     Notes
     -----
-    The rectangles are taken in blocks whose sides hold at most
-    :data:`SIDE_BLOCK` cells (the block's count times its longest side); every
-    pair of moves, and every move with a chunk of partners, is counted before
-    it is formed. O(perimeter) per rectangle for its sides, then O(1) per move
-    and per (move, chunk of partners) bounded. With :data:`PRUNE_TRIMS` off,
-    every one- and two-side trim of every rectangle is formed (O(sum of s_i
-    s_j) for s moves per side), in the same blocks.
+    The rectangles are taken in blocks of 64, doubling up to 4096, whose
+    sides hold at most :data:`SIDE_BLOCK` cells in all; every pair of moves,
+    and every move with a chunk of partners, is counted before it is formed.
+    Reading a rectangle's sides is O(log p) per side for p laid pieces plus
+    O(1) per piece on them; each move and each (move, chunk of partners) is
+    then bounded in O(log) reads. With :data:`PRUNE_TRIMS` off, every one-
+    and two-side trim of every rectangle is formed (O(sum of s_i s_j) for s
+    moves per side), in the same blocks.
     """
     if M.shape[0] == 0:
         return
     A, B, C, D = M.T
-    # blocks of rectangles of similar size: their sides are held as dense arrays
-    order = np.argsort(-(B - A) - (D - C), kind="stable")
-    M = M[order]
-    A, B, C, D = M.T
-    longest = np.maximum((B - A) + 1, (D - C) + 1)
-    start = 0
+    sides = np.cumsum(2 * ((B - A) + (D - C)) + 4)
+    start, size = 0, 64
     while start < M.shape[0]:
-        count = max(1, SIDE_BLOCK // (8 * int(longest[start])))
-        block = M[start : start + count]
-        start += count
+        base = sides[start - 1] if start else 0
+        stop = min(start + size, int(np.searchsorted(sides, base + SIDE_BLOCK, side="right")))
+        stop = max(stop, start + 1)
+        block = M[start:stop]
+        if bound is not None and best is not None:
+            block = block[bound[start:stop] > best()]
+        start, size = stop, min(2 * size, 1 << 12)
+        if block.shape[0] == 0:
+            continue
         if not PRUNE_TRIMS:
             yield from _unpruned(special, block)
             continue
@@ -907,17 +981,17 @@ def trims(
             if special.vertices is None:
                 special.vertices = _Vertices(special.sp)
             verts = special.vertices
-        sides = _Sides(special, verts, block)
-        bnd = None if best is None else _Bounds(sides, criterion, best)
-        moves = sides.moves()
+        sides_ = _Sides(special, verts, block)
+        bnd = None if best is None else _Bounds(sides_, criterion, best)
+        moves = sides_.moves()
         for side in range(4):
-            yield _single(sides, bnd, side, moves[side], pinned)
+            yield _single(sides_, bnd, side, moves[side], pinned)
         for spec in _ADJACENT:
             yield from _adjacent(
-                sides, bnd, spec, moves[spec[0]], moves[spec[1]], pinned, TRIM_BLOCK
+                sides_, bnd, spec, moves[spec[0]], moves[spec[1]], pinned, TRIM_BLOCK
             )
         for s1, s2 in ((0, 1), (2, 3)):
-            yield from _opposite(sides, bnd, s1, s2, moves[s1], moves[s2], pinned, TRIM_BLOCK)
+            yield from _opposite(sides_, bnd, s1, s2, moves[s1], moves[s2], pinned, TRIM_BLOCK)
 
 
 def _unpruned(special: _Special, M: np.ndarray) -> Iterator[np.ndarray]:
