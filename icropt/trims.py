@@ -700,6 +700,29 @@ _ADJACENT = (
 )
 
 
+def _with_best_partner(bnd: _Bounds | None, first: dict, second: dict, g1, g2, groups: int):
+    """Whether each first move (of group ``g1``), and each second move, may win with the
+    best partner of its group: the bound of its own parts and the partners' extremes
+    (every pair of the move is bounded by it)."""
+    if bnd is None:
+        return np.ones(g1.shape, dtype=bool), np.ones(g2.shape, dtype=bool)
+
+    def extremes(parts, g):
+        out = {}
+        for key, v in parts.items():
+            low = key in _LOWS
+            e = np.full(groups, np.inf if low else -np.inf)
+            (np.minimum if low else np.maximum).at(e, g, v)
+            out[key] = e
+        return out
+
+    e1, e2 = extremes(first, g1), extremes(second, g2)
+    value = bnd.best()
+    keep1 = bnd.of(**first, **{k: v[g1] for k, v in e2.items()}) > value
+    keep2 = bnd.of(**second, **{k: v[g2] for k, v in e1.items()}) > value
+    return keep1, keep2
+
+
 def _adjacent(sides, bnd, spec, first, second, pinned, limit) -> Iterator[np.ndarray]:
     """Trims moving a column side and a row side, each shared trim once.
 
@@ -707,7 +730,8 @@ def _adjacent(sides, bnd, spec, first, second, pinned, limit) -> Iterator[np.nda
     :data:`_ADJACENT`) form a group; a move's rule, pins and bound depend only
     on the kept sides and its position, so the trims of a group are the pairs
     of its moves that lie in one of its rectangles, formed once however many
-    rectangles hold them.
+    rectangles hold them. A move is dropped first when it cannot win with the
+    best partner of its group, then when the kept side it ends is not pinned.
     """
     M = sides.M
     s1, s2, rule1, rule2, k1, k2 = spec
@@ -715,13 +739,6 @@ def _adjacent(sides, bnd, spec, first, second, pinned, limit) -> Iterator[np.nda
     o2, q, m2 = second
     ok1, ok2 = (m1 & rule1) > 0, (m2 & rule2) > 0
     o1, p, o2, q = o1[ok1], p[ok1], o2[ok2], q[ok2]
-    if pinned:
-        # the kept row side ends at the column move, the kept column side at the row move
-        end1 = {"first": p} if s1 == 0 else {"second": p}
-        end2 = {"first": q} if s2 == 2 else {"second": q}
-        keep1 = sides.pinned(k2, o1, **end1)
-        keep2 = sides.pinned(k1, o2, **end2)
-        o1, p, o2, q = o1[keep1], p[keep1], o2[keep2], q[keep2]
     if o1.shape[0] == 0 or o2.shape[0] == 0:
         return
     # groups of rectangles keeping the same two sides
@@ -731,25 +748,39 @@ def _adjacent(sides, bnd, spec, first, second, pinned, limit) -> Iterator[np.nda
     # when t > T(M): a minus sign for the sides b and d, whose moves lie below M's
     sign1 = 1 if s1 == 0 else -1
     sign2 = 1 if s2 == 2 else -1
-    U = sign1 * M[:, s1]
-    T = sign2 * M[:, s2]
     off = int(max(np.abs(M).max(), 1)) + 2
     span = 2 * off + 1
+    # the moves of each group, once (each with a rectangle that holds it)
+    ukey, ui = unique(group[o1] * span + (sign1 * p + off), return_index=True)
+    tkey, ti = unique(group[o2] * span + (sign2 * q + off), return_index=True)
+    o1, p, o2, q = o1[ui], p[ui], o2[ti], q[ti]
+    g1, g2 = ukey // span, tkey // span
+    parts = ({}, {}) if bnd is None else bnd.adjacent(s1, s2, o1, p, o2, q)
+    keep1, keep2 = _with_best_partner(bnd, *parts, g1, g2, int(group.max()) + 1)
+    if pinned:
+        # the kept row side ends at the column move, the kept column side at the row move
+        end1 = {"first": p[keep1]} if s1 == 0 else {"second": p[keep1]}
+        end2 = {"first": q[keep2]} if s2 == 2 else {"second": q[keep2]}
+        keep1[keep1] = sides.pinned(k2, o1[keep1], **end1)
+        keep2[keep2] = sides.pinned(k1, o2[keep2], **end2)
+    if not keep1.any() or not keep2.any():
+        return
+    o1, p, ukey, g1 = o1[keep1], p[keep1], ukey[keep1], g1[keep1]
+    o2, q, tkey = o2[keep2], q[keep2], tkey[keep2]
+    parts = tuple(
+        {k: v[keep] for k, v in d.items()} for d, keep in zip(parts, (keep1, keep2), strict=True)
+    )
     # per group, the rectangles by U and the least T among those with smaller U
+    U = sign1 * M[:, s1]
+    T = sign2 * M[:, s2]
     mkey = group * span + (U + off)
     order = np.argsort(mkey, kind="stable")
     mkey, Ts, gs = mkey[order], T[order], group[order]
     lifted = (Ts + off) - gs * span  # each group starts below every earlier one
     tmin = np.minimum.accumulate(lifted) + gs * span - off
-    # the moves of each group, once (each with a rectangle that holds it)
-    ukey, ui = unique(group[o1] * span + (sign1 * p + off), return_index=True)
-    tkey, ti = unique(group[o2] * span + (sign2 * q + off), return_index=True)
-    o1, p, o2, q = o1[ui], p[ui], o2[ti], q[ti]
-    g1 = ukey // span
     idx = search(mkey, ukey, side="left") - 1  # the last rectangle of the group with U < u
     lo = search(tkey, g1 * span + (tmin[idx] + off), side="right")
     hi = search(tkey, (g1 + 1) * span, side="left")
-    parts = ({}, {}) if bnd is None else bnd.adjacent(s1, s2, o1, p, o2, q)
     for item, k in _bounded_pairs(bnd, lo, hi, parts[0], parts[1], limit):
         r = np.empty((item.shape[0], 4), dtype=np.int64)
         r[:, k1] = M[o1[item], k1]
@@ -762,22 +793,31 @@ def _adjacent(sides, bnd, spec, first, second, pinned, limit) -> Iterator[np.nda
 def _opposite(sides, bnd, s1, s2, first, second, pinned, limit) -> Iterator[np.ndarray]:
     """Trims moving two opposite sides (a and b, or c and d) of each rectangle.
 
-    Each kept side is pinned by the first move alone, by the second alone, or
-    by a vertex beyond it between the two: ``P(x) | Q(y) | y >= next(x)``. For
-    each first move, the second moves that pass one kept side's test are two
-    stretches of sorted arrays, counted before they are formed; the shorter
-    of the two sides' choices is bounded, then tested against both.
+    A move is dropped first when it cannot win with the best partner of its
+    rectangle. Each kept side is then pinned by the first move alone, by the
+    second alone, or by a vertex beyond it between the two:
+    ``P(x) | Q(y) | y >= next(x)``. For each first move, the second moves that
+    pass one kept side's test are two stretches of sorted arrays, counted
+    before they are formed; the shorter of the two sides' choices is bounded,
+    then tested against both.
     """
     M = sides.M
     o1, x, _ = first
     o2, y, _ = second
     if o1.shape[0] == 0 or o2.shape[0] == 0:
         return
+    parts = ({}, {}) if bnd is None else bnd.opposite(s1, o1, x, o2, y)
+    keep1, keep2 = _with_best_partner(bnd, *parts, o1, o2, M.shape[0])
+    if not keep1.any() or not keep2.any():
+        return
+    o1, x, o2, y = o1[keep1], x[keep1], o2[keep2], y[keep2]
+    parts = tuple(
+        {k: v[keep] for k, v in d.items()} for d, keep in zip(parts, (keep1, keep2), strict=True)
+    )
     stride = int(M.max()) + 3
     ykey = o2 * stride + y  # sorted
     end = search(ykey, (o1 + 1) * stride)
     after = search(ykey, o1 * stride + x + 1)  # the first second move beyond x
-    parts = ({}, {}) if bnd is None else bnd.opposite(s1, o1, x, o2, y)
     # stretches of partners: (first index, end index, partner indices or None)
     stretches = []
     if not pinned:
