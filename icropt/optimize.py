@@ -30,7 +30,7 @@ import numpy as np
 
 from .cells import transposed
 from .cspace import ConfigurationSpace, configuration_space
-from .errors import ParameterError
+from .errors import ParameterError, TooLargeError
 from .intervals import unique
 from .ranges import (
     Thresholds,
@@ -53,6 +53,12 @@ CHUNK = 1 << 12
 REFRESH = 1 << 18
 #: Segments per block of the one-column sweep.
 THIN_BLOCK = 1 << 15
+#: Most maximal rectangles held at once while collecting (about 40 bytes each, some
+#: 200 MB at the limit with the temporaries of a refresh): when more than half of it
+#: may still win after a refresh, :class:`~icropt.errors.TooLargeError` asks for a
+#: simpler outline. A circle with radial noise 1e-9 of 4000 vertices (its optimum
+#: nearly tied 4000 times) holds about 240 000.
+MAX_RECTANGLES = 1 << 22
 #: One run in SAMPLE starts the walks that give the first lower bound.
 SAMPLE = 16
 #: The trims of this many of the best sampled rectangles join the first lower bound.
@@ -309,7 +315,14 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str,
             keep = bound > best.value
             held = [(cand[keep], bound[keep])]
             size = int(keep.sum())
-            refresh = max(REFRESH, 4 * size)
+            # held are at most the next refresh's size and one batch
+            if 2 * size > MAX_RECTANGLES:
+                raise TooLargeError(
+                    f"the graspable set has more than {MAX_RECTANGLES // 2:,} maximal "
+                    "rectangles that may hold the optimum; simplify the outline first, e.g. "
+                    "with shapely's simplify(tolerance) or the CLI's --simplify TOL"
+                )
+            refresh = max(REFRESH, 2 * size)
     if not held:
         return []
     cand = np.concatenate([h[0] for h in held])

@@ -19,12 +19,19 @@ from collections.abc import Callable, Iterator
 import numpy as np
 
 from .cspace import ConfigurationSpace
+from .errors import TooLargeError
 from .intervals import intersect, merge, search
 
 __all__ = ["interior_runs", "interior_vertices", "maximal_rectangles", "LL", "LR", "UL", "UR"]
 
 #: Corner order of :meth:`ConfigurationSpace.corner_in`.
 LL, LR, UL, UR = 0, 1, 2, 3
+
+#: Most walks :func:`maximal_rectangles` holds at once (about 150 bytes each with
+#: their temporaries: some 300 MB at the limit). They are counted before each step
+#: forms them; beyond the limit :class:`~icropt.errors.TooLargeError` asks for a
+#: simpler outline. Random stars of 4000 vertices need about 84 000.
+MAX_WALKS = 1 << 21
 
 
 def _edge_runs(sp: ConfigurationSpace, below: int, above: int, strict: bool = False):
@@ -220,6 +227,14 @@ def maximal_rectangles(
             q = np.maximum(p, 0)
             left = (p >= 0) & (v[q] == es - 1) & (w0[q] <= el) & (w1[q] >= eh)
         yield es[~left], ec[~left], el[~left], eh[~left]
+        total = int(count.sum())  # the next step's walks, counted before they are formed
+        if total > MAX_WALKS:
+            raise TooLargeError(
+                f"the graspable set has {v.shape[0]:,} runs of interior vertices whose "
+                f"walks would need {total:,} at once (more than {MAX_WALKS:,}); simplify "
+                "the outline first, e.g. with shapely's simplify(tolerance) or the CLI's "
+                "--simplify TOL"
+            )
         if np.all(count <= 1):
             owner = np.flatnonzero(count)
             nxt = first[owner]

@@ -70,6 +70,30 @@ def small_objects() -> list:
     return objs
 
 
+def filleted_objects(quad_segs: int = 2) -> dict:
+    """Filleted CAD outlines (shapely buffers: long edges joined by arcs of short ones).
+
+    ``quad_segs`` edges per quarter circle: 1 or 2 give grids small enough for
+    the exhaustive references, 6 to 12 staircases of maximal rectangles.
+    """
+    from shapely.geometry import MultiLineString, box
+
+    q = quad_segs
+    bracket = LineString([(0, 2), (0, 0), (3, 0)])
+    return {
+        "lbracket": bracket.buffer(0.3, quad_segs=q),
+        "tbracket": MultiLineString([[(-1.5, 0), (1.5, 0)], [(0, 0), (0, -2)]]).buffer(
+            0.3, quad_segs=q
+        ),
+        "stadium": LineString([(0, 0), (2, 0)]).buffer(0.5, quad_segs=q),
+        "roundrect": box(0, 0, 3, 1.6).buffer(0.2, quad_segs=q),
+        "bracket-hole": bracket.buffer(0.35, quad_segs=q).difference(
+            Point(2.4, 0).buffer(0.15, quad_segs=q)
+        ),
+        "tilted-lbracket": affinity.rotate(bracket.buffer(0.3, quad_segs=q), 17),
+    }
+
+
 def two_part_object() -> MultiPolygon:
     return shapes.two_parts()
 

@@ -65,16 +65,17 @@ CASES = [
 # ---------------------------------------------------------------- brute forces
 
 
-def dense_interior(sp) -> np.ndarray:
+def dense_interior(sp, strict: bool = False) -> np.ndarray:
     """(ncols + 1, nrows + 1) bool: the vertices held by the four cells around them.
 
     Each laid cell's corners are read from its piece in ``cells.expanded()``
-    (a corner is held when ``min(lower, upper) >= -tol`` there).
+    (a corner is held when ``min(lower, upper) >= -tol`` there; with ``strict``,
+    when it exceeds ``tol``).
     """
     full = sp.cells.expanded()
     holds = np.zeros((sp.ncols, sp.nrows, 4), dtype=bool)
     for (c, r), m in laid_cells(sp.cells, sp.ncols, sp.nrows).items():
-        holds[c, r] = full.corners[m] >= -full.tol
+        holds[c, r] = full.corners[m] > full.tol if strict else full.corners[m] >= -full.tol
     grid = np.zeros((sp.ncols + 1, sp.nrows + 1), dtype=bool)
     grid[1:-1, 1:-1] = (
         holds[:-1, :-1, UR] & holds[1:, :-1, UL] & holds[:-1, 1:, LR] & holds[1:, 1:, LL]
@@ -233,6 +234,28 @@ def test_interior_runs_of_both_periods(name, rings, deg, limited):
         )
     for a, b in zip(got, column_runs(grid), strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("name, rings, deg, limited", SEAM_CASES)
+def test_strictly_interior_runs(name, rings, deg, limited):
+    # the vertices the four cells around hold beyond the tolerance: a subset of the
+    # interior ones, and on one mirrored ring symmetric, vertex (v, w) as (w, v + n)
+    sp = seam_space_of(name, rings, deg, limited)
+    grid = dense_interior(sp, strict=True)
+    got = interior_runs(sp, strict=True)
+    check_runs_format(*got)
+    for a, b in zip(got, column_runs(grid), strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert not np.any(grid & ~dense_interior(sp))
+    if sp.cells.twin is not None:
+        # off the grid's edges: the first vertex column and the last hold no runs
+        n = sp.cells.ring1.n
+        v, w = np.indices(grid.shape)
+        v, w = v[1:-1].ravel(), w[1:-1].ravel()
+        near = (w >= 1) & (w < 2 * n) & (v + n <= sp.nrows)  # (w, v + n)
+        np.testing.assert_array_equal(grid[v[near], w[near]], grid[w[near], v[near] + n])
+        far = (w > 2 * n) & (w - n < 2 * n)  # a period back: (w - n, v)
+        np.testing.assert_array_equal(grid[v[far], w[far]], grid[w[far] - n, v[far]])
 
 
 def test_interior_runs_cross_the_seam():
