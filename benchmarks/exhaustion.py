@@ -10,6 +10,9 @@ ended: a value, or the error a user sees. The cases:
 * 11 000-vertex polygons (an ellipse and a random star) at 20 degrees: the
   size limit's own example;
 * a plate with 20 x 20 holes at 20 degrees (401 rings);
+* filleted CAD outlines of 4000 vertices (a stadium at 30 degrees, an
+  L-bracket at 20 degrees: their trims once took 5.5 to 7 GiB) and a circle
+  with radial noise 1e-9 of 8000 vertices at 20 degrees (once over a minute);
 * ``icropt solve`` on a JSON file of 10 million vertices, on ``/dev/zero`` and
   on ``/dev/urandom`` (refused early: the input size cap and binary input).
 
@@ -46,6 +49,9 @@ SOLVES = [
     ("ellipse 2:1, 11 000 vertices", "ellipse-2", 11_000, 20.0, "area"),
     ("random star, 11 000 vertices", "star", 11_000, 20.0, "area"),
     ("plate with 20 x 20 holes", "plate", 4 + 4 * 400, 20.0, "area"),
+    ("stadium, 4000 vertices", "stadium", 4000, 30.0, "area"),
+    ("filleted L-bracket, 4000 vertices", "lbracket", 4000, 20.0, "area"),
+    ("circle, radial noise 1e-9, 8000 vertices", "circle-jit1e-9", 8000, 20.0, "area"),
 ]
 
 _SOLVE = """

@@ -2,7 +2,8 @@
 
 Every shape family of ``benchmarks/families.py`` (circles, ellipses of aspect
 1.05 to 3, superellipses, random stars, smooth blobs, raw pixel silhouettes,
-combs, plates with many holes) at n = 250 ... 4000 vertices, half-angles 10,
+combs, plates with many holes, filleted CAD outlines, near-symmetric circles)
+at n = 250 ... 4000 vertices, half-angles 10,
 20 and 30 degrees, both criteria. For each case, in a fresh interpreter
 (``benchmarks/_child.py``) limited to ``--mem-gib`` of address space
 (``RLIMIT_AS``) and ``--timeout`` seconds per call:
@@ -83,6 +84,10 @@ T_BIG_N, T_BIG_SECONDS, T_BIG_MIB = 4000, 3.0, 1024.0
 T_EXPONENT = 2.0
 T_IMPORT = 0.3
 T_CLI = 0.5
+#: Near-symmetric circles (no rotation maps them onto themselves) at n = T_BIG_N: at
+#: most T_NEAR times the exact circle's worst case of the same run.
+NEAR_SYMMETRIC = ("circle-jit1e-9", "circle-jit1e-6", "circle-uneven", "regular-moved")
+T_NEAR = 1.5
 STARTUP_RUNS = 7
 
 # the subsets (nominal sizes, half-angle) for the certificate, options and profiles
@@ -749,7 +754,33 @@ def targets(data) -> list[str]:
     else:
         lines.append(f"**NOT MEASURED** {title} (needs at least two sizes in {lo}..{hi})")
 
-    # 4, 5. import and CLI
+    # 4. near-symmetric circles against the exact one
+    title = (
+        f"near-symmetric circles at n={T_BIG_N} within {T_NEAR:g}x the exact circle's worst "
+        "case of the same run"
+    )
+    ref = series_groups(cases, "circle").get(T_BIG_N, [])
+    t_ref, _c, why_ref = worst(ref) if ref else (None, None, "not measured")
+    near = [f for f in fams if f in NEAR_SYMMETRIC]
+    if near and t_ref and not why_ref:
+        rows = []
+        for f in near:
+            cs = series_groups(cases, f).get(T_BIG_N, [])
+            t, c, why = worst(cs) if cs else (None, None, "not measured")
+            rows.append((f, t, c, why))
+        bad = [r for r in rows if r[3] or r[1] / t_ref > T_NEAR]
+        detail = ", ".join(
+            f"{f} {why}" if why else f"{f} {t / t_ref:.2f}x ({_where(c)}, {c['criterion']})"
+            for f, t, c, why in rows
+        )
+        lines.append(
+            f"{_verdict(not bad)} {title}: {len(rows) - len(bad)} of {len(rows)} families "
+            f"pass (circle {t_ref:.3g} s); {detail}"
+        )
+    else:
+        lines.append(f"**NOT MEASURED** {title}")
+
+    # 5, 6. import and CLI
     st = data.get("startup", {}).get("after")
     if st:
         t = _median(st["import"])
@@ -1297,7 +1328,11 @@ def _colours(names):
         "superellipse": matplotlib.colormaps["Greens"],
     }
     fixed = {"circle": "black", "star": "tab:red", "blob": "tab:orange", "pixel": "tab:purple",
-             "comb": "tab:brown", "plate": "tab:pink"}  # fmt: skip
+             "comb": "tab:brown", "plate": "tab:pink", "lbracket": "tab:olive",
+             "tbracket": "tab:cyan", "stadium": "gold", "slotted-plate": "teal",
+             "roundrect": "sienna", "bracket-holes": "darkviolet", "circle-jit1e-9": "dimgray",
+             "circle-jit1e-6": "darkgray", "circle-uneven": "slategray",
+             "regular-moved": "rosybrown"}  # fmt: skip
     groups = {k: [n for n in names if n.startswith(k + "-")] for k in cmap}
     out = {}
     for n in names:

@@ -272,10 +272,18 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str,
     X, Y = sp.col_arc, sp.row_arc
     area = criterion == "area"
 
+    n1 = sp.cells.ring1.n
+    mirrored = sp.cells.twin is not None
+
     def promising(v1, v2, w1, w2):
         w = X[v2 + 1] - X[v1 - 1]
         h = Y[w2 + 1] - Y[w1 - 1]
-        return (w * h if area else np.minimum(w, h)) > best.value
+        ok = (w * h if area else np.minimum(w, h)) > best.value
+        if mirrored:
+            # a rectangle farther from the diagonal than its mirror image is that image
+            # (_mirror_nearer), found by another walk: one of the two is held
+            ok &= (w1 + w2) - (v1 + v2) <= n1
+        return ok
 
     # a first lower bound from the walks of one run in SAMPLE: the best few of
     # their maximal rectangles, evaluated exactly

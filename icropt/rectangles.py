@@ -191,6 +191,7 @@ def maximal_rectangles(
     p_lo = search(key_hi, (v - 1) * stride + w0, side="left")
     p_hi = search(key_lo, (v - 1) * stride + w1, side="right")
     first_runs = np.arange(n) if starts is None else np.flatnonzero(starts)
+    _check_walks(first_runs.shape[0], n)
     origin = first_runs.copy()  # the run each walk started in
     cur = first_runs.copy()  # the run it is in
     start = v[first_runs]
@@ -201,25 +202,30 @@ def maximal_rectangles(
         # successors: runs of column col + 1 overlapping [lo, hi]
         first, last = s_lo[cur], s_hi[cur]
         f = np.minimum(first, n - 1)
-        one = last - first == 1
-        if np.all(last - first <= 1):
-            fits = one & (w1[f] >= lo) & (w0[f] <= hi)
-            last = first + fits
+        simple = int((last - first).max()) <= 1
+        if simple:  # one successor at most: it overlaps the walk's rows, or not
+            a0, a1 = w0[f], w1[f]
+            step = (last > first) & (a1 >= lo) & (a0 <= hi)
+            grows = step & (a0 <= lo) & (a1 >= hi)
         else:  # rows narrower than the run: search among its successors
             first = search(key_hi, (col + 1) * stride + lo, side="left")
             last = search(key_lo, (col + 1) * stride + hi, side="right")
             f = np.minimum(first, n - 1)
-        count = np.maximum(last - first, 0)
-        grows = (count > 0) & (w0[f] <= lo) & (w1[f] >= hi)
-        emit = np.flatnonzero(~grows)
+            count = np.maximum(last - first, 0)
+            grows = (count > 0) & (w0[f] <= lo) & (w1[f] >= hi)
+        emits = ~grows
+        if keep is not None and 2 * int(emits.sum()) > emits.shape[0]:
+            emits &= keep(start, col, lo, hi)  # most walks emit: filter them all at once
+            emit = np.flatnonzero(emits)
+        else:
+            emit = np.flatnonzero(emits)
+            if keep is not None:
+                emit = emit[keep(start[emit], col[emit], lo[emit], hi[emit])]
         es, ec, el, eh, eo = start[emit], col[emit], lo[emit], hi[emit], origin[emit]
-        if keep is not None:
-            k = keep(es, ec, el, eh)
-            es, ec, el, eh, eo = es[k], ec[k], el[k], eh[k], eo[k]
         # maximal on the left unless a run of the column before holds all the rows:
         # one of the start run's predecessors
         a, b = p_lo[eo], p_hi[eo]
-        if np.all(b - a <= 1):
+        if es.shape[0] == 0 or int((b - a).max()) <= 1:
             q = np.minimum(a, n - 1)
             left = (b > a) & (w0[q] <= el) & (w1[q] >= eh)
         else:
@@ -227,18 +233,11 @@ def maximal_rectangles(
             q = np.maximum(p, 0)
             left = (p >= 0) & (v[q] == es - 1) & (w0[q] <= el) & (w1[q] >= eh)
         yield es[~left], ec[~left], el[~left], eh[~left]
-        total = int(count.sum())  # the next step's walks, counted before they are formed
-        if total > MAX_WALKS:
-            raise TooLargeError(
-                f"the graspable set has {v.shape[0]:,} runs of interior vertices whose "
-                f"walks would need {total:,} at once (more than {MAX_WALKS:,}); simplify "
-                "the outline first, e.g. with shapely's simplify(tolerance) or the CLI's "
-                "--simplify TOL"
-            )
-        if np.all(count <= 1):
-            owner = np.flatnonzero(count)
+        if simple:  # no walk branches: the next step's are fewer
+            owner = np.flatnonzero(step)
             nxt = first[owner]
         else:
+            _check_walks(int(count.sum()), n)  # counted before they are formed
             owner = np.repeat(np.arange(start.shape[0]), count)
             offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(count) - count, count)
             nxt = np.repeat(first, count) + offs
@@ -246,3 +245,13 @@ def maximal_rectangles(
         col = col[owner] + 1
         lo = np.maximum(lo[owner], w0[nxt])
         hi = np.minimum(hi[owner], w1[nxt])
+
+
+def _check_walks(count: int, runs: int) -> None:
+    """Refuse more than :data:`MAX_WALKS` walks at once, before they are formed."""
+    if count > MAX_WALKS:
+        raise TooLargeError(
+            f"the graspable set has {runs:,} runs of interior vertices whose walks would "
+            f"need {count:,} at once (more than {MAX_WALKS:,}); simplify the outline first, "
+            "e.g. with shapely's simplify(tolerance) or the CLI's --simplify TOL"
+        )
