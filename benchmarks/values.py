@@ -19,6 +19,9 @@ Usage::
     .venv/bin/python benchmarks/values.py record after.json
     .venv/bin/python benchmarks/values.py compare before.json after.json
 
+``from-bench RESULTS OUT`` takes the values of a benchmark run's JSON
+(``benchmarks/run.py --json``) instead of solving again.
+
 ``compare`` prints every case whose values differ by more than ``--rtol``
 (relative, 1e-9 by default), every case only one side solved, and exits with
 status 1 when there is any difference.
@@ -152,6 +155,18 @@ def record(args) -> int:
     return 0
 
 
+def from_bench(args) -> int:
+    data = json.loads(Path(args.results).read_text())
+    out = {"meta": {"from": args.results, "started": data["meta"].get("started")}, "cases": {}}
+    for c in data["cases"]:
+        p = c["jobs"].get("plain", {})
+        key = f"{c['family']}/{c['size']}/{c['seed']}/{c['angle']:g}/{c['criterion']}"
+        out["cases"][key] = {"value": p["value"]} if "value" in p else {"error": p.get("error")}
+    Path(args.out).write_text(json.dumps(out, indent=0))
+    print(f"{len(out['cases'])} cases", file=sys.stderr)
+    return 0
+
+
 def compare(args) -> int:
     a = json.loads(Path(args.a).read_text())["cases"]
     b = json.loads(Path(args.b).read_text())["cases"]
@@ -191,12 +206,15 @@ def main(argv=None) -> int:
     rec.add_argument("--mem-gib", type=float, default=8.0, help="RLIMIT_AS of each child")
     rec.add_argument("--set", nargs="+", default=[], metavar="NAME=VALUE")
     rec.add_argument("--resume", action="store_true", help="keep the cases already in OUT")
+    fb = sub.add_parser("from-bench", help="the values of a benchmark run's JSON")
+    fb.add_argument("results")
+    fb.add_argument("out")
     cmp_ = sub.add_parser("compare", help="compare two records")
     cmp_.add_argument("a")
     cmp_.add_argument("b")
     cmp_.add_argument("--rtol", type=float, default=RTOL)
     args = ap.parse_args(argv)
-    return record(args) if args.command == "record" else compare(args)
+    return {"record": record, "from-bench": from_bench, "compare": compare}[args.command](args)
 
 
 if __name__ == "__main__":

@@ -126,15 +126,20 @@ def _spaces():
     return out
 
 
-@pytest.mark.parametrize("geometry, rings", _spaces())
-def test_moves_read_from_the_sides_are_the_special_cells(geometry, rings):
+def _sides_of(geometry, rings):
+    """(space, rectangles, special cells, sides) at 15 and 35 degrees, where there are
+    maximal rectangles."""
     for deg in (15.0, 35.0):
         sp = config_space(geometry, rings, deg)
         M = _live_rectangles(sp)
-        if M.shape[0] == 0:
-            continue
-        special = trims._Special(sp)
-        sides = trims._Sides(special, trims._Vertices(sp), M)
+        if M.shape[0]:
+            special = trims._Special(sp)
+            yield sp, M, special, trims._Sides(special, trims._Vertices(sp), M)
+
+
+@pytest.mark.parametrize("geometry, rings", _spaces())
+def test_moves_read_from_the_sides_are_the_special_cells(geometry, rings):
+    for _sp, M, special, sides in _sides_of(geometry, rings):
         for got, want in zip(sides.moves(), trims._moves(special, *M.T), strict=True):
             for a, b in zip(got, want, strict=True):
                 np.testing.assert_array_equal(a, b)
@@ -162,13 +167,7 @@ def _trims_with_owners(special, M):
 @pytest.mark.parametrize("criterion", CRITERIA)
 def test_bounds_hold_every_trim(geometry, rings, criterion):
     checked = 0
-    for deg in (15.0, 35.0):
-        sp = config_space(geometry, rings, deg)
-        M = _live_rectangles(sp)
-        if M.shape[0] == 0:
-            continue
-        special = trims._Special(sp)
-        sides = trims._Sides(special, trims._Vertices(sp), M)
+    for sp, M, special, sides in _sides_of(geometry, rings):
         bnd = trims._Bounds(sides, criterion, lambda: -np.inf)
         thr = Thresholds(sp)
         for moved, o, x, y, r in _trims_with_owners(special, M):
@@ -187,7 +186,7 @@ def test_bounds_hold_every_trim(geometry, rings, criterion):
                     first, second = bnd.adjacent(*moved, o, x, o, y)
                 bound = bnd.of(**first, **second)
             finite = np.isfinite(val)
-            assert np.all(bound[finite] >= val[finite]), (moved, deg)
+            assert np.all(bound[finite] >= val[finite]), moved
             checked += int(finite.sum())
     assert checked > 0
 
