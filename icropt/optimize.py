@@ -24,6 +24,7 @@ cannot win are never formed.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,7 +43,7 @@ from .ranges import (
     trim_bound,
 )
 from .rectangles import interior_runs, maximal_rectangles
-from .trims import _Special, trims
+from .trims import TRIM_BLOCK, _Special, trims
 
 __all__ = ["CRITERIA", "Optimum", "optimise"]
 
@@ -61,8 +62,10 @@ THIN_BLOCK = 1 << 15
 MAX_RECTANGLES = 1 << 22
 #: One run in SAMPLE starts the walks that give the first lower bound.
 SAMPLE = 16
-#: The trims of this many of the best sampled rectangles join the first lower bound.
+#: The trims of this many of the best sampled rectangles join the first lower bound,
+#: where G has at most SAMPLE_TRIMS_PIECES laid explicit pieces per column.
 SAMPLE_TRIMS = 64
+SAMPLE_TRIMS_PIECES = 16
 
 
 @dataclass(frozen=True)
@@ -232,8 +235,8 @@ def _best_first(sp, thr, best: _Best, cand: np.ndarray, bound: np.ndarray, crite
 def _trim_best_first(sp, thr, special, best: _Best, live, criterion) -> None:
     """The trims of maximal rectangles whose trim bound beats ``best``, best bound first.
 
-    The trims come in blocks of bounded size (:func:`icropt.trims.trims`), each
-    evaluated best first.
+    The trims come in blocks of bounded size (:func:`icropt.trims.trims`), gathered
+    up to :data:`icropt.trims.TRIM_BLOCK` and evaluated best first.
     """
     if not live:
         return
@@ -246,26 +249,49 @@ def _trim_best_first(sp, thr, special, best: _Best, live, criterion) -> None:
         alive = bound[s : s + CHUNK] > best.value
         chunk, cb = cand[s : s + CHUNK][alive], bound[s : s + CHUNK][alive]
         s += CHUNK
-        for tr in trims(special, chunk, criterion, lambda: best.value, best.width is None, cb):
-            if tr.shape[0] == 0:
-                continue
-            tr = _unique_ranges(sp, _mirror_nearer(sp, tr))
-            _best_first(sp, thr, best, tr, box_bound(sp, *tr.T, criterion), criterion)
+        # the blocks of trims gathered up to TRIM_BLOCK: one best-first pass each
+        pending: list[np.ndarray] = []
+        held = 0
+        blocks = trims(special, chunk, criterion, lambda: best.value, best.width is None, cb)
+        for tr in itertools.chain(blocks, [None]):
+            if tr is not None:
+                pending.append(tr)
+                held += tr.shape[0]
+            if held and (tr is None or held >= TRIM_BLOCK):
+                tc = _unique_ranges(sp, _mirror_nearer(sp, np.concatenate(pending)))
+                pending, held = [], 0
+                _best_first(sp, thr, best, tc, box_bound(sp, *tc.T, criterion), criterion)
 
 
-def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str, special):
+def _first_bound(sp, thr, best: _Best, criterion: str, runs, first):
+    """A first lower bound from the walks of one run in SAMPLE: the best few of their
+    maximal rectangles, evaluated exactly.
+
+    Returns the evaluated rectangles, (k, 4), for their trims (:func:`optimise`).
+    """
+    sample = (np.arange(runs[0].shape[0]) % SAMPLE == 0) & first
+    top: list[tuple[np.ndarray, np.ndarray]] = []
+    for v1, v2, w1, w2 in maximal_rectangles(runs, starts=sample):
+        M = np.column_stack([v1 - 1, v2, w1 - 1, w2])
+        bnd = box_bound(sp, *M.T, criterion)
+        k = np.argsort(-bnd)[:64]
+        top.append((M[k], bnd[k]))
+    if not top:
+        return np.zeros((0, 4), dtype=np.int64)
+    cand = np.concatenate([t[0] for t in top])
+    bnd = np.concatenate([t[1] for t in top])
+    cand = cand[np.argsort(-bnd)[:CHUNK]]
+    val, rect = evaluate_ranges(sp, thr, *cand.T, criterion)
+    best.offer(val, rect, cand)
+    return cand
+
+
+def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str, runs, first):
     """Maximal rectangles of interior vertices, evaluated best first (their trims later).
 
-    Returns the rectangles whose trims may still beat ``best``
-    (:func:`_trim_best_first`).
+    ``runs`` are the interior runs, ``first`` those that start the walks. Returns
+    the rectangles whose trims may still beat ``best`` (:func:`_trim_best_first`).
     """
-    runs = interior_runs(sp)
-    if runs[0].shape[0] == 0:
-        return []
-    # rectangles whose first column is a period or more to the right are
-    # translates of rectangles whose first column is less: start there only (the
-    # period is n1, or the ring's rotation period)
-    first = runs[0] <= sp.period
     held: list[tuple[np.ndarray, np.ndarray]] = []
     size = 0
     refresh = REFRESH
@@ -285,27 +311,6 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str,
             ok &= (w1 + w2) - (v1 + v2) <= n1
         return ok
 
-    # a first lower bound from the walks of one run in SAMPLE: the best few of
-    # their maximal rectangles, evaluated exactly
-    sample = (np.arange(runs[0].shape[0]) % SAMPLE == 0) & first
-    top: list[tuple[np.ndarray, np.ndarray]] = []
-    for v1, v2, w1, w2 in maximal_rectangles(runs, starts=sample):
-        M = np.column_stack([v1 - 1, v2, w1 - 1, w2])
-        bnd = box_bound(sp, *M.T, criterion)
-        k = np.argsort(-bnd)[:64]
-        top.append((M[k], bnd[k]))
-    if top:
-        cand = np.concatenate([t[0] for t in top])
-        bnd = np.concatenate([t[1] for t in top])
-        k = np.argsort(-bnd)[:CHUNK]
-        cand = cand[k]
-        val, rect = evaluate_ranges(sp, thr, *cand.T, criterion)
-        best.offer(val, rect, cand)
-        # and the trims of the few best of them: where the optimum needs a trim (a
-        # near-circle's), the walks below then hold and bound far fewer rectangles
-        tight = trim_bound(sp, *cand.T, criterion)
-        k = np.argsort(-tight)[:SAMPLE_TRIMS]
-        _trim_best_first(sp, thr, special, best, [(cand[k], tight[k])], criterion)
     for v1, v2, w1, w2 in maximal_rectangles(runs, keep=promising, starts=first):
         if v1.shape[0] == 0:
             continue
@@ -576,14 +581,29 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
     thr = Thresholds(sp)
     best = _Best(0.0, sp)
     special = _Special(sp)
-    live = _two_d(sp, thr, best, criterion, special)
+    runs = interior_runs(sp)
+    # rectangles whose first column is a period or more to the right are
+    # translates of rectangles whose first column is less: start there only (the
+    # period is n1, or the ring's rotation period)
+    first = runs[0] <= sp.period
+    sampled = _first_bound(sp, thr, best, criterion, runs, first)
     # ranges one column wide: at most one cell wide and a ring long. Before the
-    # trims: on spiky objects they are where the best value is, and it prunes them
+    # walks and the trims: on spiky objects and long edges they are where the best
+    # value is, and it prunes both
     w_max = _max_size(sp.col_arc)
     other = float(sp.row_arc[-1])
     bound = w_max * other if criterion == "area" else w_max
     if bound > best.value:
         _thin_columns(sp, criterion, best)
+    # the trims of the few best sampled rectangles: where the optimum needs a trim
+    # (a near-circle's), the walks then hold and bound far fewer rectangles. Only
+    # where G has few explicit pieces per column: the long ranges of these trims
+    # need the threshold trees, cheap there, costly on spiky objects
+    if sampled.shape[0] and len(sp) <= SAMPLE_TRIMS_PIECES * sp.ncols:
+        tight = trim_bound(sp, *sampled.T, criterion)
+        k = np.argsort(-tight)[:SAMPLE_TRIMS]
+        _trim_best_first(sp, thr, special, best, [(sampled[k], tight[k])], criterion)
+    live = _two_d(sp, thr, best, criterion, runs, first) if runs[0].shape[0] else []
     _trim_best_first(sp, thr, special, best, live, criterion)
     best.resolve(sp, thr, criterion)
     results = [(best.value, best.rect, best.range, best.count, False)]

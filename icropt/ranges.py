@@ -14,7 +14,6 @@ i.e. it maximises ``dx * dy`` or ``min(dx, dy)`` over a parallelogram.
 
 from __future__ import annotations
 
-import weakref
 from functools import cached_property
 
 import numpy as np
@@ -442,30 +441,6 @@ def sides_bound(W, H, S, criterion: str) -> np.ndarray:
     return np.where(S >= W + H, W * H, np.where(hi >= lo, np.maximum(val, 0.0), 0.0))
 
 
-_OFFSETS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-def _piece_offsets(sp: ConfigurationSpace) -> np.ndarray:
-    """(k, 4) offsets of each explicit piece's thresholds in its cell: ``(tx0, ty0,
-    tx1, ty1)`` where its lower line cuts its lower-left corner and its upper line
-    its upper-right one, NaN where the line cuts no corner. Made once per space."""
-    out = _OFFSETS.get(sp)
-    if out is None:
-        c = sp.cells
-        L, U = c.lower, c.upper
-        w, h = c.sizes
-        out = np.full((c.n_explicit, 4), np.nan)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cut = L[:, 2] < -sp.tol
-            out[cut, 0] = -L[cut, 2] / L[cut, 0]
-            out[cut, 1] = -L[cut, 2] / L[cut, 1]
-            cut = U[:, 0] * w + U[:, 1] * h + U[:, 2] < -sp.tol
-            out[cut, 2] = -(U[cut, 1] * h[cut] + U[cut, 2]) / U[cut, 0]
-            out[cut, 3] = -(U[cut, 0] * w[cut] + U[cut, 2]) / U[cut, 1]
-        _OFFSETS[sp] = out
-    return out
-
-
 def _cell_thresholds(sp: ConfigurationSpace, col, row):
     """Corner thresholds of cells ``(col, row)``: ``(tx0, ty0, tx1, ty1)`` in extended coordinates.
 
@@ -481,12 +456,20 @@ def _cell_thresholds(sp: ConfigurationSpace, col, row):
     k = sp.lookup(col, row)
     has = k >= 0
     if np.any(has):
-        t = _piece_offsets(sp)[sp.src[k[has]]]
+        kk = k[has]
         c, r = col[has], row[has]
-        tx0[has] = np.where(np.isnan(t[:, 0]), X[c], np.minimum(X[c] + t[:, 0], X[c + 1]))
-        ty0[has] = np.where(np.isnan(t[:, 1]), Y[r], np.minimum(Y[r] + t[:, 1], Y[r + 1]))
-        tx1[has] = np.where(np.isnan(t[:, 2]), X[c + 1], np.maximum(X[c] + t[:, 2], X[c]))
-        ty1[has] = np.where(np.isnan(t[:, 3]), Y[r + 1], np.maximum(Y[r] + t[:, 3], Y[r]))
+        L, U = sp.lower_of(kk), sp.upper_of(kk)
+        w = X[c + 1] - X[c]
+        h = Y[r + 1] - Y[r]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cut = L[:, 2] < -sp.tol
+            tx0[has] = np.where(cut, np.minimum(X[c] - L[:, 2] / L[:, 0], X[c + 1]), X[c])
+            ty0[has] = np.where(cut, np.minimum(Y[r] - L[:, 2] / L[:, 1], Y[r + 1]), Y[r])
+            cut = U[:, 0] * w + U[:, 1] * h + U[:, 2] < -sp.tol
+            x_top = np.maximum(X[c] - (U[:, 1] * h + U[:, 2]) / U[:, 0], X[c])
+            y_right = np.maximum(Y[r] - (U[:, 0] * w + U[:, 2]) / U[:, 1], Y[r])
+            tx1[has] = np.where(cut, x_top, X[c + 1])
+            ty1[has] = np.where(cut, y_right, Y[r + 1])
     return tx0, ty0, tx1, ty1
 
 

@@ -4,17 +4,20 @@ An optimal range lies inside a maximal rectangle ``M`` of interior vertices
 with each of its sides either M's own or moved to a *special* position on M's
 border (a cell whose corner lies outside its piece), at most two sides moved
 (``docs/algorithms.md``, section 3, "Why a few trims of each maximal
-rectangle suffice" and "Which trims: pinned sides"). :class:`_Special` finds
-the special cells along rows and columns, :func:`trims` forms the trims of a
-batch of maximal rectangles in blocks of bounded size.
+rectangle suffice" and "Which trims: pinned sides, rules, shared trims,
+bounds"). :class:`_Special` finds the special cells along rows and columns,
+:func:`trims` forms the trims of a batch of maximal rectangles in blocks of
+bounded size.
 
-Which trims are formed: every side of an optimal range is *pinned* (a special
-cell or a grid vertex that is not strictly interior stops it from moving
-out), so a trim is formed only when the sides it keeps from M are pinned as
-well, each move only by the rules that the sides it leaves allow, and the
-trims that several rectangles share (a staircase of maximal rectangles along
-a fillet shares two sides) only once. Without a width limit all of this
-applies; with one, the pins of the kept sides are not tested.
+Which trims are formed, where a block of rectangles has more than
+:data:`FEW_TRIMS`: every side of an optimal range is *pinned* (a special cell
+or a grid vertex that is not strictly interior stops it from moving out), so
+a trim is formed only when the sides it keeps from M are pinned as well; each
+move only by the rule that the sides it keeps allow; the trims that several
+rectangles share (a staircase of maximal rectangles along a fillet keeps two
+sides) only once; and only where its bound from the thresholds along M's
+sides (:class:`_Bounds`) beats the best value. With a width limit the pins
+are not tested.
 """
 
 from __future__ import annotations
@@ -28,13 +31,16 @@ from .intervals import search, unique
 from .ranges import DIRECT_MIN, DIRECT_PER_QUERY
 from .rectangles import LL, LR, UL, UR, interior_runs
 
-#: Whether trims are pruned by their pins and shared trims formed once (False:
-#: every trim of every rectangle, the search as it was; for the tests).
+#: Whether trims are pruned by their rules, pins and bounds and shared trims formed
+#: once (False: every trim of every rectangle, the search as it was; for the tests).
 PRUNE_TRIMS = True
 #: Most trims formed at a time (one block of candidates).
 TRIM_BLOCK = 1 << 16
 #: Most cells along the sides of the rectangles whose moves are found at a time.
 SIDE_BLOCK = 1 << 20
+#: A block of rectangles with at most this many trims forms them all (the pins,
+#: the sharing and the bounds cost more than they save).
+FEW_TRIMS = 1 << 14
 
 #: Bit masks of the rule that found a move: by the side's first line (row C for
 #: the sides a and b, column A for c and d) or by its second (row D, column B).
@@ -87,14 +93,6 @@ class _Special:
             sel = np.flatnonzero(self.out(corner)[sp.src])  # (col, row) order: sorted keys
             self._bycol[corner] = sp.col[sel] * sp.nrows + sp.row[sel]
         return self._bycol[corner]
-
-    def at(self, corner: int, col, row) -> np.ndarray:
-        """Whether each cell ``(col, row)`` is an explicit piece special at ``corner``."""
-        p = self.sp.lookup(col, row)
-        out = np.zeros(p.shape, dtype=bool)
-        ok = p >= 0
-        out[ok] = self.out(corner)[self.sp.src[p[ok]]]
-        return out
 
     def _short(self, lo, hi) -> bool:
         total = int(np.maximum(hi - lo + 1, 0).sum())
@@ -288,7 +286,6 @@ class _Sides:
     ``A``, ``B``, ``B + 1`` over its rows ``C..D`` (:class:`_Line`: two binary
     searches per line and rectangle). From them:
 
-    * the moves of each side (:meth:`moves`): the special cells along M's sides;
     * the thresholds along M's own sides and their running extremes
       (:class:`_Bounds`), so that a bound on a trim is a few reads;
     * the pins of the kept sides (:meth:`pinned`), with the strictly interior
@@ -318,38 +315,6 @@ class _Sides:
     def bit(self, name: str, o, pos, corner: int) -> np.ndarray:
         """Whether the cell at ``pos`` on line ``name`` of rectangle ``o`` is special there."""
         return self.lines[name].bit(o, pos, corner)
-
-    def moves(self):
-        """The moves of the sides a, b, c, d: ``(owner, position, rules)`` each, sorted
-        (the rules of :func:`_moves`, read from the lines)."""
-        M, L = self.M, self.lines
-
-        def with_bit(name, corner, shift, rule):
-            line = L[name]
-            sel = (line.bits >> corner) & 1 > 0
-            return (line.owner[sel], line.pos[sel]), shift, rule
-
-        parts = [
-            # a: (x, C) LL, (x - 1, C) LR | (x - 1, D) UR
-            [with_bit("c", LL, 0, FIRST), with_bit("c", LR, 1, FIRST)]
-            + [with_bit("d", UR, 1, SECOND)],
-            # b: (y + 1, C) LL | (y, D) UR, (y + 1, D) UL
-            [with_bit("c", LL, -1, FIRST), with_bit("d", UR, 0, SECOND)]
-            + [with_bit("d", UL, -1, SECOND)],
-            # c: (A, z) LL, (A, z - 1) UL | (B, z - 1) UR
-            [with_bit("a", LL, 0, FIRST), with_bit("a", UL, 1, FIRST)]
-            + [with_bit("b", UR, 1, SECOND)],
-            # d: (A, w + 1) LL | (B, w) UR, (B, w + 1) LR
-            [with_bit("a", LL, -1, FIRST), with_bit("b", UR, 0, SECOND)]
-            + [with_bit("b", LR, -1, SECOND)],
-        ]
-        out = []
-        for side, part in enumerate(parts):
-            o, x, rules = _ruled(part)
-            lo, hi = (M[o, 0] + 1, M[o, 1] - 1) if side < 2 else (M[o, 2] + 1, M[o, 3] - 1)
-            ok = (x >= lo) & (x <= hi)
-            out.append((o[ok], x[ok], rules[ok]))
-        return out
 
     # ----------------------------------------------------------------- pins
 
@@ -1013,8 +978,9 @@ def trims(
         start, size = stop, min(2 * size, 1 << 12)
         if block.shape[0] == 0:
             continue
-        if not PRUNE_TRIMS:
-            yield from _unpruned(special, block)
+        moves = _moves(special, *block.T)
+        if not PRUNE_TRIMS or _count(moves, block.shape[0]) <= FEW_TRIMS:
+            yield from _unpruned(special, block, moves)
             continue
         verts = None
         if pinned:
@@ -1023,7 +989,6 @@ def trims(
             verts = special.vertices
         sides_ = _Sides(special, verts, block)
         bnd = None if best is None else _Bounds(sides_, criterion, best)
-        moves = sides_.moves()
         for side in range(4):
             yield _single(sides_, bnd, side, moves[side], pinned)
         for spec in _ADJACENT:
@@ -1034,9 +999,17 @@ def trims(
             yield from _opposite(sides_, bnd, s1, s2, moves[s1], moves[s2], pinned, TRIM_BLOCK)
 
 
-def _unpruned(special: _Special, M: np.ndarray) -> Iterator[np.ndarray]:
+def _count(moves, m: int) -> int:
+    """How many one- and two-side trims the moves give (sum of s_i and of s_i s_j)."""
+    s = [np.bincount(o, minlength=m) for o, _, _ in moves]
+    total = sum(int(x.sum()) for x in s)
+    return total + sum(int((s[i] * s[j]).sum()) for i in range(4) for j in range(i + 1, 4))
+
+
+def _unpruned(special: _Special, M: np.ndarray, moves=None) -> Iterator[np.ndarray]:
     """Every one- and two-side trim of the rectangles ``M`` (the search without pruning)."""
-    moves = _moves(special, *M.T)
+    if moves is None:
+        moves = _moves(special, *M.T)
     for side in range(4):
         o, x, _ = moves[side]
         r = M[o].copy()

@@ -7,7 +7,8 @@
 * the moves read from the rectangles' sides are those of the special cells;
 * every bound is at least the closed-form value of every trim it bounds;
 * the blocks: lowered block sizes give the same answers, and no block is
-  larger than its limit;
+  larger than its limit (the pruning applies to every block here, however few
+  its trims: ``FEW_TRIMS = 0``);
 * the guards: lowered limits raise TooLargeError.
 """
 
@@ -32,6 +33,13 @@ SMALL = {**filleted_objects(1), **{f"{k}-2": g for k, g in filleted_objects(2).i
 SMALL.pop("tbracket-2")  # 18 vertices: the brute force takes seconds
 SMALL.pop("bracket-hole-2")
 MEDIUM = filleted_objects(8)
+
+
+@pytest.fixture(autouse=True)
+def _always_prune(monkeypatch):
+    # the pruning even where the trims are few (by default a block with at most
+    # FEW_TRIMS trims forms them all): these small outlines test it
+    monkeypatch.setattr(trims, "FEW_TRIMS", 0)
 
 
 def _rel(a: float, b: float) -> float:
@@ -138,11 +146,26 @@ def _sides_of(geometry, rings):
 
 
 @pytest.mark.parametrize("geometry, rings", _spaces())
-def test_moves_read_from_the_sides_are_the_special_cells(geometry, rings):
-    for _sp, M, special, sides in _sides_of(geometry, rings):
-        for got, want in zip(sides.moves(), trims._moves(special, *M.T), strict=True):
-            for a, b in zip(got, want, strict=True):
-                np.testing.assert_array_equal(a, b)
+def test_the_sides_read_the_special_cells(geometry, rings):
+    # every cell along and just outside each rectangle's sides, against its piece
+    checked = 0
+    for sp, M, _special, sides in _sides_of(geometry, rings):
+        A, B, C, D = M.T
+        corners, tol = sp.cells.corners, sp.cells.tol
+        for name, line, lo, hi, is_row in (
+            ("c-1", C - 1, A, B, True), ("c", C, A, B, True), ("d", D, A, B, True),
+            ("d+1", D + 1, A, B, True), ("a-1", A - 1, C, D, False), ("a", A, C, D, False),
+            ("b", B, C, D, False), ("b+1", B + 1, C, D, False),
+        ):  # fmt: skip
+            o, pos = trims._spread(lo, hi)
+            col, row = (pos, line[o]) if is_row else (line[o], pos)
+            p = sp.lookup(col, row)
+            for corner in range(4):
+                want = np.zeros(p.shape, dtype=bool)
+                want[p >= 0] = ~(corners[sp.src[p[p >= 0]], corner] > tol)
+                np.testing.assert_array_equal(sides.bit(name, o, pos, corner), want)
+                checked += int(want.sum())
+    assert checked > 0
 
 
 def _trims_with_owners(special, M):
