@@ -9,9 +9,10 @@ checks two such files against each other, case by case.
 Each shape runs in a fresh interpreter limited to ``--mem-gib`` of address
 space and ``--timeout`` seconds per case (a MemoryError, a crash or a timeout
 is recorded as such). ``--before PATH`` solves with an older checkout of
-icropt (``PYTHONPATH=PATH``); ``--set NAME=VALUE`` sets a constant of
-``icropt.optimize`` in the child first (say ``PRUNE_TRIMS=0``: the search
-without its pruning of trims, for cases the old code cannot finish).
+icropt (``PYTHONPATH=PATH``); ``--set MODULE.NAME=VALUE`` sets an integer or
+boolean constant of ``icropt.MODULE`` in the child first (say
+``trims.PRUNE_TRIMS=0``: the search without its pruning of trims, for cases
+the old code cannot finish).
 
 Usage::
 
@@ -52,11 +53,13 @@ _CHILD = r"""
 import json, resource, sys, time
 spec = json.load(open(sys.argv[1]))
 resource.setrlimit(resource.RLIMIT_AS, (spec["rlimit_as"],) * 2)
+import importlib
 import icropt
-import icropt.optimize as optimize
 from shapely import wkb
 for name, value in spec["set"].items():
-    setattr(optimize, name, type(getattr(optimize, name))(value))
+    module, attr = name.rsplit(".", 1)
+    mod = importlib.import_module("icropt." + module)
+    setattr(mod, attr, type(getattr(mod, attr))(int(value)))
 g = wkb.loads(open(spec["geometry"], "rb").read())
 print(json.dumps({"icropt": icropt.__file__}), flush=True)
 for angle, crit in spec["cases"]:
@@ -204,7 +207,7 @@ def main(argv=None) -> int:
     rec.add_argument("--seeds", nargs="+", type=int, default=[1])
     rec.add_argument("--timeout", type=float, default=150.0, help="seconds per case")
     rec.add_argument("--mem-gib", type=float, default=8.0, help="RLIMIT_AS of each child")
-    rec.add_argument("--set", nargs="+", default=[], metavar="NAME=VALUE")
+    rec.add_argument("--set", nargs="+", default=[], metavar="MODULE.NAME=VALUE")
     rec.add_argument("--resume", action="store_true", help="keep the cases already in OUT")
     fb = sub.add_parser("from-bench", help="the values of a benchmark run's JSON")
     fb.add_argument("results")
