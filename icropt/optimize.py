@@ -24,17 +24,16 @@ cannot win are never formed.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
 
 from .cells import transposed
 from .cspace import ConfigurationSpace, configuration_space
-from .errors import ParameterError
-from .intervals import search, unique
+from .errors import ParameterError, TooLargeError
+from .intervals import unique
 from .ranges import (
-    DIRECT_MIN,
-    DIRECT_PER_QUERY,
     Thresholds,
     box_bound,
     evaluate_ranges,
@@ -43,7 +42,8 @@ from .ranges import (
     solve_ranges,
     trim_bound,
 )
-from .rectangles import LL, LR, UL, UR, interior_runs, maximal_rectangles
+from .rectangles import interior_runs, maximal_rectangles
+from .trims import TRIM_BLOCK, _Special, trims
 
 __all__ = ["CRITERIA", "Optimum", "optimise"]
 
@@ -54,8 +54,18 @@ CHUNK = 1 << 12
 REFRESH = 1 << 18
 #: Segments per block of the one-column sweep.
 THIN_BLOCK = 1 << 15
+#: Most maximal rectangles held at once while collecting (about 40 bytes each, some
+#: 200 MB at the limit with the temporaries of a refresh): when more than half of it
+#: may still win after a refresh, :class:`~icropt.errors.TooLargeError` asks for a
+#: simpler outline. A circle with radial noise 1e-9 of 4000 vertices (its optimum
+#: nearly tied 4000 times) holds about 240 000.
+MAX_RECTANGLES = 1 << 22
 #: One run in SAMPLE starts the walks that give the first lower bound.
 SAMPLE = 16
+#: The trims of this many of the best sampled rectangles join the first lower bound,
+#: where G has at most SAMPLE_TRIMS_PIECES laid explicit pieces per column.
+SAMPLE_TRIMS = 64
+SAMPLE_TRIMS_PIECES = 16
 
 
 @dataclass(frozen=True)
@@ -153,175 +163,6 @@ class _Best:
 
 
 # ----------------------------------------------------------------------------
-# special border positions and trims
-
-
-class _Special:
-    """Explicit pieces whose given corner is not strictly inside, by row and by column.
-
-    Short queries (the usual case: a few cells) read the pieces directly;
-    long ones use sorted keys of each corner's special pieces, built on
-    first use.
-    """
-
-    def __init__(self, sp: ConfigurationSpace):
-        self.sp = sp
-        self.ncols, self.nrows = sp.ncols, sp.nrows
-        self._out = {}
-        self._byrow = {}
-        self._bycol = {}
-
-    def out(self, corner: int) -> np.ndarray:
-        """Whether each explicit piece of the cells is special at ``corner``, (k,) bool."""
-        if corner not in self._out:
-            c = self.sp.cells
-            self._out[corner] = ~(c.corners[:, corner] > c.tol)
-        return self._out[corner]
-
-    def byrow(self, corner: int) -> np.ndarray:
-        if corner not in self._byrow:
-            sp = self.sp
-            rm = sp.row_major
-            by_row = rm[self.out(corner)[sp.src[rm]]]  # row-major order: sorted keys
-            self._byrow[corner] = sp.row[by_row] * sp.ncols + sp.col[by_row]
-        return self._byrow[corner]
-
-    def bycol(self, corner: int) -> np.ndarray:
-        if corner not in self._bycol:
-            sp = self.sp
-            sel = np.flatnonzero(self.out(corner)[sp.src])  # (col, row) order: sorted keys
-            self._bycol[corner] = sp.col[sel] * sp.nrows + sp.row[sel]
-        return self._bycol[corner]
-
-    def _short(self, lo, hi) -> bool:
-        total = int(np.maximum(hi - lo + 1, 0).sum())
-        return total <= DIRECT_PER_QUERY * lo.shape[0] + DIRECT_MIN
-
-    def along_row(self, corner, row, lo, hi):
-        """(owner, col) of special cells in ``row`` with ``lo <= col <= hi``."""
-        if not self._short(lo, hi):
-            base = row * self.ncols
-            return _expand(self.byrow(corner), base + lo, base + hi + 1, self.ncols)
-        owner, col = _spread(lo, hi)
-        p = self.sp.lookup(col, row[owner])
-        ok = p >= 0
-        ok[ok] = self.out(corner)[self.sp.src[p[ok]]]
-        return owner[ok], col[ok]
-
-    def along_col(self, corner, col, lo, hi):
-        """(owner, row) of special cells in ``col`` with ``lo <= row <= hi``."""
-        if not self._short(lo, hi):
-            base = col * self.nrows
-            return _expand(self.bycol(corner), base + lo, base + hi + 1, self.nrows)
-        sp = self.sp
-        keys = sp._keys
-        first = search(keys, col * self.nrows + lo)
-        last = search(keys, col * self.nrows + hi + 1)
-        owner, p = _spread(first, last - 1)
-        ok = self.out(corner)[sp.src[p]]
-        return owner[ok], sp.row[p[ok]]
-
-
-def _spread(lo, hi):
-    """``(owner, k)`` for every ``lo[owner] <= k <= hi[owner]``."""
-    n = np.maximum(hi - lo + 1, 0)
-    owner = np.repeat(np.arange(lo.shape[0]), n)
-    return owner, np.repeat(lo, n) + (np.arange(owner.shape[0]) - np.repeat(np.cumsum(n) - n, n))
-
-
-def _expand(keys, lo_key, hi_key, mod):
-    lo = search(keys, lo_key, side="left")
-    hi = search(keys, hi_key, side="left")
-    n = np.maximum(hi - lo, 0)
-    owner = np.repeat(np.arange(lo.shape[0]), n)
-    offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(n) - n, n)
-    pos = np.repeat(lo, n) + offs
-    return owner, keys[pos] % mod
-
-
-def _moves(special: _Special, A, B, C, D):
-    """Positions each side of ranges ``[A..B] x [C..D]`` may move to, other than its own.
-
-    Returns four ``(owner, position)`` pairs, for the sides a, b, c, d.
-    """
-    s = special
-
-    def cat(*parts):
-        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
-
-    def shift(pair, k):
-        return pair[0], pair[1] + k
-
-    ma = cat(
-        s.along_row(LL, C, A + 1, B - 1),
-        shift(s.along_row(LR, C, A, B - 2), +1),
-        shift(s.along_row(UR, D, A, B - 2), +1),
-    )
-    mb = cat(
-        s.along_row(UR, D, A + 1, B - 1),
-        shift(s.along_row(LL, C, A + 2, B), -1),
-        shift(s.along_row(UL, D, A + 2, B), -1),
-    )
-    mc = cat(
-        s.along_col(LL, A, C + 1, D - 1),
-        shift(s.along_col(UL, A, C, D - 2), +1),
-        shift(s.along_col(UR, B, C, D - 2), +1),
-    )
-    md = cat(
-        s.along_col(UR, B, C + 1, D - 1),
-        shift(s.along_col(LL, A, C + 2, D), -1),
-        shift(s.along_col(LR, B, C + 2, D), -1),
-    )
-    return ma, mb, mc, md
-
-
-def _unique_moves(pair):
-    """Sorted unique (owner, position) pairs."""
-    o, x = pair
-    if o.shape[0] == 0:
-        return o, x
-    key = unique(o.astype(np.int64) * (1 << 32) + x)
-    return key >> 32, key & ((1 << 32) - 1)
-
-
-def _pairs(p, q, m):
-    """All (owner, x, y) with x from ``p`` and y from ``q`` of the same owner."""
-    po, px = p
-    qo, qx = q
-    cq = np.bincount(qo, minlength=m)
-    sq = np.cumsum(cq) - cq
-    rep = cq[po]
-    owner = np.repeat(po, rep)
-    offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(rep) - rep, rep)
-    y = qx[np.repeat(sq[po], rep) + offs]
-    return owner, np.repeat(px, rep), y
-
-
-def _trims(special: _Special, M: np.ndarray) -> np.ndarray:
-    """Every range that moves one side, or two sides, of each M to a special position.
-
-    ``M`` is (m, 4) of ``(A, B, C, D)``. O(sum of s_i s_j) for s moves per side.
-    """
-    A, B, C, D = (M[:, k] for k in range(4))
-    m = M.shape[0]
-    moves = [_unique_moves(x) for x in _moves(special, A, B, C, D)]
-    out = []
-    for side, (o, x) in enumerate(moves):
-        r = M[o].copy()
-        r[:, side] = x
-        out.append(r)
-    for s1 in range(4):
-        for s2 in range(s1 + 1, 4):
-            o, x, y = _pairs(moves[s1], moves[s2], m)
-            r = M[o].copy()
-            r[:, s1] = x
-            r[:, s2] = y
-            out.append(r)
-    cand = np.concatenate(out) if out else np.zeros((0, 4), dtype=np.int64)
-    return cand[(cand[:, 0] < cand[:, 1]) & (cand[:, 2] < cand[:, 3])]
-
-
-# ----------------------------------------------------------------------------
 # ranges of two or more columns and rows
 
 
@@ -392,7 +233,11 @@ def _best_first(sp, thr, best: _Best, cand: np.ndarray, bound: np.ndarray, crite
 
 
 def _trim_best_first(sp, thr, special, best: _Best, live, criterion) -> None:
-    """The trims of maximal rectangles whose trim bound beats ``best``, best bound first."""
+    """The trims of maximal rectangles whose trim bound beats ``best``, best bound first.
+
+    The trims come in blocks of bounded size (:func:`icropt.trims.trims`), gathered
+    up to :data:`icropt.trims.TRIM_BLOCK` and evaluated best first.
+    """
     if not live:
         return
     cand = np.concatenate([x[0] for x in live])
@@ -401,41 +246,29 @@ def _trim_best_first(sp, thr, special, best: _Best, live, criterion) -> None:
     cand, bound = cand[order], bound[order]
     s = 0
     while s < cand.shape[0] and bound[s] > best.value:
-        chunk = cand[s : s + CHUNK][bound[s : s + CHUNK] > best.value]
+        alive = bound[s : s + CHUNK] > best.value
+        chunk, cb = cand[s : s + CHUNK][alive], bound[s : s + CHUNK][alive]
         s += CHUNK
-        tr = _trims(special, chunk)
-        if tr.shape[0] == 0:
-            continue
-        tr = _unique_ranges(sp, _mirror_nearer(sp, tr))
-        _best_first(sp, thr, best, tr, box_bound(sp, *tr.T, criterion), criterion)
+        # the blocks of trims gathered up to TRIM_BLOCK: one best-first pass each
+        pending: list[np.ndarray] = []
+        held = 0
+        blocks = trims(special, chunk, criterion, lambda: best.value, best.width is None, cb)
+        for tr in itertools.chain(blocks, [None]):
+            if tr is not None:
+                pending.append(tr)
+                held += tr.shape[0]
+            if held and (tr is None or held >= TRIM_BLOCK):
+                tc = _unique_ranges(sp, _mirror_nearer(sp, np.concatenate(pending)))
+                pending, held = [], 0
+                _best_first(sp, thr, best, tc, box_bound(sp, *tc.T, criterion), criterion)
 
 
-def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str):
-    """Maximal rectangles of interior vertices, evaluated best first (their trims later).
+def _first_bound(sp, thr, best: _Best, criterion: str, runs, first):
+    """A first lower bound from the walks of one run in SAMPLE: the best few of their
+    maximal rectangles, evaluated exactly.
 
-    Returns the rectangles whose trims may still beat ``best``
-    (:func:`_trim_best_first`).
+    Returns the evaluated rectangles, (k, 4), for their trims (:func:`optimise`).
     """
-    runs = interior_runs(sp)
-    if runs[0].shape[0] == 0:
-        return []
-    # rectangles whose first column is a period or more to the right are
-    # translates of rectangles whose first column is less: start there only (the
-    # period is n1, or the ring's rotation period)
-    first = runs[0] <= sp.period
-    held: list[tuple[np.ndarray, np.ndarray]] = []
-    size = 0
-    refresh = REFRESH
-    X, Y = sp.col_arc, sp.row_arc
-    area = criterion == "area"
-
-    def promising(v1, v2, w1, w2):
-        w = X[v2 + 1] - X[v1 - 1]
-        h = Y[w2 + 1] - Y[w1 - 1]
-        return (w * h if area else np.minimum(w, h)) > best.value
-
-    # a first lower bound from the walks of one run in SAMPLE: the best few of
-    # their maximal rectangles, evaluated exactly
     sample = (np.arange(runs[0].shape[0]) % SAMPLE == 0) & first
     top: list[tuple[np.ndarray, np.ndarray]] = []
     for v1, v2, w1, w2 in maximal_rectangles(runs, starts=sample):
@@ -443,12 +276,41 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str)
         bnd = box_bound(sp, *M.T, criterion)
         k = np.argsort(-bnd)[:64]
         top.append((M[k], bnd[k]))
-    if top:
-        cand = np.concatenate([t[0] for t in top])
-        bnd = np.concatenate([t[1] for t in top])
-        k = np.argsort(-bnd)[:CHUNK]
-        val, rect = evaluate_ranges(sp, thr, *cand[k].T, criterion)
-        best.offer(val, rect, cand[k])
+    if not top:
+        return np.zeros((0, 4), dtype=np.int64)
+    cand = np.concatenate([t[0] for t in top])
+    bnd = np.concatenate([t[1] for t in top])
+    cand = cand[np.argsort(-bnd)[:CHUNK]]
+    val, rect = evaluate_ranges(sp, thr, *cand.T, criterion)
+    best.offer(val, rect, cand)
+    return cand
+
+
+def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str, runs, first):
+    """Maximal rectangles of interior vertices, evaluated best first (their trims later).
+
+    ``runs`` are the interior runs, ``first`` those that start the walks. Returns
+    the rectangles whose trims may still beat ``best`` (:func:`_trim_best_first`).
+    """
+    held: list[tuple[np.ndarray, np.ndarray]] = []
+    size = 0
+    refresh = REFRESH
+    X, Y = sp.col_arc, sp.row_arc
+    area = criterion == "area"
+
+    n1 = sp.cells.ring1.n
+    mirrored = sp.cells.twin is not None
+
+    def promising(v1, v2, w1, w2):
+        w = X[v2 + 1] - X[v1 - 1]
+        h = Y[w2 + 1] - Y[w1 - 1]
+        ok = (w * h if area else np.minimum(w, h)) > best.value
+        if mirrored:
+            # a rectangle farther from the diagonal than its mirror image is that image
+            # (_mirror_nearer), found by another walk: one of the two is held
+            ok &= (w1 + w2) - (v1 + v2) <= n1
+        return ok
+
     for v1, v2, w1, w2 in maximal_rectangles(runs, keep=promising, starts=first):
         if v1.shape[0] == 0:
             continue
@@ -466,7 +328,14 @@ def _two_d(sp: ConfigurationSpace, thr: Thresholds, best: _Best, criterion: str)
             keep = bound > best.value
             held = [(cand[keep], bound[keep])]
             size = int(keep.sum())
-            refresh = max(REFRESH, 4 * size)
+            # held are at most the next refresh's size and one batch
+            if 2 * size > MAX_RECTANGLES:
+                raise TooLargeError(
+                    f"the graspable set has more than {MAX_RECTANGLES // 2:,} maximal "
+                    "rectangles that may hold the optimum; simplify the outline first, e.g. "
+                    "with shapely's simplify(tolerance) or the CLI's --simplify TOL"
+                )
+            refresh = max(REFRESH, 2 * size)
     if not held:
         return []
     cand = np.concatenate([h[0] for h in held])
@@ -711,15 +580,31 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
         return Optimum(0.0, None, None, 0)
     thr = Thresholds(sp)
     best = _Best(0.0, sp)
-    live = _two_d(sp, thr, best, criterion)
+    special = _Special(sp)
+    runs = interior_runs(sp)
+    # rectangles whose first column is a period or more to the right are
+    # translates of rectangles whose first column is less: start there only (the
+    # period is n1, or the ring's rotation period)
+    first = runs[0] <= sp.period
+    sampled = _first_bound(sp, thr, best, criterion, runs, first)
     # ranges one column wide: at most one cell wide and a ring long. Before the
-    # trims: on spiky objects they are where the best value is, and it prunes them
+    # walks and the trims: on spiky objects and long edges they are where the best
+    # value is, and it prunes both
     w_max = _max_size(sp.col_arc)
     other = float(sp.row_arc[-1])
     bound = w_max * other if criterion == "area" else w_max
     if bound > best.value:
         _thin_columns(sp, criterion, best)
-    _trim_best_first(sp, thr, _Special(sp), best, live, criterion)
+    # the trims of the few best sampled rectangles: where the optimum needs a trim
+    # (a near-circle's), the walks then hold and bound far fewer rectangles. Only
+    # where G has few explicit pieces per column: the long ranges of these trims
+    # need the threshold trees, cheap there, costly on spiky objects
+    if sampled.shape[0] and len(sp) <= SAMPLE_TRIMS_PIECES * sp.ncols:
+        tight = trim_bound(sp, *sampled.T, criterion)
+        k = np.argsort(-tight)[:SAMPLE_TRIMS]
+        _trim_best_first(sp, thr, special, best, [(sampled[k], tight[k])], criterion)
+    live = _two_d(sp, thr, best, criterion, runs, first) if runs[0].shape[0] else []
+    _trim_best_first(sp, thr, special, best, live, criterion)
     best.resolve(sp, thr, criterion)
     results = [(best.value, best.rect, best.range, best.count, False)]
     # ranges one row high: the columns of the transposed space. On one ring

@@ -19,6 +19,7 @@ from collections.abc import Callable, Iterator
 import numpy as np
 
 from .cspace import ConfigurationSpace
+from .errors import TooLargeError
 from .intervals import intersect, merge, search
 
 __all__ = ["interior_runs", "interior_vertices", "maximal_rectangles", "LL", "LR", "UL", "UR"]
@@ -26,10 +27,17 @@ __all__ = ["interior_runs", "interior_vertices", "maximal_rectangles", "LL", "LR
 #: Corner order of :meth:`ConfigurationSpace.corner_in`.
 LL, LR, UL, UR = 0, 1, 2, 3
 
+#: Most walks :func:`maximal_rectangles` holds at once (about 150 bytes each with
+#: their temporaries: some 300 MB at the limit). They are counted before each step
+#: forms them; beyond the limit :class:`~icropt.errors.TooLargeError` asks for a
+#: simpler outline. Random stars of 4000 vertices need about 84 000.
+MAX_WALKS = 1 << 21
 
-def _edge_runs(sp: ConfigurationSpace, below: int, above: int):
+
+def _edge_runs(sp: ConfigurationSpace, below: int, above: int, strict: bool = False):
     """Per cell column c, the vertex rows w where cell (c, w-1) holds corner ``below``
     and cell (c, w) holds corner ``above``; as a grouped interval set by column.
+    With ``strict``, only where both hold it strictly (beyond the tolerance).
 
     Only the first period's columns are computed: column ``c + n`` is column
     ``c`` moved up by ``n`` rows on one ring, by none on two (the layout lays
@@ -47,8 +55,8 @@ def _edge_runs(sp: ConfigurationSpace, below: int, above: int):
     parts_hi.append(run_r1[inner])
     if m:
         col, row = sp.col[:m], sp.row[:m]
-        c_below = sp.corner_in(below, count=m)
-        c_above = sp.corner_in(above, count=m)
+        c_below = sp.corner_in(below, strict=strict, count=m)
+        c_above = sp.corner_in(above, strict=strict, count=m)
         # explicit pieces stacked on each other: neighbours in the sorted order
         stacked = (col[1:] == col[:-1]) & (row[1:] == row[:-1] + 1)
         ok = stacked & c_below[:-1] & c_above[1:]
@@ -86,12 +94,18 @@ def _edge_runs(sp: ConfigurationSpace, below: int, above: int):
     )
 
 
-def interior_runs(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def interior_runs(
+    sp: ConfigurationSpace, strict: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Runs of interior grid vertices, per vertex column.
 
     Parameters
     ----------
     sp : ConfigurationSpace
+    strict : bool
+        Only the *strictly* interior vertices: each of the four cells around
+        holds it beyond the tolerance (a strictly full cell holds all its
+        corners so). The trims use them to decide that a side is pinned.
 
     Returns
     -------
@@ -107,8 +121,8 @@ def interior_runs(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray, np.nd
     ``v - 1`` (cells ``(v-1, w-1)`` and ``(v-1, w)`` hold their upper-right
     and lower-right corners) and a left-edge vertex of column ``v``.
     """
-    rg, rlo, rhi = _edge_runs(sp, UR, LR)
-    lg, llo, lhi = _edge_runs(sp, UL, LL)
+    rg, rlo, rhi = _edge_runs(sp, UR, LR, strict)
+    lg, llo, lhi = _edge_runs(sp, UL, LL, strict)
     return intersect((rg + 1, rlo, rhi), (lg, llo, lhi))
 
 
@@ -169,31 +183,75 @@ def maximal_rectangles(
     key_lo = v * stride + w0
     key_hi = v * stride + w1
     n = v.shape[0]
+    # each run's successors (the runs of the next column that overlap it) and
+    # predecessors, as stretches of the sorted runs: a walk's successors are those
+    # of its current run that overlap its rows (on a band-shaped G one, or none)
+    s_lo = search(key_hi, (v + 1) * stride + w0, side="left")
+    s_hi = search(key_lo, (v + 1) * stride + w1, side="right")
+    p_lo = search(key_hi, (v - 1) * stride + w0, side="left")
+    p_hi = search(key_lo, (v - 1) * stride + w1, side="right")
     first_runs = np.arange(n) if starts is None else np.flatnonzero(starts)
+    _check_walks(first_runs.shape[0], n)
+    origin = first_runs.copy()  # the run each walk started in
+    cur = first_runs.copy()  # the run it is in
     start = v[first_runs]
     col = start.copy()
     lo = w0[first_runs]
     hi = w1[first_runs]
     while start.shape[0]:
         # successors: runs of column col + 1 overlapping [lo, hi]
-        first = search(key_hi, (col + 1) * stride + lo, side="left")
-        last = search(key_lo, (col + 1) * stride + hi, side="right")
-        count = np.maximum(last - first, 0)
+        first, last = s_lo[cur], s_hi[cur]
         f = np.minimum(first, n - 1)
-        grows = (count > 0) & (w0[f] <= lo) & (w1[f] >= hi) & (v[f] == col + 1)
-        emit = np.flatnonzero(~grows)
-        es, ec, el, eh = start[emit], col[emit], lo[emit], hi[emit]
-        if keep is not None:
-            k = keep(es, ec, el, eh)
-            es, ec, el, eh = es[k], ec[k], el[k], eh[k]
-        p = search(key_lo, (es - 1) * stride + el, side="right") - 1
-        q = np.maximum(p, 0)
-        left = (p >= 0) & (v[q] == es - 1) & (w0[q] <= el) & (w1[q] >= eh)
+        simple = int((last - first).max()) <= 1
+        if simple:  # one successor at most: it overlaps the walk's rows, or not
+            a0, a1 = w0[f], w1[f]
+            step = (last > first) & (a1 >= lo) & (a0 <= hi)
+            grows = step & (a0 <= lo) & (a1 >= hi)
+        else:  # rows narrower than the run: search among its successors
+            first = search(key_hi, (col + 1) * stride + lo, side="left")
+            last = search(key_lo, (col + 1) * stride + hi, side="right")
+            f = np.minimum(first, n - 1)
+            count = np.maximum(last - first, 0)
+            grows = (count > 0) & (w0[f] <= lo) & (w1[f] >= hi)
+        emits = ~grows
+        if keep is not None and 2 * int(emits.sum()) > emits.shape[0]:
+            emits &= keep(start, col, lo, hi)  # most walks emit: filter them all at once
+            emit = np.flatnonzero(emits)
+        else:
+            emit = np.flatnonzero(emits)
+            if keep is not None:
+                emit = emit[keep(start[emit], col[emit], lo[emit], hi[emit])]
+        es, ec, el, eh, eo = start[emit], col[emit], lo[emit], hi[emit], origin[emit]
+        # maximal on the left unless a run of the column before holds all the rows:
+        # one of the start run's predecessors
+        a, b = p_lo[eo], p_hi[eo]
+        if es.shape[0] == 0 or int((b - a).max()) <= 1:
+            q = np.minimum(a, n - 1)
+            left = (b > a) & (w0[q] <= el) & (w1[q] >= eh)
+        else:
+            p = search(key_lo, (es - 1) * stride + el, side="right") - 1
+            q = np.maximum(p, 0)
+            left = (p >= 0) & (v[q] == es - 1) & (w0[q] <= el) & (w1[q] >= eh)
         yield es[~left], ec[~left], el[~left], eh[~left]
-        owner = np.repeat(np.arange(start.shape[0]), count)
-        offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(count) - count, count)
-        nxt = np.repeat(first, count) + offs
-        start = start[owner]
+        if simple:  # no walk branches: the next step's are fewer
+            owner = np.flatnonzero(step)
+            nxt = first[owner]
+        else:
+            _check_walks(int(count.sum()), n)  # counted before they are formed
+            owner = np.repeat(np.arange(start.shape[0]), count)
+            offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(count) - count, count)
+            nxt = np.repeat(first, count) + offs
+        start, origin, cur = start[owner], origin[owner], nxt
         col = col[owner] + 1
         lo = np.maximum(lo[owner], w0[nxt])
         hi = np.minimum(hi[owner], w1[nxt])
+
+
+def _check_walks(count: int, runs: int) -> None:
+    """Refuse more than :data:`MAX_WALKS` walks at once, before they are formed."""
+    if count > MAX_WALKS:
+        raise TooLargeError(
+            f"the graspable set has {runs:,} runs of interior vertices whose walks would "
+            f"need {count:,} at once (more than {MAX_WALKS:,}); simplify the outline first, "
+            "e.g. with shapely's simplify(tolerance) or the CLI's --simplify TOL"
+        )
