@@ -35,6 +35,8 @@ __all__ = [
     "plot_icr",
     "plot_configuration_space",
     "plot_result",
+    "three_finger_icr",
+    "ThreeFingerICR",
     "ICR",
     "ContactRegion",
     "Certificate",
@@ -56,12 +58,16 @@ __all__ = [
 
 
 def __getattr__(name: str):
-    # plotting imports matplotlib, batch threads and signals: load them only when
-    # asked for
+    # plotting imports matplotlib, batch threads and signals, the three-finger
+    # search its own modules: load them only when asked for
     if name in ("plot_icr", "plot_configuration_space", "plot_result"):
         from . import plotting
 
         return getattr(plotting, name)
+    if name in ("three_finger_icr", "ThreeFingerICR"):
+        from . import three_finger
+
+        return getattr(three_finger, name)
     if name in ("solve_many", "read_objects", "BatchRecord", "BatchItem"):
         from . import batch
 

@@ -1,0 +1,131 @@
+"""The upper bound: witnesses that are surely not force closure, and what they exclude.
+
+A *witness* is a contact triple ``p = (p_1, p_2, p_3)`` (arc lengths, one per
+finger) that the liberal test (:func:`~icropt.three_finger._closure.point_force_closure`)
+refuses, or that touches a blocked edge: no independent contact region may
+contain it. For a cube of regions ``[a_m, a_m + t]`` with its corner ``a`` in a
+box ``B = prod [l_m, l_m + w]`` of corners, every such cube contains the *core*
+``prod [l_m + w, l_m + t]``; a witness ``p >= l + w`` lies in the core as soon
+as ``t >= max_m (p_m - l_m)``. So
+
+    every force-closure cube with its corner in B has  t <= max_m (p_m - l_m),
+
+for every witness ``p >= l + w`` (:func:`box_bound`). The search
+(:mod:`icropt.three_finger._search`) refines boxes and finds witnesses until
+these bounds, taken over all boxes, meet the certified lower bound.
+
+Witnesses are tried where boxes of contacts fail to certify: at their middle,
+and on both sides of their sharpest inner vertex, :data:`WITNESS_RTOL` of the
+object's size away from it, where thin pockets of grasps that are not force
+closure hug vertex triples (the one-sided limits of the edges' normals) and a
+plain grid would never land.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._certify import Context
+from ._closure import point_force_closure
+
+__all__ = ["WITNESS_RTOL", "witness_candidates", "refuted", "box_bound"]
+
+WITNESS_RTOL = 1e-7
+"""Distance (times the object's size) of the one-sided witnesses from their vertex,
+at most a quarter of the edges and of the interval on either side."""
+
+
+def witness_candidates(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """Contact triples to test in each box: (k, 27, 3) arc lengths and a (k, 27) mask.
+
+    Per finger: the middle of its interval and, when the interval holds a
+    vertex, the two points :data:`WITNESS_RTOL` on either side of the sharpest
+    one; every combination of the three fingers' points.
+    """
+    k = lo.shape[0]
+    pts = np.empty((k, 3, 3))
+    have = np.zeros((k, 3, 3), dtype=bool)
+    pts[:, :, 0] = 0.5 * (lo + hi)
+    have[:, :, 0] = True
+    eps0 = WITNESS_RTOL * ctx.scale
+    for m in range(3):
+        for r in np.unique(rings[:, m]):
+            sel = np.flatnonzero(rings[:, m] == r)
+            b = ctx.bounds[int(r)]
+            e0, e1 = b.edges(lo[sel, m], hi[sel, m])
+            kv, _ = b.sharpest_vertex(e0, e1)
+            inner = e1 > e0
+            v = b.arc[kv]
+            room = np.minimum.reduce(
+                [
+                    0.25 * (v - lo[sel, m]),
+                    0.25 * (hi[sel, m] - v),
+                    0.25 * (b.arc[kv + 1] - v),
+                    0.25 * (v - b.arc[np.maximum(kv - 1, 0)]),
+                ]
+            )
+            eps = np.minimum(eps0, room)
+            ok = inner & (eps > 0)
+            pts[sel, m, 1] = v - eps
+            pts[sel, m, 2] = v + eps
+            have[sel, m, 1] = ok
+            have[sel, m, 2] = ok
+    i, j, q = np.meshgrid(np.arange(3), np.arange(3), np.arange(3), indexing="ij")
+    i, j, q = i.ravel(), j.ravel(), q.ravel()
+    u = np.stack([pts[:, 0, i], pts[:, 1, j], pts[:, 2, q]], axis=-1)
+    mask = have[:, 0, i] & have[:, 1, j] & have[:, 2, q]
+    return u, mask
+
+
+def refuted(ctx: Context, rings: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Whether each contact triple is surely not an allowed force-closure grasp.
+
+    Parameters
+    ----------
+    ctx : Context
+    rings : (q, 3) ndarray of int
+    u : (q, 3) ndarray
+        Arc lengths (unrolled) of the three contacts; a contact exactly at a
+        vertex is taken on the edge after it.
+
+    Returns
+    -------
+    (q,) ndarray of bool
+        True where the liberal test refuses the grasp, or a contact lies on a
+        blocked edge (no finger may touch it).
+    """
+    q = u.shape[0]
+    points = np.empty((q, 3, 2))
+    normals = np.empty((q, 3, 2))
+    blocked = np.zeros(q, dtype=bool)
+    for m in range(3):
+        for r in np.unique(rings[:, m]):
+            sel = np.flatnonzero(rings[:, m] == r)
+            b = ctx.bounds[int(r)]
+            e = b.first_edge(u[sel, m])
+            points[sel, m] = b.points(u[sel, m], e)
+            normals[sel, m] = b.normals[e]
+            blocked[sel] |= b.any_blocked(e, e)
+    return blocked | ~point_force_closure(points, normals, ctx.alpha)
+
+
+def box_bound(low: np.ndarray, width: np.ndarray, witness: np.ndarray) -> np.ndarray:
+    """The bound ``max_m (p_m - l_m)`` of witnesses on boxes of corners (inf where none applies).
+
+    Parameters
+    ----------
+    low : (k, 3) ndarray
+        The boxes' lower corners ``l``.
+    width : (k,) ndarray
+        Their widths ``w``.
+    witness : (k, 3) ndarray
+        One witness per box (NaN: none), in the same unrolled coordinates.
+
+    Returns
+    -------
+    (k,) ndarray
+        ``max_m (p_m - l_m)`` where ``p >= l + w``, else inf.
+    """
+    d = witness - low
+    ok = np.all(d >= width[:, None], axis=1)
+    return np.where(ok, np.max(d, axis=1), np.inf)

@@ -1,0 +1,432 @@
+"""Branch and bound over the corners of cubes of regions.
+
+A three-finger ICR of side ``t`` is three regions ``[a_m, a_m + t]``. For each
+choice of rings (a *domain*: all three fingers on one ring, two on one and one
+on another, or three rings) the corners ``a`` form a box of arc lengths with
+the fingers on one ring taken in boundary order (each grasp once); the regions
+must keep ``min_separation`` apart, linear constraints ``t <= c . a + d``.
+
+The search keeps boxes of corners ``B = prod [l_m, l_m + w]``, each with an upper
+bound on the side of any force-closure cube with its corner in B. For a box it
+bounds the largest cube at the box's top corner ``A = l + w`` from both sides
+(:func:`anchored`): the cube ``prod [A_m, A_m + r]`` is split into boxes of
+contacts; certified ones (:mod:`icropt.three_finger._certify`) prove every cube
+they cover, and a witness ``p`` found in the others
+(:mod:`icropt.three_finger._bound`) bounds every cube at A by ``max(p - A)``
+and every cube with its corner in B by ``max(p - l)``. Best first: the box with
+the largest bound is refined (split into eight), until the largest bound is
+within ``gap_tol`` of the best certified cube, or time runs out.
+
+Why the bound is valid: a cube with its corner ``a`` in B contains
+``prod [A_m, a_m + t]``, which contains the witness once ``t >= max(p - l)``;
+boxes are only dropped when their bound is at most the target, and every
+corner lies in some box.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import TooLargeError
+from ._bound import box_bound, refuted, witness_candidates
+from ._certify import Context, leaf_test, split_rule
+
+__all__ = [
+    "MAX_DOMAINS",
+    "MAX_BOXES",
+    "INITIAL_CELLS",
+    "Domain",
+    "domains",
+    "anchored",
+    "Search",
+    "branch_and_bound",
+]
+
+MAX_DOMAINS = 2000
+"""Most ring choices searched (an object with k rings has about k^3 / 6)."""
+
+MAX_BOXES = 2_000_000
+"""Most boxes of corners alive at once (about 100 bytes each); beyond it the
+search stops with status ``"box limit"``."""
+
+INITIAL_CELLS = 16
+"""The longest ring of a domain is cut into this many cells for the first boxes."""
+
+#: Most boxes of contacts an anchored cube may hold before it stops refining.
+LEAF_BUDGET = 1500
+#: Most corners refined at once.
+BATCH = 512
+#: Leaves per corner of the pattern search around the best cube.
+POLISH_BUDGET = 4000
+#: The pattern search stops when its step falls below this fraction of the best side.
+POLISH_MIN = 1e-3
+#: Leaves of an anchored cube are not split below this fraction of its precision.
+MIN_LEAF = 0.125
+
+
+@dataclass(frozen=True)
+class Domain:
+    """One choice of rings for the three fingers.
+
+    Attributes
+    ----------
+    rings : (3,) ndarray of int
+        Finger m's ring, non-decreasing.
+    lengths : (3,) ndarray
+        Their arc lengths.
+    c, d : (q, 3) and (q,) ndarray
+        The constraints ``t <= c . a + d`` (separation and order along a ring).
+    """
+
+    rings: np.ndarray
+    lengths: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+
+    def corner_bound(self, a: np.ndarray) -> np.ndarray:
+        """Largest side the constraints allow at corners ``a`` (k, 3): (k,)."""
+        return np.min(a @ self.c.T + self.d, axis=1)
+
+    def box_bound(self, low: np.ndarray, width: np.ndarray) -> np.ndarray:
+        """Largest side the constraints allow anywhere in boxes of corners: (k,)."""
+        top = low @ self.c.T + width[:, None] * np.clip(self.c, 0, None).sum(axis=1)
+        return np.min(top + self.d, axis=1)
+
+
+def domains(lengths: np.ndarray, sep: float) -> list[Domain]:
+    """Every ring choice (with repetition, fingers on one ring in boundary order)."""
+    k = len(lengths)
+    out = []
+    for r1 in range(k):
+        for r2 in range(r1, k):
+            for r3 in range(r2, k):
+                rings = np.array([r1, r2, r3])
+                L = np.asarray(lengths, dtype=float)[rings]
+                cs, ds = [], []
+                for r in np.unique(rings):
+                    idx = np.flatnonzero(rings == r)
+                    Lr = float(lengths[r])
+                    if idx.size == 1:
+                        cs.append(np.zeros(3))
+                        ds.append(Lr - sep)
+                        continue
+                    for i, j in zip(idx[:-1], idx[1:], strict=True):
+                        c = np.zeros(3)
+                        c[j], c[i] = 1.0, -1.0
+                        cs.append(c)
+                        ds.append(-sep)
+                    c = np.zeros(3)
+                    c[idx[0]], c[idx[-1]] = 1.0, -1.0
+                    cs.append(c)
+                    ds.append(Lr - sep)
+                out.append(Domain(rings, L, np.array(cs), np.array(ds)))
+    return out
+
+
+def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndarray,
+             precision: np.ndarray, decide: np.ndarray, budget: int = LEAF_BUDGET,
+             deadline: float | None = None):  # fmt: skip
+    """Both-sided bounds on the largest force-closure cube at given corners.
+
+    Parameters
+    ----------
+    ctx : Context
+    rings : (K, 3) ndarray of int
+    corner : (K, 3) ndarray
+        Corners ``A``.
+    reach : (K,) ndarray
+        A valid upper bound on each cube's side (the box's bound, the
+        constraints): the cube ``prod [A_m, A_m + reach]`` is the one split.
+    precision : (K,) ndarray
+        Stop refining a corner once its bounds are this close.
+    decide : (K,) ndarray
+        Stop refining a corner as soon as its upper bound is at most this (its
+        box is then dropped) or its lower bound at least this; NaN: refine to
+        ``precision``.
+    budget : int
+        Most leaves per corner.
+    deadline : float, optional
+        ``time.perf_counter()`` value after which no further round starts (the
+        bounds reached so far are returned, valid as they are).
+
+    Returns
+    -------
+    lower : (K,) ndarray
+        Every cube at A of side up to this is force closure (covered by
+        certified boxes).
+    upper : (K,) ndarray
+        No force-closure cube at A is larger (a witness, or ``reach``).
+    witness : (K, 3) ndarray
+        The witness giving ``upper`` (NaN if none was found).
+    leaves : int
+        Boxes of contacts tested.
+
+    Notes
+    -----
+    Breadth first over all corners at once: per round one vectorised
+    certification of every open leaf, one witness test of the failed ones, and
+    one split. A leaf whose lower corner lies beyond a corner's best witness
+    cannot matter and is dropped.
+    """
+    K = corner.shape[0]
+    upper = np.asarray(reach, dtype=float).copy()
+    lower = np.zeros(K)
+    witness = np.full((K, 3), np.nan)
+    owner = np.arange(K)
+    lo = corner.copy()
+    hi = corner + upper[:, None]
+    alive = upper > 0
+    owner, lo, hi = owner[alive], lo[alive], hi[alive]
+    tested = 0
+    min_leaf = MIN_LEAF * precision
+    while owner.shape[0]:
+        tested += owner.shape[0]
+        R = rings[owner]
+        ok, _, _ = leaf_test(ctx, R, lo, hi)
+        bad = np.flatnonzero(~ok)
+        if bad.shape[0]:
+            u, mask = witness_candidates(ctx, R[bad], lo[bad], hi[bad])
+            C = u.shape[1]
+            flat = np.flatnonzero(mask.ravel())
+            rr = np.repeat(R[bad], C, axis=0)[flat]
+            uu = u.reshape(-1, 3)[flat]
+            hit = refuted(ctx, rr, uu)
+            if hit.any():
+                fi = flat[hit]
+                who = owner[bad][fi // C]
+                p = uu[hit]
+                lev = np.max(p - corner[who], axis=1)
+                order = np.lexsort((lev, who))
+                who, lev, p = who[order], lev[order], p[order]
+                first = np.concatenate([[True], who[1:] != who[:-1]])
+                who, lev, p = who[first], lev[first], p[first]
+                better = lev < upper[who]
+                upper[who[better]] = lev[better]
+                witness[who[better]] = p[better]
+        level = np.max(lo - corner[owner], axis=1)
+        keep = ~ok & (level < upper[owner])
+        # a corner still being refined: covered up to its lowest open leaf
+        present = np.zeros(K, dtype=bool)
+        present[owner] = True
+        low_open = np.full(K, np.inf)
+        np.minimum.at(low_open, owner[keep], level[keep])
+        lower = np.where(present, np.minimum(upper, low_open), lower)
+        count = np.bincount(owner[keep], minlength=K)
+        size = np.max(hi - lo, axis=1)
+        done = (upper - lower <= precision) | (upper <= decide) | (lower >= decide)
+        done |= 2 * count > budget
+        keep &= ~done[owner] & (size > min_leaf[owner])
+        if not keep.any() or (deadline is not None and time.perf_counter() > deadline):
+            break
+        owner, lo, hi = owner[keep], lo[keep], hi[keep]
+        axis, at = split_rule(ctx, rings[owner], lo, hi)
+        rows = np.arange(owner.shape[0])
+        lo_b, hi_a = lo.copy(), hi.copy()
+        hi_a[rows, axis] = at
+        lo_b[rows, axis] = at
+        owner = np.concatenate([owner, owner])
+        lo = np.concatenate([lo, lo_b])
+        hi = np.concatenate([hi_a, hi])
+    return lower, upper, witness, tested
+
+
+@dataclass
+class Search:
+    """What the branch and bound found.
+
+    Attributes
+    ----------
+    lower : float
+        The best certified side.
+    upper : float
+        No force-closure cube is larger.
+    best : (int, (3,) ndarray, float) or None
+        Domain index, corner and side of the best cube found by the search
+        (None when the incumbent was not beaten).
+    status : str
+        ``"gap_tol reached"``, ``"time_limit"``, ``"box limit"`` or
+        ``"resolution limit"``.
+    history : list of (float, float, float)
+        ``(seconds, lower, upper)`` after each round.
+    stats : dict
+    """
+
+    lower: float
+    upper: float
+    best: tuple | None
+    status: str
+    history: list = field(default_factory=list)
+    stats: dict = field(default_factory=dict)
+
+
+def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol: float,
+                     deadline: float | None, t0: float) -> Search:  # fmt: skip
+    """The best-first search over every domain.
+
+    Parameters
+    ----------
+    ctx : Context
+    doms : list of Domain
+    incumbent : float
+        A certified side to start from (the two-finger square ICR with a free
+        third finger, or 0).
+    gap_tol : float
+        Stop once ``upper - lower <= gap_tol * upper``.
+    deadline : float or None
+        ``time.perf_counter()`` value to stop at.
+    t0 : float
+        Start time of the solve (for the history).
+
+    Raises
+    ------
+    icropt.errors.TooLargeError
+        With more than :data:`MAX_DOMAINS` domains.
+    """
+    if len(doms) > MAX_DOMAINS:
+        raise TooLargeError(
+            f"the object's {len(ctx.bounds)} rings give {len(doms):,} ring choices for three "
+            f"fingers (limit {MAX_DOMAINS:,}); merge or drop small holes first"
+        )
+    lower = float(incumbent)
+    best = None
+    # the first boxes of every domain
+    dom_id, low, width = [], [], []
+    for k, dom in enumerate(doms):
+        w = float(dom.lengths.max()) / INITIAL_CELLS
+        cells = [np.arange(int(np.ceil(L / w))) * w for L in dom.lengths]
+        g = np.stack(np.meshgrid(*cells, indexing="ij"), axis=-1).reshape(-1, 3)
+        ww = np.full(g.shape[0], w)
+        keep = dom.box_bound(g, ww) > max(lower, 0.0)
+        dom_id.append(np.full(int(keep.sum()), k))
+        low.append(g[keep])
+        width.append(ww[keep])
+    dom_id = np.concatenate(dom_id) if dom_id else np.zeros(0, dtype=int)
+    low = np.concatenate(low) if low else np.zeros((0, 3))
+    width = np.concatenate(width) if width else np.zeros(0)
+    if dom_id.shape[0] > MAX_BOXES:
+        raise TooLargeError(
+            f"{dom_id.shape[0]:,} first boxes of corners (limit {MAX_BOXES:,}); merge or drop "
+            "small holes first"
+        )
+    dom_rings = np.stack([d.rings for d in doms]) if doms else np.zeros((0, 3), dtype=int)
+    ub = np.empty(dom_id.shape[0])
+    for k, dom in enumerate(doms):
+        sel = dom_id == k
+        ub[sel] = dom.box_bound(low[sel], width[sel])
+    wit = np.full((dom_id.shape[0], 3), np.nan)
+    pruned_max = 0.0
+    history = []
+    rounds = leaves = anchors = 0
+    step = 0.0
+    status = "gap_tol reached"
+    while True:
+        target = lower / (1.0 - gap_tol) if gap_tol < 1 else np.inf
+        drop = ub <= target
+        if drop.any():
+            pruned_max = max(pruned_max, float(ub[drop].max()))
+            dom_id, low, width, ub, wit = (a[~drop] for a in (dom_id, low, width, ub, wit))
+        upper = max(lower, pruned_max, float(ub.max()) if ub.size else 0.0)
+        history.append((time.perf_counter() - t0, lower, upper))
+        if not ub.size:
+            break
+        if deadline is not None and time.perf_counter() > deadline:
+            status = "time_limit"
+            break
+        if ub.size > MAX_BOXES:
+            status = "box limit"
+            break
+        rounds += 1
+        n = min(BATCH, ub.size)
+        pick = np.argpartition(-ub, n - 1)[:n] if n < ub.size else np.arange(ub.size)
+        A = low[pick] + width[pick, None]
+        reach = ub[pick].copy()
+        reach = np.minimum(reach, box_bound(A, np.zeros(n), wit[pick]))
+        cb = np.empty(n)
+        for k in np.unique(dom_id[pick]):
+            sel = dom_id[pick] == k
+            cb[sel] = doms[int(k)].corner_bound(A[sel])
+        reach = np.minimum(reach, cb)
+        prec = np.maximum(width[pick], 0.25 * gap_tol * max(lower, 1e-3 * ctx.scale))
+        # bisect each box's bound: certify or refute the cube half-way between
+        # the best certified side and the box's bound, at least at the target
+        decide = np.maximum(target - width[pick], 0.5 * (lower + reach))
+        lo_c, hi_c, wp, tested = anchored(
+            ctx, dom_rings[dom_id[pick]], A, reach, prec, decide, deadline=deadline
+        )
+        leaves += tested
+        anchors += n
+        j = int(np.argmax(lo_c))
+        if lo_c[j] > lower:
+            lower = float(lo_c[j])
+            best = (int(dom_id[pick[j]]), A[j].copy(), lower)
+            step = max(step, float(width[pick[j]]))
+        if best is not None and step > POLISH_MIN * lower:
+            # pattern search around the best corner: its neighbours along each axis
+            k_best, a_best, _ = best
+            moves = np.concatenate([np.eye(3), -np.eye(3), np.ones((1, 3)), -np.ones((1, 3))])
+            cand = a_best[None, :] + step * moves
+            dom = doms[k_best]
+            rch = np.maximum(dom.corner_bound(cand), 0.0)
+            rch = np.minimum(rch, lower * (1 + 4 * gap_tol) + step)
+            pr = np.full(cand.shape[0], 0.25 * gap_tol * lower)
+            lo_p, _, _, t_p = anchored(
+                ctx, np.repeat(dom.rings[None], cand.shape[0], 0), cand, rch, pr,
+                np.full(cand.shape[0], np.nan), budget=POLISH_BUDGET, deadline=deadline,
+            )  # fmt: skip
+            leaves += t_p
+            q = int(np.argmax(lo_p))
+            if lo_p[q] > lower:
+                lower = float(lo_p[q])
+                best = (k_best, cand[q].copy(), lower)
+            else:
+                step *= 0.5
+        # new bounds of the picked boxes: the corner's upper bound plus the width,
+        # or the new witness seen from the box's lower corner
+        nb = np.minimum(ub[pick], width[pick] + hi_c)
+        has = ~np.isnan(wp[:, 0])
+        nb = np.minimum(nb, np.where(has, box_bound(low[pick], width[pick], wp), np.inf))
+        ub[pick] = nb
+        wit[pick] = np.where(has[:, None], wp, wit[pick])
+        # split the picked boxes still above the target into eight when their
+        # corner cube held (the box cannot go below it at this width) or the
+        # width dominates their bound; the others are bisected again
+        target = lower / (1.0 - gap_tol) if gap_tol < 1 else np.inf
+        held = lo_c >= decide
+        coarse = width[pick] > 0.25 * (ub[pick] - lower)
+        grow = pick[(ub[pick] > target) & (held | coarse)]
+        if grow.size:
+            if float(width[grow].min()) <= 1e-9 * ctx.scale:
+                status = "resolution limit"
+                upper = max(lower, pruned_max, float(ub.max()))
+                history.append((time.perf_counter() - t0, lower, upper))
+                break
+            half = width[grow] / 2
+            offs = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], float)
+            c_low = (low[grow][:, None, :] + offs[None] * half[:, None, None]).reshape(-1, 3)
+            c_w = np.repeat(half, 8)
+            c_dom = np.repeat(dom_id[grow], 8)
+            c_wit = np.repeat(wit[grow], 8, axis=0)
+            c_ub = np.repeat(ub[grow], 8)
+            c_ub = np.minimum(c_ub, box_bound(c_low, c_w, c_wit))
+            for k in np.unique(c_dom):
+                sel = c_dom == k
+                c_ub[sel] = np.minimum(c_ub[sel], doms[int(k)].box_bound(c_low[sel], c_w[sel]))
+            keep = np.ones(ub.size, dtype=bool)
+            keep[grow] = False
+            dom_id = np.concatenate([dom_id[keep], c_dom])
+            low = np.concatenate([low[keep], c_low])
+            width = np.concatenate([width[keep], c_w])
+            ub = np.concatenate([ub[keep], c_ub])
+            wit = np.concatenate([wit[keep], c_wit])
+    upper = max(lower, pruned_max, float(ub.max()) if ub.size else 0.0)
+    stats = {
+        "n_domains": len(doms),
+        "n_rounds": rounds,
+        "n_corners": anchors,
+        "n_leaves": leaves,
+        "n_boxes_left": int(ub.size),
+    }
+    return Search(lower, upper, best, status, history, stats)
