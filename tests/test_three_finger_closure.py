@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from support_three_finger import lp_force_closure
+from support_three_finger import lp_force_closure, plane_force_closure
 
 from icropt.three_finger._closure import (
     CONE_SHRINK,
@@ -99,3 +99,15 @@ def test_three_point_bending_is_force_closure():
     outside[0, 2, 0] = 3.0  # the upper finger beyond both lower ones
     assert not lp_force_closure(outside[0], normals[0], np.deg2rad(5))
     assert not point_force_closure(outside, normals, np.deg2rad(5))[0]
+
+
+def test_plane_test_agrees_with_the_lp():
+    # the tests' vectorised check of regions, itself checked against the LP
+    alpha = np.deg2rad(20)
+    points, normals = random_grasps(11, 120)
+    plane = plane_force_closure(points, normals, alpha)
+    for k in range(points.shape[0]):
+        inner = lp_force_closure(points[k], normals[k], alpha - MARGIN)
+        outer = lp_force_closure(points[k], normals[k], alpha + MARGIN)
+        if inner == outer:
+            assert plane[k] == inner, k

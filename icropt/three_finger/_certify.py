@@ -234,9 +234,10 @@ def _triples_hold(ctx, rings, lo, hi, up, down) -> np.ndarray:
     g, tlo, thi, ok = _forces(ctx, rings, lo, hi)
     lam = dependences(g)
     rows = np.arange(lo.shape[0])
-    res = ok & (up >= 0) & (down >= 0)
+    n_t = len(TRIPLES)
+    res = ok & (up >= 0) & (down >= 0) & (up < n_t) & (down < n_t)
     for which, t, sgn in ((up, tlo, 1.0), (down, thi, -1.0)):
-        w = np.clip(which, 0, len(TRIPLES) - 1)
+        w = np.clip(which, 0, n_t - 1)
         la = lam[rows, w]
         s = np.where(np.all(la > LAMBDA_ATOL, axis=1), 1.0, 0.0)
         s = np.where(np.all(la < -LAMBDA_ATOL, axis=1), -1.0, s)

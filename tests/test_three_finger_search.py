@@ -1,0 +1,210 @@
+"""End-to-end tests of icropt.three_finger_icr: every returned triple is force closure
+(checked independently), the bounds bracket brute force, options and errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import ndimage
+from shapely.geometry.polygon import orient
+from support_three_finger import plane_force_closure, triples
+
+import icropt
+from icropt import shapes
+from icropt.errors import ParameterError
+from icropt.three_finger import check_certificate
+from icropt.three_finger._certify import certify_box, context
+
+#: Seconds each solve of the shared cases may take (the tests judge soundness, not speed).
+LIMIT = 2.0
+#: Grid points per ring length of the brute force.
+GRID = 48
+#: The brute force's liberal tolerance (negative: a grasp this close to a
+#: supporting plane counts as force closure, so no grid point is wrongly refused).
+LIBERAL_RTOL = -1e-9
+
+CASES = {
+    "square": (shapes.regular_polygon(4), {}),
+    "triangle": (shapes.regular_polygon(3), {}),
+    "rectangle-sep": (shapes.rectangle(2, 1), {"min_separation": 0.1}),
+    "star": (shapes.star(9, seed=4, r_min=0.6), {"half_angle_deg": 25}),
+    "letter-a": (shapes.letter_a(), {"time_limit": 1.0}),
+    "two-parts": (shapes.two_parts(), {"mu": 0.5, "time_limit": 1.0}),
+    "fingertip": (shapes.letter_a(), {"finger_radius": 0.05, "time_limit": 1.0}),
+}
+
+
+@pytest.fixture(scope="module")
+def results():
+    out = {}
+    for name, (geom, kw) in CASES.items():
+        kw = {"time_limit": LIMIT, **kw}
+        if "mu" not in kw:
+            kw.setdefault("half_angle_deg", 20)
+        out[name] = icropt.three_finger_icr(geom, **kw)
+    return out
+
+
+@pytest.fixture(params=list(CASES))
+def case(request, results):
+    return request.param, results[request.param]
+
+
+def test_every_case_finds_regions(results):
+    assert all(r.found and r.lower > 0 for r in results.values()), {
+        k: (r.lower, r.status) for k, r in results.items()
+    }
+
+
+def test_every_contact_triple_is_force_closure(case):
+    name, res = case
+    pts, nrm = triples(res, n=5)
+    fc = plane_force_closure(pts, nrm, np.deg2rad(res.half_angle_deg))
+    assert fc.all(), f"{name}: {np.count_nonzero(~fc)} of {len(fc)} triples not force closure"
+
+
+def test_bounds_are_ordered_and_the_certificate_holds(case):
+    name, res = case
+    assert 0 < res.lower <= res.upper
+    assert res.gap == res.upper - res.lower
+    assert res.rel_gap == pytest.approx(res.gap / res.upper)
+    assert res.incumbent <= res.lower  # the two-finger start is never above
+    assert min(r.length for r in res.regions) == pytest.approx(res.lower, rel=1e-12)
+    assert res.status in icropt.three_finger.STATUSES
+    assert res.status != "gap_tol reached" or res.rel_gap <= res.gap_tol + 1e-12
+    assert check_certificate(res), name
+
+
+def test_two_finger_incumbent_is_a_lower_bound(results):
+    for name in ("square", "rectangle-sep", "star"):
+        res = results[name]
+        two = icropt.optimal_icr(res.geometry, res.half_angle_deg, criterion="square")
+        assert res.incumbent <= two.value * (1 + 1e-12)
+        assert res.lower >= res.incumbent
+
+
+def test_regions_keep_their_separation(results):
+    res = results["rectangle-sep"]
+    L = res.rings[0]["length"]
+    ivs = sorted((r.start, r.start + r.length) for r in res.regions)
+    gaps = [b[0] - a[1] for a, b in zip(ivs, ivs[1:], strict=False)]
+    gaps.append(ivs[0][0] + L - ivs[-1][1])
+    assert min(gaps) >= 0.1 - 1e-12
+
+
+def test_fingertips_touch_only_reachable_boundary(results):
+    res = results["fingertip"]
+    for reg in res.regions:
+        for u in res.unreachable:
+            if u.ring != reg.ring:
+                continue
+            L = res.rings[reg.ring]["length"]
+            a0, a1 = reg.start, reg.start + reg.length
+            for shift in (-L, 0.0, L):
+                b0, b1 = u.start + shift, u.start + u.length + shift
+                assert min(a1, b1) - max(a0, b0) <= 1e-9, (reg, u)
+
+
+# ---------------------------------------------------------------- brute force
+def ring_sampler(geom):
+    """Points and inward normals at arc lengths of a polygon's exterior (input coordinates)."""
+    ring = np.asarray(orient(geom, 1.0).exterior.coords)[:-1]
+    seg = np.roll(ring, -1, axis=0) - ring
+    lengths = np.hypot(seg[:, 0], seg[:, 1])
+    arc = np.concatenate([[0.0], np.cumsum(lengths)])
+    tang = seg / lengths[:, None]
+    inward = np.stack([-tang[:, 1], tang[:, 0]], axis=1)
+
+    def at(u):
+        u = np.mod(u, arc[-1])
+        e = np.clip(np.searchsorted(arc, u, side="right") - 1, 0, len(ring) - 1)
+        return ring[e] + (u - arc[e])[..., None] * tang[e], inward[e]
+
+    return arc[-1], at
+
+
+def grid_fc(geom, deg):
+    L, at = ring_sampler(geom)
+    h = L / GRID
+    u = (np.arange(GRID) + 0.5) * h
+    U = np.stack(np.meshgrid(u, u, u, indexing="ij"), -1).reshape(-1, 3)
+    pts, nrm = at(U)
+    ok = plane_force_closure(pts, nrm, np.deg2rad(deg), rtol=LIBERAL_RTOL)
+    return ok.reshape(GRID, GRID, GRID), h
+
+
+def largest_block(ok):
+    """Largest k with a k x k x k block of True (periodic), by bisection on erosion."""
+    lo, hi = 0, ok.shape[0]
+    while lo < hi:
+        k = (lo + hi + 1) // 2
+        er = ndimage.minimum_filter(ok.astype(np.uint8), size=k, mode="wrap", origin=-(k // 2))
+        if er.any():
+            lo = k
+        else:
+            hi = k - 1
+    return lo
+
+
+@pytest.mark.parametrize("name", ["square", "triangle"])
+def test_bounds_bracket_a_brute_force_grid(results, name):
+    res = results[name]
+    ok, h = grid_fc(res.geometry, res.half_angle_deg)
+    k = largest_block(ok)
+    # any force-closure cube of side s holds a block of at least floor(s / h)
+    # grid points per side, all force closure: s < (k + 1) h, a true bound
+    assert res.lower < (k + 1) * h
+    # a block the grid finds (the largest that certifies), a three-finger ICR:
+    # never above upper
+    ctx = context(icropt.grasp_object(res.geometry), np.deg2rad(res.half_angle_deg))
+    L = ctx.bounds[0].length
+    certified_side = 0.0
+    for kk in range(k, 1, -1):
+        er = ndimage.minimum_filter(ok.astype(np.uint8), size=kk, mode="wrap", origin=-(kk // 2))
+        side = (kk - 1) * h
+        for i, j, q in np.argwhere(er)[::7][:60]:
+            lo = np.sort(np.array([i, j, q]) + 0.5) * h
+            if np.any(np.diff(lo) <= side) or lo[0] + L - lo[2] <= side:
+                continue  # regions would overlap
+            if certify_box(ctx, [0, 0, 0], lo, lo + side, max_leaves=5000) is not None:
+                certified_side = side
+                break
+        if certified_side:
+            break
+    assert certified_side > 0.5 * res.lower
+    assert certified_side <= res.upper
+
+
+# ---------------------------------------------------------------- options
+def test_no_friction_no_grasp():
+    res = icropt.three_finger_icr(shapes.rectangle(), 0.0)
+    assert not res.found and res.lower == res.upper == 0.0
+    assert res.status == "no force-closure grasp"
+
+
+@pytest.mark.parametrize(
+    "kw, name",
+    [
+        ({"criterion": "volume"}, "criterion"),
+        ({"gap_tol": 0.0}, "gap_tol"),
+        ({"gap_tol": 1.5}, "gap_tol"),
+        ({"gap_tol": "0.1"}, "gap_tol"),
+        ({"time_limit": -1}, "time_limit"),
+        ({"time_limit": float("nan")}, "time_limit"),
+        ({"min_separation": -0.1}, "min_separation"),
+        ({"finger_radius": float("inf")}, "finger_radius"),
+        ({"half_angle_deg": 95}, "half_angle_deg"),
+        ({"mu": -1}, "mu"),
+    ],
+)
+def test_bad_parameters_name_themselves(kw, name):
+    with pytest.raises(ParameterError, match=name):
+        icropt.three_finger_icr(shapes.rectangle(), **kw)
+
+
+def test_time_limit_is_kept_and_reported():
+    res = icropt.three_finger_icr(shapes.regular_polygon(7), 20, gap_tol=1e-6, time_limit=0.5)
+    assert res.status == "time_limit"
+    assert res.found and res.lower <= res.upper
+    assert res.timings["total"] < 5.0  # the limit, one round and the certificate
+    assert res.history and all(a[1] <= a[2] for a in res.history)
