@@ -28,7 +28,7 @@ import numpy as np
 from ._certify import Context
 from ._closure import point_force_closure
 
-__all__ = ["WITNESS_RTOL", "witness_candidates", "refuted", "box_bound"]
+__all__ = ["WITNESS_RTOL", "witness_candidates", "refuted", "box_bound", "pool_bound"]
 
 WITNESS_RTOL = 1e-7
 """Distance (times the object's size) of the one-sided witnesses from their vertex,
@@ -129,3 +129,44 @@ def box_bound(low: np.ndarray, width: np.ndarray, witness: np.ndarray) -> np.nda
     d = witness - low
     ok = np.all(d >= width[:, None], axis=1)
     return np.where(ok, np.max(d, axis=1), np.inf)
+
+
+#: Box-witness pairs :func:`pool_bound` forms at once.
+POOL_CHUNK = 1 << 22
+
+
+def pool_bound(low: np.ndarray, width: np.ndarray, lengths: np.ndarray,
+               witnesses: np.ndarray) -> np.ndarray:  # fmt: skip
+    """The best bound a set of witnesses gives each box of corners, periodically.
+
+    Each contact of a witness is taken at its copy (modulo its ring's length)
+    at or after the box's top corner ``l + w``: the regions of a cube contain
+    a contact whichever copy of it they run along.
+
+    Parameters
+    ----------
+    low : (k, 3) ndarray
+    width : (k,) ndarray
+    lengths : (3,) ndarray
+        The fingers' ring lengths.
+    witnesses : (q, 3) ndarray
+
+    Returns
+    -------
+    (k,) ndarray
+        ``min over witnesses of max_m (p_m - l_m)``, inf without witnesses.
+
+    Notes
+    -----
+    O(k q), in chunks of :data:`POOL_CHUNK` pairs.
+    """
+    k, q = low.shape[0], witnesses.shape[0]
+    out = np.full(k, np.inf)
+    if q == 0 or k == 0:
+        return out
+    top = low + width[:, None]
+    step = max(1, POOL_CHUNK // q)
+    for i in range(0, k, step):
+        d = np.mod(witnesses[None, :, :] - top[i : i + step, None, :], lengths)
+        out[i : i + step] = np.min(np.max(d, axis=2), axis=1) + width[i : i + step]
+    return out

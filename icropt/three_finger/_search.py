@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import TooLargeError
-from ._bound import box_bound, refuted, witness_candidates
+from ._bound import box_bound, pool_bound, refuted, witness_candidates
 from ._certify import Context, leaf_test, split_rule
 
 __all__ = [
@@ -58,9 +58,27 @@ INITIAL_CELLS = 16
 #: Most boxes of contacts an anchored cube may hold before it stops refining.
 LEAF_BUDGET = 1500
 #: Most corners refined at once.
-BATCH = 512
+BATCH = 1024
+#: Most leaves one round of :func:`anchored` may make (memory and time per round).
+MAX_ROUND_LEAVES = 200_000
+#: Most of a round's witnesses (the tightest) applied to every box.
+POOL_WITNESSES = 256
+#: Halvings of every open leaf per round of :func:`anchored` (fewer, larger
+#: numpy calls: the rounds' fixed cost dominates small batches).
+SPLITS_PER_ROUND = 2
+#: The pattern search's moves: the 26 neighbours of a corner on a unit grid.
+_MOVES = np.array(
+    [
+        [i, j, k]
+        for i in (-1, 0, 1)
+        for j in (-1, 0, 1)
+        for k in (-1, 0, 1)
+        if (i, j, k) != (0, 0, 0)
+    ],
+    dtype=float,
+)
 #: Leaves per corner of the pattern search around the best cube.
-POLISH_BUDGET = 4000
+POLISH_BUDGET = 2000
 #: The pattern search stops when its step falls below this fraction of the best side.
 POLISH_MIN = 1e-3
 #: Leaves of an anchored cube are not split below this fraction of its precision.
@@ -127,7 +145,7 @@ def domains(lengths: np.ndarray, sep: float) -> list[Domain]:
 
 
 def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndarray,
-             precision: np.ndarray, decide: np.ndarray, budget: int = LEAF_BUDGET,
+             precision: np.ndarray, decide: np.ndarray, budget=LEAF_BUDGET,
              deadline: float | None = None):  # fmt: skip
     """Both-sided bounds on the largest force-closure cube at given corners.
 
@@ -146,7 +164,7 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
         Stop refining a corner as soon as its upper bound is at most this (its
         box is then dropped) or its lower bound at least this; NaN: refine to
         ``precision``.
-    budget : int
+    budget : int or (K,) ndarray
         Most leaves per corner.
     deadline : float, optional
         ``time.perf_counter()`` value after which no further round starts (the
@@ -219,17 +237,26 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
         done = (upper - lower <= precision) | (upper <= decide) | (lower >= decide)
         done |= 2 * count > budget
         keep &= ~done[owner] & (size > min_leaf[owner])
+        grown = int(keep.sum()) << SPLITS_PER_ROUND
+        if grown > MAX_ROUND_LEAVES:
+            # too many leaves for one round: the corners holding most stop here
+            count = np.bincount(owner[keep], minlength=K)
+            order = np.argsort(-count, kind="stable")
+            excess = np.cumsum(count[order] << SPLITS_PER_ROUND)
+            stop = order[: int(np.searchsorted(excess, grown - MAX_ROUND_LEAVES)) + 1]
+            keep &= ~np.isin(owner, stop)
         if not keep.any() or (deadline is not None and time.perf_counter() > deadline):
             break
         owner, lo, hi = owner[keep], lo[keep], hi[keep]
-        axis, at = split_rule(ctx, rings[owner], lo, hi)
-        rows = np.arange(owner.shape[0])
-        lo_b, hi_a = lo.copy(), hi.copy()
-        hi_a[rows, axis] = at
-        lo_b[rows, axis] = at
-        owner = np.concatenate([owner, owner])
-        lo = np.concatenate([lo, lo_b])
-        hi = np.concatenate([hi_a, hi])
+        for _ in range(SPLITS_PER_ROUND):
+            axis, at = split_rule(ctx, rings[owner], lo, hi)
+            rows = np.arange(owner.shape[0])
+            lo_b, hi_a = lo.copy(), hi.copy()
+            hi_a[rows, axis] = at
+            lo_b[rows, axis] = at
+            owner = np.concatenate([owner, owner])
+            lo = np.concatenate([lo, lo_b])
+            hi = np.concatenate([hi_a, hi])
     return lower, upper, witness, tested
 
 
@@ -353,36 +380,47 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
         # bisect each box's bound: certify or refute the cube half-way between
         # the best certified side and the box's bound, at least at the target
         decide = np.maximum(target - width[pick], 0.5 * (lower + reach))
-        lo_c, hi_c, wp, tested = anchored(
-            ctx, dom_rings[dom_id[pick]], A, reach, prec, decide, deadline=deadline
-        )
-        leaves += tested
-        anchors += n
-        j = int(np.argmax(lo_c))
-        if lo_c[j] > lower:
-            lower = float(lo_c[j])
-            best = (int(dom_id[pick[j]]), A[j].copy(), lower)
-            step = max(step, float(width[pick[j]]))
-        if best is not None and step > POLISH_MIN * lower:
-            # pattern search around the best corner: its neighbours along each axis
+        rings_p = dom_rings[dom_id[pick]]
+        budget = np.full(n, LEAF_BUDGET)
+        # with them, a pattern search around the best cube: its corner moved by
+        # a step to each of its 26 neighbours, each refined to precision
+        polish = best is not None and step > POLISH_MIN * lower
+        if polish:
             k_best, a_best, _ = best
-            moves = np.concatenate([np.eye(3), -np.eye(3), np.ones((1, 3)), -np.ones((1, 3))])
-            cand = a_best[None, :] + step * moves
             dom = doms[k_best]
+            cand = a_best[None, :] + step * _MOVES
             rch = np.maximum(dom.corner_bound(cand), 0.0)
             rch = np.minimum(rch, lower * (1 + 4 * gap_tol) + step)
-            pr = np.full(cand.shape[0], 0.25 * gap_tol * lower)
-            lo_p, _, _, t_p = anchored(
-                ctx, np.repeat(dom.rings[None], cand.shape[0], 0), cand, rch, pr,
-                np.full(cand.shape[0], np.nan), budget=POLISH_BUDGET, deadline=deadline,
-            )  # fmt: skip
-            leaves += t_p
+            m = cand.shape[0]
+            A_all = np.concatenate([A, cand])
+            reach_all = np.concatenate([reach, rch])
+            prec_all = np.concatenate([prec, np.full(m, 0.1 * gap_tol * lower)])
+            decide_all = np.concatenate([decide, np.full(m, np.nan)])
+            rings_all = np.concatenate([rings_p, np.repeat(dom.rings[None], m, 0)])
+            budget = np.concatenate([budget, np.full(m, POLISH_BUDGET)])
+        else:
+            A_all, reach_all, prec_all, decide_all, rings_all = A, reach, prec, decide, rings_p
+        lo_all, hi_all, wp_all, tested = anchored(
+            ctx, rings_all, A_all, reach_all, prec_all, decide_all, budget=budget,
+            deadline=deadline,
+        )  # fmt: skip
+        lo_c, hi_c, wp = lo_all[:n], hi_all[:n], wp_all[:n]
+        if polish:
+            lo_p = lo_all[n:]
             q = int(np.argmax(lo_p))
             if lo_p[q] > lower:
                 lower = float(lo_p[q])
                 best = (k_best, cand[q].copy(), lower)
             else:
                 step *= 0.5
+        leaves += tested
+        anchors += n
+        dom_id_picked = dom_id[pick]
+        j = int(np.argmax(lo_c))
+        if lo_c[j] > lower:
+            lower = float(lo_c[j])
+            best = (int(dom_id[pick[j]]), A[j].copy(), lower)
+            step = max(step, float(width[pick[j]]))
         # new bounds of the picked boxes: the corner's upper bound plus the width,
         # or the new witness seen from the box's lower corner
         nb = np.minimum(ub[pick], width[pick] + hi_c)
@@ -421,6 +459,19 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
             width = np.concatenate([width[keep], c_w])
             ub = np.concatenate([ub[keep], c_ub])
             wit = np.concatenate([wit[keep], c_wit])
+        # this round's tightest witnesses bound every box of their domain, not only
+        # their own box and its children (neighbouring boxes share witnesses)
+        fresh = np.flatnonzero(~np.isnan(wp[:, 0]))
+        if fresh.size:
+            level = np.max(wp[fresh] - A[fresh], axis=1)
+            fresh = fresh[np.argsort(level, kind="stable")[:POOL_WITNESSES]]
+            w_dom = dom_id_picked[fresh]
+            for k in np.unique(w_dom):
+                sel = np.flatnonzero(dom_id == k)
+                if sel.size:
+                    pts = wp[fresh[w_dom == k]]
+                    pb = pool_bound(low[sel], width[sel], doms[int(k)].lengths, pts)
+                    ub[sel] = np.minimum(ub[sel], pb)
     upper = max(lower, pruned_max, float(ub.max()) if ub.size else 0.0)
     stats = {
         "n_domains": len(doms),
