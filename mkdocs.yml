@@ -11,6 +11,7 @@ strict: true
 exclude_docs: |
   gallery.py
   gripper_pages.py
+  three_finger_pages.py
   griffe_rst.py
   hooks.py
   snippets/
@@ -30,6 +31,7 @@ nav:
   - Certificates & tolerances: certificates.md
   - How it is tested: testing.md
   - The real gripper: gripper.md
+  - Three fingers: three-finger.md
   - CLI reference: cli.md
   - Batch and clusters: batch.md
   - API reference: api.md

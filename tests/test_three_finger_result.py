@@ -110,3 +110,15 @@ def test_no_grasp_document(results):
 def test_from_dict_refuses_other_documents(doc):
     with pytest.raises(ParseError):
         ThreeFingerICR.from_dict(doc)
+
+
+def test_the_three_finger_page_examples_run():
+    import doctest
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "docs" / "three-finger.md"
+    test = doctest.DocTestParser().get_doctest(path.read_text(encoding="utf-8"), {}, "p", "p", 0)
+    assert test.examples
+    runner = doctest.DocTestRunner()
+    out: list[str] = []
+    assert runner.run(test, out=out.append).failed == 0, "".join(out)

@@ -229,7 +229,7 @@ def three_finger_icr(
     Examples
     --------
     >>> import icropt
-    >>> res = icropt.three_finger_icr(icropt.shapes.rectangle(2, 1), 20, time_limit=5)
+    >>> res = icropt.three_finger_icr(icropt.shapes.rectangle(2, 1), 20, time_limit=1)
     >>> res.found, len(res.regions), res.lower > 0.5, res.upper >= res.lower
     (True, 3, True, True)
     """

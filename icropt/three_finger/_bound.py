@@ -28,19 +28,33 @@ import numpy as np
 from ._certify import Context
 from ._closure import point_force_closure
 
-__all__ = ["WITNESS_RTOL", "witness_candidates", "refuted", "box_bound", "pool_bound"]
+__all__ = [
+    "POCKET_TURN",
+    "WITNESS_RTOL",
+    "witness_candidates",
+    "refuted",
+    "box_bound",
+    "pool_bound",
+]
 
 WITNESS_RTOL = 1e-7
 """Distance (times the object's size) of the one-sided witnesses from their vertex,
 at most a quarter of the edges and of the interval on either side."""
 
 
+POCKET_TURN = 0.25
+"""One-sided witnesses are tried only at vertices turning by at least this
+fraction of ``alpha``: at the small turns of a smooth outline the pockets are
+too thin to matter, and most boxes hold such vertices."""
+
+
 def witness_candidates(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.ndarray):
     """Contact triples to test in each box: (k, 27, 3) arc lengths and a (k, 27) mask.
 
     Per finger: the middle of its interval and, when the interval holds a
-    vertex, the two points :data:`WITNESS_RTOL` on either side of the sharpest
-    one; every combination of the three fingers' points.
+    vertex turning by at least :data:`POCKET_TURN` times ``alpha``, the two
+    points :data:`WITNESS_RTOL` on either side of the sharpest one; every
+    combination of the three fingers' points.
     """
     k = lo.shape[0]
     pts = np.empty((k, 3, 3))
@@ -53,8 +67,8 @@ def witness_candidates(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.n
             sel = np.flatnonzero(rings[:, m] == r)
             b = ctx.bounds[int(r)]
             e0, e1 = b.edges(lo[sel, m], hi[sel, m])
-            kv, _ = b.sharpest_vertex(e0, e1)
-            inner = e1 > e0
+            kv, turn = b.sharpest_vertex(e0, e1)
+            inner = (e1 > e0) & (turn >= POCKET_TURN * ctx.alpha)
             v = b.arc[kv]
             room = np.minimum.reduce(
                 [

@@ -189,7 +189,8 @@ def liberal_force_closure(g: np.ndarray, tau: np.ndarray) -> np.ndarray:
     neg = live & np.all(lam <= LAMBDA_LIBERAL_ATOL, axis=-1)
     t = tau[:, TRIPLES]
     s = np.einsum("kta,kta->kt", lam, t)
-    err = SUM_RTOL * np.einsum("kta,kta->kt", np.abs(lam), np.abs(t)) + 1e-300
+    # |lambda| <= 1 (cross products of unit vectors): a bound on sum |lambda| |t|
+    err = (3.0 * SUM_RTOL) * np.max(np.abs(tau), axis=1, keepdims=True) + 1e-300
     up = (pos & (s >= -err)) | (neg & (s <= err))
     down = (pos & (s <= err)) | (neg & (s >= -err))
     return up.any(axis=1) & down.any(axis=1)

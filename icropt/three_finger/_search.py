@@ -58,7 +58,7 @@ INITIAL_CELLS = 16
 #: Most boxes of contacts an anchored cube may hold before it stops refining.
 LEAF_BUDGET = 1500
 #: Most corners refined at once.
-BATCH = 1024
+BATCH = 256
 #: Most leaves one round of :func:`anchored` may make (memory and time per round).
 MAX_ROUND_LEAVES = 200_000
 #: Most of a round's witnesses (the tightest) applied to every box.
@@ -78,7 +78,7 @@ _MOVES = np.array(
     dtype=float,
 )
 #: Leaves per corner of the pattern search around the best cube.
-POLISH_BUDGET = 2000
+POLISH_BUDGET = 1000
 #: The pattern search stops when its step falls below this fraction of the best side.
 POLISH_MIN = 1e-3
 #: Leaves of an anchored cube are not split below this fraction of its precision.
@@ -204,7 +204,9 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
         tested += owner.shape[0]
         R = rings[owner]
         ok, _, _ = leaf_test(ctx, R, lo, hi)
-        bad = np.flatnonzero(~ok)
+        # witnesses only where they can lower the bound: leaves below it
+        level = np.max(lo - corner[owner], axis=1)
+        bad = np.flatnonzero(~ok & (level < upper[owner]))
         if bad.shape[0]:
             u, mask = witness_candidates(ctx, R[bad], lo[bad], hi[bad])
             C = u.shape[1]
@@ -224,7 +226,6 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
                 better = lev < upper[who]
                 upper[who[better]] = lev[better]
                 witness[who[better]] = p[better]
-        level = np.max(lo - corner[owner], axis=1)
         keep = ~ok & (level < upper[owner])
         # a corner still being refined: covered up to its lowest open leaf
         present = np.zeros(K, dtype=bool)
