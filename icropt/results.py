@@ -353,6 +353,46 @@ class Certificate(_Value):
         )
 
 
+def check_document(d, name: str, version: str) -> None:
+    """Refuse what ``name.from_dict`` cannot read: not a dict, or another major ``version``.
+
+    Raises
+    ------
+    icropt.errors.ParseError
+    """
+    from .errors import ParseError
+
+    if not isinstance(d, dict):
+        raise ParseError(f"{name}.from_dict needs a dict, got {type(d).__name__}")
+    found = str(d.get("schema_version", version))
+    if found.split(".")[0] != version.split(".")[0]:
+        raise ParseError(
+            f"schema_version {found!r} is not readable by icropt {__version__} "
+            f"(reads {version.split('.')[0]}.x)"
+        )
+
+
+def read_common(d: dict[str, Any]) -> dict[str, Any]:
+    """The fields every result document shares, read back for its ``from_dict``.
+
+    Friction, regions, timings, stats, the object, its rings and the fingertip
+    (radius and unreachable boundary); a missing required key raises KeyError.
+    """
+    regions = d.get("regions")
+    geometry = d.get("geometry")
+    return {
+        "half_angle_deg": float(d["half_angle_deg"]),
+        "mu": float(d["mu"]),
+        "regions": None if regions is None else tuple(ContactRegion.from_dict(r) for r in regions),
+        "timings": {k: float(v) for k, v in d.get("timings", {}).items()},
+        "stats": dict(d.get("stats", {})),
+        "geometry": None if geometry is None else shape(geometry),
+        "rings": tuple(dict(r) for r in d.get("rings", ())),
+        "finger_radius": None if d.get("finger_radius") is None else float(d["finger_radius"]),
+        "unreachable": tuple(BoundaryInterval.from_dict(u) for u in d.get("unreachable", ())),
+    }
+
+
 def _geometry_key(g):
     return None if g is None else shapely.to_wkb(g, hex=False, include_srid=False)
 
@@ -527,42 +567,23 @@ class ICR(_Value):
         """
         from .errors import ParseError
 
-        if not isinstance(d, dict):
-            raise ParseError(f"ICR.from_dict needs a dict, got {type(d).__name__}")
-        version = str(d.get("schema_version", SCHEMA_VERSION))
-        if version.split(".")[0] != SCHEMA_VERSION.split(".")[0]:
-            raise ParseError(
-                f"schema_version {version!r} is not readable by icropt {__version__} "
-                f"(reads {SCHEMA_VERSION.split('.')[0]}.x)"
-            )
+        check_document(d, "ICR", SCHEMA_VERSION)
         try:
-            regions = d.get("regions")
-            geometry = d.get("geometry")
             missing = sorted({"criterion", "half_angle_deg", "mu", "mode", "value"} - set(d))
             if missing:
                 raise KeyError(missing[0])
             return cls(
                 criterion=str(d["criterion"]),
-                half_angle_deg=float(d["half_angle_deg"]),
-                mu=float(d["mu"]),
                 mode=str(d["mode"]),
                 value=float(d["value"]),
-                regions=None
-                if regions is None
-                else tuple(ContactRegion.from_dict(r) for r in regions),
                 rectangle=None if d.get("rectangle") is None else np.asarray(d["rectangle"]),
                 kind=d.get("kind"),
                 certificate=None
                 if d.get("certificate") is None
                 else Certificate.from_dict(d["certificate"]),
-                timings={k: float(v) for k, v in d.get("timings", {}).items()},
-                stats=dict(d.get("stats", {})),
-                geometry=None if geometry is None else shape(geometry),
-                rings=tuple(dict(r) for r in d.get("rings", ())),
                 max_width=None if d.get("max_width") is None else float(d["max_width"]),
-                finger_radius=None if d.get("finger_radius") is None else float(d["finger_radius"]),
-                unreachable=tuple(BoundaryInterval.from_dict(u) for u in d.get("unreachable", ())),
                 excluded=tuple(BoundaryInterval.from_dict(u) for u in d.get("excluded", ())),
+                **read_common(d),
             )
         except (KeyError, TypeError, ValueError, AttributeError, shapely.errors.ShapelyError) as e:
             raise ParseError(f"not an ICR document: {type(e).__name__} {e}") from None

@@ -299,7 +299,7 @@ def three_finger_icr(
         )
         certificate = ThreeFingerCertificate(
             rings=bc.rings, lo=bc.lo, hi=bc.hi, splits=bc.splits, up=bc.up, down=bc.down,
-            half_angle_deg=math.degrees(alpha), n_leaves=bc.n_leaves,
+            half_angle_deg=math.degrees(alpha),
         )  # fmt: skip
     timings["total"] = time.perf_counter() - t_start
     stats = {
@@ -350,5 +350,4 @@ def check_certificate(res: ThreeFingerICR) -> bool:
         L = prep.obj.rings[r].length
         if reg.ring != r or reg.length != hi - lo or reg.start != float(np.mod(lo, L)):
             return False
-    bc = BoxCertificate(rings=c.rings, lo=c.lo, hi=c.hi, splits=c.splits, up=c.up, down=c.down)
-    return replay(ctx, bc)
+    return replay(ctx, c)

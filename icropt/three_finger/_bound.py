@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._certify import Context
+from ._certify import Context, per_ring
 from ._closure import point_force_closure
 
 __all__ = [
@@ -63,9 +63,7 @@ def witness_candidates(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.n
     have[:, :, 0] = True
     eps0 = WITNESS_RTOL * ctx.scale
     for m in range(3):
-        for r in np.unique(rings[:, m]):
-            sel = np.flatnonzero(rings[:, m] == r)
-            b = ctx.bounds[int(r)]
+        for sel, b in per_ring(ctx, rings[:, m]):
             e0, e1 = b.edges(lo[sel, m], hi[sel, m])
             kv, turn = b.sharpest_vertex(e0, e1)
             inner = (e1 > e0) & (turn >= POCKET_TURN * ctx.alpha)
@@ -113,9 +111,7 @@ def refuted(ctx: Context, rings: np.ndarray, u: np.ndarray) -> np.ndarray:
     normals = np.empty((q, 3, 2))
     blocked = np.zeros(q, dtype=bool)
     for m in range(3):
-        for r in np.unique(rings[:, m]):
-            sel = np.flatnonzero(rings[:, m] == r)
-            b = ctx.bounds[int(r)]
+        for sel, b in per_ring(ctx, rings[:, m]):
             e = b.first_edge(u[sel, m])
             points[sel, m] = b.points(u[sel, m], e)
             normals[sel, m] = b.normals[e]

@@ -46,6 +46,7 @@ __all__ = [
     "SPLIT_SPREAD",
     "Context",
     "context",
+    "per_ring",
     "stretch_forces",
     "leaf_test",
     "split_rule",
@@ -103,6 +104,12 @@ def context(obj: GraspObject, alpha: float) -> Context:
     far = float(np.max(np.abs(obj.origin))) + float(obj.scale)
     margin = TORQUE_RTOL * extent + 4.0 * float(np.spacing(far))
     return Context(obj=obj, bounds=boundaries(obj), alpha=float(alpha), margin=margin)
+
+
+def per_ring(ctx: Context, rings: np.ndarray):
+    """For each ring in a column of ring numbers: the rows on it and its Boundary."""
+    for r in np.unique(rings):
+        yield np.flatnonzero(rings == r), ctx.bounds[int(r)]
 
 
 def _contains(lo: np.ndarray, hi: np.ndarray, x: float) -> np.ndarray:
@@ -188,9 +195,8 @@ def _forces(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.ndarray):
     thi = np.empty((k, 6))
     ok = np.ones(k, dtype=bool)
     for m in range(3):
-        for r in np.unique(rings[:, m]):
-            sel = np.flatnonzero(rings[:, m] == r)
-            gm, l_, h_, okm = stretch_forces(ctx, int(r), lo[sel, m], hi[sel, m], m)
+        for sel, b in per_ring(ctx, rings[:, m]):
+            gm, l_, h_, okm = stretch_forces(ctx, b.ring.index, lo[sel, m], hi[sel, m], m)
             g[sel, 2 * m : 2 * m + 2] = gm
             tlo[sel, 2 * m : 2 * m + 2] = l_
             thi[sel, 2 * m : 2 * m + 2] = h_
@@ -262,9 +268,7 @@ def split_rule(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.ndarray):
     turn = np.zeros((k, 3))
     vert = np.zeros((k, 3))
     for m in range(3):
-        for r in np.unique(rings[:, m]):
-            sel = np.flatnonzero(rings[:, m] == r)
-            b = ctx.bounds[int(r)]
+        for sel, b in per_ring(ctx, rings[:, m]):
             e0, e1 = b.edges(lo[sel, m], hi[sel, m])
             pmin, pmax = b.phi_range(e0, e1)
             kv, tv = b.sharpest_vertex(e0, e1)

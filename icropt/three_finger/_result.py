@@ -19,10 +19,19 @@ from typing import Any
 
 import numpy as np
 import shapely
-from shapely.geometry import shape
 
 from .._version import __version__
-from ..results import BoundaryInterval, ContactRegion, FrozenDict, _float, _geometry_key, _Value
+from ..results import (
+    BoundaryInterval,
+    ContactRegion,
+    FrozenDict,
+    _float,
+    _geometry_key,
+    _Value,
+    check_document,
+    read_common,
+)
+from ._certify import BoxCertificate
 
 __all__ = ["THREE_FINGER_SCHEMA_VERSION", "STATUSES", "ThreeFingerCertificate", "ThreeFingerICR"]
 
@@ -40,41 +49,24 @@ STATUSES = (
 
 
 @dataclass(frozen=True)
-class ThreeFingerCertificate:
+class ThreeFingerCertificate(BoxCertificate):
     """The proof that every contact triple of the returned regions is force closure.
+
+    A :class:`~icropt.three_finger._certify.BoxCertificate` of the box the
+    three regions make (``lo``, ``hi``: finger m's region in its ring's arc
+    length, unrolled, so ``hi`` may exceed the ring length), with the friction
+    cone it is for.
 
     Attributes
     ----------
-    rings : (int, int, int)
-        Each finger's ring.
-    lo, hi : (float, float, float)
-        Finger m's certified interval ``[lo[m], hi[m]]`` in its ring's arc
-        length, unrolled (``hi`` may exceed the ring length); the returned
-        regions are these intervals.
-    splits : str
-        The subdivision of the box of contact triples, breadth first: ``"1"``
-        a box split in two (at the place the rule of
-        ``icropt.three_finger._certify.split_rule`` gives), ``"0"`` a leaf.
-    up, down : str
-        Per leaf, two hex digits each: the triple of the six primitive forces
-        whose equilibrium gives a positive / negative torque over the leaf.
     half_angle_deg : float
         The friction cone the proof is for.
-    n_leaves : int
-        Certified leaves.
     """
 
-    rings: tuple[int, int, int]
-    lo: tuple[float, float, float]
-    hi: tuple[float, float, float]
-    splits: str
-    up: str
-    down: str
-    half_angle_deg: float
-    n_leaves: int
+    half_angle_deg: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form."""
+        """JSON-ready form (``n_leaves`` is derived)."""
         return {
             "rings": list(self.rings),
             "lo": list(self.lo),
@@ -97,7 +89,6 @@ class ThreeFingerCertificate:
             up=str(d["up"]),
             down=str(d["down"]),
             half_angle_deg=float(d["half_angle_deg"]),
-            n_leaves=int(d["n_leaves"]),
         )
 
 
@@ -225,8 +216,7 @@ class ThreeFingerICR(_Value):
         """The certified value, ``lower`` (the shortest region)."""
         return self.lower
 
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form; :meth:`from_dict` reads it back exactly."""
+    def _summary(self) -> dict[str, Any]:
         return {
             "schema_version": THREE_FINGER_SCHEMA_VERSION,
             "icropt_version": __version__,
@@ -239,13 +229,19 @@ class ThreeFingerICR(_Value):
             "gap": float(self.gap),
             "rel_gap": float(self.rel_gap),
             "status": self.status,
+            "min_separation": float(self.min_separation),
+            "finger_radius": _float(self.finger_radius),
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form; :meth:`from_dict` reads it back exactly."""
+        return {
+            **self._summary(),
             "regions": None if self.regions is None else [r.to_dict() for r in self.regions],
             "certificate": None if self.certificate is None else self.certificate.to_dict(),
             "incumbent": float(self.incumbent),
             "gap_tol": float(self.gap_tol),
             "time_limit": _float(self.time_limit),
-            "min_separation": float(self.min_separation),
-            "finger_radius": _float(self.finger_radius),
             "unreachable": [u.to_dict() for u in self.unreachable],
             "rings": [dict(r) for r in self.rings],
             "geometry": None if self.geometry is None else shapely.geometry.mapping(self.geometry),
@@ -265,42 +261,23 @@ class ThreeFingerICR(_Value):
         """
         from ..errors import ParseError
 
-        if not isinstance(d, dict):
-            raise ParseError(f"ThreeFingerICR.from_dict needs a dict, got {type(d).__name__}")
-        version = str(d.get("schema_version", THREE_FINGER_SCHEMA_VERSION))
-        if version.split(".")[0] != THREE_FINGER_SCHEMA_VERSION.split(".")[0]:
-            raise ParseError(
-                f"schema_version {version!r} is not readable by icropt {__version__} "
-                f"(reads {THREE_FINGER_SCHEMA_VERSION.split('.')[0]}.x)"
-            )
+        check_document(d, "ThreeFingerICR", THREE_FINGER_SCHEMA_VERSION)
         try:
-            regions = d.get("regions")
-            geometry = d.get("geometry")
             cert = d.get("certificate")
             return cls(
                 criterion=str(d["criterion"]),
-                half_angle_deg=float(d["half_angle_deg"]),
-                mu=float(d["mu"]),
                 lower=float(d["lower"]),
                 upper=float(d["upper"]),
                 gap=float(d["gap"]),
                 rel_gap=float(d["rel_gap"]),
                 status=str(d["status"]),
-                regions=None
-                if regions is None
-                else tuple(ContactRegion.from_dict(r) for r in regions),
                 certificate=None if cert is None else ThreeFingerCertificate.from_dict(cert),
                 incumbent=float(d.get("incumbent", 0.0)),
                 gap_tol=float(d.get("gap_tol", 0.02)),
                 time_limit=None if d.get("time_limit") is None else float(d["time_limit"]),
                 min_separation=float(d.get("min_separation", 0.0)),
-                finger_radius=None if d.get("finger_radius") is None else float(d["finger_radius"]),
-                unreachable=tuple(BoundaryInterval.from_dict(u) for u in d.get("unreachable", ())),
-                timings={k: float(v) for k, v in d.get("timings", {}).items()},
-                stats=dict(d.get("stats", {})),
                 history=tuple(tuple(h) for h in d.get("history", ())),
-                geometry=None if geometry is None else shape(geometry),
-                rings=tuple(dict(r) for r in d.get("rings", ())),
+                **read_common(d),
             )
         except (KeyError, TypeError, ValueError, AttributeError, shapely.errors.ShapelyError) as e:
             raise ParseError(f"not a three-finger ICR document: {type(e).__name__} {e}") from None
@@ -314,22 +291,7 @@ class ThreeFingerICR(_Value):
         with ``role`` (``"finger k"``) and ``cone``: the friction cone at the
         region's middle (``apex``, inward ``normal`` and its two ``rays``).
         """
-        summary = {
-            "role": "object",
-            "schema_version": THREE_FINGER_SCHEMA_VERSION,
-            "icropt_version": __version__,
-            "fingers": 3,
-            "criterion": self.criterion,
-            "half_angle_deg": float(self.half_angle_deg),
-            "mu": float(self.mu),
-            "lower": float(self.lower),
-            "upper": float(self.upper),
-            "gap": float(self.gap),
-            "rel_gap": float(self.rel_gap),
-            "status": self.status,
-            "min_separation": float(self.min_separation),
-            "finger_radius": _float(self.finger_radius),
-        }
+        summary = {"role": "object", **self._summary()}
         features = [
             {
                 "type": "Feature",
