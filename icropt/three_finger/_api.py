@@ -31,7 +31,12 @@ FINAL_TRIES = 4
 #: The first try's inset of each end, relative to the side: the search's cube
 #: may touch the boundary of the force-closure set, where no finite subdivision
 #: certifies it.
-FINAL_RTOL = 1e-6
+FINAL_RTOL = 1e-5
+
+
+#: The first inset of the two-finger start, relative to its side: its two
+#: regions touch the boundary of the two-finger graspable set along its sides.
+INCUMBENT_RTOL = 1e-4
 
 
 def _check(gap_tol, time_limit, min_separation, finger_radius, criterion):
@@ -108,20 +113,20 @@ def _incumbent(obj: GraspObject, alpha: float, sep: float, radius: float | None)
     return rings, starts, float(t)
 
 
-def _pad(t: float, L: float, floor: float) -> float:
-    """How far each end of a region moves in at the first try: :data:`FINAL_RTOL` of
-    the side, at least the two-finger code's floors (four ulps of the arc lengths,
+def _pad(t: float, L: float, floor: float, rtol: float = FINAL_RTOL) -> float:
+    """How far each end of a region moves in at the first try: ``rtol`` of the
+    side, at least the two-finger code's floors (four ulps of the arc lengths,
     the coordinate floor: ``docs/certificates.md``), at most an eighth of the side."""
     ulps = 4.0 * float(np.spacing(3.0 * L))
-    return float(min(max(FINAL_RTOL * t, INSET_RTOL * t, ulps, floor), t / 8.0))
+    return float(min(max(rtol * t, INSET_RTOL * t, ulps, floor), t / 8.0))
 
 
-def _final(ctx, rings, starts, t, floor):
+def _final(ctx, rings, starts, t, floor, rtol: float = FINAL_RTOL):
     """The returned cube, inset, certified from scratch; None when it cannot be."""
     lengths = np.array([ctx.bounds[r].length for r in rings])
     grow = 1.0
     for _ in range(FINAL_TRIES):
-        pad = _pad(t, float(lengths.max()), floor) * grow
+        pad = _pad(t, float(lengths.max()), floor, rtol) * grow
         if 4 * pad >= t:
             return None
         cert = certify_box(ctx, rings, starts + pad, starts + t - pad, max_leaves=FINAL_LEAVES)
@@ -267,7 +272,8 @@ def three_finger_icr(
     best = None  # (rings, starts, t, certificate)
     if inc is not None:
         rings, starts, t = inc
-        cert = _final(ctx, rings, starts, t, floor)
+        # the two-finger regions touch G's boundary: a larger first inset
+        cert = _final(ctx, rings, starts, t, floor, INCUMBENT_RTOL)
         if cert is not None:
             best = (rings, starts, t, cert)
     incumbent = (
