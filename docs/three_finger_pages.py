@@ -102,7 +102,7 @@ def draw_regions(ax, res, title: str) -> None:
         rays = np.asarray(cone["rays"])
         tri = np.array([apex, apex + size * rays[0], apex + size * rays[1]])
         ax.fill(tri[:, 0], tri[:, 1], color=col, alpha=0.25, zorder=2)
-    ax.set_title(f"{title}: {res.lower:.4f} certified, optimum <= {res.upper:.4f}", fontsize=9)
+    ax.set_title(f"{title}\n{res.lower:.4f} certified, optimum <= {res.upper:.4f}", fontsize=9)
     ax.set_aspect("equal")
     ax.axis("off")
 
@@ -115,7 +115,7 @@ def main() -> int:
         check(res)
         results.append((name, res))
         print(f"{name}: lower {res.lower:.4f} upper {res.upper:.4f} ({res.status})")
-    fig, axes = plt.subplots(1, 4, figsize=(12, 3.2))
+    fig, axes = plt.subplots(1, 4, figsize=(12, 3.4))
     for ax, (name, res) in zip(axes, results, strict=True):
         draw_regions(ax, res, name)
     fig.tight_layout()

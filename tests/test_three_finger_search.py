@@ -176,9 +176,16 @@ def test_bounds_bracket_a_brute_force_grid(results, name):
 
 
 # ---------------------------------------------------------------- options
-def test_no_friction_no_grasp():
-    res = icropt.three_finger_icr(shapes.rectangle(), 0.0)
-    assert not res.found and res.lower == res.upper == 0.0
+@pytest.mark.parametrize(
+    "geom, kw",
+    [
+        (shapes.rectangle(), {"half_angle_deg": 0.0}),  # frictionless: 3 wrenches span no R^3
+        (shapes.rectangle(), {"min_separation": 3.0}),  # no room for three regions apart
+    ],
+)
+def test_no_grasp_is_an_answer(geom, kw):
+    res = icropt.three_finger_icr(geom, **kw)
+    assert not res.found and res.lower == 0.0 and res.upper <= 1e-9
     assert res.status == "no force-closure grasp"
 
 

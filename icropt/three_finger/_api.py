@@ -257,8 +257,9 @@ def three_finger_icr(
         geometry=obj.geometry,
         rings=_rings_info(obj),
     )
-    if alpha == 0.0:
-        # three frictionless contacts give three wrenches, and R^3 needs four
+    if alpha == 0.0 or all(r.blocked.all() for r in solver_obj.rings):
+        # three frictionless contacts give three wrenches, and R^3 needs four;
+        # a fingertip that reaches no boundary touches nothing
         timings["total"] = time.perf_counter() - t_start
         return ThreeFingerICR(
             lower=0.0, upper=0.0, gap=0.0, rel_gap=0.0, status="no force-closure grasp",

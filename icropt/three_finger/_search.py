@@ -60,7 +60,7 @@ LEAF_BUDGET = 1500
 #: Most corners refined at once.
 BATCH = 256
 #: Most leaves one round of :func:`anchored` may make (memory and time per round).
-MAX_ROUND_LEAVES = 200_000
+MAX_ROUND_LEAVES = 100_000
 #: Most of a round's witnesses (the tightest) applied to every box.
 POOL_WITNESSES = 256
 #: Halvings of every open leaf per round of :func:`anchored` (fewer, larger
