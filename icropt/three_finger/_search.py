@@ -56,7 +56,7 @@ INITIAL_CELLS = 16
 """The longest ring of a domain is cut into this many cells for the first boxes."""
 
 #: Most boxes of contacts an anchored cube may hold before it stops refining.
-LEAF_BUDGET = 1500
+LEAF_BUDGET = 600
 #: Most corners refined at once.
 BATCH = 256
 #: Most leaves one round of :func:`anchored` may make (memory and time per round).
@@ -78,7 +78,7 @@ _MOVES = np.array(
     dtype=float,
 )
 #: Leaves per corner of the pattern search around the best cube.
-POLISH_BUDGET = 1000
+POLISH_BUDGET = 300
 #: The pattern search stops when its step falls below this fraction of the best side.
 POLISH_MIN = 1e-3
 #: Leaves of an anchored cube are not split below this fraction of its precision.
