@@ -77,8 +77,11 @@ _MOVES = np.array(
     ],
     dtype=float,
 )
-#: Leaves per corner of the pattern search around the best cube.
+#: Leaves per corner of the pattern search around the best cube, per 200 edges
+#: of the object (at most :data:`POLISH_BUDGET_MAX`): on a smooth outline a
+#: region runs along many edges whose turn the leaves must split.
 POLISH_BUDGET = 300
+POLISH_BUDGET_MAX = 1000
 #: The pattern search stops when its step falls below this fraction of the best side.
 POLISH_MIN = 1e-3
 #: Leaves of an anchored cube are not split below this fraction of its precision.
@@ -398,7 +401,8 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
             prec_all = np.concatenate([prec, np.full(m, 0.1 * gap_tol * lower)])
             decide_all = np.concatenate([decide, np.full(m, np.nan)])
             rings_all = np.concatenate([rings_p, np.repeat(dom.rings[None], m, 0)])
-            budget = np.concatenate([budget, np.full(m, POLISH_BUDGET)])
+            pb = min(POLISH_BUDGET * (1 + ctx.obj.n_edges // 200), POLISH_BUDGET_MAX)
+            budget = np.concatenate([budget, np.full(m, pb)])
         else:
             A_all, reach_all, prec_all, decide_all, rings_all = A, reach, prec, decide, rings_p
         lo_all, hi_all, wp_all, tested = anchored(
