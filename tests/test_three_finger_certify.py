@@ -117,3 +117,30 @@ def test_a_box_across_a_sharp_vertex_is_never_certified_whole():
     hi = np.array([[1.1 * e, 2.4 * e, 2.8 * e]])
     ok, _, _ = leaf_test(ctx, np.zeros((1, 3), dtype=int), lo, hi)
     assert not ok[0]  # a 90 degree turn leaves no common cone at 20 degrees
+
+
+def test_intervals_outside_the_unrolled_ring_are_never_certified():
+    # the triangle's best piece at 20 degrees, one finger per edge, certifies as one
+    # leaf; the same numbers a ring length lower name arc lengths below 0, where the
+    # boundary tables would extend edge 0 past vertex 0 off the object (a cube the
+    # search once reported there was half not force closure): refused, as beyond 3 L
+    # (a whole copy up is still the same grasps: 2 L is inside)
+    ctx = context(icropt.grasp_object(shapes.regular_polygon(3)), ALPHA)
+    L = ctx.bounds[0].length
+    lo = np.array([[0.001, 3.013, 4.105]])
+    hi = lo + 0.45
+    rings = np.zeros((1, 3), dtype=int)
+    assert leaf_test(ctx, rings, lo, hi)[0][0]
+    assert leaf_test(ctx, rings, lo + L, hi + L)[0][0]  # another copy: the same grasps
+    assert leaf_test(ctx, rings, lo + [[0, 0, 2 * L]], hi + [[0, 0, 2 * L]])[0][0]
+    for shift in ([-L, 0.0, 0.0], [-0.01, 0.0, 0.0], [0.0, 0.0, 3 * L]):
+        s = np.array([shift])
+        assert not leaf_test(ctx, rings, lo + s, hi + s)[0][0], shift
+    assert certify_box(ctx, [0, 0, 0], lo[0] - [L, 0, 0], hi[0] - [L, 0, 0]) is None
+    # the box the search reported (its first region 0.32 before vertex 0): certified
+    # once, on the line of edge 0 beyond its start
+    bad = np.array([[-0.3247549256592069, 3.004030220137229, 4.384258207418679]])
+    assert not leaf_test(ctx, rings, bad, bad + 0.46)[0][0]
+    cert = certify_box(ctx, [0, 0, 0], lo[0], hi[0])
+    moved = dataclasses.replace(cert, lo=tuple(lo[0] - [L, 0, 0]), hi=tuple(hi[0] - [L, 0, 0]))
+    assert replay(ctx, cert) and not replay(ctx, moved)

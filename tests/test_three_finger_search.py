@@ -215,3 +215,56 @@ def test_time_limit_is_kept_and_reported():
     assert res.found and res.lower <= res.upper
     assert res.timings["total"] < 5.0  # the limit, one round and the certificate
     assert res.history and all(a[1] <= a[2] for a in res.history)
+
+
+# ---------------------------------------------------------------- domains
+def test_corners_wrap_into_the_unrolled_ring():
+    from icropt.three_finger._search import domains
+
+    (dom,) = domains(np.array([4.0]), 0.0)
+    a = np.array([[-0.5, 1.0, 2.0], [3.5, 4.5, 6.0], [0.5, 1.0, 2.0]])
+    w = dom.wrap(a)
+    assert np.allclose(w, [[3.5, 5.0, 6.0], [3.5, 4.5, 6.0], [0.5, 1.0, 2.0]])
+    assert np.all(w.min(axis=1) >= 0) and np.all(w.min(axis=1) < 4.0)
+    # the same grasps: every start moved by whole ring lengths, the order kept
+    assert np.allclose(np.mod(w - a, 4.0) % 4.0, 0.0)
+    assert np.allclose(dom.corner_bound(w), dom.corner_bound(a))
+
+
+def test_witnesses_are_the_contacts_of_any_copy():
+    from icropt.three_finger._bound import refuted
+
+    ctx = context(icropt.grasp_object(shapes.regular_polygon(4)), np.deg2rad(20))
+    L = ctx.bounds[0].length
+    rng = np.random.default_rng(3)
+    u = rng.uniform(0, L, size=(400, 3))
+    rings = np.zeros((400, 3), dtype=int)
+    base = refuted(ctx, rings, u)
+    assert 0 < base.sum() < 400
+    for shift in (-L, L, 2 * L):
+        assert np.array_equal(refuted(ctx, rings, u + shift), base)
+
+
+def test_rotation_periods_of_the_rings():
+    from icropt.three_finger._api import _periods
+
+    for n in (3, 4, 7):
+        obj = icropt.grasp_object(shapes.regular_polygon(n))
+        assert _periods(obj)[0] == pytest.approx(obj.rings[0].length / n, rel=1e-12)
+    obj = icropt.grasp_object(shapes.star(12, seed=7))
+    assert _periods(obj)[0] == obj.rings[0].length  # no symmetry: the whole ring
+
+
+def test_symmetric_search_bounds_the_unrestricted_one():
+    # the square searched over a quarter of the first starts (its rotations) and over
+    # all of them: each upper bound is at least the other's certified side
+    from icropt.three_finger import _api
+
+    res_sym = icropt.three_finger_icr(shapes.regular_polygon(4), 25, time_limit=1.0)
+    saved = _api._periods
+    try:
+        _api._periods = lambda obj: np.array([r.length for r in obj.rings])
+        res_all = icropt.three_finger_icr(shapes.regular_polygon(4), 25, time_limit=1.0)
+    finally:
+        _api._periods = saved
+    assert res_sym.upper >= res_all.lower and res_all.upper >= res_sym.lower

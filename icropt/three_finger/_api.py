@@ -9,11 +9,12 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..force_closure import friction_half_angle, real_number, short
-from ..geometry import GraspObject, grasp_object
+from ..geometry import GraspObject, grasp_object, rotation_period
 from ..pipeline import Options, _coordinate_floor, _rings_info, prepare
 from ..results import BoundaryInterval, ContactRegion
-from ..tolerances import INSET_RTOL
+from ..tolerances import INSET_RTOL, SYMMETRY_RTOL
 from ._certify import BoxCertificate, certify_box, context, replay
+from ._pieces import piece_cubes
 from ._result import ThreeFingerCertificate, ThreeFingerICR
 from ._search import Search, branch_and_bound, domains
 
@@ -33,6 +34,11 @@ FINAL_TRIES = 4
 #: certifies it.
 FINAL_RTOL = 1e-5
 
+
+#: Most leaves of the certificate of a piece LP's cube (per try, two tries: the
+#: LP's cube may press against the force-closure set's boundary along a face,
+#: where the corner-wrench test would need very many leaves).
+PIECE_LEAVES = 4000
 
 #: The first inset of the two-finger start, relative to its side: its two
 #: regions touch the boundary of the two-finger graspable set along its sides.
@@ -113,6 +119,22 @@ def _incumbent(obj: GraspObject, alpha: float, sep: float, radius: float | None)
     return rings, starts, float(t)
 
 
+def _periods(obj: GraspObject) -> np.ndarray:
+    """Arc length of each ring's rotation period (its length when it has none).
+
+    A ring that a rotation of the plane carries onto itself, vertex ``k`` to
+    ``k + p`` within :data:`~icropt.tolerances.SYMMETRY_RTOL` of the object's
+    size (:func:`icropt.geometry.rotation_period`, blocked edges onto blocked
+    edges), has the same force-closure grasps after every contact moves along
+    it by the arc length of ``p`` edges.
+    """
+    out = []
+    for ring in obj.rings:
+        p = rotation_period(ring, SYMMETRY_RTOL * float(obj.scale))
+        out.append(float(ring.arc[p]) if p < ring.n else float(ring.length))
+    return np.array(out)
+
+
 def _pad(t: float, L: float, floor: float, rtol: float = FINAL_RTOL) -> float:
     """How far each end of a region moves in at the first try: ``rtol`` of the
     side, at least the two-finger code's floors (four ulps of the arc lengths,
@@ -121,19 +143,38 @@ def _pad(t: float, L: float, floor: float, rtol: float = FINAL_RTOL) -> float:
     return float(min(max(rtol * t, INSET_RTOL * t, ulps, floor), t / 8.0))
 
 
-def _final(ctx, rings, starts, t, floor, rtol: float = FINAL_RTOL):
+def _final(ctx, rings, starts, t, floor, rtol: float = FINAL_RTOL, tries: int = FINAL_TRIES,
+           max_leaves: int = FINAL_LEAVES):  # fmt: skip
     """The returned cube, inset, certified from scratch; None when it cannot be."""
     lengths = np.array([ctx.bounds[r].length for r in rings])
     grow = 1.0
-    for _ in range(FINAL_TRIES):
+    for _ in range(tries):
         pad = _pad(t, float(lengths.max()), floor, rtol) * grow
         if 4 * pad >= t:
             return None
-        cert = certify_box(ctx, rings, starts + pad, starts + t - pad, max_leaves=FINAL_LEAVES)
+        cert = certify_box(ctx, rings, starts + pad, starts + t - pad, max_leaves=max_leaves)
         if cert is not None:
             return cert
         grow *= 10.0
     return None
+
+
+def _share(t_start: float, deadline: float | None) -> float | None:
+    """When the piece LPs must stop: a tenth of the time limit."""
+    return None if deadline is None else t_start + 0.1 * (deadline - t_start)
+
+
+def _in_domain(doms, rings, starts, t):
+    """A cube ``(rings, starts, t)`` as ``(domain index, corner, side)``: the fingers
+    sorted by ring and start, the side trimmed to the domain's constraints
+    (order, separation); ``(None, None, 0)`` when no domain holds it."""
+    order = np.lexsort((np.asarray(starts, dtype=float), np.asarray(rings)))
+    r = np.asarray(rings)[order]
+    for k, dom in enumerate(doms):
+        if np.array_equal(dom.rings, r):
+            corner = dom.wrap(np.asarray(starts, dtype=float)[order][None, :])
+            return k, corner[0], float(min(t, dom.corner_bound(corner)[0]))
+    return None, None, 0.0
 
 
 def _side(cert: BoxCertificate) -> float:
@@ -277,23 +318,34 @@ def three_finger_icr(
         cert = _final(ctx, rings, starts, t, floor, INCUMBENT_RTOL)
         if cert is not None:
             best = (rings, starts, t, cert)
-    incumbent = (
-        0.0 if best is None else min(h - lo for lo, h in zip(best[3].lo, best[3].hi, strict=True))
-    )
+    doms = domains(np.array([r.length for r in solver_obj.rings]), sep, _periods(solver_obj))
     t2 = time.perf_counter()
-    doms = domains(np.array([r.length for r in solver_obj.rings]), sep)
-    search: Search = branch_and_bound(ctx, doms, incumbent, gap, deadline, t_start)
-    timings["search"] = time.perf_counter() - t2
+    timings["two_finger_certificate"] = t2 - t1 - timings["two_finger"]
+    incumbent = 0.0 if best is None else _side(best[3])
+    # the corner LP of each piece: a better start where an edge is longer than the best cube
+    n_pieces = 0
+    for rings, starts, t in piece_cubes(ctx, incumbent, _share(t_start, deadline)):
+        k, corner, t = _in_domain(doms, rings, starts, t)
+        if k is None or t <= incumbent:
+            continue
+        cert = _final(ctx, doms[k].rings, corner, t, floor, tries=2, max_leaves=PIECE_LEAVES)
+        if cert is not None and _side(cert) > incumbent:
+            best = (doms[k].rings, corner, t, cert)
+            incumbent = _side(cert)
+            n_pieces += 1
+            break
     t3 = time.perf_counter()
+    timings["pieces"] = t3 - t2
+    search: Search = branch_and_bound(ctx, doms, incumbent, gap, deadline, t_start)
+    t4 = time.perf_counter()
+    timings["search"] = t4 - t3
     if search.best is not None:
         k, corner, t = search.best
         cert = _final(ctx, doms[k].rings, corner, t, floor)
         if cert is not None:
             best = (doms[k].rings, corner, t, cert)
-    timings["certificate"] = time.perf_counter() - t3
-    lower = (
-        0.0 if best is None else min(h - lo for lo, h in zip(best[3].lo, best[3].hi, strict=True))
-    )
+    timings["certificate"] = time.perf_counter() - t4
+    lower = 0.0 if best is None else _side(best[3])
     upper = max(search.upper, lower)
     status = search.status
     if lower == 0.0 and status == "gap_tol reached":
@@ -313,6 +365,7 @@ def three_finger_icr(
         "n_vertices": obj.n_vertices,
         "n_rings": len(obj.rings),
         **search.stats,
+        "n_piece_starts": n_pieces,
         "n_certificate_leaves": 0 if certificate is None else certificate.n_leaves,
     }
     g = upper - lower

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._certify import Context, per_ring
-from ._closure import point_force_closure
+from ._closure import CONE_WIDEN, cone_rays, liberal_slots
 
 __all__ = [
     "POCKET_TURN",
@@ -97,8 +97,8 @@ def refuted(ctx: Context, rings: np.ndarray, u: np.ndarray) -> np.ndarray:
     ctx : Context
     rings : (q, 3) ndarray of int
     u : (q, 3) ndarray
-        Arc lengths (unrolled) of the three contacts; a contact exactly at a
-        vertex is taken on the edge after it.
+        Arc lengths of the three contacts, any copy (taken modulo the ring's
+        length); a contact exactly at a vertex is taken on the edge after it.
 
     Returns
     -------
@@ -107,16 +107,24 @@ def refuted(ctx: Context, rings: np.ndarray, u: np.ndarray) -> np.ndarray:
         blocked edge (no finger may touch it).
     """
     q = u.shape[0]
-    points = np.empty((q, 3, 2))
-    normals = np.empty((q, 3, 2))
+    gx = np.empty((6, q))
+    gy = np.empty((6, q))
+    tau = np.empty((6, q))
     blocked = np.zeros(q, dtype=bool)
     for m in range(3):
         for sel, b in per_ring(ctx, rings[:, m]):
-            e = b.first_edge(u[sel, m])
-            points[sel, m] = b.points(u[sel, m], e)
-            normals[sel, m] = b.normals[e]
+            # the contact itself, whichever copy of the ring the arc length names
+            um = np.mod(u[sel, m], b.length)
+            e = b.first_edge(um)
+            pts = b.points(um, e)
+            rays = cone_rays(b.normals[e], ctx.alpha + CONE_WIDEN)  # (k, 2, 2)
+            for s in range(2):
+                x, y = rays[:, s, 0], rays[:, s, 1]
+                gx[2 * m + s, sel] = x
+                gy[2 * m + s, sel] = y
+                tau[2 * m + s, sel] = pts[:, 0] * y - pts[:, 1] * x
             blocked[sel] |= b.any_blocked(e, e)
-    return blocked | ~point_force_closure(points, normals, ctx.alpha)
+    return blocked | ~liberal_slots(gx, gy, tau)
 
 
 def box_bound(low: np.ndarray, width: np.ndarray, witness: np.ndarray) -> np.ndarray:

@@ -38,16 +38,33 @@ def _sparse(a: np.ndarray, op) -> list[np.ndarray]:
     return levels
 
 
-def _query(levels: list[np.ndarray], i: np.ndarray, j: np.ndarray, op) -> np.ndarray:
-    """``op`` over ``a[i..j]`` inclusive (``i <= j``)."""
-    span = (j - i + 1).astype(np.int64)
-    lev = np.floor(np.log2(np.maximum(span, 1))).astype(np.int64)
-    out = np.empty(i.shape, dtype=levels[0].dtype)
-    for k in np.unique(lev):
-        sel = lev == k
-        tab = levels[int(k)]
-        out[sel] = op(tab[i[sel]], tab[j[sel] - (1 << int(k)) + 1])
+def _table(levels: list[np.ndarray]) -> np.ndarray:
+    """The levels of a sparse table as one (levels, N) array (shorter levels padded
+    with their last value: a query never reads the padding)."""
+    n = levels[0].shape[0]
+    out = np.empty((len(levels), n), dtype=levels[0].dtype)
+    for k, lev in enumerate(levels):
+        out[k, : lev.shape[0]] = lev
+        out[k, lev.shape[0] :] = lev[-1]
+    out.setflags(write=False)
     return out
+
+
+#: floor(log2(span)) for spans below 2^16 by table look-up (others by log2).
+_LOG2 = np.concatenate([[0], np.floor(np.log2(np.arange(1, 1 << 16))).astype(np.int64)])
+
+
+def _level(span: np.ndarray) -> np.ndarray:
+    span = np.maximum(span, 1)
+    if span.size and int(span.max()) < _LOG2.shape[0]:
+        return _LOG2[span]
+    return np.floor(np.log2(span)).astype(np.int64)
+
+
+def _query(table: np.ndarray, i: np.ndarray, j: np.ndarray, op) -> np.ndarray:
+    """``op`` over ``a[i..j]`` inclusive (``i <= j``) from a sparse :func:`_table`."""
+    lev = _level((j - i + 1).astype(np.int64))
+    return op(table[lev, i], table[lev, j - (1 << lev) + 1])
 
 
 def _argmax_levels(a: np.ndarray) -> list[np.ndarray]:
@@ -92,9 +109,9 @@ class Boundary:
     phi: np.ndarray
     turn: np.ndarray
     blocked: np.ndarray
-    _phi_min: list
-    _phi_max: list
-    _turn_arg: list
+    _phi_min: np.ndarray
+    _phi_max: np.ndarray
+    _turn_arg: np.ndarray
 
     @property
     def n(self) -> int:
@@ -134,16 +151,10 @@ class Boundary:
         has = e1 > e0
         i = np.where(has, e0 + 1, e0)
         j = np.where(has, e1, e0)
-        levels = self._turn_arg
-        span = (j - i + 1).astype(np.int64)
-        lev = np.floor(np.log2(np.maximum(span, 1))).astype(np.int64)
-        k = np.empty(i.shape, dtype=np.int64)
-        for L in np.unique(lev):
-            sel = lev == L
-            tab = levels[int(L)]
-            a = tab[i[sel]]
-            b = tab[j[sel] - (1 << int(L)) + 1]
-            k[sel] = np.where(self.turn[b] > self.turn[a], b, a)
+        lev = _level((j - i + 1).astype(np.int64))
+        a = self._turn_arg[lev, i]
+        b = self._turn_arg[lev, j - (1 << lev) + 1]
+        k = np.where(self.turn[b] > self.turn[a], b, a)
         turn = np.where(has, self.turn[k], 0.0)
         return k, turn
 
@@ -180,9 +191,9 @@ def _boundary(ring: Ring) -> Boundary:
         phi=phi,
         turn=turn,
         blocked=blocked,
-        _phi_min=_sparse(phi, np.minimum),
-        _phi_max=_sparse(phi, np.maximum),
-        _turn_arg=_argmax_levels(turn),
+        _phi_min=_table(_sparse(phi, np.minimum)),
+        _phi_max=_table(_sparse(phi, np.maximum)),
+        _turn_arg=_table(_argmax_levels(turn)),
     )
 
 

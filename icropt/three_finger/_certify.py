@@ -39,7 +39,7 @@ import numpy as np
 
 from ..geometry import GraspObject
 from ._boundary import Boundary, boundaries
-from ._closure import CONE_SHRINK, LAMBDA_ATOL, SUM_RTOL, TRIPLES, certified, dependences
+from ._closure import CONE_SHRINK, TRIPLES, certified_slots, torque_sums
 
 __all__ = [
     "TORQUE_RTOL",
@@ -48,6 +48,7 @@ __all__ = [
     "context",
     "per_ring",
     "stretch_forces",
+    "forces",
     "leaf_test",
     "split_rule",
     "BoxCertificate",
@@ -107,7 +108,12 @@ def context(obj: GraspObject, alpha: float) -> Context:
 
 
 def per_ring(ctx: Context, rings: np.ndarray):
-    """For each ring in a column of ring numbers: the rows on it and its Boundary."""
+    """For each ring in a column of ring numbers: the rows on it (an index array,
+    or every row as ``slice(None)`` when all are on one ring) and its Boundary."""
+    r0 = int(rings[0]) if rings.shape[0] else 0
+    if rings.shape[0] == 0 or np.all(rings == r0):
+        yield slice(None), ctx.bounds[r0]
+        return
     for r in np.unique(rings):
         yield np.flatnonzero(rings == r), ctx.bounds[int(r)]
 
@@ -156,55 +162,66 @@ def stretch_forces(ctx: Context, ring: int, u0: np.ndarray, u1: np.ndarray, fing
 
     Returns
     -------
-    g : (k, 2, 2) ndarray
-        The common cone's two rays, each turned inwards by its slot's angle.
-    lo, hi : (k, 2) ndarray
+    gx, gy : (2, k) ndarray
+        The common cone's two rays (``+`` then ``-``), each turned inwards by
+        its slot's angle.
+    lo, hi : (2, k) ndarray
         Bounds of each ray's torque over the interval, margin included.
     ok : (k,) ndarray of bool
-        False where the common cone is empty, an edge is blocked or the
-        interval is empty.
+        False where the common cone is empty, an edge is blocked, the
+        interval is empty or it leaves the unrolled ring ``[0, COPIES L]``.
     """
     b = ctx.bounds[ring]
     e0, e1 = b.edges(u0, u1)
     pmin, pmax = b.phi_range(e0, e1)
-    eta_plus = CONE_SHRINK * (1 + 2 * finger)
-    eta_minus = CONE_SHRINK * (2 + 2 * finger)
-    gam_plus = pmin + 0.5 * np.pi + ctx.alpha - eta_plus
-    gam_minus = pmax + 0.5 * np.pi - ctx.alpha + eta_minus
-    ok = (gam_minus < gam_plus) & ~b.any_blocked(e0, e1) & (u1 > u0)
+    eta = CONE_SHRINK * np.array([[1.0 + 2 * finger], [-(2.0 + 2 * finger)]])
+    # the common cone's ray + is bounded by the least edge direction, ray - by the largest
+    base = np.stack([pmin + ctx.alpha, pmax - ctx.alpha]) + 0.5 * np.pi
+    gam = base - eta
+    # an interval outside the unrolled copies would run along an edge's
+    # extension beyond the ring's first or last vertex: never certified
+    inside = (u0 >= 0.0) & (u1 <= b.arc[-1])
+    ok = (gam[1] < gam[0]) & ~b.any_blocked(e0, e1) & (u1 > u0) & inside
     p0 = b.points(u0, e0)
     p1 = b.points(u1, e1)
-    length = u1 - u0
-    gs, los, his = [], [], []
-    for gam in (gam_plus, gam_minus):
-        g = np.stack([np.cos(gam), np.sin(gam)], axis=-1)
-        t0 = p0[:, 0] * g[:, 1] - p0[:, 1] * g[:, 0]
-        t1 = p1[:, 0] * g[:, 1] - p1[:, 1] * g[:, 0]
-        fmin, fmax = _sin_range(gam - pmax, gam - pmin)
-        lo, hi = _torque_bounds(t0, t1, length, fmin, fmax)
-        gs.append(g)
-        los.append(lo - ctx.margin)
-        his.append(hi + ctx.margin)
-    return np.stack(gs, axis=1), np.stack(los, axis=1), np.stack(his, axis=1), ok
+    gx, gy = np.cos(gam), np.sin(gam)
+    t0 = p0[:, 0] * gy - p0[:, 1] * gx
+    t1 = p1[:, 0] * gy - p1[:, 1] * gx
+    fmin, fmax = _sin_range(gam - pmax, gam - pmin)
+    lo, hi = _torque_bounds(t0, t1, u1 - u0, fmin, fmax)
+    return gx, gy, lo - ctx.margin, hi + ctx.margin, ok
 
 
-def _forces(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+def forces(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """The six forces and torque bounds of boxes, slot-major.
+
+    Returns
+    -------
+    gx, gy, tlo, thi : (6, k) ndarray
+        Slot ``2 m + s``: finger m's ray s (:func:`stretch_forces`).
+    ok : (k,) ndarray of bool
+    """
     k = lo.shape[0]
-    g = np.empty((k, 6, 2))
-    tlo = np.empty((k, 6))
-    thi = np.empty((k, 6))
+    gx = np.empty((6, k))
+    gy = np.empty((6, k))
+    tlo = np.empty((6, k))
+    thi = np.empty((6, k))
     ok = np.ones(k, dtype=bool)
     for m in range(3):
         for sel, b in per_ring(ctx, rings[:, m]):
-            gm, l_, h_, okm = stretch_forces(ctx, b.ring.index, lo[sel, m], hi[sel, m], m)
-            g[sel, 2 * m : 2 * m + 2] = gm
-            tlo[sel, 2 * m : 2 * m + 2] = l_
-            thi[sel, 2 * m : 2 * m + 2] = h_
-            ok[sel] &= okm
-    return g, tlo, thi, ok
+            x, y, l_, h_, okm = stretch_forces(ctx, b.ring.index, lo[sel, m], hi[sel, m], m)
+            s = slice(2 * m, 2 * m + 2)
+            if isinstance(sel, slice):
+                gx[s], gy[s], tlo[s], thi[s] = x, y, l_, h_
+                ok &= okm
+            else:
+                gx[s, sel], gy[s, sel], tlo[s, sel], thi[s, sel] = x, y, l_, h_
+                ok[sel] &= okm
+    return gx, gy, tlo, thi, ok
 
 
-def leaf_test(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+def leaf_test(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+              triples: bool = True):  # fmt: skip
     """Certify boxes: every contact triple in each is force closure.
 
     Parameters
@@ -214,44 +231,45 @@ def leaf_test(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.ndarray):
         Each finger's ring, per box.
     lo, hi : (k, 3) ndarray
         The boxes' intervals (unrolled arc lengths, ``lo < hi``).
+    triples : bool
+        Whether to look up the certifying triples (the search needs only ``ok``).
 
     Returns
     -------
     ok : (k,) ndarray of bool
         Certified.
     up, down : (k,) ndarray of int
-        The certifying triples (:func:`icropt.three_finger._closure.certified`).
+        The certifying triples (:func:`icropt.three_finger._closure.certified`),
+        -1 where not certified; -1 everywhere with ``triples=False``.
 
     Notes
     -----
     O(k) numpy work, a few hundred operations per box.
     """
-    if lo.shape[0] == 0:
+    k = lo.shape[0]
+    if k == 0:
         z = np.zeros(0, dtype=np.intp)
         return np.zeros(0, dtype=bool), z, z
-    g, tlo, thi, ok = _forces(ctx, rings, lo, hi)
-    cert, up, down = certified(g, tlo, thi)
+    gx, gy, tlo, thi, ok = forces(ctx, rings, lo, hi)
+    cert, up, down = certified_slots(gx, gy, tlo, thi, triples=triples)
     ok &= cert
+    if not triples:
+        none = np.full(k, -1, dtype=np.intp)
+        return ok, none, none
     return ok, np.where(ok, up, -1), np.where(ok, down, -1)
 
 
 def _triples_hold(ctx, rings, lo, hi, up, down) -> np.ndarray:
     """Whether the recorded triples ``up``/``down`` certify each box (the re-check)."""
-    g, tlo, thi, ok = _forces(ctx, rings, lo, hi)
-    lam = dependences(g)
-    rows = np.arange(lo.shape[0])
+    gx, gy, tlo, thi, ok = forces(ctx, rings, lo, hi)
+    s_lo, s_hi, e_lo, e_hi = torque_sums(gx, gy, tlo, thi)
+    cols = np.arange(lo.shape[0])
     n_t = len(TRIPLES)
     res = ok & (up >= 0) & (down >= 0) & (up < n_t) & (down < n_t)
-    for which, t, sgn in ((up, tlo, 1.0), (down, thi, -1.0)):
-        w = np.clip(which, 0, n_t - 1)
-        la = lam[rows, w]
-        s = np.where(np.all(la > LAMBDA_ATOL, axis=1), 1.0, 0.0)
-        s = np.where(np.all(la < -LAMBDA_ATOL, axis=1), -1.0, s)
-        la = la * s[:, None]
-        tt = t[rows[:, None], TRIPLES[w]]
-        total = np.sum(la * tt, axis=1)
-        err = SUM_RTOL * np.sum(np.abs(la) * np.abs(tt), axis=1)
-        res &= (s != 0) & (sgn * total > err)
+    u = np.clip(up, 0, n_t - 1)
+    d = np.clip(down, 0, n_t - 1)
+    res &= s_lo[u, cols] > e_lo[u, cols]
+    res &= s_hi[d, cols] < -e_hi[d, cols]
     return res
 
 

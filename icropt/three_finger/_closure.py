@@ -54,8 +54,11 @@ __all__ = [
     "LAMBDA_LIBERAL_ATOL",
     "SUM_RTOL",
     "dependences",
+    "torque_sums",
     "certified",
+    "certified_slots",
     "liberal_force_closure",
+    "liberal_slots",
     "cone_rays",
     "point_force_closure",
 ]
@@ -72,6 +75,8 @@ _LAM_IDX = np.array(
     dtype=np.intp,
 )
 _LAM_SIGN = np.array([1.0, -1.0, 1.0])
+#: The three slots of each triple, as three index columns.
+_TRIPLE_COLS = (TRIPLES[:, 0], TRIPLES[:, 1], TRIPLES[:, 2])
 
 CONE_SHRINK = 1e-9
 """Angle (radians) by which the certifier turns each cone ray inwards, times
@@ -115,11 +120,73 @@ def dependences(g: np.ndarray) -> np.ndarray:
     return cr[..., _LAM_IDX] * _LAM_SIGN
 
 
-def _signed(lam: np.ndarray, atol: float) -> tuple[np.ndarray, np.ndarray]:
-    """Sign (+1, -1, 0) making each triple's weights all >= ``atol`` (0: neither)."""
-    pos = np.all(lam > atol, axis=-1)
-    neg = np.all(lam < -atol, axis=-1)
-    return np.where(pos, 1.0, np.where(neg, -1.0, 0.0)), pos | neg
+def _weights(gx: np.ndarray, gy: np.ndarray):
+    """The three weights of every triple, slot-major: three (20, k) arrays from (6, k) forces
+    (the same numbers as :func:`dependences`)."""
+    cr = gx[_PI] * gy[_PJ] - gy[_PI] * gx[_PJ]
+    return cr[_LAM_IDX[:, 0]], -cr[_LAM_IDX[:, 1]], cr[_LAM_IDX[:, 2]]
+
+
+def torque_sums(gx: np.ndarray, gy: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """Each triple's least and largest equilibrium torque over a box, and their allowances.
+
+    Parameters
+    ----------
+    gx, gy : (6, k) ndarray
+        The six unit forces of each box (slot-major), already shrunk inside
+        the true cones.
+    lo, hi : (6, k) ndarray
+        Bounds of each force's torque, margin included.
+
+    Returns
+    -------
+    s_lo, s_hi : (20, k) ndarray
+        ``sum lambda_k lo_k`` and ``sum lambda_k hi_k`` with each triple's weights
+        made non-negative (all 0 where the triple is no positive dependence
+        with every weight beyond :data:`LAMBDA_ATOL`).
+    e_lo, e_hi : (20, k) ndarray
+        Their rounding allowances, :data:`SUM_RTOL` times ``sum lambda_k |t_k|``.
+
+    Notes
+    -----
+    A triple certifies a positive torque over the box where ``s_lo > e_lo`` and
+    a negative one where ``s_hi < -e_hi`` (both fail where the weights are 0).
+    The certifier and the re-check both use this one function, so they decide
+    alike to the last bit.
+    """
+    a, b, c = _weights(gx, gy)
+    pos = (a > LAMBDA_ATOL) & (b > LAMBDA_ATOL) & (c > LAMBDA_ATOL)
+    neg = (a < -LAMBDA_ATOL) & (b < -LAMBDA_ATOL) & (c < -LAMBDA_ATOL)
+    sign = pos.astype(float) - neg
+    a, b, c = a * sign, b * sign, c * sign
+    t0, t1, t2 = _TRIPLE_COLS
+    l0, l1, l2 = lo[t0], lo[t1], lo[t2]
+    h0, h1, h2 = hi[t0], hi[t1], hi[t2]
+    s_lo = a * l0 + b * l1 + c * l2
+    s_hi = a * h0 + b * h1 + c * h2
+    e_lo = SUM_RTOL * (a * np.abs(l0) + b * np.abs(l1) + c * np.abs(l2))
+    e_hi = SUM_RTOL * (a * np.abs(h0) + b * np.abs(h1) + c * np.abs(h2))
+    return s_lo, s_hi, e_lo, e_hi
+
+
+def certified_slots(gx: np.ndarray, gy: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                    triples: bool = True):  # fmt: skip
+    """:func:`certified` on slot-major arrays (``(6, k)`` each): ``ok, up, down``.
+
+    With ``triples=False`` the certifying triples are not looked up and
+    ``up``, ``down`` are None (the search needs only ``ok``).
+    """
+    s_lo, s_hi, e_lo, e_hi = torque_sums(gx, gy, lo, hi)
+    up_ok = s_lo > e_lo
+    down_ok = s_hi < -e_hi
+    has_up = up_ok.any(axis=0)
+    has_down = down_ok.any(axis=0)
+    ok = has_up & has_down
+    if not triples:
+        return ok, None, None
+    up = np.where(has_up, np.argmax(np.where(up_ok, s_lo, -np.inf), axis=0), -1)
+    down = np.where(has_down, np.argmin(np.where(down_ok, s_hi, np.inf), axis=0), -1)
+    return ok, up, down
 
 
 def certified(
@@ -145,23 +212,28 @@ def certified(
 
     Notes
     -----
-    O(k): 15 cross products and 20 triples per box.
+    O(k): 15 cross products and 20 triples per box (:func:`torque_sums`).
     """
-    lam = dependences(g)
-    sign, valid = _signed(lam, LAMBDA_ATOL)
-    lam = lam * sign[..., None]
-    t_lo = lo[:, TRIPLES]
-    t_hi = hi[:, TRIPLES]
-    s_lo = np.einsum("kta,kta->kt", lam, t_lo)
-    s_hi = np.einsum("kta,kta->kt", lam, t_hi)
-    err_lo = SUM_RTOL * np.einsum("kta,kta->kt", np.abs(lam), np.abs(t_lo))
-    err_hi = SUM_RTOL * np.einsum("kta,kta->kt", np.abs(lam), np.abs(t_hi))
-    up_ok = valid & (s_lo > err_lo)
-    down_ok = valid & (s_hi < -err_hi)
-    ok = up_ok.any(axis=1) & down_ok.any(axis=1)
-    up = np.where(up_ok.any(axis=1), np.argmax(np.where(up_ok, s_lo, -np.inf), axis=1), -1)
-    down = np.where(down_ok.any(axis=1), np.argmin(np.where(down_ok, s_hi, np.inf), axis=1), -1)
-    return ok, up, down
+    g = np.asarray(g, dtype=float)
+    return certified_slots(g[..., 0].T, g[..., 1].T, np.asarray(lo).T, np.asarray(hi).T)
+
+
+def liberal_slots(gx: np.ndarray, gy: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """:func:`liberal_force_closure` on slot-major arrays (``(6, k)`` each)."""
+    a, b, c = _weights(gx, gy)
+    atol = LAMBDA_LIBERAL_ATOL
+    live = (np.abs(a) > atol) | (np.abs(b) > atol) | (np.abs(c) > atol)
+    pos = live & (a >= -atol) & (b >= -atol) & (c >= -atol)
+    neg = live & (a <= atol) & (b <= atol) & (c <= atol)
+    t0, t1, t2 = _TRIPLE_COLS
+    s = a * tau[t0] + b * tau[t1] + c * tau[t2]
+    # |lambda| <= 1 (cross products of unit vectors): a bound on sum |lambda| |t|
+    err = (3.0 * SUM_RTOL) * np.max(np.abs(tau), axis=0) + 1e-300
+    hi_ok = s >= -err
+    lo_ok = s <= err
+    up = (pos & hi_ok) | (neg & lo_ok)
+    down = (pos & lo_ok) | (neg & hi_ok)
+    return up.any(axis=0) & down.any(axis=0)
 
 
 def liberal_force_closure(g: np.ndarray, tau: np.ndarray) -> np.ndarray:
@@ -183,17 +255,8 @@ def liberal_force_closure(g: np.ndarray, tau: np.ndarray) -> np.ndarray:
         exist, is never refused; a triple of rays on one line, whose weights
         are all zero, is no dependence).
     """
-    lam = dependences(g)
-    live = np.any(np.abs(lam) > LAMBDA_LIBERAL_ATOL, axis=-1)
-    pos = live & np.all(lam >= -LAMBDA_LIBERAL_ATOL, axis=-1)
-    neg = live & np.all(lam <= LAMBDA_LIBERAL_ATOL, axis=-1)
-    t = tau[:, TRIPLES]
-    s = np.einsum("kta,kta->kt", lam, t)
-    # |lambda| <= 1 (cross products of unit vectors): a bound on sum |lambda| |t|
-    err = (3.0 * SUM_RTOL) * np.max(np.abs(tau), axis=1, keepdims=True) + 1e-300
-    up = (pos & (s >= -err)) | (neg & (s <= err))
-    down = (pos & (s <= err)) | (neg & (s >= -err))
-    return up.any(axis=1) & down.any(axis=1)
+    g = np.asarray(g, dtype=float)
+    return liberal_slots(g[..., 0].T, g[..., 1].T, np.asarray(tau).T)
 
 
 def cone_rays(normals: np.ndarray, half_angle: np.ndarray | float) -> np.ndarray:
@@ -241,6 +304,7 @@ def point_force_closure(points: np.ndarray, normals: np.ndarray, alpha: float) -
     points = np.asarray(points, dtype=float)
     rays = cone_rays(np.asarray(normals, dtype=float), alpha + CONE_WIDEN)  # (k, 3, 2, 2)
     g = rays.reshape(-1, 6, 2)
+    gx, gy = g[..., 0].T, g[..., 1].T
     p = np.repeat(points, 2, axis=1)
-    tau = p[..., 0] * g[..., 1] - p[..., 1] * g[..., 0]
-    return liberal_force_closure(g, tau)
+    tau = p[..., 0].T * gy - p[..., 1].T * gx
+    return liberal_slots(gx, gy, tau)

@@ -57,12 +57,15 @@ INITIAL_CELLS = 16
 
 #: Most boxes of contacts an anchored cube may hold before it stops refining.
 LEAF_BUDGET = 600
-#: Most corners refined at once.
-BATCH = 256
 #: Most leaves one round of :func:`anchored` may make (memory and time per round).
 MAX_ROUND_LEAVES = 100_000
+#: Most corners refined at once.
+BATCH = 256
+#: A picked box is split when its width exceeds this fraction of its bound's
+#: excess over the lower bound (else its corner is bisected again).
+COARSE = 0.25
 #: Most of a round's witnesses (the tightest) applied to every box.
-POOL_WITNESSES = 256
+POOL_WITNESSES = 64
 #: Halvings of every open leaf per round of :func:`anchored` (fewer, larger
 #: numpy calls: the rounds' fixed cost dominates small batches).
 SPLITS_PER_ROUND = 2
@@ -100,25 +103,49 @@ class Domain:
         Their arc lengths.
     c, d : (q, 3) and (q,) ndarray
         The constraints ``t <= c . a + d`` (separation and order along a ring).
+    first_max : float
+        Corners are searched with ``a_1 < first_max``: the arc length of one
+        rotation period of the ring when all three fingers are on one ring
+        that a rotation of the plane carries onto itself (every grasp has a
+        rotated copy, as good, whose first start lies in the first period),
+        else inf.
     """
 
     rings: np.ndarray
     lengths: np.ndarray
     c: np.ndarray
     d: np.ndarray
+    first_max: float = np.inf
 
     def corner_bound(self, a: np.ndarray) -> np.ndarray:
         """Largest side the constraints allow at corners ``a`` (k, 3): (k,)."""
         return np.min(a @ self.c.T + self.d, axis=1)
 
+    def wrap(self, a: np.ndarray) -> np.ndarray:
+        """Corners ``a`` (k, 3) moved by whole ring lengths, the fingers on one ring
+        together, so that the least start on each ring lies in ``[0, L)``: the same
+        grasps, inside the unrolled copies."""
+        out = np.array(a, dtype=float)
+        for r in np.unique(self.rings):
+            idx = np.flatnonzero(self.rings == r)
+            L = float(self.lengths[idx[0]])
+            out[:, idx] -= L * np.floor(out[:, idx].min(axis=1, keepdims=True) / L)
+        return out
+
     def box_bound(self, low: np.ndarray, width: np.ndarray) -> np.ndarray:
-        """Largest side the constraints allow anywhere in boxes of corners: (k,)."""
+        """Largest side the constraints allow anywhere in boxes of corners: (k,);
+        -inf for boxes whose first finger starts at or beyond ``first_max``."""
         top = low @ self.c.T + width[:, None] * np.clip(self.c, 0, None).sum(axis=1)
-        return np.min(top + self.d, axis=1)
+        return np.where(low[:, 0] < self.first_max, np.min(top + self.d, axis=1), -np.inf)
 
 
-def domains(lengths: np.ndarray, sep: float) -> list[Domain]:
-    """Every ring choice (with repetition, fingers on one ring in boundary order)."""
+def domains(lengths: np.ndarray, sep: float, periods=None) -> list[Domain]:
+    """Every ring choice (with repetition, fingers on one ring in boundary order).
+
+    ``periods[r]``, when given, is the arc length of ring r's rotation period
+    (its length when it has no symmetry): a domain with all three fingers on
+    ring r searches only the first period for the first finger's start.
+    """
     k = len(lengths)
     out = []
     for r1 in range(k):
@@ -143,7 +170,10 @@ def domains(lengths: np.ndarray, sep: float) -> list[Domain]:
                     c[idx[0]], c[idx[-1]] = 1.0, -1.0
                     cs.append(c)
                     ds.append(Lr - sep)
-                out.append(Domain(rings, L, np.array(cs), np.array(ds)))
+                first = np.inf
+                if periods is not None and r1 == r3 and periods[r1] < lengths[r1]:
+                    first = float(periods[r1])
+                out.append(Domain(rings, L, np.array(cs), np.array(ds), first))
     return out
 
 
@@ -323,6 +353,7 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
         )
     lower = float(incumbent)
     best = None
+    step = 0.0
     # the first boxes of every domain
     dom_id, low, width = [], [], []
     for k, dom in enumerate(doms):
@@ -351,7 +382,6 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
     pruned_max = 0.0
     history = []
     rounds = leaves = anchors = 0
-    step = 0.0
     status = "gap_tol reached"
     while True:
         target = lower / (1.0 - gap_tol) if gap_tol < 1 else np.inf
@@ -392,7 +422,7 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
         if polish:
             k_best, a_best, _ = best
             dom = doms[k_best]
-            cand = a_best[None, :] + step * _MOVES
+            cand = dom.wrap(a_best[None, :] + step * _MOVES)
             rch = np.maximum(dom.corner_bound(cand), 0.0)
             rch = np.minimum(rch, lower * (1 + 4 * gap_tol) + step)
             m = cand.shape[0]
@@ -438,7 +468,7 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
         # width dominates their bound; the others are bisected again
         target = lower / (1.0 - gap_tol) if gap_tol < 1 else np.inf
         held = lo_c >= decide
-        coarse = width[pick] > 0.25 * (ub[pick] - lower)
+        coarse = width[pick] > COARSE * (ub[pick] - lower)
         grow = pick[(ub[pick] > target) & (held | coarse)]
         if grow.size:
             if float(width[grow].min()) <= 1e-9 * ctx.scale:
