@@ -43,6 +43,11 @@ PIECE_MAX_LPS = 64
 #: keeps a margin inside the force-closure set for the certifier.
 PIECE_SHRINK = 1e-5
 
+#: Edge triples are tried only when every choice of forces positively spans the
+#: plane with this much room (radians): at the limit (the triangle at 30
+#: degrees) the piece holds grasps that are not force closure.
+SPAN_MARGIN = 1e-3
+
 #: The eight corners of a unit cube.
 _CORNERS = np.array(list(product((0.0, 1.0), repeat=3)))
 
@@ -251,7 +256,7 @@ def piece_cubes(ctx: Context, lower: float, deadline: float | None = None):
         d = np.array([rg.tangents[e] for rg, (_, e) in zip(rings, ring_e, strict=True)])
         nr = np.array([rg.normals[e] for rg, (_, e) in zip(rings, ring_e, strict=True)])
         L = length[list(tri)]
-        if not _always_spans(nr, ctx.alpha - PIECE_SHRINK):
+        if not _always_spans(nr, ctx.alpha + SPAN_MARGIN):
             continue
         best = None
         for sigma in signs:
