@@ -20,6 +20,13 @@ Usage::
 
     .venv/bin/python benchmarks/three_finger.py            # about 10 minutes
     .venv/bin/python benchmarks/three_finger.py --quick    # 20 degrees only
+    .venv/bin/python benchmarks/three_finger.py --before DIR   # also an older checkout
+
+With ``--before DIR`` every case also runs with the icropt of the checkout
+``DIR`` (``PYTHONPATH``), right after the current code's run, so that both meet
+the same load; the table is the current code's, the JSON holds both. The
+processor seconds of each run (``cpu (s)``, the solve's own process time) say
+how much of the wall time the machine's other work took.
 
 It writes ``docs/snippets/three-finger-benchmark.md`` (``--out``), included by
 ``docs/three-finger.md``, and the raw results as JSON next to it (``--json``).
@@ -72,23 +79,29 @@ def shape(label, n):
 
 g = shape({label!r}, {n})
 t = time.perf_counter()
+c = time.process_time()
 r = icropt.three_finger_icr(g, {angle}, gap_tol={gap}, time_limit={limit})
 wall = time.perf_counter() - t
 print(json.dumps({{
     "lower": r.lower, "upper": r.upper, "rel_gap": r.rel_gap, "status": r.status,
-    "incumbent": r.incumbent, "wall": wall, "history": r.history,
-    "timings": dict(r.timings), "stats": dict(r.stats), "peak_kib": peak_kib(),
+    "incumbent": r.incumbent, "wall": wall, "cpu": time.process_time() - c,
+    "history": r.history, "timings": dict(r.timings), "stats": dict(r.stats),
+    "peak_kib": peak_kib(), "icropt": icropt.__file__,
 }}))
 """
 
 
-def run(label, n, angle, target_s, gap):
+def run(label, n, angle, target_s, gap, before=None):
     code = _CHILD.format(
         here=str(HERE), label=label, n=n, angle=angle, gap=gap, limit=2.0 * target_s
     )
+    env = dict(os.environ)
+    if before is not None:
+        env["PYTHONPATH"] = str(before)
     proc = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=3600
-    )
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=before or ROOT,
+        timeout=3600, env=env,
+    )  # fmt: skip
     if proc.returncode != 0:
         raise SystemExit(f"{label} at {angle}: {proc.stderr.strip()[-2000:]}")
     return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -114,6 +127,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="20 degrees only")
     ap.add_argument("--out", default=str(ROOT / "docs" / "snippets" / "three-finger-benchmark.md"))
     ap.add_argument("--json", default=None, help="raw results (default: next to --out)")
+    ap.add_argument("--before", default=None, help="an older checkout to run after each case")
     args = ap.parse_args(argv)
     angles = (20.0,) if args.quick else ANGLES
     rows = []
@@ -121,28 +135,41 @@ def main(argv=None) -> int:
     t0 = time.time()
     for label, n, target_s, gap in SHAPES:
         for angle in angles:
-            r = run(label, n, angle, target_s, gap)
-            hist = r["history"]
-            first = first_time(hist, lambda lo, up: lo > 0)
-            reached = first_time(hist, lambda lo, up, g=gap: up > 0 and (up - lo) <= g * up)
+            row = {}
+            for which, where in (("now", None), ("before", args.before)):
+                if which == "before" and where is None:
+                    continue
+                case_load = os.getloadavg()[0]
+                r = run(label, n, angle, target_s, gap, where)
+                hist = r["history"]
+                first = first_time(hist, lambda lo, up: lo > 0)
+                reached = first_time(hist, lambda lo, up, g=gap: up > 0 and (up - lo) <= g * up)
+                res = {"first": first, "reached": reached, "load": case_load, **r}
+                print(
+                    f"{which:6s} {label:16s} {angle:4.0f}  lower {r['lower']:.4f} upper "
+                    f"{r['upper']:.4f} gap {100 * r['rel_gap']:5.2f} %  {r['wall']:6.2f} s "
+                    f"(cpu {r['cpu']:.2f} s, load {case_load:.1f})  {r['status']}",
+                    flush=True,
+                )
+                if which == "now":
+                    row.update(res)
+                else:
+                    row["before"] = res
             rows.append({"label": label, "n": n, "angle": angle, "target_s": target_s,
-                         "target_gap": gap, "first": first, "reached": reached, **r})  # fmt: skip
-            print(
-                f"{label:16s} {angle:4.0f}  lower {r['lower']:.4f} upper {r['upper']:.4f} "
-                f"gap {100 * r['rel_gap']:5.2f} %  {r['wall']:6.2f} s  {r['status']}",
-                flush=True,
-            )
+                         "target_gap": gap, **row})  # fmt: skip
     out = Path(args.out)
     lines = [
         f"Measured {datetime.date.today().isoformat()} on {platform.machine()} "
         f"({os.cpu_count()} cores, load average {load:.1f} at the start, "
         f"{time.time() - t0:.0f} s in all), Python {platform.python_version()}; "
         "each case in a fresh interpreter with `gap_tol` the target gap and "
-        "`time_limit` twice the target time.",
+        "`time_limit` twice the target time; `cpu` is the solve's processor time, "
+        "`load` the load average when the case started.",
         "",
         "| shape | n | half-angle | first certified (s) | gap after 1 s | lower | upper "
-        "| gap | status | time (s) | target | reached at (s) | memory (MiB) |",
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: | --- | ---: | ---: |",
+        "| gap | status | time (s) | cpu (s) | load | target | reached at (s) | memory (MiB) |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: | ---: | --- "
+        "| ---: | ---: |",
     ]
     for r in rows:
         g1 = gap_at(r["history"], 1.0)
@@ -154,6 +181,7 @@ def main(argv=None) -> int:
             f"{'-' if r['first'] is None else format(r['first'], '.2f')} | "
             f"{'-' if g1 is None else format(100 * g1, '.1f') + ' %'} | {r['lower']:.4f} | "
             f"{r['upper']:.4f} | {100 * r['rel_gap']:.2f} % | {r['status']} | {r['wall']:.2f} | "
+            f"{r['cpu']:.2f} | {r['load']:.1f} | "
             f"{target}{' (met)' if met else ''} | {reached} | {r['peak_kib'] / 1024:.0f} |"
         )
     out.write_text("\n".join(lines) + "\n", encoding="utf-8")
