@@ -6,8 +6,9 @@ optimum from above; :class:`ThreeFingerICR` is its result and
 :func:`check_certificate` re-checks one. The method is on ``docs/three-finger.md``.
 The modules inside are private: ``_closure`` (the three-contact force-closure
 test), ``_boundary`` (rings unrolled, with range tables), ``_certify`` (box
-certification), ``_bound`` (witnesses and the upper bound), ``_search`` (the
-branch and bound), ``_result`` (the result type) and ``_api``.
+certification), ``_bound`` (witnesses and the upper bound), ``_pieces`` (the
+corner LP of one edge triple, a start for the search), ``_search`` (the branch
+and bound), ``_result`` (the result type) and ``_api``.
 """
 
 from ._api import check_certificate, three_finger_icr

@@ -255,7 +255,8 @@ def three_finger_icr(
     Notes
     -----
     Branch and bound over the corners of cubes of regions, from the exact
-    two-finger square ICR with a free third finger; boxes of contact triples
+    two-finger square ICR with a free third finger or, on objects of few
+    edges, the best cube of one edge triple's corner LP; boxes of contact triples
     are certified by the decoupled corner-wrench test with adaptive splits,
     and the upper bound comes from contact triples that are surely not force
     closure (``docs/three-finger.md``). The value is a certified lower bound
