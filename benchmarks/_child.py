@@ -85,20 +85,22 @@ def _short(exc: BaseException) -> str:
 
 def _timed(i: int, call, max_repeats: int):
     """Warm-up, then R timed calls: (times, results, warm-up time, R)."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     first = call()
     warm = time.perf_counter() - t0
+    warm_cpu = time.process_time() - c0
     _emit({"tick": i, "call": 0, "seconds": warm})
     R = _repeats(warm, max_repeats)
-    times, results = [], []
+    times, results, cpu = [], [], []
     for k in range(R):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         results.append(call())
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         _emit({"tick": i, "call": k + 1, "seconds": times[-1]})
     if not times:  # too slow to repeat: the warm-up is the measurement
-        times, results = [warm], [first]
-    return times, results, warm, R
+        times, results, cpu = [warm], [first], [warm_cpu]
+    return _Times(times, cpu), results, warm, R
 
 
 def _interleaved(i: int, calls: dict, max_repeats: int, after_first=None) -> dict:
@@ -111,34 +113,49 @@ def _interleaved(i: int, calls: dict, max_repeats: int, after_first=None) -> dic
     memory of that call alone). Returns label -> (times, results, warm-up, R).
     """
     warm, first, extra = {}, {}, None
+    warm_cpu = {}
     for label, call in calls.items():
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         first[label] = call()
         warm[label] = time.perf_counter() - t0
+        warm_cpu[label] = time.process_time() - c0
         _emit({"tick": i, "call": f"{label} warm-up", "seconds": warm[label]})
         if extra is None and after_first is not None:
             extra = after_first()
     R = {label: _repeats(w, max_repeats) for label, w in warm.items()}
     times = {label: [] for label in calls}
     results = {label: [] for label in calls}
+    cpu = {label: [] for label in calls}
     for k in range(max(R.values(), default=0)):
         for label, call in calls.items():
             if k < R[label]:
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 results[label].append(call())
                 times[label].append(time.perf_counter() - t0)
+                cpu[label].append(time.process_time() - c0)
                 _emit({"tick": i, "call": f"{label} {k + 1}", "seconds": times[label][-1]})
     out = {}
     for label in calls:
         if not times[label]:  # too slow to repeat: the warm-up is the measurement
             times[label], results[label] = [warm[label]], [first[label]]
-        out[label] = (times[label], results[label], warm[label], R[label])
+            cpu[label] = [warm_cpu[label]]
+        out[label] = (_Times(times[label], cpu[label]), results[label], warm[label], R[label])
     return out, extra
 
 
+class _Times(list):
+    """Wall seconds of timed calls, with the processor seconds of each as ``cpu``."""
+
+    def __init__(self, wall, cpu) -> None:
+        super().__init__(wall)
+        self.cpu = list(cpu)
+
+
 def _timing(times, warm: float, R: int) -> dict:
+    cpu = getattr(times, "cpu", None)
     return {
         "seconds": _median(times),
+        **({"cpu_seconds": _median(cpu)} if cpu else {}),
         "seconds_min": min(times),
         "seconds_max": max(times),
         "warmup": warm,

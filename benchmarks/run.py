@@ -1275,16 +1275,17 @@ def per_case_section(data, sizes=(1000, 4000)) -> list[str]:
     out = [
         f'??? note "Every case at n = {" and ".join(map(str, sizes))} (the rest is in the JSON)"\n'
     ]
-    head = ["family", "n", "case", "value", "s", "R", "net MiB"]
+    head = ["family", "n", "case", "value", "s", "CPU s", "R", "net MiB"]
     head += [h for N in grids for h in (f"N={N} ratio", f"N={N} error")]
     rows = []
     for c in cs:
         p = c["jobs"].get("plain", {})
         row = [c["family"], str(c["n"]), f"{_where(c)} {c['criterion']}"]
         if "seconds" in p:
-            row += [_f(p["value"], ".6g"), _f(p["seconds"]), str(p["repeats"])]
+            cpu = _f(p["cpu_seconds"]) if "cpu_seconds" in p else ""
+            row += [_f(p["value"], ".6g"), _f(p["seconds"]), cpu, str(p["repeats"])]
         else:
-            row += [_fail_word(p), "", ""]
+            row += [_fail_word(p), "", "", ""]
         row.append(_f(net_mib(c, floor), ".0f"))
         for N in grids:
             row += [_f(ratio(c, N), ".2f"), _pct(rel_error(c, N))]
@@ -1312,9 +1313,22 @@ def report(data, img: dict[str, str]) -> str:
             out.append(f"![{alt}]({img[key]})\n")
     for part in (families_section, worst_section, baseline_section, memory_section,
                  stages_section, certificate_section, options_section, before_section,
-                 failures_section, per_case_section):  # fmt: skip
+                 failures_section, per_case_section, three_finger_section):  # fmt: skip
         out += part(data)
     return "\n".join(out)
+
+
+def three_finger_section(data) -> list[str]:
+    """The three-finger table, measured by its own script (``benchmarks/three_finger.py``)."""
+    if not (ROOT / "docs" / "snippets" / "three-finger-benchmark.md").exists():
+        return []
+    return [
+        "## Three fingers\n",
+        "Certified lower and valid upper bounds of `three_finger_icr` (method and reading "
+        "in [Three fingers](three-finger.md)); measured by `benchmarks/three_finger.py`, "
+        "not by this script, so its run is its own.\n",
+        '--8<-- "snippets/three-finger-benchmark.md"\n',
+    ]
 
 
 # ------------------------------------------------------------------------------ plots
