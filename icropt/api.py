@@ -18,6 +18,7 @@ import numpy as np
 from .cells import CellSet, count_candidate_pairs, graspable_cells
 from .cspace import configuration_space, graspable_set_geometry
 from .errors import ParameterError, TooLargeError
+from .force_closure import real_number, short
 from .geometry import GraspObject, grasp_object
 from .margin import centred_square
 from .pipeline import (
@@ -35,7 +36,7 @@ from .pipeline import (
     search,
     solve,
 )
-from .results import ICR
+from .results import ICR, BoundaryInterval
 
 __all__ = ["optimal_icr", "top_icrs", "graspable_set", "grasp_margin", "MAX_CANDIDATE_PAIRS"]
 
@@ -154,13 +155,15 @@ def top_icrs(
     certify: bool = True,
     finger_radius: float | None = None,
     max_width: float | None = None,
+    separation: float = 0.0,
 ) -> tuple[ICR, ...]:
     """The best ICR and up to ``k - 1`` alternative grasp sites.
 
     The first result is :func:`optimal_icr`'s. Each next one is the best ICR
     whose two regions overlap none of the regions already chosen (they may
-    touch at an end): exact given the previous ones. A planner that finds one
-    site blocked or unreachable takes the next.
+    touch at an end), and with ``separation=d`` keep at least ``d`` along the
+    boundary from them: exact given the previous ones. A planner that finds
+    one site blocked or unreachable takes the next.
 
     Parameters
     ----------
@@ -169,6 +172,15 @@ def top_icrs(
         Most results wanted, >= 1.
     half_angle_deg, mu, criterion, mode, rings, certify, finger_radius, max_width
         As for :func:`optimal_icr`.
+    separation : float
+        Least arc length, along the boundary, between every contact of a site
+        and every contact of the sites before it (a finite length >= 0, in
+        the object's units). Both regions of each earlier site, grown by
+        ``separation`` at both ends on their rings, are taken out of the
+        boundary the later fingers may touch; contacts on another ring are
+        never near. 0 (the default): sites may touch at an end. A fraction of
+        the perimeter (a few per cent) or the fingertip's width is a sensible
+        choice (``docs/gripper.md``).
 
     Returns
     -------
@@ -182,7 +194,8 @@ def top_icrs(
         before it (mirror sites of a symmetric object) is shortened by the
         few ulps it would otherwise come out above it. Each result's
         ``excluded`` holds the stretches it had to avoid: those of the
-        earlier optimal rectangles, each holding an earlier region.
+        earlier optimal rectangles, each holding an earlier region, grown by
+        ``separation`` at both ends (a whole ring when that covers it).
 
     Raises
     ------
@@ -192,9 +205,12 @@ def top_icrs(
 
     Notes
     -----
-    ``k`` solves, each on the object with the chosen regions taken out of the
-    boundary a finger may touch (the same mechanism as ``finger_radius``,
-    whose reach is computed once for all of them).
+    ``k`` solves, each on the object with the chosen regions (grown by
+    ``separation``) taken out of the boundary a finger may touch (the same
+    mechanism as ``finger_radius``, whose reach is computed once for all of
+    them). The allowed boundary is closed, so a later contact may lie at
+    exactly ``separation`` from an earlier site's rectangle; the returned
+    regions, inset into their rectangles, lie a little farther.
 
     Examples
     --------
@@ -202,9 +218,15 @@ def top_icrs(
     >>> sites = icropt.top_icrs("POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))", 3, 20, certify=False)
     >>> [round(s.value, 4) for s in sites]
     [0.5299, 0.1325, 0.1325]
+    >>> sites = icropt.top_icrs(
+    ...     "POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))", 3, 20, certify=False, separation=0.5
+    ... )
+    >>> [round(s.value, 4) for s in sites]
+    [0.5299, 0.1325, 0.0495]
     """
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
         raise ParameterError(f"k must be an integer >= 1; got {k!r}")
+    gap = check_separation(separation)
     options = check_options(
         half_angle_deg,
         mu,
@@ -218,14 +240,50 @@ def top_icrs(
     obj = grasp_object(geometry)
     # the fingertip's reach depends on the object alone: once for every site
     reach = fingertip_reach(obj, options.finger_radius) if options.finger_radius else None
-    return _alternatives(prepare(obj, options, reach=reach), options, int(k), reach)
+    return _alternatives(prepare(obj, options, reach=reach), options, int(k), reach, None, gap)
+
+
+def check_separation(separation) -> float:
+    """``separation`` of :func:`top_icrs`, checked: a finite length >= 0.
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        Naming ``separation``.
+    """
+    d = real_number("separation", separation)
+    if not np.isfinite(d) or d < 0:
+        raise ParameterError(f"separation must be a finite length >= 0; got {short(separation)}")
+    return d
+
+
+def _grown(obj: GraspObject, claims, d: float) -> list[BoundaryInterval]:
+    """Each stretch of ``claims`` grown by ``d`` at both ends on its ring (the whole
+    ring when that covers it): what later sites avoid under ``separation=d``."""
+    if d <= 0.0:
+        return list(claims)
+    out = []
+    for c in claims:
+        L = obj.rings[c.ring].length
+        length = float(c.length) + 2.0 * d
+        if length >= L:
+            out.append(BoundaryInterval(int(c.ring), 0.0, float(L)))
+        else:
+            out.append(BoundaryInterval(int(c.ring), float(np.mod(c.start - d, L)), length))
+    return out
 
 
 def _alternatives(
-    first: Prepared, options: Options, k: int, reach: Reach | None = None, spaces=None
+    first: Prepared,
+    options: Options,
+    k: int,
+    reach: Reach | None = None,
+    spaces=None,
+    separation: float = 0.0,
 ) -> tuple[ICR, ...]:
     """:func:`top_icrs`'s sites, the first on ``first`` (and its ``spaces``, see
-    :func:`icropt.pipeline.search`), the next ones on the object without them."""
+    :func:`icropt.pipeline.search`), the next ones on the object without them
+    (grown by ``separation``)."""
     obj = first.obj
     out: list[ICR] = []
     taken: list = []
@@ -244,8 +302,9 @@ def _alternatives(
         if not res.found:
             break
         out.append(res)
-        # the next site avoids the whole optimum, not only its inset regions
-        taken.extend(claims)
+        # the next site avoids the whole optimum, not only its inset regions,
+        # and keeps `separation` from it along the boundary
+        taken.extend(_grown(obj, claims, separation))
     return tuple(out)
 
 
@@ -254,6 +313,7 @@ def solve_criteria(
     options: Sequence[Options],
     top: int | None = None,
     reach: Reach | None = None,
+    separation: float = 0.0,
 ) -> tuple[tuple[ICR, ...], ...]:
     """Several solves of one prepared object at one friction: what ``icropt sweep`` runs.
 
@@ -271,6 +331,8 @@ def solve_criteria(
         the optimum (:func:`optimal_icr`, value 0 when none exists).
     reach : Reach, optional
         The fingertip's reach the ``prep`` was made with, for the later sites.
+    separation : float
+        As for :func:`top_icrs` (checked by :func:`check_separation`).
 
     Returns
     -------
@@ -294,7 +356,7 @@ def solve_criteria(
             found = search(prep, opts, spaces)
             out.append((build_result(prep, opts, found, t_start),))
         else:
-            out.append(_alternatives(prep, opts, int(top), reach, spaces))
+            out.append(_alternatives(prep, opts, int(top), reach, spaces, separation))
     return tuple(out)
 
 

@@ -322,3 +322,73 @@ def test_solve_bad_gripper_option_is_one_line_naming_it(capsys, rect, args, opti
 @pytest.mark.parametrize("args, option", BAD_OPTIONS)
 def test_gspace_bad_gripper_option_is_one_line_naming_it(capsys, rect, args, option):
     assert_one_line_error(*run(capsys, "gspace", rect, "--rings", "0", "0", *args), option)
+
+
+# ---------------------------------------------------------------- --separation
+
+
+def test_solve_top_separation_text_json_geojson(capsys, rect):
+    code, out, err = run(capsys, "solve", rect, "--top", "3", "--separation", "0.5", "--no-certify")
+    assert code == 0, err
+    assert "gripper: sites at least 0.5 apart along the boundary" in out.splitlines()
+    sites = icropt.top_icrs(RECT, 3, 20.0, certify=False, separation=0.5)
+    assert values(out) == [pytest.approx(s.value, rel=1e-9) for s in sites]
+    plain = icropt.top_icrs(RECT, 3, 20.0, certify=False)
+    assert sites[2].value < plain[2].value  # the separation is what changed the third
+    code, out, err = run(
+        capsys, "solve", rect, "--top", "3", "--separation", "0.5", "--format", "json"
+    )
+    assert code == 0, err
+    d = json.loads(out)  # validated against solve-top.schema.json by run()
+    assert d["separation"] == 0.5
+    assert [r["value"] for r in d["results"]] == [pytest.approx(s.value) for s in sites]
+    code, out, err = run(
+        capsys, "solve", rect, "--top", "2", "--separation", "0.5", "--format", "geojson"
+    )
+    assert code == 0, err
+    assert json.loads(out)["features"][0]["properties"]["separation"] == 0.5
+
+
+def test_solve_top_without_separation_prints_as_before(capsys, rect):
+    code, out, _ = run(capsys, "solve", rect, "--top", "2", "--format", "json", "--no-certify")
+    assert code == 0 and "separation" not in json.loads(out)
+    code, out, _ = run(capsys, "solve", rect, "--top", "2", "--no-certify")
+    assert "apart along the boundary" not in out
+
+
+def test_solve_top_separation_says_why_fewer_were_found(capsys, rect):
+    code, out, err = run(capsys, "solve", rect, "--top", "5", "--separation", "1.2")
+    assert code == 0, err
+    assert (
+        "alternatives: 1 found (asked for 5; no further force-closure grasp keeps at least "
+        "1.2 from the regions already chosen)"
+    ) in out.splitlines()
+
+
+def test_sweep_top_separation_rows(capsys, rect):
+    code, out, err = run(
+        capsys, "sweep", rect, "--half-angle", "20:20:1", "--top", "3", "--separation", "0.5",
+        "--format", "jsonl",
+    )  # fmt: skip
+    assert code == 0, err
+    row = json.loads(out)
+    assert row["separation"] == 0.5
+    sites = icropt.top_icrs(RECT, 3, 20.0, certify=False, separation=0.5)
+    assert row["area_sites"] == [pytest.approx(s.value, rel=1e-9) for s in sites]
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--separation", "0.5"], "--separation applies to --top only"),
+        (["--top", "2", "--separation", "-1"], "argument --separation: must be >= 0"),
+        (["--top", "2", "--separation", "nan"], "argument --separation: expected a finite"),
+        (["--top", "2", "--separation", "x"], "argument --separation: expected a length"),
+    ],
+)
+@pytest.mark.parametrize("command", ["solve", "sweep"])
+def test_bad_separation_is_one_line_and_status_2(capsys, rect, argv, message, command):
+    extra = ["--half-angle", "20:20:1"] if command == "sweep" else []
+    code, out, err = run(capsys, command, rect, *extra, *argv)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and message in err and "Traceback" not in err

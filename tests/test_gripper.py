@@ -45,6 +45,7 @@ import icropt
 from icropt import shapes
 from icropt.errors import ParameterError
 from icropt.reference import exhaustive_width_optimum
+from icropt.results import BoundaryInterval
 
 #: The exact optimisers and the convex reference agree to this (relative);
 #: the returned regions are moved inwards by a relative 1e-10 per side.
@@ -849,3 +850,165 @@ def test_regression_width_program_insufficient_progress():
         finger_radius=0.029860841982973296, certify=False,
     )  # fmt: skip
     assert len(sites) == 2
+
+
+# ---------------------------------------------------------------- separated alternatives
+
+#: Arc distances between separated sites are kept to this, relative to the ring
+#: (their regions are inset into the rectangles the later sites avoid, never out).
+SEPARATION_RTOL = 1e-12
+#: Contacts sampled per region for the brute-force distance check (ends included).
+SEPARATION_SAMPLES = 41
+#: The wrench of examples/wrench.wkt: a handle 40 wide and 189 long between two heads.
+WRENCH = icropt.load_geometry(
+    "POLYGON ((22.961 -55.433, -22.961 -55.433, -55.433 -22.961, -55.433 22.961, "
+    "-22.961 55.433, 22.961 55.433, 55.433 22.961, 55.433 20, 244.567 20, 244.567 22.961, "
+    "277.039 55.433, 322.961 55.433, 355.433 22.961, 355.433 -22.961, 322.961 -55.433, "
+    "277.039 -55.433, 244.567 -22.961, 244.567 -20, 55.433 -20, 55.433 -22.961, "
+    "22.961 -55.433))"
+)
+
+
+def arc_samples(reg, n: int = SEPARATION_SAMPLES) -> np.ndarray:
+    """Arc lengths of ``n`` contacts of a region, both ends included."""
+    return reg.start + reg.length * np.linspace(0.0, 1.0, n)
+
+
+def periodic_distance(u: np.ndarray, v: np.ndarray, L: float) -> float:
+    """Least distance along a ring of length ``L`` between any ``u`` and any ``v``."""
+    d = np.abs(np.mod(u[:, None] - v[None, :], L))
+    return float(np.minimum(d, L - d).min())
+
+
+def least_site_distance(sites, k: int) -> float:
+    """Least arc distance from a contact of site ``k`` to one of the sites before it
+    (inf when they share no ring), brute force on sampled contacts."""
+    lengths = ring_lengths(sites[k])
+    best = math.inf
+    for reg in sites[k].regions:
+        for old in (r for s in sites[:k] for r in s.regions if r.ring == reg.ring):
+            best = min(
+                best, periodic_distance(arc_samples(reg), arc_samples(old), lengths[reg.ring])
+            )
+    return best
+
+
+def grown(regions, d: float, lengths) -> list:
+    """The test's own growth of earlier regions by ``d`` on both sides."""
+    out = []
+    for r in regions:
+        L = lengths[r.ring]
+        if r.length + 2 * d >= L:
+            out.append(BoundaryInterval(r.ring, 0.0, L))
+        else:
+            out.append(BoundaryInterval(r.ring, (r.start - d) % L, r.length + 2 * d))
+    return out
+
+
+SEPARATION_CASES = [
+    ("rectangle", 0.3, {}),
+    ("rectangle", 0.9, {"criterion": "square"}),
+    ("comb", 0.5, {}),
+    ("comb", 2.0, {"finger_radius": 0.3}),
+    ("letter_a", 0.2, {"criterion": "square"}),
+    ("two_parts", 0.5, {"max_width": 3.0}),
+    ("holey", 0.1, {}),
+    ("star7", 0.15, {"mode": "squeeze"}),
+]
+
+
+@pytest.mark.parametrize("name, d, kw", SEPARATION_CASES)
+def test_separated_sites_keep_their_distance_and_are_sound(name, d, kw):
+    geom = OBJECTS[name]
+    sites = icropt.top_icrs(geom, 4, HALF_ANGLE, certify=False, separation=d, **kw)
+    assert len(sites) >= 2, name
+    lengths = ring_lengths(sites[0])
+    for k, site in enumerate(sites):
+        assert site.found and site.value > 0
+        assert_gripper_sound(site)  # sampled contact pairs: wrench and cone tests
+        if k:
+            assert site.value <= sites[k - 1].value  # exactly
+            gap = least_site_distance(sites, k)
+            L = max(lengths.values())
+            assert gap >= d - SEPARATION_RTOL * L, (name, k, gap, d)
+            # what it avoided: every earlier region grown by d (up to the inset)
+            assert len(site.excluded) == 2 * k
+            assert_avoids(site, grown([r for s in sites[:k] for r in s.regions], d, lengths))
+
+
+@pytest.mark.parametrize("name", ["rectangle", "comb", "letter_a", "two_parts"])
+def test_separation_zero_is_the_plain_alternatives(name):
+    plain = icropt.top_icrs(OBJECTS[name], 4, HALF_ANGLE, certify=False)
+    zero = icropt.top_icrs(OBJECTS[name], 4, HALF_ANGLE, certify=False, separation=0)
+    assert [s.value for s in zero] == [s.value for s in plain]
+    assert [s.regions for s in zero] == [s.regions for s in plain]
+    assert [s.excluded for s in zero] == [s.excluded for s in plain]
+    assert_alternatives_consistent(zero)
+
+
+@pytest.mark.parametrize("criterion", ["area", "square"])
+@pytest.mark.parametrize("d", [0.1, 0.4, 1.2])
+def test_each_separated_rectangle_alternative_is_exact(criterion, d):
+    """The closed-form reference of the rectangle avoiding the earlier regions grown
+    by d (grown here, from the returned regions) equals each site's value."""
+    sites = icropt.top_icrs(
+        RECT_2x1, 5, HALF_ANGLE, criterion=criterion, certify=False, separation=d
+    )
+    # 1.2 leaves the first site's neighbours 0.14 of the long sides: too short
+    assert len(sites) >= (2 if d < 1 else 1)
+    lengths = ring_lengths(sites[0])
+    for k, site in enumerate(sites):
+        taken = grown([r for s in sites[:k] for r in s.regions], d, lengths)
+        ref = rectangle_reference(taken, criterion, None)
+        assert site.value == pytest.approx(ref, rel=ANALYTIC_RTOL), (k, d)
+    # and none further: the reference finds nothing past the last site
+    taken = grown([r for s in sites for r in s.regions], d, lengths)
+    if len(sites) < 5:
+        assert rectangle_reference(taken, criterion, None) <= ZERO_ATOL
+
+
+def test_separated_alternatives_are_never_beaten_by_a_brute_force_raster():
+    geom = OBJECTS["letter_a"]
+    obj = icropt.grasp_object(geom)
+    sites = icropt.top_icrs(geom, 3, HALF_ANGLE, certify=False, separation=0.3)
+    assert len(sites) == 3
+    for site in sites[1:]:
+        lb = max(
+            raster_lower_bound(geom, pair, ALPHA, blocked=site.excluded, n=60)["area"]
+            for pair in obj.ring_pairs()
+        )
+        assert lb <= site.value * (1 + 1e-9)
+        assert lb >= 0.25 * site.value
+
+
+def test_wrench_sites_no_longer_touch_with_a_separation():
+    """Three neighbouring 14.6-long slices of the handle's faces, sites 1 and 2
+    touching, without a separation; 40 apart (the handle's width) with one."""
+    plain = icropt.top_icrs(WRENCH, 3, HALF_ANGLE, max_width=100.0, certify=False)
+    assert min(least_site_distance(plain, k) for k in (1, 2)) <= 1e-6
+    sites = icropt.top_icrs(WRENCH, 3, HALF_ANGLE, max_width=100.0, certify=False, separation=40.0)
+    assert len(sites) == 3
+    for k in (1, 2):
+        assert least_site_distance(sites, k) >= 40.0 - 1e-9
+    for site in sites:
+        assert_gripper_sound(site)
+        assert site.value == pytest.approx(40.0 * TAN * 40.0 * TAN, rel=ANALYTIC_RTOL)
+    # the handle holds no fourth site 40 away from all three
+    assert (
+        len(icropt.top_icrs(WRENCH, 4, 20.0, max_width=100.0, certify=False, separation=40.0)) == 3
+    )
+
+
+def test_a_separation_longer_than_the_ring_takes_the_whole_ring():
+    sites = icropt.top_icrs(OBJECTS["two_parts"], 3, HALF_ANGLE, certify=False, separation=1e6)
+    rings = [{r.ring for r in s.regions} for s in sites]
+    for k in range(1, len(sites)):
+        assert not rings[k] & set().union(*rings[:k])
+        whole = {e.ring for e in sites[k].excluded if e.start == 0.0}
+        assert set().union(*rings[:k]) <= whole
+
+
+@pytest.mark.parametrize("bad", [-1.0, -1e-300, float("nan"), float("inf"), "1", None, True])
+def test_bad_separation_is_a_parameter_error(bad):
+    with pytest.raises(ParameterError, match="separation"):
+        icropt.top_icrs(RECT_2x1, 2, HALF_ANGLE, separation=bad)

@@ -12,7 +12,12 @@ from ._common import number
 MAX_TOP = 100
 
 #: Library keyword -> command-line option, for error messages.
-OPTION_NAMES = {"max_width": "--max-width", "finger_radius": "--finger-radius", "k": "--top"}
+OPTION_NAMES = {
+    "max_width": "--max-width",
+    "finger_radius": "--finger-radius",
+    "k": "--top",
+    "separation": "--separation",
+}
 
 
 def opening(text: str) -> float:
@@ -31,6 +36,14 @@ def radius(text: str) -> float:
     return value
 
 
+def separation(text: str) -> float:
+    """``--separation``: a finite length >= 0 (0: sites may touch)."""
+    value = number(text, "a length (a number)")
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0 (0: sites may touch), got {text}")
+    return value
+
+
 def alternatives(text: str) -> int:
     """``--top``: a whole number in ``1..MAX_TOP``."""
     try:
@@ -45,7 +58,8 @@ def alternatives(text: str) -> int:
 
 
 def add_gripper(p: argparse.ArgumentParser, *, top: bool = False, what: str = "") -> None:
-    """Add ``--max-width`` and ``--finger-radius`` (and ``--top``) in a "gripper" group."""
+    """Add ``--max-width`` and ``--finger-radius`` (and ``--top``, ``--separation``) in a
+    "gripper" group."""
     g = p.add_argument_group("gripper options" + (f" ({what})" if what else ""))
     g.add_argument(
         "--max-width",
@@ -72,11 +86,36 @@ def add_gripper(p: argparse.ArgumentParser, *, top: bool = False, what: str = ""
             help="up to K alternative grasp sites: the best ICR, then the best whose "
             f"regions overlap none already chosen, and so on (K in 1..{MAX_TOP})",
         )
+        g.add_argument(
+            "--separation",
+            type=separation,
+            default=None,
+            metavar="D",
+            help="with --top: every contact of a later site at least D along the boundary "
+            "from every contact of the earlier ones (default 0: sites may touch)",
+        )
 
 
 def gripper_keywords(args: argparse.Namespace) -> dict[str, Any]:
     """``max_width`` and ``finger_radius`` for :func:`icropt.optimal_icr`."""
     return {"max_width": args.max_width, "finger_radius": args.finger_radius or None}
+
+
+def top_keywords(args: argparse.Namespace) -> dict[str, Any]:
+    """``separation`` for :func:`icropt.top_icrs` (empty without ``--separation``).
+
+    Raises
+    ------
+    icropt.cli.UsageError
+        ``--separation`` without ``--top``.
+    """
+    if getattr(args, "separation", None) is None:
+        return {}
+    if args.top is None:
+        from ._common import UsageError
+
+        raise UsageError("--separation applies to --top only (the distance between sites)")
+    return {"separation": args.separation}
 
 
 def with_option_names(message: str) -> str:

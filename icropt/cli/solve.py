@@ -26,7 +26,7 @@ from ._common import (
     write_stderr,
     write_stdout,
 )
-from ._gripper import add_gripper, gripper_keywords, unreachable_summary
+from ._gripper import add_gripper, gripper_keywords, top_keywords, unreachable_summary
 
 #: Output formats of ``solve --format``.
 FORMATS = ("text", "json", "geojson")
@@ -82,8 +82,9 @@ def _ring_label(info: dict) -> str:
     return f"ring {info['ring']} (exterior of polygon {info['polygon']})"
 
 
-def _header(res, spec: str, note: str | None) -> list[str]:
-    """The lines before the regions: input, reader note, problem, gripper."""
+def _header(res, spec: str, note: str | None, separation: float | None = None) -> list[str]:
+    """The lines before the regions: input, reader note, problem, gripper (and the
+    ``--separation`` of ``--top``)."""
     lines = []
     n_rings = res.stats.get("n_rings", len(res.rings))
     shown = "standard input" if spec == "-" else spec
@@ -102,6 +103,8 @@ def _header(res, spec: str, note: str | None) -> list[str]:
         gripper.append(f"max width {fmt_g(res.max_width)}")
     if res.finger_radius:
         gripper.append(f"fingertip radius {fmt_g(res.finger_radius)}")
+    if separation is not None:
+        gripper.append(f"sites at least {fmt_g(separation)} apart along the boundary")
     if gripper:
         lines.append("gripper: " + ", ".join(gripper))
     summary = unreachable_summary(res)
@@ -180,9 +183,11 @@ def _solve_text(res, spec: str, note: str | None) -> str:
     return "\n".join(lines)
 
 
-def _top_text(results, top: int, empty, spec: str, note: str | None) -> str:
+def _top_text(
+    results, top: int, empty, spec: str, note: str | None, separation: float | None = None
+) -> str:
     """``solve --top K`` as text: the alternatives numbered 1..n."""
-    lines = _header(results[0] if results else empty, spec, note)
+    lines = _header(results[0] if results else empty, spec, note, separation)
     n = len(results)
     if n == 0:
         lines.append(f"alternatives: none found (asked for {top})")
@@ -191,9 +196,13 @@ def _top_text(results, top: int, empty, spec: str, note: str | None) -> str:
         lines.append(_time_line([empty]))
         return "\n".join(lines)
     if n < top:
+        keep = (
+            "avoids the regions already chosen"
+            if separation is None
+            else f"keeps at least {fmt_g(separation)} from the regions already chosen"
+        )
         lines.append(
-            f"alternatives: {n} found (asked for {top}; no further force-closure grasp "
-            "avoids the regions already chosen)"
+            f"alternatives: {n} found (asked for {top}; no further force-closure grasp {keep})"
         )
     else:
         lines.append(f"alternatives: {n} found")
@@ -259,7 +268,13 @@ def geojson_document(res, spec: str, simplified: float | None) -> dict[str, Any]
 
 
 def top_json_document(
-    results, top: int, empty, spec: str, simplified: float | None, source: dict | None = None
+    results,
+    top: int,
+    empty,
+    spec: str,
+    simplified: float | None,
+    source: dict | None = None,
+    separation: float | None = None,
 ) -> dict[str, Any]:
     """``solve --top K --format json``: every alternative's ``ICR.to_dict()`` in a list.
 
@@ -277,6 +292,8 @@ def top_json_document(
         The ``--simplify`` tolerance.
     source : dict, optional
         As for :func:`json_document`.
+    separation : float, optional
+        ``--separation``; left out when None.
 
     Returns
     -------
@@ -300,19 +317,20 @@ def top_json_document(
         "mode": first.mode,
         "max_width": first.max_width,
         "finger_radius": first.finger_radius,
+        **({} if separation is None else {"separation": float(separation)}),
         "n_results": len(results),
         "results": [r.to_dict() for r in results],
     }
 
 
 def top_geojson_document(
-    results, top: int, empty, spec: str, simplified: float | None
+    results, top: int, empty, spec: str, simplified: float | None, separation: float | None = None
 ) -> dict[str, Any]:
     """``solve --top K --format geojson``: the object, then each alternative's two regions.
 
     Parameters
     ----------
-    results, top, empty, spec, simplified
+    results, top, empty, spec, simplified, separation
         As for :func:`top_json_document`.
 
     Returns
@@ -333,6 +351,7 @@ def top_geojson_document(
         "input": spec,
         "simplified": simplified,
         "top": int(top),
+        **({} if separation is None else {"separation": float(separation)}),
         "n_results": len(results),
         "values": [float(r.value) for r in results],
     }
@@ -349,7 +368,7 @@ def top_geojson_document(
     return {"type": "FeatureCollection", "features": features}
 
 
-def _solve(geom, args, half_angle, mu):
+def _solve(geom, args, half_angle, mu, top_kw):
     """The result(s): ``(results, empty)``; ``results`` None without --top."""
     from ..api import optimal_icr, top_icrs
 
@@ -363,16 +382,17 @@ def _solve(geom, args, half_angle, mu):
     )
     if args.top is None:
         return None, optimal_icr(geom, **options)
-    results = top_icrs(geom, args.top, **options)
+    results = top_icrs(geom, args.top, **options, **top_kw)
     # nothing at all: the value-0 result still says what was solved (rings, reach)
     return results, None if results else optimal_icr(geom, **options)
 
 
 def run(args: argparse.Namespace) -> int:
     half_angle, mu = friction(args)
+    top_kw = top_keywords(args)
     fmt = check_plot_path(args.plot)
     geom, note, source = load_source(args)
-    results, res = _solve(geom, args, half_angle, mu)
+    results, res = _solve(geom, args, half_angle, mu, top_kw)
     if args.plot is not None:
         from ..plotting import plot_result
 
@@ -381,13 +401,17 @@ def run(args: argparse.Namespace) -> int:
         save_figure(fig, args.plot, fmt)
     if results is not None:
         if args.format == "json":
-            doc = top_json_document(results, args.top, res, args.input, args.simplify, source)
+            doc = top_json_document(
+                results, args.top, res, args.input, args.simplify, source, args.separation
+            )
             write_stdout(json_text(doc))
         elif args.format == "geojson":
-            doc = top_geojson_document(results, args.top, res, args.input, args.simplify)
+            doc = top_geojson_document(
+                results, args.top, res, args.input, args.simplify, args.separation
+            )
             write_stdout(json_text(doc))
         else:
-            write_stdout(_top_text(results, args.top, res, args.input, note))
+            write_stdout(_top_text(results, args.top, res, args.input, note, args.separation))
     elif args.format == "json":
         write_stdout(json_text(json_document(res, args.input, args.simplify, source)))
     elif args.format == "geojson":

@@ -27,7 +27,7 @@ from ._common import (
     write_stderr,
     write_stdout,
 )
-from ._gripper import add_gripper, gripper_keywords
+from ._gripper import add_gripper, gripper_keywords, top_keywords
 
 #: Both criteria, in the order of the columns.
 CRITERIA = ("area", "square")
@@ -74,7 +74,7 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _row(a: float, values: dict, gripper: dict, sites: dict | None = None) -> dict:
+def _row(a: float, values: dict, gripper: dict, sites: dict | None = None, separation=None) -> dict:
     from .._version import __version__
     from ..results import SCHEMA_VERSION
 
@@ -91,6 +91,8 @@ def _row(a: float, values: dict, gripper: dict, sites: dict | None = None) -> di
     if sites is not None:
         # --top K: the alternatives' values in top_icrs's order (fewer when no more exist)
         row["top"] = int(sites["k"])
+        if separation is not None:
+            row["separation"] = float(separation)
         row["area_sites"] = [float(v) for v in sites["area"]]
         row["square_sites"] = [float(v) for v in sites["square"]]
     return row
@@ -186,7 +188,7 @@ def _plot(args: argparse.Namespace, rows: list[dict], fmt: str) -> None:
     save_figure(fig, args.plot, fmt)
 
 
-def _values(prep, reach, a: float, args: argparse.Namespace, gripper: dict):
+def _values(prep, reach, a: float, args: argparse.Namespace, gripper: dict, top_kw: dict):
     """Both criteria's optimal values at half-angle ``a`` (with ``--top``, every site's).
 
     One G per friction for both criteria, on the object prepared once for the
@@ -199,7 +201,7 @@ def _values(prep, reach, a: float, args: argparse.Namespace, gripper: dict):
         check_options(a, criterion=c, mode=args.mode, certify=args.certify, **gripper)
         for c in CRITERIA
     ]
-    results = solve_criteria(prep, options, top=args.top, reach=reach)
+    results = solve_criteria(prep, options, top=args.top, reach=reach, **top_kw)
     if args.top is None:
         return {c: r[0].value for c, r in zip(CRITERIA, results, strict=True)}, None
     sites: dict = {"k": args.top}
@@ -213,6 +215,7 @@ def run(args: argparse.Namespace) -> int:
     from ..pipeline import check_options, fingertip_reach, prepare
 
     angles = args.half_angle
+    top_kw = top_keywords(args)
     fmt = check_plot_path(args.plot)
     geom, note = load_input(args)
     obj = grasp_object(geom)
@@ -227,6 +230,8 @@ def run(args: argparse.Namespace) -> int:
     shown = [f"{k.replace('_', ' ')} {fmt_g(v)}" for k, v in gripper.items() if v is not None]
     if args.top is not None:
         shown.append(f"top {args.top} sites")
+    if top_kw:
+        shown.append(f"at least {fmt_g(args.separation)} apart along the boundary")
     if shown:
         header.append("gripper: " + ", ".join(shown))
     extra = tuple(k for k, v in gripper.items() if v is not None)
@@ -235,9 +240,9 @@ def run(args: argparse.Namespace) -> int:
     interrupted = False
     try:
         for a in angles:
-            values, sites = _values(prep, reach, a, args, gripper)
+            values, sites = _values(prep, reach, a, args, gripper, top_kw)
             bar.update(1)
-            out.add(_row(a, values, gripper, sites))
+            out.add(_row(a, values, gripper, sites, top_kw.get("separation")))
     except KeyboardInterrupt:
         interrupted = True
     finally:
