@@ -334,6 +334,105 @@ def _cone(ax: Axes, apex, normal, half_angle: float, size: float, style: dict):
     return wedge
 
 
+def _clip_to_object(ax: Axes, cones, patches) -> None:
+    """Clip the cones to the material (every part, holes left out): on a narrow part a
+    cone stops at the opposite side instead of crossing it and the regions there."""
+    if not cones or not patches:
+        return
+    from matplotlib.path import Path
+
+    outline = Path.make_compound_path(*(p.get_path() for p in patches))
+    for cone in cones:
+        cone.set_clip_path(outline, ax.transData)
+
+
+#: Number labels moved apart keep this many pixels (at the figure's dpi) between their boxes.
+LABEL_GAP_PX = 2.0
+#: Label placement tries this many rings of positions around a label's own place.
+LABEL_RINGS = 8
+_DIRECTIONS = ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, 1), (1, -1), (-1, -1))
+
+
+def _renderer(fig):
+    get = getattr(fig.canvas, "get_renderer", None)
+    return get() if get is not None else fig._get_renderer()
+
+
+def _label_box(text: Text, renderer):
+    """The display extent of a label with its box."""
+    from matplotlib.transforms import Bbox
+
+    box = text.get_window_extent(renderer)
+    patch = text.get_bbox_patch()
+    if patch is not None:
+        text.update_bbox_position_size(renderer)
+        box = Bbox.union([box, patch.get_window_extent(renderer)])
+    return box
+
+
+def _separate_labels(ax: Axes, texts) -> None:
+    """Move number labels apart so that no two boxes overlap, for the figure's layout now.
+
+    Each label starts at its own place (where it was first put); one that
+    overlaps a label placed before it goes to the nearest free spot of rings of
+    positions around that place, inside the axes, joined to it by a thin line
+    in the label's colour. Labels without a free spot stay (they still overlap).
+    """
+    texts = [t for t in texts if t.get_visible() and t.axes is ax]
+    if len(texts) < 2:
+        return
+    fig = ax.figure
+    renderer = _renderer(fig)
+    frame = ax.get_window_extent(renderer)
+    to_data = ax.transData.inverted()
+    placed = []
+    for t in texts:
+        anchor = getattr(t, "_icropt_anchor", None)
+        if anchor is None:
+            anchor = t._icropt_anchor = tuple(float(v) for v in t.get_position())
+        t.set_position(anchor)
+        leader = getattr(t, "_icropt_leader", None)
+        if leader is not None:
+            leader.set_visible(False)
+        box = _label_box(t, renderer)
+        if any(box.padded(LABEL_GAP_PX).overlaps(b) for b in placed):
+            at = ax.transData.transform(anchor)
+            w, h = box.width + LABEL_GAP_PX, box.height + LABEL_GAP_PX
+            for m in range(1, LABEL_RINGS + 1):
+                free = None
+                for dx, dy in _DIRECTIONS:
+                    cand = box.translated(dx * m * w, dy * m * h)
+                    if not (frame.contains(cand.x0, cand.y0) and frame.contains(cand.x1, cand.y1)):
+                        continue
+                    if any(cand.padded(LABEL_GAP_PX).overlaps(b) for b in placed):
+                        continue
+                    free = (dx * m * w, dy * m * h)
+                    break
+                if free is not None:
+                    pos = to_data.transform((at[0] + free[0], at[1] + free[1]))
+                    t.set_position((float(pos[0]), float(pos[1])))
+                    box = box.translated(*free)
+                    _leader(ax, t, anchor, pos)
+                    break
+        placed.append(box)
+
+
+def _leader(ax: Axes, text: Text, anchor, pos) -> None:
+    """A thin line from a moved label back to its own place."""
+    patch = text.get_bbox_patch()
+    colour = patch.get_edgecolor() if patch is not None else text.get_color()
+    xy = ([anchor[0], pos[0]], [anchor[1], pos[1]])
+    leader = getattr(text, "_icropt_leader", None)
+    if leader is None:
+        (leader,) = ax.plot(*xy, color=colour, linewidth=0.7, zorder=text.get_zorder() - 0.1)
+        leader.set_label("_nolegend_")
+        leader.set_clip_on(text.get_clip_on())
+        text._icropt_leader = leader
+    else:
+        leader.set_data(*xy)
+    leader.set_visible(True)
+
+
 def _draw_unreachable(ax: Axes, obj, result, style: dict) -> tuple:
     """The result's unreachable boundary stretches as grey lines over the outline."""
     stretches = tuple(getattr(result, "unreachable", ()) or ())
@@ -500,6 +599,7 @@ def plot_icr(
             style = {"facecolor": colours[k], "edgecolor": colours[k], **cone_style}
             for apex, nrm in zip((pts[0], pts[-1]), normals, strict=True):
                 cones.append(_cone(ax, apex, nrm, alpha, size, style))
+    _clip_to_object(ax, cones, patches)
     leg = _legend_below(ax, [*lines, *grey[:1]]) if legend else None
     ax.set_title(
         f"{result.criterion} criterion, half-angle {result.half_angle_deg:.4g}°, "
@@ -705,6 +805,7 @@ def plot_alternatives(
         regions.append(tuple(pair))
         labels.append(tuple(texts))
         handles.append((tuple(pair), f"{k + 1}: value {res.value:.4g}"))
+    _clip_to_object(ax, cones, patches)
     leg = None
     if legend:
         entries = [h for h, _ in handles] + list(grey[:1])
@@ -727,6 +828,7 @@ def plot_alternatives(
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     ax.autoscale_view()
+    _separate_labels(ax, [t for pair in labels for t in pair])
     return AlternativesPlot(
         ax=ax,
         object=patches,
@@ -1343,6 +1445,7 @@ def plot_configuration_space(
     handles = ([lc] if lc is not None else []) + list(grey[:1])
     if legend and handles:
         leg = _legend_below(ax, handles, ncol=1)
+    _separate_labels(ax, labels)
 
     zoom, indicator = None, None
     if pieces:
@@ -1513,6 +1616,10 @@ def plot_result(
         cspace = plot_configuration_space(
             result=result, ax=right, alternatives=alternatives, **cspace_kw
         )
+        # the labels apart for the final layout (constrained layout moves the panels)
+        fig.draw_without_rendering()
+        _separate_labels(left, [t for pair in alt.labels for t in pair])
+        _separate_labels(right, cspace.labels)
         return ResultPlot(figure=fig, icr=None, configuration_space=cspace, alternatives=alt)
     icr = plot_icr(result, ax=left, **icr_kw)
     cspace = plot_configuration_space(result=result, ax=right, **cspace_kw)

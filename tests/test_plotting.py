@@ -874,3 +874,101 @@ def test_plot_result_of_alternatives(comb_sites):
     assert len(drawn.configuration_space.labels) == 3
     with pytest.raises(ParameterError, match="empty"):
         plot_result((), Figure())
+
+
+# ---------------------------------------------------------------- labels apart, cones behind
+
+WRENCH_FILE = "examples/wrench.wkt"
+
+
+def wrench_sites(k: int = 3, **kw):
+    from pathlib import Path as FilePath
+
+    geom = (FilePath(__file__).resolve().parent.parent / WRENCH_FILE).read_text()
+    return icropt.top_icrs(geom, k, 20, max_width=100.0, certify=False, **kw)
+
+
+def label_boxes(fig, texts):
+    """Each label's box (its text and its round frame) in display pixels, as drawn."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.transforms import Bbox
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    boxes = []
+    for t in texts:
+        extent = t.get_window_extent(renderer)
+        patch = t.get_bbox_patch()
+        if patch is not None:
+            extent = Bbox.union([extent, patch.get_window_extent(renderer)])
+        boxes.append(extent)
+    return boxes
+
+
+def assert_apart(boxes) -> None:
+    for i in range(len(boxes)):
+        for j in range(i):
+            a, b = boxes[i], boxes[j]
+            inter = min(a.x1, b.x1) - max(a.x0, b.x0), min(a.y1, b.y1) - max(a.y0, b.y0)
+            assert min(inter) <= 0, (i, j, a, b)
+
+
+def test_top_labels_do_not_overlap_on_the_wrench():
+    """The wrench's three sites touch along the handle: their rectangles in
+    configuration space touch too, and their numbers were drawn on each other."""
+    from matplotlib.figure import Figure
+
+    sites = wrench_sites()
+    fig = Figure(layout="constrained")
+    drawn = plot_result(sites, fig)
+    cs = drawn.configuration_space.labels
+    alt = [t for pair in drawn.alternatives.labels for t in pair]
+    assert [t.get_text() for t in cs] == ["1", "2", "3"]
+    assert_apart(label_boxes(fig, cs))
+    assert_apart(label_boxes(fig, alt))
+    # each label stays inside its panel (they are clipped to it)
+    for ax, texts in ((drawn.configuration_space.ax, cs), (drawn.alternatives.ax, alt)):
+        frame = ax.get_window_extent()
+        for box in label_boxes(fig, texts):
+            assert frame.x0 <= box.x0 and box.x1 <= frame.x1
+            assert frame.y0 <= box.y0 and box.y1 <= frame.y1
+
+
+def test_alternatives_alone_keep_labels_apart():
+    sites = wrench_sites(5)
+    fig, ax = plt.subplots(figsize=(8, 3))
+    try:
+        drawn = plot_alternatives(sites, ax=ax)
+        assert_apart(label_boxes(fig, [t for pair in drawn.labels for t in pair]))
+    finally:
+        plt.close(fig)
+
+
+@pytest.mark.parametrize("top", [False, True])
+def test_cones_are_drawn_behind_the_regions_and_inside_the_material(top):
+    """On the wrench's 40-wide handle a cone 37 long crossed the handle and the
+    other finger's region: now behind every region and clipped to the material."""
+    from matplotlib.figure import Figure
+
+    sites = wrench_sites()
+    fig = Figure()
+    if top:
+        drawn = plot_alternatives(sites, fig.subplots(), show_cones=True)
+        regions = [ln for pair in drawn.regions for ln in pair]
+        labels = [t for pair in drawn.labels for t in pair]
+    else:
+        drawn = plot_icr(sites[0], fig.subplots())
+        regions, labels = list(drawn.regions), []
+    assert drawn.cones
+    top_cone = max(c.get_zorder() for c in drawn.cones)
+    assert top_cone < min(r.get_zorder() for r in regions)
+    assert all(top_cone < t.get_zorder() for t in labels)
+    assert all(p.get_zorder() < min(c.get_zorder() for c in drawn.cones) for p in drawn.object)
+    # clipped to the object: no point of a cone's visible part outside the material
+    outline = drawn.object[0].get_path()
+    for cone in drawn.cones:
+        clip = cone.get_clip_path()
+        assert clip is not None
+        path, _ = clip.get_transformed_path_and_affine()
+        assert np.allclose(path.vertices, outline.vertices)
