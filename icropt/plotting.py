@@ -353,6 +353,38 @@ LABEL_RINGS = 8
 _DIRECTIONS = ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, 1), (1, -1), (-1, -1))
 
 
+#: What a length's unit is called when the input does not say it.
+UNKNOWN_UNIT = "units of the input"
+
+
+def check_unit(unit) -> str | None:
+    """``unit`` of the plotting functions: a short name such as ``"mm"``, or None.
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        Naming ``unit``.
+    """
+    if unit is None:
+        return None
+    if not isinstance(unit, str) or not unit.strip() or len(unit) > 40 or "\n" in unit:
+        raise ParameterError(f"unit must be a short name such as 'mm', or None; got {unit!r}")
+    return unit.strip()
+
+
+def length_label(name: str, unit: str | None, power: int = 1) -> str:
+    """An axis label with its unit: ``"x (mm)"``, ``"a * b (mm²)"``, ``"x (units of the
+    input)"``, ``"a * b (units of the input, squared)"``."""
+    if unit is None:
+        return f"{name} ({UNKNOWN_UNIT}{', squared' if power == 2 else ''})"
+    return f"{name} ({unit}{'²' if power == 2 else ''})"
+
+
+def _with_unit(value: str, unit: str | None, power: int = 1) -> str:
+    """``value`` followed by its unit when known (``"14.56 mm"``), alone otherwise."""
+    return value if unit is None else f"{value} {unit}{'²' if power == 2 else ''}"
+
+
 def _renderer(fig):
     get = getattr(fig.canvas, "get_renderer", None)
     return get() if get is not None else fig._get_renderer()
@@ -449,6 +481,11 @@ def _draw_unreachable(ax: Axes, obj, result, style: dict) -> tuple:
     return tuple(lines)
 
 
+def _power(result) -> int:
+    """The value's power of length: 2 for the area criterion, 1 for the square."""
+    return 2 if result.criterion == "area" else 1
+
+
 def _gripper_title(result) -> str:
     """A second title line naming the gripper options, or ''."""
     parts = []
@@ -487,6 +524,7 @@ def plot_icr(
     cone_kw: Mapping[str, Any] | None = None,
     unreachable_kw: Mapping[str, Any] | None = None,
     legend: bool = True,
+    unit: str | None = None,
 ) -> ICRPlot:
     """Draw an object with its optimal contact regions and the fingers' friction cones.
 
@@ -513,6 +551,10 @@ def plot_icr(
     legend : bool
         Add the legend naming both regions (and the unreachable boundary),
         below the axes.
+    unit : str, optional
+        The object's length unit (``"mm"``; ``source["unit"]`` of the command
+        line's JSON): in the axis labels, the regions' lengths and the value.
+        None: the axes say "units of the input".
 
     Returns
     -------
@@ -559,6 +601,7 @@ def plot_icr(
     if getattr(result, "geometry", None) is None:
         raise ParameterError("plot_icr needs a result with its geometry (from optimal_icr)")
     colours = _check_colours(colors)
+    unit = check_unit(unit)
     object_style, region_style, cone_style, unreachable_style = _outline_styles(
         object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha=0.35
     )
@@ -569,8 +612,8 @@ def plot_icr(
     patches = _fill_polygons(ax, obj.geometry, **object_style)
     grey = _draw_unreachable(ax, obj, result, unreachable_style)
     ax.set_aspect("equal")
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
+    ax.set_xlabel(length_label("x", unit))
+    ax.set_ylabel(length_label("y", unit))
     if result.regions is None:
         ax.set_title("no force-closure grasp (value 0)" + _gripper_title(result))
         leg = _legend_below(ax, grey[:1]) if legend and grey else None
@@ -585,7 +628,8 @@ def plot_icr(
             pts[:, 0],
             pts[:, 1],
             **{"color": colours[k], **region_style},
-            label=f"finger {k + 1}: ring {reg.ring}, length {reg.length:.4g}",
+            label=f"finger {k + 1}: ring {reg.ring}, "
+            f"length {_with_unit(f'{reg.length:.4g}', unit)}",
         )
         lines.append(line)
         if show_cones:
@@ -603,7 +647,7 @@ def plot_icr(
     leg = _legend_below(ax, [*lines, *grey[:1]]) if legend else None
     ax.set_title(
         f"{result.criterion} criterion, half-angle {result.half_angle_deg:.4g}°, "
-        f"value {result.value:.6g}" + _gripper_title(result)
+        f"value {_with_unit(f'{result.value:.6g}', unit, _power(result))}" + _gripper_title(result)
     )
     ax.autoscale_view()
     return ICRPlot(
@@ -715,6 +759,7 @@ def plot_alternatives(
     unreachable_kw: Mapping[str, Any] | None = None,
     label_kw: Mapping[str, Any] | None = None,
     legend: bool = True,
+    unit: str | None = None,
 ) -> AlternativesPlot:
     """Draw alternative grasp sites (:func:`icropt.top_icrs`), numbered, on their object.
 
@@ -736,6 +781,8 @@ def plot_alternatives(
         Properties of the number labels (``Axes.text``, e.g. ``{"fontsize": 12}``).
     legend : bool
         Add a legend below the axes: each alternative's number and value.
+    unit : str, optional
+        The object's length unit, as for :func:`plot_icr`.
 
     Returns
     -------
@@ -769,6 +816,7 @@ def plot_alternatives(
     """
     results = _check_results(results, "results")
     pairs = _check_colour_pairs(colors)
+    unit = check_unit(unit)
     object_style, region_style, cone_style, unreachable_style = _outline_styles(
         object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha=0.3
     )
@@ -804,7 +852,8 @@ def plot_alternatives(
                     cones.append(_cone(ax, apex, n, alpha, size, style))
         regions.append(tuple(pair))
         labels.append(tuple(texts))
-        handles.append((tuple(pair), f"{k + 1}: value {res.value:.4g}"))
+        value = _with_unit(f"{res.value:.4g}", unit, _power(res))
+        handles.append((tuple(pair), f"{k + 1}: value {value}"))
     _clip_to_object(ax, cones, patches)
     leg = None
     if legend:
@@ -825,8 +874,8 @@ def plot_alternatives(
         f"{first.half_angle_deg:.4g}°" + _gripper_title(first)
     )
     ax.set_aspect("equal")
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
+    ax.set_xlabel(length_label("x", unit))
+    ax.set_ylabel(length_label("y", unit))
     ax.autoscale_view()
     _separate_labels(ax, [t for pair in labels for t in pair])
     return AlternativesPlot(
@@ -1220,6 +1269,7 @@ def plot_configuration_space(
     width_kw: Mapping[str, Any] | None = None,
     unreachable_kw: Mapping[str, Any] | None = None,
     legend: bool = True,
+    unit: str | None = None,
 ) -> ConfigurationSpacePlot:
     """Draw the graspable set G of a ring pair, its edge grid and a result's rectangle.
 
@@ -1276,6 +1326,9 @@ def plot_configuration_space(
     legend : bool
         Name the width limit and the bands in a legend below the axes (when
         either is drawn).
+    unit : str, optional
+        The object's length unit, in the axis labels (arc lengths); None:
+        "units of the input".
 
     Returns
     -------
@@ -1342,6 +1395,7 @@ def plot_configuration_space(
         raise ParameterError(f"inset must be True, False or 'auto'; got {inset!r}")
     if grid not in (True, False, "auto"):
         raise ParameterError(f"grid must be True, False or 'auto'; got {grid!r}")
+    unit = check_unit(unit)
     g_style = _style(
         {"facecolor": G_FACE, "edgecolor": G_EDGE, "linewidth": 0.8, "zorder": 2}, g_kw, "g_kw"
     )
@@ -1410,7 +1464,10 @@ def plot_configuration_space(
     if radius:
         band_style = {"label": f"unreachable (fingertip radius {radius:.4g})", **band_style}
     if curve is not None:
-        width_style = {"label": f"|p(u) - p'(u')| = {max_width:.4g} (max width)", **width_style}
+        width_style = {
+            "label": f"|p(u) - p'(u')| = {_with_unit(f'{max_width:.4g}', unit)} (max width)",
+            **width_style,
+        }
     others = []
     for k, alt in enumerate(alternatives or ()):
         if k == 0:
@@ -1436,8 +1493,8 @@ def plot_configuration_space(
     g, grids, rects, lc, grey, alt_rects, labels = _draw_cspace(
         ax, G, ring1, ring2, pieces, (0.0, L1, 0.0, L2), **styles
     )
-    ax.set_xlabel(f"u (finger 1, ring {r1})")
-    ax.set_ylabel(f"u' (finger 2, ring {r2})")
+    ax.set_xlabel(length_label(f"u, finger 1 on ring {r1}", unit))
+    ax.set_ylabel(length_label(f"u', finger 2 on ring {r2}", unit))
     friction = f"mu {mu:.4g}" if mu is not None else f"half-angle {half_angle_deg:.4g}°"
     extra = "" if mode == "both" else f", {mode}"
     ax.set_title(f"graspable set G, rings ({r1}, {r2}), {friction}{extra}")
@@ -1503,6 +1560,7 @@ def plot_result(
     figsize: tuple[float, float] | None = None,
     icr_kw: Mapping[str, Any] | None = None,
     configuration_space_kw: Mapping[str, Any] | None = None,
+    unit: str | None = None,
 ) -> ResultPlot:
     """Draw the picture ``icropt solve --plot`` writes: the object beside G.
 
@@ -1528,6 +1586,9 @@ def plot_result(
         Further keywords of :func:`plot_icr` (of :func:`plot_alternatives` for
         a sequence) and :func:`plot_configuration_space` (e.g.
         ``{"show_cones": False}``, ``{"g_kw": {"facecolor": "gold"}}``).
+    unit : str, optional
+        The object's length unit (``"mm"``), in both panels (see
+        :func:`plot_icr`); None: "units of the input".
 
     Returns
     -------
@@ -1590,8 +1651,9 @@ def plot_result(
             raise ParameterError(f"{name} must be a dict of keywords; got {kw!r}")
     if fig is not None and fig.axes:
         raise ParameterError("plot_result needs an empty figure; this one already has axes")
-    icr_kw = dict(icr_kw or {})
-    cspace_kw = {"inset": inset, **(configuration_space_kw or {})}
+    unit = check_unit(unit)
+    icr_kw = {"unit": unit, **(icr_kw or {})}
+    cspace_kw = {"inset": inset, "unit": unit, **(configuration_space_kw or {})}
 
     minx, miny, maxx, maxy = result.geometry.bounds
     widths = [_panel_width(maxx - minx, maxy - miny), 1.0]

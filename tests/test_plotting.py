@@ -192,8 +192,8 @@ def test_cspace_defaults_without_result(ax):
     assert isinstance(drawn, ConfigurationSpacePlot) and drawn.ax is ax
     assert drawn.rings == (0, 0) and drawn.inset is None and drawn.rectangle == ()
     assert ax.get_xlim() == (0.0, 6.0) and ax.get_ylim() == (0.0, 6.0)
-    assert ax.get_xlabel() == "u (finger 1, ring 0)"
-    assert ax.get_ylabel() == "u' (finger 2, ring 0)"
+    assert ax.get_xlabel() == "u, finger 1 on ring 0 (units of the input)"
+    assert ax.get_ylabel() == "u', finger 2 on ring 0 (units of the input)"
     assert "20" in ax.get_title()
     assert patches_of(ax, Rectangle) == []
     g = icropt.graspable_set(RECT_2x1, 20, rings=(0, 0))
@@ -263,8 +263,8 @@ def test_cspace_two_rings_explicit_and_swapped():
         plot_configuration_space(geom, rings=(1, 2), result=res, ax=right)
         assert left.get_xlim() == (0.0, 4.0) and left.get_ylim() == (0.0, 8.0)
         assert right.get_xlim() == (0.0, 8.0) and right.get_ylim() == (0.0, 4.0)
-        assert left.get_xlabel() == "u (finger 1, ring 2)"
-        assert right.get_xlabel() == "u (finger 1, ring 1)"
+        assert left.get_xlabel() == "u, finger 1 on ring 2 (units of the input)"
+        assert right.get_xlabel() == "u, finger 1 on ring 1 (units of the input)"
         (r1,) = patches_of(left, Rectangle)
         (r2,) = patches_of(right, Rectangle)
         assert (r1.get_x(), r1.get_width()) == pytest.approx((a.start, a.length))
@@ -281,8 +281,8 @@ def test_cspace_default_rings_from_result(ax):
     res = icropt.optimal_icr(geom, 25, certify=False)
     r1, r2 = (r.ring for r in res.regions)
     plot_configuration_space(geom, result=res, ax=ax)
-    assert ax.get_xlabel() == f"u (finger 1, ring {r1})"
-    assert ax.get_ylabel() == f"u' (finger 2, ring {r2})"
+    assert ax.get_xlabel() == f"u, finger 1 on ring {r1} (units of the input)"
+    assert ax.get_ylabel() == f"u', finger 2 on ring {r2} (units of the input)"
     assert "25" in ax.get_title()
     assert len(patches_of(ax, Rectangle)) >= 1
 
@@ -297,7 +297,7 @@ def test_cspace_result_on_other_rings_draws_no_rectangle(ax):
 def test_cspace_geometry_from_result_and_no_grasp(ax):
     res = icropt.optimal_icr(shapes.triangle(), 20)
     plot_configuration_space(result=res, ax=ax)
-    assert ax.get_xlabel() == "u (finger 1, ring 0)"
+    assert ax.get_xlabel() == "u, finger 1 on ring 0 (units of the input)"
     assert patches_of(ax, Rectangle) == []
     assert patches_of(ax, PathPatch) == []  # G is empty
 

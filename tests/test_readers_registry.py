@@ -19,6 +19,7 @@ def test_every_reader_module_registers_its_format_in_order():
         "pixel_size",
         "simplify_px",
         "min_feature_px",
+        "pixel_unit",
     )
     assert FORMATS["text"] == ("feature",)
 

@@ -55,6 +55,12 @@ READER_FLAGS = {
 }
 #: How messages name each reader option on the command line (keyword -> flag).
 OPTION_NAMES = {key: flag for flag, key in READER_FLAGS.items()}
+#: ``--pixel-size 0.2mm`` gives the image reader its ``pixel_unit`` too.
+OPTION_NAMES["pixel_unit"] = "--pixel-size"
+#: What a length unit is called when the input does not say it (pictures say so).
+UNKNOWN_UNIT = "units of the input"
+#: Reader units that name no length (the drawing gives no size): shown as unknown.
+_NO_UNIT = ("user unit", "drawing unit")
 #: Exit status of an interrupted command (Ctrl-C), as :data:`icropt.cli.EXIT_STATUS`
 #: (also that of a Ctrl-C during the imports, :mod:`icropt._interrupt`).
 EXIT_INTERRUPTED = _interrupt.EXIT_INTERRUPTED
@@ -114,6 +120,16 @@ def tolerance(text: str) -> float:
     if value <= 0:
         raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
     return value
+
+
+def pixel_length(text: str):
+    """``--pixel-size``: a length > 0, optionally with its unit (``0.2``, ``0.2mm``,
+    ``0.2 mm``): a float, or ``(value, unit)`` with a unit."""
+    m = re.fullmatch(r"\s*(.*?\d\.?)\s*([^\W\d_]{1,12})\s*", text)
+    if m is None or m[2].lower() in ("e", "inf", "nan", "infinity"):
+        return tolerance(text)
+    value = tolerance(m[1])
+    return (value, m[2])
 
 
 def non_negative(text: str) -> float:
@@ -289,10 +305,11 @@ def add_reader_options(p: argparse.ArgumentParser, *, feature: bool = False) -> 
         )
     g.add_argument(
         "--pixel-size",
-        type=tolerance,
+        type=pixel_length,
         default=None,
         metavar="S",
-        help="image: length of a pixel's side (default 1)",
+        help="image: length of a pixel's side, with its unit if known, e.g. 0.2mm "
+        "(default 1: lengths in pixels)",
     )
     g.add_argument(
         "--threshold",
@@ -647,6 +664,8 @@ def reader_options(args: argparse.Namespace) -> dict[str, Any]:
         value = getattr(args, key, None)
         if value is not None:
             out[key] = value
+    if isinstance(out.get("pixel_size"), tuple):  # --pixel-size 0.2mm
+        out["pixel_size"], out["pixel_unit"] = out["pixel_size"]
     return out
 
 
@@ -657,9 +676,14 @@ class Loaded(NamedTuple):
     geometry: Any
     #: Lines on what the reader and ``--simplify`` did, or None.
     note: str | None
-    #: The ``source`` block of JSON output: ``format``, the reader's ``note``
-    #: and its ``details`` (tolerances, counts).
+    #: The ``source`` block of JSON output: ``format``, the reader's ``note``,
+    #: its ``details`` (tolerances, counts) and the length ``unit`` (None: unknown).
     source: dict[str, Any]
+
+    @property
+    def unit(self) -> str | None:
+        """The object's length unit (``"mm"``), None when the input does not say it."""
+        return self.source.get("unit")
 
 
 def load_source(args: argparse.Namespace) -> Loaded:
@@ -690,8 +714,34 @@ def load_source(args: argparse.Namespace) -> Loaded:
     geom, note = simplify_input(outline.geometry, tol)
     if note:
         notes.append(note)
-    source = {"format": outline.format, "note": outline.note, "details": dict(outline.details)}
+    source = {
+        "format": outline.format,
+        "note": outline.note,
+        "details": dict(outline.details),
+        "unit": source_unit(outline.details),
+    }
     return Loaded(geom, "\n".join(notes) or None, jsonable(source))
+
+
+def source_unit(details) -> str | None:
+    """The length unit a reader found (``details["unit"]``: SVG, DXF, image), or None
+    when it knows none (text, meshes, an SVG or DXF without a size)."""
+    unit = details.get("unit")
+    if not isinstance(unit, str) or unit in _NO_UNIT:
+        return None
+    return unit
+
+
+def unit_line(unit: str | None, criterion: str | None = None) -> str | None:
+    """The text output's line on units, when the input gives one: ``lengths in mm
+    (a * b in mm^2)``; None otherwise (the output is as for a unitless input)."""
+    if unit is None:
+        return None
+    if criterion == "area":
+        return f"lengths in {unit} (a * b in {unit}^2)"
+    if criterion is None:
+        return f"lengths in {unit} (area in {unit}^2)"
+    return f"lengths in {unit}"
 
 
 def load_input(args: argparse.Namespace):

@@ -18,10 +18,11 @@ from ._common import (
     fmt_g,
     friction,
     json_text,
-    load_input,
+    load_source,
     new_figure,
     ring_number,
     save_figure,
+    unit_line,
     write_stderr,
     write_stdout,
 )
@@ -155,7 +156,8 @@ def run(args: argparse.Namespace) -> int:
 
     half_angle, mu = friction(args)
     fmt = check_plot_path(args.plot)
-    geom, note = load_input(args)
+    geom, note, source = load_source(args)
+    unit = source.get("unit")
     obj = grasp_object(geom)
     rings = tuple(args.rings)
     n = len(obj.rings)
@@ -182,6 +184,7 @@ def run(args: argparse.Namespace) -> int:
             mode=args.mode,
             max_width=args.max_width,
             finger_radius=radius,
+            unit=unit,
         )
         G = drawn.graspable_set
         save_figure(fig, args.plot, fmt)
@@ -208,6 +211,8 @@ def run(args: argparse.Namespace) -> int:
 
         k = len(_polygons(G))
         lines = [note] if note else []
+        if unit_line(unit):
+            lines.append(unit_line(unit))
         lines.append(
             f"G for rings ({rings[0]}, {rings[1]}): {k} polygon{'s' if k != 1 else ''}, "
             f"area {fmt_g(G.area)}, domain {fmt_g(L1)} x {fmt_g(L2)}"

@@ -23,6 +23,7 @@ from ._common import (
     load_source,
     offscreen_figure,
     save_figure,
+    unit_line,
     write_stderr,
     write_stdout,
 )
@@ -82,9 +83,11 @@ def _ring_label(info: dict) -> str:
     return f"ring {info['ring']} (exterior of polygon {info['polygon']})"
 
 
-def _header(res, spec: str, note: str | None, separation: float | None = None) -> list[str]:
-    """The lines before the regions: input, reader note, problem, gripper (and the
-    ``--separation`` of ``--top``)."""
+def _header(
+    res, spec: str, note: str | None, separation: float | None = None, unit: str | None = None
+) -> list[str]:
+    """The lines before the regions: input, reader note, units (when the input gives
+    them), problem, gripper (and the ``--separation`` of ``--top``)."""
     lines = []
     n_rings = res.stats.get("n_rings", len(res.rings))
     shown = "standard input" if spec == "-" else spec
@@ -94,6 +97,9 @@ def _header(res, spec: str, note: str | None, separation: float | None = None) -
     )
     if note:
         lines.append(note)
+    units = unit_line(unit, res.criterion)
+    if units:
+        lines.append(units)
     lines.append(
         f"criterion: {res.criterion}, half-angle {fmt_angle(res.half_angle_deg)} deg "
         f"(mu {fmt_g(res.mu)}), mode {res.mode}"
@@ -171,8 +177,8 @@ def _time_line(results) -> str:
     return f"time: {total:.3f} s ({parts})"
 
 
-def _solve_text(res, spec: str, note: str | None) -> str:
-    lines = _header(res, spec, note)
+def _solve_text(res, spec: str, note: str | None, unit: str | None = None) -> str:
+    lines = _header(res, spec, note, unit=unit)
     if res.regions is None:
         lines.append("value: 0")
         lines.append("no force-closure grasp exists (value 0)")
@@ -184,10 +190,16 @@ def _solve_text(res, spec: str, note: str | None) -> str:
 
 
 def _top_text(
-    results, top: int, empty, spec: str, note: str | None, separation: float | None = None
+    results,
+    top: int,
+    empty,
+    spec: str,
+    note: str | None,
+    separation: float | None = None,
+    unit: str | None = None,
 ) -> str:
     """``solve --top K`` as text: the alternatives numbered 1..n."""
-    lines = _header(results[0] if results else empty, spec, note, separation)
+    lines = _header(results[0] if results else empty, spec, note, separation, unit)
     n = len(results)
     if n == 0:
         lines.append(f"alternatives: none found (asked for {top})")
@@ -391,13 +403,14 @@ def run(args: argparse.Namespace) -> int:
     half_angle, mu = friction(args)
     top_kw = top_keywords(args)
     fmt = check_plot_path(args.plot)
-    geom, note, source = load_source(args)
+    loaded = load_source(args)
+    geom, note, source = loaded
     results, res = _solve(geom, args, half_angle, mu, top_kw)
     if args.plot is not None:
         from ..plotting import plot_result
 
         fig = offscreen_figure()
-        plot_result(list(results) if results else res, fig)
+        plot_result(list(results) if results else res, fig, unit=loaded.unit)
         save_figure(fig, args.plot, fmt)
     if results is not None:
         if args.format == "json":
@@ -411,13 +424,15 @@ def run(args: argparse.Namespace) -> int:
             )
             write_stdout(json_text(doc))
         else:
-            write_stdout(_top_text(results, args.top, res, args.input, note, args.separation))
+            write_stdout(
+                _top_text(results, args.top, res, args.input, note, args.separation, loaded.unit)
+            )
     elif args.format == "json":
         write_stdout(json_text(json_document(res, args.input, args.simplify, source)))
     elif args.format == "geojson":
         write_stdout(json_text(geojson_document(res, args.input, args.simplify)))
     else:
-        write_stdout(_solve_text(res, args.input, note))
+        write_stdout(_solve_text(res, args.input, note, loaded.unit))
     if args.plot is not None and args.format == "text":
         write_stderr(f"picture written to {args.plot}")
     return 0

@@ -20,10 +20,11 @@ from ._common import (
     check_plot_path,
     fmt_g,
     jsonable,
-    load_input,
+    load_source,
     new_figure,
     progress_bar,
     save_figure,
+    unit_line,
     write_stderr,
     write_stdout,
 )
@@ -157,11 +158,21 @@ class _Writer:
             write_stdout(json.dumps(jsonable(self.rows), indent=2, allow_nan=False))
 
 
-def _plot(args: argparse.Namespace, rows: list[dict], fmt: str) -> None:
-    fig, (ax,) = new_figure((1.3,))
+#: The two panels of ``sweep --plot``: criterion, marker, what is drawn, power of length.
+PANELS = (("area", "o", "area: a * b", 2), ("square", "s", "square: min(a, b)", 1))
+
+
+def _plot(args: argparse.Namespace, rows: list[dict], fmt: str, unit: str | None = None):
+    """Value against angle, one panel per criterion: a * b is a length squared and
+    min(a, b) a length, each on its own axis with its unit (``unit``, or "units of
+    the input"). Returns the figure's two axes."""
+    from ..plotting import length_label
+
+    fig, axes = new_figure((1.0, 1.0))
     x = [r["half_angle_deg"] for r in rows]
-    for c, marker, label in (("area", "o", "area: a * b"), ("square", "s", "square: min(a, b)")):
-        (line,) = ax.plot(x, [r[c] for r in rows], marker=marker, label=label)
+    colours = ("C0", "C1")
+    for ax, colour, (c, marker, label, power) in zip(axes, colours, PANELS, strict=True):
+        (line,) = ax.plot(x, [r[c] for r in rows], marker=marker, color=colour, label=label)
         # --top K: site k drawn dashed in the criterion's colour (gaps where none
         # exists); past a few sites one legend entry stands for them all
         top = args.top or 1
@@ -178,14 +189,16 @@ def _plot(args: argparse.Namespace, rows: list[dict], fmt: str) -> None:
                 alpha=max(0.35, 1 - 0.15 * k),
                 label=name if top <= MAX_LEGEND_SITES or k == 2 else "_nolegend_",
             )
-    ax.set_xlabel("friction half-angle (deg)")
-    ax.set_ylabel("optimal value")
+        ax.set_xlabel("friction half-angle (deg)")
+        ax.set_ylabel(length_label(label, unit, power))
+        ax.set_title(f"{c} criterion", parse_math=False)
+        ax.grid(True, alpha=0.3)
+        ax.legend()
     extra = "" if args.mode == "both" else f", mode {args.mode}"
     # the file name is shown as is: '$' or '\\' in it are not math text
-    ax.set_title(f"optimal ICR value of {args.input}{extra}", parse_math=False)
-    ax.grid(True, alpha=0.3)
-    ax.legend()
+    fig.suptitle(f"optimal ICR values of {args.input}{extra}", parse_math=False)
     save_figure(fig, args.plot, fmt)
+    return axes
 
 
 def _values(prep, reach, a: float, args: argparse.Namespace, gripper: dict, top_kw: dict):
@@ -217,7 +230,8 @@ def run(args: argparse.Namespace) -> int:
     angles = args.half_angle
     top_kw = top_keywords(args)
     fmt = check_plot_path(args.plot)
-    geom, note = load_input(args)
+    geom, note, source = load_source(args)
+    unit = source.get("unit")
     obj = grasp_object(geom)
     gripper = gripper_keywords(args)
     # what depends on neither the friction nor the criterion, once: the object,
@@ -227,6 +241,8 @@ def run(args: argparse.Namespace) -> int:
     reach = fingertip_reach(obj, radius) if radius else None
     prep = prepare(obj, first, reach=reach)
     header = ([note] if note else []) + [f"input: {args.input}, mode {args.mode}"]
+    if unit_line(unit):
+        header.append(unit_line(unit))
     shown = [f"{k.replace('_', ' ')} {fmt_g(v)}" for k, v in gripper.items() if v is not None]
     if args.top is not None:
         shown.append(f"top {args.top} sites")
@@ -255,6 +271,6 @@ def run(args: argparse.Namespace) -> int:
         )
         return EXIT_INTERRUPTED
     if args.plot is not None:
-        _plot(args, out.rows, fmt)
+        _plot(args, out.rows, fmt, unit)
         write_stderr(f"picture written to {args.plot}")
     return 0

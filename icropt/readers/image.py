@@ -69,6 +69,7 @@ from __future__ import annotations
 
 import io
 import math
+import re
 import warnings
 from typing import Any
 
@@ -103,6 +104,8 @@ __all__ = [
 
 #: File extensions read as images.
 EXTENSIONS = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp")
+#: A unit name ``pixel_unit`` accepts: letters only (``mm``, ``um``, ``µm``, ``in``).
+UNIT_NAME = re.compile(r"[^\W\d_]{1,12}")
 
 MAX_IMAGE_PIXELS = 2**25
 """Largest image read, in pixels (about 33 million, e.g. 5800 x 5800); larger
@@ -864,6 +867,8 @@ def _outline(
         "min_feature_px": min_feature_px,
         "dropped": report,
         "pixel_size": pixel_size,
+        # lengths are in pixels when a pixel is 1 long; read_image names a given unit
+        "unit": "px" if pixel_size == 1.0 else None,
         "threshold": float(threshold),
         "level": lev,
         "shape": tuple(int(c) for c in shape),
@@ -903,6 +908,7 @@ def read_image(
     pixel_size: float = 1.0,
     simplify_px: float = DEFAULT_SIMPLIFY_PX,
     min_feature_px: float = DEFAULT_MIN_FEATURE_PX,
+    pixel_unit: str | None = None,
 ) -> Raw:
     """Read an image file's bytes and trace its outline (see the module's description).
 
@@ -923,6 +929,11 @@ def read_image(
     min_feature_px : float, optional
         Features narrower than this many pixels are noise (default
         :data:`DEFAULT_MIN_FEATURE_PX`; 0 keeps every pixel).
+    pixel_unit : str, optional
+        The unit of ``pixel_size`` (``"mm"``; on the command line
+        ``--pixel-size 0.2mm``), passed on as ``details["unit"]`` for the
+        pictures and the text. Default: ``"px"`` when ``pixel_size`` is 1,
+        else unknown (None).
 
     Returns
     -------
@@ -947,6 +958,12 @@ def read_image(
     positive("pixel_size", pixel_size)
     positive("simplify_px", simplify_px, allow_zero=True)
     positive("min_feature_px", min_feature_px, allow_zero=True)
+    if pixel_unit is not None and not (
+        isinstance(pixel_unit, str) and UNIT_NAME.fullmatch(pixel_unit)
+    ):
+        raise ParameterError(
+            f"pixel_unit must be a unit name of letters such as 'mm', got {excerpt(pixel_unit)}"
+        )
     try:
         from PIL import Image, UnidentifiedImageError
     except ImportError:  # pragma: no cover - Pillow comes with matplotlib
@@ -988,6 +1005,8 @@ def read_image(
         float(min_feature_px), "image",
     )  # fmt: skip
     raw.details.update(invert=bool(invert))
+    if pixel_unit is not None:
+        raw.details.update(unit=pixel_unit)
     return raw
 
 
@@ -1000,7 +1019,14 @@ FORMAT = register(
         name="image",
         title="an image",
         extensions=EXTENSIONS,
-        options=("threshold", "invert", "pixel_size", "simplify_px", "min_feature_px"),
+        options=(
+            "threshold",
+            "invert",
+            "pixel_size",
+            "simplify_px",
+            "min_feature_px",
+            "pixel_unit",
+        ),
         read=lambda data, ext, *, max_vertices=None, **options: read_image(data, **options),
         sniff=_sniff,
         needs="Pillow and contourpy (they come with matplotlib)",
