@@ -39,6 +39,9 @@ WRENCH = "examples/wrench.wkt"
 COMB_RADIUS = "6"
 #: The wrench is 411 long end to end; its handle is 40 wide.
 WRENCH_OPENING = "100"
+#: Sites of the wrench at least this far apart along the boundary: a 40 mm finger
+#: pad, about 4 % of the outline's 1033 mm.
+WRENCH_SEPARATION = "40"
 
 
 def check(res) -> None:
@@ -81,6 +84,30 @@ def check(res) -> None:
             dist = np.hypot(*(centres[:, None] - (a + t[..., None] * (b - a))).transpose(2, 0, 1))
             if dist.min() < res.finger_radius * (1 - 1e-9):
                 raise SystemExit("gripper docs: a fingertip at a contact enters the object")
+
+
+def check_separation(results, d: float) -> None:
+    """Every contact of each site at least ``d`` along its ring from the sites before it."""
+    for k, res in enumerate(results):
+        lengths = {int(r["ring"]): float(r["length"]) for r in res.rings}
+        for reg in res.regions:
+            u = reg.start + reg.length * np.linspace(0.0, 1.0, 41)
+            for old in (r for s in results[:k] for r in s.regions if r.ring == reg.ring):
+                v = old.start + old.length * np.linspace(0.0, 1.0, 41)
+                gap = np.abs(np.mod(u[:, None] - v[None, :], lengths[reg.ring]))
+                gap = np.minimum(gap, lengths[reg.ring] - gap).min()
+                if gap < d * (1 - 1e-9):
+                    raise SystemExit(f"gripper docs: sites {k + 1} and earlier {gap:g} < {d:g} apart")
+
+
+def separated_shot() -> None:
+    """``--top 3 --separation`` on the wrench: its transcript, picture and check."""
+    args = [
+        "solve", WRENCH, "--max-width", WRENCH_OPENING, "--top", "3",
+        "--separation", WRENCH_SEPARATION, "--no-certify",
+    ]  # fmt: skip
+    shot("wrench-separated", args)
+    check_separation(solve_checked(args), float(WRENCH_SEPARATION))
 
 
 def _rings(geometry):
@@ -139,6 +166,7 @@ def main() -> None:
         "wrench-top",
         ["solve", WRENCH, "--max-width", WRENCH_OPENING, "--top", "3", "--no-certify"],
     )
+    separated_shot()
     gallery.transcript(
         "gripper-gspace.txt",
         ["gspace", COMB, "--rings", "0", "0", "--max-width", "40", "--finger-radius", "6"],
