@@ -42,6 +42,8 @@ WRENCH_OPENING = "100"
 #: Sites of the wrench at least this far apart along the boundary: a 40 mm finger
 #: pad, about 4 % of the outline's 1033 mm.
 WRENCH_SEPARATION = "40"
+#: Relative slack of the separation check (the regions' ends are floating point).
+SEPARATION_RTOL = 1e-9
 
 
 def check(res) -> None:
@@ -96,8 +98,8 @@ def check_separation(results, d: float) -> None:
                 v = old.start + old.length * np.linspace(0.0, 1.0, 41)
                 gap = np.abs(np.mod(u[:, None] - v[None, :], lengths[reg.ring]))
                 gap = np.minimum(gap, lengths[reg.ring] - gap).min()
-                if gap < d * (1 - 1e-9):
-                    raise SystemExit(f"gripper docs: sites {k + 1} and earlier {gap:g} < {d:g} apart")
+                if gap < d * (1 - SEPARATION_RTOL):
+                    raise SystemExit(f"gripper docs: site {k + 1} only {gap:g} < {d:g} apart")
 
 
 def separated_shot() -> None:
