@@ -682,7 +682,7 @@ def _legend_below(ax: Axes, handles, **kw):
         handles=list(handles),
         loc="upper center",
         bbox_to_anchor=(0.5, 0.0),
-        borderaxespad=3.6,
+        borderaxespad=4.6,
         ncol=kw.pop("ncol", 2),
         fontsize="small",
         **kw,

@@ -21,6 +21,7 @@ from icropt.plotting import plot_alternatives, plot_configuration_space, plot_ic
 
 ROOT = Path(__file__).resolve().parents[1]
 RECT = str(ROOT / "examples" / "rectangle.wkt")
+WRENCH = str(ROOT / "examples" / "wrench.wkt")
 #: A 60 x 20 mm plate: the SVG's width in mm over its viewBox makes user units mm.
 SVG_MM = (
     '<svg xmlns="http://www.w3.org/2000/svg" width="100mm" height="50mm" '
@@ -238,3 +239,38 @@ def test_a_bad_unit_is_a_parameter_error(bad):
         plot_icr(res, Figure().subplots(), unit=bad)
     with pytest.raises(ParameterError, match="unit"):
         plot_result(res, Figure(), unit=bad)
+
+
+# ---------------------------------------------------------------- legends clear the labels
+
+
+def drawn_boxes(fig):
+    """Each axes' x label and legend boxes, in display pixels as the Agg renderer draws."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is not None and ax.get_xlabel():
+            yield ax.xaxis.label.get_window_extent(renderer), legend.get_window_extent(renderer)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["solve", WRENCH, "--max-width", "100", "--top", "3", "--no-certify"],
+        ["solve", WRENCH, "--max-width", "100", "--no-certify"],
+        ["solve", RECT, "--no-certify"],
+    ],
+)
+def test_legends_below_clear_the_x_labels(capsys, figures, argv):
+    """The legends under each panel were placed for a bare "x" label; the longer
+    "x (units of the input)" ran into them (its parentheses under the legend's top)."""
+    code, _, err = run_cli(capsys, *argv, "--plot", "x.png")
+    assert code == 0, err
+    boxes = list(drawn_boxes(figures[0]))
+    assert boxes
+    for label, legend in boxes:
+        assert legend.y1 < label.y0, (label, legend)
