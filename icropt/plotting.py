@@ -334,6 +334,137 @@ def _cone(ax: Axes, apex, normal, half_angle: float, size: float, style: dict):
     return wedge
 
 
+def _clip_to_object(ax: Axes, cones, patches) -> None:
+    """Clip the cones to the material (every part, holes left out): on a narrow part a
+    cone stops at the opposite side instead of crossing it and the regions there."""
+    if not cones or not patches:
+        return
+    from matplotlib.path import Path
+
+    outline = Path.make_compound_path(*(p.get_path() for p in patches))
+    for cone in cones:
+        cone.set_clip_path(outline, ax.transData)
+
+
+#: Number labels moved apart keep this many pixels (at the figure's dpi) between their boxes.
+LABEL_GAP_PX = 2.0
+#: Label placement tries this many rings of positions around a label's own place.
+LABEL_RINGS = 8
+_DIRECTIONS = ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (-1, 1), (1, -1), (-1, -1))
+
+
+#: What a length's unit is called when the input does not say it.
+UNKNOWN_UNIT = "units of the input"
+
+
+def check_unit(unit) -> str | None:
+    """``unit`` of the plotting functions: a short name such as ``"mm"``, or None.
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        Naming ``unit``.
+    """
+    if unit is None:
+        return None
+    if not isinstance(unit, str) or not unit.strip() or len(unit) > 40 or "\n" in unit:
+        raise ParameterError(f"unit must be a short name such as 'mm', or None; got {unit!r}")
+    return unit.strip()
+
+
+def length_label(name: str, unit: str | None, power: int = 1) -> str:
+    """An axis label with its unit: ``"x (mm)"``, ``"a * b (mm²)"``, ``"x (units of the
+    input)"``, ``"a * b (units of the input, squared)"``."""
+    if unit is None:
+        return f"{name} ({UNKNOWN_UNIT}{', squared' if power == 2 else ''})"
+    return f"{name} ({unit}{'²' if power == 2 else ''})"
+
+
+def _with_unit(value: str, unit: str | None, power: int = 1) -> str:
+    """``value`` followed by its unit when known (``"14.56 mm"``), alone otherwise."""
+    return value if unit is None else f"{value} {unit}{'²' if power == 2 else ''}"
+
+
+def _renderer(fig):
+    get = getattr(fig.canvas, "get_renderer", None)
+    return get() if get is not None else fig._get_renderer()
+
+
+def _label_box(text: Text, renderer):
+    """The display extent of a label with its box."""
+    from matplotlib.transforms import Bbox
+
+    box = text.get_window_extent(renderer)
+    patch = text.get_bbox_patch()
+    if patch is not None:
+        text.update_bbox_position_size(renderer)
+        box = Bbox.union([box, patch.get_window_extent(renderer)])
+    return box
+
+
+def _separate_labels(ax: Axes, texts) -> None:
+    """Move number labels apart so that no two boxes overlap, for the figure's layout now.
+
+    Each label starts at its own place (where it was first put); one that
+    overlaps a label placed before it goes to the nearest free spot of rings of
+    positions around that place, inside the axes, joined to it by a thin line
+    in the label's colour. Labels without a free spot stay (they still overlap).
+    """
+    texts = [t for t in texts if t.get_visible() and t.axes is ax]
+    if len(texts) < 2:
+        return
+    fig = ax.figure
+    renderer = _renderer(fig)
+    frame = ax.get_window_extent(renderer)
+    to_data = ax.transData.inverted()
+    placed = []
+    for t in texts:
+        anchor = getattr(t, "_icropt_anchor", None)
+        if anchor is None:
+            anchor = t._icropt_anchor = tuple(float(v) for v in t.get_position())
+        t.set_position(anchor)
+        leader = getattr(t, "_icropt_leader", None)
+        if leader is not None:
+            leader.set_visible(False)
+        box = _label_box(t, renderer)
+        if any(box.padded(LABEL_GAP_PX).overlaps(b) for b in placed):
+            at = ax.transData.transform(anchor)
+            w, h = box.width + LABEL_GAP_PX, box.height + LABEL_GAP_PX
+            for m in range(1, LABEL_RINGS + 1):
+                free = None
+                for dx, dy in _DIRECTIONS:
+                    cand = box.translated(dx * m * w, dy * m * h)
+                    if not (frame.contains(cand.x0, cand.y0) and frame.contains(cand.x1, cand.y1)):
+                        continue
+                    if any(cand.padded(LABEL_GAP_PX).overlaps(b) for b in placed):
+                        continue
+                    free = (dx * m * w, dy * m * h)
+                    break
+                if free is not None:
+                    pos = to_data.transform((at[0] + free[0], at[1] + free[1]))
+                    t.set_position((float(pos[0]), float(pos[1])))
+                    box = box.translated(*free)
+                    _leader(ax, t, anchor, pos)
+                    break
+        placed.append(box)
+
+
+def _leader(ax: Axes, text: Text, anchor, pos) -> None:
+    """A thin line from a moved label back to its own place."""
+    patch = text.get_bbox_patch()
+    colour = patch.get_edgecolor() if patch is not None else text.get_color()
+    xy = ([anchor[0], pos[0]], [anchor[1], pos[1]])
+    leader = getattr(text, "_icropt_leader", None)
+    if leader is None:
+        (leader,) = ax.plot(*xy, color=colour, linewidth=0.7, zorder=text.get_zorder() - 0.1)
+        leader.set_label("_nolegend_")
+        leader.set_clip_on(text.get_clip_on())
+        text._icropt_leader = leader
+    else:
+        leader.set_data(*xy)
+    leader.set_visible(True)
+
+
 def _draw_unreachable(ax: Axes, obj, result, style: dict) -> tuple:
     """The result's unreachable boundary stretches as grey lines over the outline."""
     stretches = tuple(getattr(result, "unreachable", ()) or ())
@@ -348,6 +479,11 @@ def _draw_unreachable(ax: Axes, obj, result, style: dict) -> tuple:
         (line,) = ax.plot(pts[:, 0], pts[:, 1], **style, label=label)
         lines.append(line)
     return tuple(lines)
+
+
+def _power(result) -> int:
+    """The value's power of length: 2 for the area criterion, 1 for the square."""
+    return 2 if result.criterion == "area" else 1
 
 
 def _gripper_title(result) -> str:
@@ -388,6 +524,7 @@ def plot_icr(
     cone_kw: Mapping[str, Any] | None = None,
     unreachable_kw: Mapping[str, Any] | None = None,
     legend: bool = True,
+    unit: str | None = None,
 ) -> ICRPlot:
     """Draw an object with its optimal contact regions and the fingers' friction cones.
 
@@ -414,6 +551,10 @@ def plot_icr(
     legend : bool
         Add the legend naming both regions (and the unreachable boundary),
         below the axes.
+    unit : str, optional
+        The object's length unit (``"mm"``; ``source["unit"]`` of the command
+        line's JSON): in the axis labels, the regions' lengths and the value.
+        None: the axes say "units of the input".
 
     Returns
     -------
@@ -460,6 +601,7 @@ def plot_icr(
     if getattr(result, "geometry", None) is None:
         raise ParameterError("plot_icr needs a result with its geometry (from optimal_icr)")
     colours = _check_colours(colors)
+    unit = check_unit(unit)
     object_style, region_style, cone_style, unreachable_style = _outline_styles(
         object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha=0.35
     )
@@ -470,8 +612,8 @@ def plot_icr(
     patches = _fill_polygons(ax, obj.geometry, **object_style)
     grey = _draw_unreachable(ax, obj, result, unreachable_style)
     ax.set_aspect("equal")
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
+    ax.set_xlabel(length_label("x", unit))
+    ax.set_ylabel(length_label("y", unit))
     if result.regions is None:
         ax.set_title("no force-closure grasp (value 0)" + _gripper_title(result))
         leg = _legend_below(ax, grey[:1]) if legend and grey else None
@@ -486,7 +628,8 @@ def plot_icr(
             pts[:, 0],
             pts[:, 1],
             **{"color": colours[k], **region_style},
-            label=f"finger {k + 1}: ring {reg.ring}, length {reg.length:.4g}",
+            label=f"finger {k + 1}: ring {reg.ring}, "
+            f"length {_with_unit(f'{reg.length:.4g}', unit)}",
         )
         lines.append(line)
         if show_cones:
@@ -500,10 +643,11 @@ def plot_icr(
             style = {"facecolor": colours[k], "edgecolor": colours[k], **cone_style}
             for apex, nrm in zip((pts[0], pts[-1]), normals, strict=True):
                 cones.append(_cone(ax, apex, nrm, alpha, size, style))
+    _clip_to_object(ax, cones, patches)
     leg = _legend_below(ax, [*lines, *grey[:1]]) if legend else None
     ax.set_title(
         f"{result.criterion} criterion, half-angle {result.half_angle_deg:.4g}°, "
-        f"value {result.value:.6g}" + _gripper_title(result)
+        f"value {_with_unit(f'{result.value:.6g}', unit, _power(result))}" + _gripper_title(result)
     )
     ax.autoscale_view()
     return ICRPlot(
@@ -538,7 +682,7 @@ def _legend_below(ax: Axes, handles, **kw):
         handles=list(handles),
         loc="upper center",
         bbox_to_anchor=(0.5, 0.0),
-        borderaxespad=3.6,
+        borderaxespad=4.6,
         ncol=kw.pop("ncol", 2),
         fontsize="small",
         **kw,
@@ -615,6 +759,7 @@ def plot_alternatives(
     unreachable_kw: Mapping[str, Any] | None = None,
     label_kw: Mapping[str, Any] | None = None,
     legend: bool = True,
+    unit: str | None = None,
 ) -> AlternativesPlot:
     """Draw alternative grasp sites (:func:`icropt.top_icrs`), numbered, on their object.
 
@@ -636,6 +781,8 @@ def plot_alternatives(
         Properties of the number labels (``Axes.text``, e.g. ``{"fontsize": 12}``).
     legend : bool
         Add a legend below the axes: each alternative's number and value.
+    unit : str, optional
+        The object's length unit, as for :func:`plot_icr`.
 
     Returns
     -------
@@ -669,6 +816,7 @@ def plot_alternatives(
     """
     results = _check_results(results, "results")
     pairs = _check_colour_pairs(colors)
+    unit = check_unit(unit)
     object_style, region_style, cone_style, unreachable_style = _outline_styles(
         object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha=0.3
     )
@@ -704,7 +852,9 @@ def plot_alternatives(
                     cones.append(_cone(ax, apex, n, alpha, size, style))
         regions.append(tuple(pair))
         labels.append(tuple(texts))
-        handles.append((tuple(pair), f"{k + 1}: value {res.value:.4g}"))
+        value = _with_unit(f"{res.value:.4g}", unit, _power(res))
+        handles.append((tuple(pair), f"{k + 1}: value {value}"))
+    _clip_to_object(ax, cones, patches)
     leg = None
     if legend:
         entries = [h for h, _ in handles] + list(grey[:1])
@@ -724,9 +874,10 @@ def plot_alternatives(
         f"{first.half_angle_deg:.4g}°" + _gripper_title(first)
     )
     ax.set_aspect("equal")
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
+    ax.set_xlabel(length_label("x", unit))
+    ax.set_ylabel(length_label("y", unit))
     ax.autoscale_view()
+    _separate_labels(ax, [t for pair in labels for t in pair])
     return AlternativesPlot(
         ax=ax,
         object=patches,
@@ -1118,6 +1269,7 @@ def plot_configuration_space(
     width_kw: Mapping[str, Any] | None = None,
     unreachable_kw: Mapping[str, Any] | None = None,
     legend: bool = True,
+    unit: str | None = None,
 ) -> ConfigurationSpacePlot:
     """Draw the graspable set G of a ring pair, its edge grid and a result's rectangle.
 
@@ -1174,6 +1326,9 @@ def plot_configuration_space(
     legend : bool
         Name the width limit and the bands in a legend below the axes (when
         either is drawn).
+    unit : str, optional
+        The object's length unit, in the axis labels (arc lengths); None:
+        "units of the input".
 
     Returns
     -------
@@ -1240,6 +1395,7 @@ def plot_configuration_space(
         raise ParameterError(f"inset must be True, False or 'auto'; got {inset!r}")
     if grid not in (True, False, "auto"):
         raise ParameterError(f"grid must be True, False or 'auto'; got {grid!r}")
+    unit = check_unit(unit)
     g_style = _style(
         {"facecolor": G_FACE, "edgecolor": G_EDGE, "linewidth": 0.8, "zorder": 2}, g_kw, "g_kw"
     )
@@ -1308,7 +1464,10 @@ def plot_configuration_space(
     if radius:
         band_style = {"label": f"unreachable (fingertip radius {radius:.4g})", **band_style}
     if curve is not None:
-        width_style = {"label": f"|p(u) - p'(u')| = {max_width:.4g} (max width)", **width_style}
+        width_style = {
+            "label": f"|p(u) - p'(u')| = {_with_unit(f'{max_width:.4g}', unit)} (max width)",
+            **width_style,
+        }
     others = []
     for k, alt in enumerate(alternatives or ()):
         if k == 0:
@@ -1334,8 +1493,8 @@ def plot_configuration_space(
     g, grids, rects, lc, grey, alt_rects, labels = _draw_cspace(
         ax, G, ring1, ring2, pieces, (0.0, L1, 0.0, L2), **styles
     )
-    ax.set_xlabel(f"u (finger 1, ring {r1})")
-    ax.set_ylabel(f"u' (finger 2, ring {r2})")
+    ax.set_xlabel(length_label(f"u, finger 1 on ring {r1}", unit))
+    ax.set_ylabel(length_label(f"u', finger 2 on ring {r2}", unit))
     friction = f"mu {mu:.4g}" if mu is not None else f"half-angle {half_angle_deg:.4g}°"
     extra = "" if mode == "both" else f", {mode}"
     ax.set_title(f"graspable set G, rings ({r1}, {r2}), {friction}{extra}")
@@ -1343,6 +1502,7 @@ def plot_configuration_space(
     handles = ([lc] if lc is not None else []) + list(grey[:1])
     if legend and handles:
         leg = _legend_below(ax, handles, ncol=1)
+    _separate_labels(ax, labels)
 
     zoom, indicator = None, None
     if pieces:
@@ -1400,6 +1560,7 @@ def plot_result(
     figsize: tuple[float, float] | None = None,
     icr_kw: Mapping[str, Any] | None = None,
     configuration_space_kw: Mapping[str, Any] | None = None,
+    unit: str | None = None,
 ) -> ResultPlot:
     """Draw the picture ``icropt solve --plot`` writes: the object beside G.
 
@@ -1425,6 +1586,9 @@ def plot_result(
         Further keywords of :func:`plot_icr` (of :func:`plot_alternatives` for
         a sequence) and :func:`plot_configuration_space` (e.g.
         ``{"show_cones": False}``, ``{"g_kw": {"facecolor": "gold"}}``).
+    unit : str, optional
+        The object's length unit (``"mm"``), in both panels (see
+        :func:`plot_icr`); None: "units of the input".
 
     Returns
     -------
@@ -1487,8 +1651,9 @@ def plot_result(
             raise ParameterError(f"{name} must be a dict of keywords; got {kw!r}")
     if fig is not None and fig.axes:
         raise ParameterError("plot_result needs an empty figure; this one already has axes")
-    icr_kw = dict(icr_kw or {})
-    cspace_kw = {"inset": inset, **(configuration_space_kw or {})}
+    unit = check_unit(unit)
+    icr_kw = {"unit": unit, **(icr_kw or {})}
+    cspace_kw = {"inset": inset, "unit": unit, **(configuration_space_kw or {})}
 
     minx, miny, maxx, maxy = result.geometry.bounds
     widths = [_panel_width(maxx - minx, maxy - miny), 1.0]
@@ -1513,6 +1678,10 @@ def plot_result(
         cspace = plot_configuration_space(
             result=result, ax=right, alternatives=alternatives, **cspace_kw
         )
+        # the labels apart for the final layout (constrained layout moves the panels)
+        fig.draw_without_rendering()
+        _separate_labels(left, [t for pair in alt.labels for t in pair])
+        _separate_labels(right, cspace.labels)
         return ResultPlot(figure=fig, icr=None, configuration_space=cspace, alternatives=alt)
     icr = plot_icr(result, ax=left, **icr_kw)
     cspace = plot_configuration_space(result=result, ax=right, **cspace_kw)
