@@ -47,7 +47,7 @@ def test_documents_follow_the_schemas(result):
 
 
 def test_schema_documents_every_key(results):
-    schema = load_schema("three-finger")
+    schema = load_schema("three-finger")["$defs"]["three_finger"]
     keys = set(results["square"].to_dict())
     assert keys == set(schema["properties"]) == set(schema["required"])
 
