@@ -36,6 +36,7 @@ __all__ = [
     "plot_icr",
     "plot_configuration_space",
     "plot_result",
+    "plot_three_finger",
     "three_finger_icr",
     "ThreeFingerICR",
     "ICR",
@@ -61,7 +62,7 @@ __all__ = [
 def __getattr__(name: str):
     # plotting imports matplotlib, batch threads and signals, the three-finger
     # search its own modules: load them only when asked for
-    if name in ("plot_icr", "plot_configuration_space", "plot_result"):
+    if name in ("plot_icr", "plot_configuration_space", "plot_result", "plot_three_finger"):
         from . import plotting
 
         return getattr(plotting, name)

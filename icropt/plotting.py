@@ -6,7 +6,9 @@ a ring pair over its fundamental domain, the grid of edge pairs (while it is
 legible) and, when a result is given, its rectangle, optionally magnified in an
 inset; :func:`plot_result` puts both side by side in one figure, the picture
 ``icropt solve --plot`` writes. :func:`plot_alternatives` draws the alternative
-grasp sites of :func:`icropt.top_icrs`, numbered.
+grasp sites of :func:`icropt.top_icrs`, numbered, and :func:`plot_three_finger`
+the three regions of :func:`icropt.three_finger_icr` with their bounds (the
+picture of ``icropt solve --fingers 3 --plot``).
 
 The gripper options show in every picture: the boundary a fingertip of the
 result's ``finger_radius`` cannot reach is drawn grey over the outline, and in
@@ -47,10 +49,12 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.text import Text
 
     from .results import ICR
+    from .three_finger import ThreeFingerICR
 
 __all__ = [
     "plot_icr",
     "plot_alternatives",
+    "plot_three_finger",
     "plot_configuration_space",
     "plot_result",
     "width_limit_curve",
@@ -59,6 +63,7 @@ __all__ = [
     "ConfigurationSpacePlot",
     "ResultPlot",
     "FINGER_COLOURS",
+    "THREE_FINGER_COLOURS",
     "ALTERNATIVE_COLOURS",
     "UNREACHABLE_COLOUR",
     "WIDTH_COLOUR",
@@ -69,6 +74,9 @@ __all__ = [
 
 #: Colours of finger 1's and finger 2's regions (and cones).
 FINGER_COLOURS = ("#d62728", "#1f77b4")
+#: Colours of fingers 1, 2 and 3 in :func:`plot_three_finger` (the first two are
+#: :data:`FINGER_COLOURS`).
+THREE_FINGER_COLOURS = (*FINGER_COLOURS, "#2ca02c")
 #: Colour pairs (finger 1, finger 2) of alternatives 1, 2, ... in :func:`plot_alternatives`,
 #: taken in turn (the first is :data:`FINGER_COLOURS`).
 ALTERNATIVE_COLOURS = (
@@ -121,10 +129,11 @@ class ICRPlot:
     object : tuple of matplotlib.patches.PathPatch
         One filled patch per part of the object (holes left unfilled).
     regions : tuple of matplotlib.lines.Line2D
-        Finger 1's and finger 2's region, in that order; empty when no grasp exists.
+        Finger 1's and finger 2's region, in that order (and finger 3's, from
+        :func:`plot_three_finger`); empty when no grasp exists.
     cones : tuple of matplotlib.patches.Wedge
         The friction cones: finger 1's at the start and the end of its region,
-        then finger 2's; empty without cones or grasp.
+        then finger 2's (then finger 3's); empty without cones or grasp.
     legend : matplotlib.legend.Legend or None
         The legend naming the regions; None when none was drawn.
     unreachable : tuple of matplotlib.lines.Line2D
@@ -271,13 +280,15 @@ def _style(defaults: dict[str, Any], given: Mapping[str, Any] | None, name: str)
     return {**defaults, **given}
 
 
-def _check_colours(colors) -> tuple:
+def _check_colours(colors, default: tuple = FINGER_COLOURS) -> tuple:
     if colors is None:
-        return FINGER_COLOURS
+        return default
     from matplotlib.colors import is_color_like
 
-    if isinstance(colors, str) or len(colors) != 2 or not all(is_color_like(c) for c in colors):
-        raise ParameterError(f"colors must be two matplotlib colours; got {colors!r}")
+    n = len(default)
+    if isinstance(colors, str) or len(colors) != n or not all(is_color_like(c) for c in colors):
+        what = {2: "two", 3: "three"}[n]
+        raise ParameterError(f"colors must be {what} matplotlib colours; got {colors!r}")
     return tuple(colors)
 
 
@@ -395,7 +406,9 @@ def plot_icr(
     ----------
     result : ICR
         A result of :func:`icropt.optimal_icr`; its ``geometry`` (a shapely
-        Polygon or MultiPolygon) is the object drawn.
+        Polygon or MultiPolygon) is the object drawn. A
+        :class:`~icropt.three_finger.ThreeFingerICR` is drawn by
+        :func:`plot_three_finger` (the same keywords, three colours).
     ax : matplotlib.axes.Axes, optional
         Where to draw; by default a new figure's axes (``pyplot.subplots()``).
     show_cones : bool
@@ -457,6 +470,13 @@ def plot_icr(
     (2, 4, 3.0)
     >>> plt.close(drawn.ax.figure)
     """
+    from .three_finger import ThreeFingerICR
+
+    if isinstance(result, ThreeFingerICR):
+        return plot_three_finger(
+            result, ax, show_cones=show_cones, colors=colors, object_kw=object_kw,
+            region_kw=region_kw, cone_kw=cone_kw, unreachable_kw=unreachable_kw, legend=legend,
+        )  # fmt: skip
     if getattr(result, "geometry", None) is None:
         raise ParameterError("plot_icr needs a result with its geometry (from optimal_icr)")
     colours = _check_colours(colors)
@@ -477,6 +497,28 @@ def plot_icr(
         leg = _legend_below(ax, grey[:1]) if legend and grey else None
         ax.autoscale_view()
         return ICRPlot(ax=ax, object=patches, regions=(), cones=(), legend=leg, unreachable=grey)
+    lines, cones = _draw_regions(
+        ax, obj, result, colours, region_style, cone_style if show_cones else None
+    )
+    leg = _legend_below(ax, [*lines, *grey[:1]]) if legend else None
+    ax.set_title(
+        f"{result.criterion} criterion, half-angle {result.half_angle_deg:.4g}°, "
+        f"value {result.value:.6g}" + _gripper_title(result)
+    )
+    ax.autoscale_view()
+    return ICRPlot(
+        ax=ax,
+        object=patches,
+        regions=tuple(lines),
+        cones=tuple(cones),
+        legend=leg,
+        unreachable=grey,
+    )
+
+
+def _draw_regions(ax: Axes, obj, result, colours, region_style: dict, cone_style: dict | None):
+    """Each region of ``result`` as a thick line of its finger's colour, and (unless
+    ``cone_style`` is None) its friction cones at both ends: ``(lines, cones)``."""
     alpha = np.deg2rad(result.half_angle_deg)
     size = CONE_SIZE * obj.scale
     lines, cones = [], []
@@ -489,7 +531,7 @@ def plot_icr(
             label=f"finger {k + 1}: ring {reg.ring}, length {reg.length:.4g}",
         )
         lines.append(line)
-        if show_cones:
+        if cone_style is not None:
             normals = reg.normals
             if normals is None:
                 # the normal of the edge inside the region at each end
@@ -500,10 +542,123 @@ def plot_icr(
             style = {"facecolor": colours[k], "edgecolor": colours[k], **cone_style}
             for apex, nrm in zip((pts[0], pts[-1]), normals, strict=True):
                 cones.append(_cone(ax, apex, nrm, alpha, size, style))
-    leg = _legend_below(ax, [*lines, *grey[:1]]) if legend else None
+    return lines, cones
+
+
+# ---------------------------------------------------------------- plot_three_finger
+
+
+def plot_three_finger(
+    result: ThreeFingerICR,
+    ax: Axes | None = None,
+    *,
+    show_cones: bool = True,
+    colors: Sequence[Any] | None = None,
+    object_kw: Mapping[str, Any] | None = None,
+    region_kw: Mapping[str, Any] | None = None,
+    cone_kw: Mapping[str, Any] | None = None,
+    unreachable_kw: Mapping[str, Any] | None = None,
+    legend: bool = True,
+) -> ICRPlot:
+    """Draw an object with its three-finger contact regions, their friction cones and bounds.
+
+    Parameters
+    ----------
+    result : ThreeFingerICR
+        A result of :func:`icropt.three_finger_icr`; its ``geometry`` is the
+        object drawn.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; by default a new figure's axes (``pyplot.subplots()``).
+    show_cones : bool
+        Draw each finger's friction cone (half-angle ``result.half_angle_deg``,
+        along the inward normal) at both ends of its region.
+    colors : (colour, colour, colour), optional
+        Fingers 1, 2 and 3's colours (regions and cones); default
+        :data:`THREE_FINGER_COLOURS`.
+    object_kw, region_kw, cone_kw, unreachable_kw : dict, optional
+        matplotlib properties laid over the defaults, as for :func:`plot_icr`.
+    legend : bool
+        Add the legend naming the three regions (and the unreachable
+        boundary), below the axes.
+
+    Returns
+    -------
+    ICRPlot
+        The axes and the artists drawn, as for :func:`plot_icr`: the object,
+        the three regions in finger order, two cones per region (at its
+        start, then at its end), the unreachable boundary, the legend. The
+        title gives the half-angle, the certified lower bound, the upper
+        bound, the gap (absolute and relative) and why the search stopped
+        (``result.status``).
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        If ``result`` is not a three-finger result with its geometry, or for
+        a bad colour or style dictionary.
+
+    Notes
+    -----
+    O(n) artists for an object of n vertices. A result without regions
+    (``lower`` 0) draws the object alone, titled with its upper bound and
+    status. Every region drawn is certified: each contact triple of the
+    three is force closure (``docs/three-finger.md``).
+
+    References
+    ----------
+    .. [1] B. Mishra, J. Schwartz, M. Sharir, "On the existence and synthesis
+       of multifinger positive grips", Algorithmica 2(4), 1987.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> import icropt
+    >>> res = icropt.three_finger_icr(icropt.shapes.regular_polygon(4), 20, time_limit=0.5)
+    >>> drawn = icropt.plot_three_finger(res)
+    >>> len(drawn.regions), len(drawn.cones)
+    (3, 6)
+    >>> plt.close(drawn.ax.figure)
+    """
+    from .three_finger import ThreeFingerICR
+
+    if not isinstance(result, ThreeFingerICR):
+        raise ParameterError(
+            "plot_three_finger draws a ThreeFingerICR (from three_finger_icr); got "
+            f"{type(result).__name__} (plot_icr draws two-finger results)"
+        )
+    if result.geometry is None:
+        raise ParameterError("plot_three_finger needs a result with its geometry")
+    colours = _check_colours(colors, THREE_FINGER_COLOURS)
+    object_style, region_style, cone_style, unreachable_style = _outline_styles(
+        object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha=0.35
+    )
+    from .geometry import grasp_object
+
+    ax = _new_axes(ax)
+    obj = grasp_object(result.geometry)
+    patches = _fill_polygons(ax, obj.geometry, **object_style)
+    grey = _draw_unreachable(ax, obj, result, unreachable_style)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    bounds = (
+        f"upper bound {result.upper:.6g}, gap {result.gap:.3g} ({100 * result.rel_gap:.3g} %), "
+        f"stopped: {result.status}"
+    )
+    head = f"three fingers, half-angle {result.half_angle_deg:.4g}°:"
+    if result.regions is None:
+        ax.set_title(f"{head} no regions certified\n{bounds}" + _gripper_title(result))
+        leg = _legend_below(ax, grey[:1]) if legend and grey else None
+        ax.autoscale_view()
+        return ICRPlot(ax=ax, object=patches, regions=(), cones=(), legend=leg, unreachable=grey)
+    lines, cones = _draw_regions(
+        ax, obj, result, colours, region_style, cone_style if show_cones else None
+    )
+    leg = _legend_below(ax, [*lines, *grey[:1]], ncol=3) if legend else None
     ax.set_title(
-        f"{result.criterion} criterion, half-angle {result.half_angle_deg:.4g}°, "
-        f"value {result.value:.6g}" + _gripper_title(result)
+        f"{head} certified lower bound {result.lower:.6g}\n{bounds}" + _gripper_title(result)
     )
     ax.autoscale_view()
     return ICRPlot(
@@ -1466,7 +1621,13 @@ def plot_result(
     (True, 3, 3)
     """
     from .results import ICR
+    from .three_finger import ThreeFingerICR
 
+    if isinstance(result, ThreeFingerICR):
+        raise ParameterError(
+            "plot_result draws a two-finger result beside its configuration space; "
+            "draw a three-finger result with plot_three_finger"
+        )
     alternatives = None
     if not isinstance(result, ICR) and isinstance(result, (list, tuple)):
         alternatives = _check_results(result, "result")

@@ -48,6 +48,7 @@ MAIN_API = [
     icropt.grasp_margin,
     icropt.plotting.plot_icr,
     icropt.plotting.plot_configuration_space,
+    icropt.plotting.plot_three_finger,
     icropt.geometric_force_closure,
     icropt.wrench_force_closure,
 ]

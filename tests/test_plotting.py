@@ -24,6 +24,7 @@ from icropt.errors import ICRError, ParameterError
 from icropt.plotting import (
     ALTERNATIVE_COLOURS,
     FINGER_COLOURS,
+    THREE_FINGER_COLOURS,
     GRID_MIN_CELL_POINTS,
     INSET_THRESHOLD,
     UNREACHABLE_COLOUR,
@@ -34,6 +35,7 @@ from icropt.plotting import (
     plot_configuration_space,
     plot_icr,
     plot_result,
+    plot_three_finger,
     width_limit_curve,
 )
 
@@ -168,6 +170,72 @@ def test_plot_icr_multipolygon(ax):
     assert len(finger_lines(ax)) == 2
     x0, x1 = ax.get_xlim()
     assert x0 <= 0 and x1 >= 5
+
+
+# ---------------------------------------------------------------- plot_three_finger
+
+
+@pytest.fixture(scope="module")
+def three_result():
+    return icropt.three_finger_icr(shapes.letter_a(), 20, time_limit=0.5)
+
+
+def test_plot_three_finger_artists(ax, three_result):
+    res = three_result
+    drawn = plot_three_finger(res, ax)
+    assert isinstance(drawn, ICRPlot) and drawn.ax is ax
+    assert len(drawn.regions) == 3 and finger_lines(ax) == list(drawn.regions)
+    assert [ln.get_color() for ln in drawn.regions] == list(THREE_FINGER_COLOURS)
+    for line, reg in zip(drawn.regions, res.regions, strict=True):
+        assert np.array_equal(line.get_xydata(), np.asarray(reg.points))
+        assert f"length {reg.length:.4g}" in line.get_label()
+    # two cones per region, at its ends, opening along the end normals
+    assert len(drawn.cones) == 6 and patches_of(ax, Wedge) == list(drawn.cones)
+    for k, reg in enumerate(res.regions):
+        for end, cone in zip((0, -1), drawn.cones[2 * k : 2 * k + 2], strict=True):
+            assert np.allclose(cone.center, reg.points[end])
+            mid = np.deg2rad(0.5 * (cone.theta1 + cone.theta2))
+            assert np.allclose([np.cos(mid), np.sin(mid)], reg.normals[end])
+            assert cone.theta2 - cone.theta1 == pytest.approx(2 * res.half_angle_deg)
+    assert len(drawn.object) == 1
+    title = ax.get_title()
+    for text in (f"{res.lower:.6g}", f"{res.upper:.6g}", res.status, "20°"):
+        assert text in title, text
+    assert len(drawn.legend.get_texts()) == 3
+
+
+def test_plot_icr_draws_a_three_finger_result_the_same(ax, three_result):
+    drawn = plot_icr(three_result, ax, show_cones=False, legend=False)
+    assert len(drawn.regions) == 3 and drawn.cones == () and drawn.legend is None
+
+
+def test_plot_three_finger_without_regions(ax):
+    res = icropt.three_finger_icr(RECT_2x1, 0)
+    drawn = plot_three_finger(res, ax)
+    assert drawn.regions == () and drawn.cones == ()
+    assert "no regions certified" in ax.get_title() and "upper bound 0" in ax.get_title()
+
+
+def test_plot_three_finger_fingertip_and_styles(ax):
+    res = icropt.three_finger_icr(shapes.letter_a(), 20, finger_radius=0.05, time_limit=0.3)
+    drawn = plot_three_finger(res, ax, colors=("k", "y", "m"), region_kw={"linewidth": 2})
+    assert [ln.get_color() for ln in drawn.regions] == ["k", "y", "m"]
+    assert {ln.get_linewidth() for ln in drawn.regions} == {2.0}
+    assert drawn.unreachable and "fingertip radius 0.05" in ax.get_title()
+
+
+def test_plot_three_finger_refuses_what_it_cannot_draw(ax, rect_result, three_result):
+    with pytest.raises(ParameterError, match="three matplotlib colours"):
+        plot_three_finger(three_result, ax, colors=FINGER_COLOURS)
+    with pytest.raises(ParameterError, match="plot_icr draws two-finger results"):
+        plot_three_finger(rect_result, ax)
+    with pytest.raises(ParameterError, match="plot_three_finger"):
+        plot_result(three_result, matplotlib.figure.Figure())
+
+
+def test_plot_three_finger_is_exported_lazily():
+    assert icropt.plot_three_finger is plot_three_finger
+    assert "plot_three_finger" in icropt.__all__
 
 
 def test_plot_icr_new_figure(rect_result):
