@@ -38,8 +38,9 @@ def schema_of(argv: list[str]) -> str | None:
         return None
     command, fmt = argv[0], _option(argv, "--format")
     top = _option(argv, "--top") is not None
+    three = _option(argv, "--fingers") == "3"
     if command == "solve" and fmt in ("json", "geojson"):
-        base = "solve-top" if top else "solve"
+        base = "solve-top" if top else "solve-three-finger" if three else "solve"
         return base if fmt == "json" else f"{base}-geojson"
     if command == "gspace" and fmt == "json":
         return "gspace"

@@ -26,6 +26,7 @@ from ._common import (
     write_stderr,
     write_stdout,
 )
+from ._fingers import THREE_FINGER_CRITERIA, add_fingers, check_fingers, three_finger_keywords
 from ._gripper import add_gripper, gripper_keywords, unreachable_summary
 
 #: Output formats of ``solve --format``.
@@ -47,9 +48,10 @@ def add_parser(sub) -> None:
     add_friction(p)
     p.add_argument(
         "--criterion",
-        choices=CRITERIA,
-        default="area",
-        help="maximise a*b (area) or min(a, b) (square) of the regions' lengths (default area)",
+        choices=CRITERIA + THREE_FINGER_CRITERIA,
+        default=None,
+        help="maximise a*b (area) or min(a, b) (square) of the regions' lengths (default "
+        "area); with --fingers 3, min(a, b, c) (cube, the default and only one)",
     )
     add_mode(p)
     p.add_argument(
@@ -73,6 +75,7 @@ def add_parser(sub) -> None:
     )
     add_simplify(p)
     add_gripper(p, top=True)
+    add_fingers(p)
     p.set_defaults(func=run)
 
 
@@ -82,15 +85,18 @@ def _ring_label(info: dict) -> str:
     return f"ring {info['ring']} (exterior of polygon {info['polygon']})"
 
 
-def _header(res, spec: str, note: str | None) -> list[str]:
-    """The lines before the regions: input, reader note, problem, gripper."""
-    lines = []
+def _input_line(res, spec: str) -> str:
     n_rings = res.stats.get("n_rings", len(res.rings))
     shown = "standard input" if spec == "-" else spec
-    lines.append(
+    return (
         f"input: {shown} ({res.stats.get('n_vertices', '?')} vertices, "
         f"{n_rings} ring{'s' if n_rings != 1 else ''})"
     )
+
+
+def _header(res, spec: str, note: str | None) -> list[str]:
+    """The lines before the regions: input, reader note, problem, gripper."""
+    lines = [_input_line(res, spec)]
     if note:
         lines.append(note)
     lines.append(
@@ -118,25 +124,7 @@ def _value_text(res) -> str:
 
 def _region_lines(res, indent: str = "") -> list[str]:
     """Both fingers' regions and the certificate of a found result."""
-    lines = []
-    infos = {int(r["ring"]): r for r in res.rings}
-    for k, reg in enumerate(res.regions):
-        info = infos.get(reg.ring, {"ring": reg.ring, "polygon": "?", "kind": "?"})
-        L = float(info.get("length", np.inf))
-        end = reg.start + reg.length
-        wrap = ""
-        if end > L:
-            end -= L
-            wrap = " (runs past the ring's start)"
-        pts = np.asarray(reg.points)
-        lines.append(
-            f"{indent}finger {k + 1}: {_ring_label(info)}, start {fmt_g(reg.start)}, "
-            f"end {fmt_g(end)}{wrap}, length {reg.length:.7g}"
-        )
-        lines.append(
-            f"{indent}  path from {fmt_xy(pts[0])} to {fmt_xy(pts[-1])}, "
-            f"edge{'s' if len(reg.edges) != 1 else ''} {edge_ranges(reg.edges)}"
-        )
+    lines = _finger_lines(res, indent)
     cert = res.certificate
     if cert is None:
         lines.append(f"{indent}certificate: not computed (--no-certify)")
@@ -159,6 +147,31 @@ def _region_lines(res, indent: str = "") -> list[str]:
     return lines
 
 
+def _finger_lines(res, indent: str = "") -> list[str]:
+    """Two lines per region of a found result (two or three fingers): ring, start, end
+    and length; the path and its input edges."""
+    lines = []
+    infos = {int(r["ring"]): r for r in res.rings}
+    for k, reg in enumerate(res.regions):
+        info = infos.get(reg.ring, {"ring": reg.ring, "polygon": "?", "kind": "?"})
+        L = float(info.get("length", np.inf))
+        end = reg.start + reg.length
+        wrap = ""
+        if end > L:
+            end -= L
+            wrap = " (runs past the ring's start)"
+        pts = np.asarray(reg.points)
+        lines.append(
+            f"{indent}finger {k + 1}: {_ring_label(info)}, start {fmt_g(reg.start)}, "
+            f"end {fmt_g(end)}{wrap}, length {reg.length:.7g}"
+        )
+        lines.append(
+            f"{indent}  path from {fmt_xy(pts[0])} to {fmt_xy(pts[-1])}, "
+            f"edge{'s' if len(reg.edges) != 1 else ''} {edge_ranges(reg.edges)}"
+        )
+    return lines
+
+
 def _time_line(results) -> str:
     """Total seconds and seconds per stage, summed over ``results``."""
     keys = ("geometry", "cells", "optimise", "certificate")
@@ -177,6 +190,69 @@ def _solve_text(res, spec: str, note: str | None) -> str:
         lines.append(f"value: {_value_text(res)}")
         lines.extend(_region_lines(res))
     lines.append(_time_line([res]))
+    return "\n".join(lines)
+
+
+#: Stages of a three-finger solve shown on its ``time:`` line, in order.
+THREE_FINGER_STAGES = (
+    "geometry",
+    "two_finger",
+    "two_finger_certificate",
+    "pieces",
+    "search",
+    "certificate",
+)
+
+
+def _three_finger_text(res, spec: str, note: str | None) -> str:
+    """``solve --fingers 3`` as text: the problem, the bounds, the three regions."""
+    lines = [_input_line(res, spec)]
+    if note:
+        lines.append(note)
+    lines.append(
+        f"criterion: {res.criterion}, half-angle {fmt_angle(res.half_angle_deg)} deg "
+        f"(mu {fmt_g(res.mu)}), 3 fingers"
+    )
+    if res.finger_radius:
+        lines.append(f"gripper: fingertip radius {fmt_g(res.finger_radius)}")
+    summary = unreachable_summary(res)
+    if summary:
+        lines.append(summary)
+    limit = "none" if res.time_limit is None else f"{fmt_g(res.time_limit)} s"
+    lines.append(
+        f"search: gap tolerance {fmt_g(res.gap_tol)}, time limit {limit}, "
+        f"min separation {fmt_g(res.min_separation)}"
+    )
+    lines.append(
+        f"value: {res.lower:.10g}"
+        + (" (min(a, b, c), certified: the lower bound)" if res.found else "")
+    )
+    lines.append(
+        f"upper bound: {res.upper:.10g} (no three regions are all longer); gap "
+        f"{res.gap:.4g} ({100 * res.rel_gap:.3g} % of the upper bound)"
+    )
+    lines.append(f"status: {res.status}")
+    if res.found:
+        lines.extend(_finger_lines(res))
+        n = res.certificate.n_leaves
+        lines.append(
+            f"certificate: the corner-wrench test on {n} box{'es' if n != 1 else ''}: every "
+            "contact triple of the three regions is force closure"
+        )
+        if res.incumbent > 0:
+            lines.append(
+                f"start: {res.incumbent:.10g} (the two-finger square ICR with a free third finger)"
+            )
+    elif res.upper == 0:
+        lines.append("no three-finger force-closure regions exist (value 0)")
+    else:
+        lines.append(
+            f"no regions certified before the search stopped ({res.status}); none is "
+            "longer than the upper bound"
+        )
+    total = res.timings.get("total", 0.0)
+    parts = ", ".join(f"{k} {res.timings[k]:.3f}" for k in THREE_FINGER_STAGES if k in res.timings)
+    lines.append(f"time: {total:.3f} s ({parts})")
     return "\n".join(lines)
 
 
@@ -212,7 +288,7 @@ def json_document(
 
     Parameters
     ----------
-    res : ICR
+    res : ICR or ThreeFingerICR
         The result printed.
     spec : str
         INPUT as given on the command line.
@@ -225,7 +301,8 @@ def json_document(
     Returns
     -------
     dict
-        A document of ``docs/schemas/solve.schema.json``.
+        A document of ``docs/schemas/solve.schema.json`` (for three fingers,
+        ``solve-three-finger.schema.json``).
     """
     d = res.to_dict()
     head = {k: d.pop(k) for k in ("schema_version", "icropt_version")}
@@ -238,7 +315,7 @@ def geojson_document(res, spec: str, simplified: float | None) -> dict[str, Any]
 
     Parameters
     ----------
-    res : ICR
+    res : ICR or ThreeFingerICR
         The result printed.
     spec : str
         INPUT as given on the command line.
@@ -248,9 +325,10 @@ def geojson_document(res, spec: str, simplified: float | None) -> dict[str, Any]
     Returns
     -------
     dict
-        A GeoJSON FeatureCollection (``docs/schemas/solve-geojson.schema.json``):
-        the object (its properties the result's summary plus ``input`` and
-        ``simplified``), then finger 1's and finger 2's regions as LineStrings.
+        A GeoJSON FeatureCollection (``docs/schemas/solve-geojson.schema.json``,
+        for three fingers ``solve-three-finger-geojson.schema.json``): the
+        object (its properties the result's summary plus ``input`` and
+        ``simplified``), then each finger's region as a LineString.
     """
     gj = res.__geo_interface__
     obj = gj["features"][0]
@@ -368,9 +446,40 @@ def _solve(geom, args, half_angle, mu):
     return results, None if results else optimal_icr(geom, **options)
 
 
+def _run_three_finger(args: argparse.Namespace, half_angle, mu, fmt) -> int:
+    """``solve --fingers 3``: :func:`icropt.three_finger_icr`, printed and drawn."""
+    from ..three_finger import three_finger_icr
+
+    geom, note, source = load_source(args)
+    res = three_finger_icr(geom, half_angle, mu=mu, **three_finger_keywords(args))
+    if args.plot is not None:
+        from ..plotting import plot_three_finger
+
+        fig = offscreen_figure()
+        minx, miny, maxx, maxy = res.geometry.bounds
+        ratio = (maxx - minx) / (maxy - miny) if maxy > miny else 1.0
+        fig.set_size_inches(1.5 + 5.0 * min(max(ratio, 0.6), 2.0), 6.0)
+        plot_three_finger(res, fig.subplots())
+        save_figure(fig, args.plot, fmt)
+    if args.format == "json":
+        write_stdout(json_text(json_document(res, args.input, args.simplify, source)))
+    elif args.format == "geojson":
+        write_stdout(json_text(geojson_document(res, args.input, args.simplify)))
+    else:
+        write_stdout(_three_finger_text(res, args.input, note))
+    if args.plot is not None and args.format == "text":
+        write_stderr(f"picture written to {args.plot}")
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     half_angle, mu = friction(args)
+    check_fingers(args, top=True)
     fmt = check_plot_path(args.plot)
+    if args.fingers == 3:
+        return _run_three_finger(args, half_angle, mu, fmt)
+    if args.criterion is None:
+        args.criterion = "area"
     geom, note, source = load_source(args)
     results, res = _solve(geom, args, half_angle, mu)
     if args.plot is not None:

@@ -1,0 +1,286 @@
+"""Tests of ``icropt solve --fingers 3`` and ``icropt batch --fingers 3``: text, JSON and
+GeoJSON checked for content, every returned triple force closure by an independent test,
+the picture's artists, options refused in one line, batch rows and their resume."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import re
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+from support_cli import run_cli, validate_output
+from support_schema import assert_valid, errors
+from support_three_finger import plane_force_closure, triples
+
+from icropt.cli import main
+from icropt.three_finger import STATUSES, ThreeFingerICR, check_certificate
+
+ROOT = Path(__file__).resolve().parents[1]
+RECT = str(ROOT / "examples" / "rectangle.wkt")
+#: The search's options in these tests: a gap the 2 x 1 rectangle reaches in about half
+#: a second at 20 degrees, and a time limit that only guards a loaded machine.
+SEARCH = ["--gap-tol", "0.1", "--time-limit", "5"]
+#: Keys ``solve --format json`` adds to ``ThreeFingerICR.to_dict()``.
+CLI_KEYS = ("input", "simplified", "source")
+#: The value printed with ten digits against the JSON's.
+PRINTED_RTOL = 1e-9
+
+run = run_cli
+
+
+def solve(*args: str) -> tuple[int, str, str]:
+    """``icropt solve ARGS`` in this process (JSON output validated): status, stdout, stderr."""
+    argv = ["solve", *args]
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(argv)
+    if code == 0:
+        validate_output(argv, out.getvalue())
+    return code, out.getvalue(), err.getvalue()
+
+
+@pytest.fixture(scope="module")
+def outputs():
+    """The rectangle with three fingers in every format (each solved once)."""
+    runs = {}
+    for fmt in ("text", "json", "geojson"):
+        code, out, err = solve(RECT, "--fingers", "3", *SEARCH, "--format", fmt)
+        assert code == 0, err
+        runs[fmt] = (out, err)
+    return runs
+
+
+def assert_usage_error(code: int, out: str, err: str, *words: str) -> None:
+    """Exit 2, nothing on stdout, one line ``icropt: error: ...`` naming ``words``."""
+    assert code == 2, (code, out, err)
+    assert out == ""
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("icropt: error: "), err
+    assert "Traceback" not in err
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+
+
+def assert_force_closure(res: ThreeFingerICR) -> None:
+    """Every sampled contact triple of the regions is force closure (independent test)."""
+    pts, nrm = triples(res, n=5)
+    fc = plane_force_closure(pts, nrm, np.deg2rad(res.half_angle_deg))
+    assert fc.all(), f"{np.count_nonzero(~fc)} of {len(fc)} triples not force closure"
+
+
+# ---------------------------------------------------------------- solve: text
+
+
+def field(out: str, name: str) -> str:
+    (line,) = [ln for ln in out.splitlines() if ln.startswith(f"{name}: ")]
+    return line[len(name) + 2 :]
+
+
+def test_text_gives_the_bounds_the_status_and_three_regions(outputs):
+    out, err = outputs["text"]
+    assert err == ""
+    assert field(out, "input").startswith(f"{RECT} (4 vertices, 1 ring)")
+    assert "criterion: cube, half-angle 20 deg (mu 0.36397), 3 fingers" in out
+    assert "search: gap tolerance 0.1, time limit 5 s, min separation 0" in out
+    lower = float(field(out, "value").split()[0])
+    upper = float(field(out, "upper bound").split()[0])
+    gap = float(re.search(r"gap (\S+)", field(out, "upper bound"))[1])
+    assert 0 < lower <= upper and gap == pytest.approx(upper - lower, rel=1e-3)
+    assert field(out, "status") in STATUSES
+    fingers = [ln for ln in out.splitlines() if ln.startswith("finger ")]
+    assert [ln.split(":")[0] for ln in fingers] == ["finger 1", "finger 2", "finger 3"]
+    lengths = [float(ln.rsplit("length ", 1)[1]) for ln in fingers]
+    assert min(lengths) == pytest.approx(lower, rel=1e-6)
+    assert out.count("  path from ") == 3
+    assert "every contact triple of the three regions is force closure" in out
+    assert re.search(r"^time: [0-9.]+ s \(geometry [0-9.]+, .*search [0-9.]+", out, re.M)
+
+
+def test_text_and_json_agree(outputs):
+    text, _ = outputs["text"]
+    doc = json.loads(outputs["json"][0])
+    if field(text, "status") == doc["status"] == "gap_tol reached":  # the same search
+        assert float(field(text, "value").split()[0]) == pytest.approx(
+            doc["lower"], rel=PRINTED_RTOL
+        )
+        assert float(field(text, "upper bound").split()[0]) == pytest.approx(
+            doc["upper"], rel=PRINTED_RTOL
+        )
+
+
+def test_text_with_fingertips_and_separation():
+    code, out, err = solve(
+        RECT, "--fingers", "3", "--finger-radius", "0.05", "--min-separation", "0.2",
+        "--time-limit", "0.5",
+    )  # fmt: skip
+    assert code == 0, err
+    assert "gripper: fingertip radius 0.05" in out
+    assert "unreachable: " in out
+    assert "min separation 0.2" in out
+    assert len([ln for ln in out.splitlines() if ln.startswith("finger ")]) == 3
+
+
+def test_text_without_a_grasp():
+    code, out, err = solve(RECT, "--fingers", "3", "--half-angle", "0")
+    assert code == 0, err
+    assert field(out, "value") == "0"
+    assert field(out, "status") == "no force-closure grasp"
+    assert "no three-finger force-closure regions exist (value 0)" in out
+    assert "finger 1" not in out
+
+
+# ---------------------------------------------------------------- solve: JSON, GeoJSON
+
+
+def test_json_is_the_result_with_the_inputs_keys(outputs):
+    out, err = outputs["json"]
+    assert err == ""
+    doc = json.loads(out)  # valid solve-three-finger (validate_output)
+    assert doc["input"] == RECT and doc["simplified"] is None
+    assert doc["source"]["format"] == "text"
+    assert doc["fingers"] == 3 and doc["criterion"] == "cube"
+    assert 0 < doc["lower"] <= doc["upper"] and doc["status"] in STATUSES
+    assert doc["gap_tol"] == 0.1 and doc["time_limit"] == 5.0
+    core = {k: v for k, v in doc.items() if k not in CLI_KEYS}
+    assert_valid(core, "three-finger")  # the library's own document
+    res = ThreeFingerICR.from_dict(core)
+    assert len(res.regions) == 3 and res.lower == doc["lower"]
+    assert check_certificate(res)
+    assert_force_closure(res)
+
+
+def test_three_finger_schema_still_refuses_unknown_keys(outputs):
+    doc = json.loads(outputs["json"][0])
+    (problem,) = errors(doc, "three-finger")  # input, simplified, source are the CLI's
+    assert "'input', 'simplified', 'source' were unexpected" in problem
+
+
+def test_geojson_holds_the_object_and_three_regions(outputs):
+    out, err = outputs["geojson"]
+    assert err == ""
+    fc = json.loads(out)
+    roles = [f["properties"]["role"] for f in fc["features"]]
+    assert roles == ["object", "finger 1", "finger 2", "finger 3"]
+    props = fc["features"][0]["properties"]
+    assert props["input"] == RECT and props["simplified"] is None
+    assert 0 < props["lower"] <= props["upper"] and props["status"] in STATUSES
+    for f in fc["features"][1:]:
+        assert f["geometry"]["type"] == "LineString"
+        assert set(f["properties"]["cone"]) == {"apex", "normal", "rays"}
+    assert min(f["properties"]["length"] for f in fc["features"][1:]) == pytest.approx(
+        props["lower"], rel=1e-12
+    )
+
+
+def test_json_and_geojson_without_a_grasp():
+    code, out, _ = solve(RECT, "--fingers", "3", "--mu", "0", "--format", "json")
+    assert code == 0
+    doc = json.loads(out)
+    assert doc["regions"] is None and doc["lower"] == doc["upper"] == 0
+    code, out, _ = solve(RECT, "--fingers", "3", "--mu", "0", "--format", "geojson")
+    assert code == 0
+    assert len(json.loads(out)["features"]) == 1
+
+
+def test_a_hole_and_mu(capsys):
+    code, out, err = run(
+        capsys, "solve", "example:letter-a", "--fingers", "3", "--mu", "0.4",
+        "--time-limit", "0.5", "--format", "json",
+    )  # fmt: skip
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["mu"] == 0.4 and doc["input"] == "example:letter-a"
+    res = ThreeFingerICR.from_dict({k: v for k, v in doc.items() if k not in CLI_KEYS})
+    assert res.found and res.lower <= res.upper
+    assert_force_closure(res)
+
+
+# ---------------------------------------------------------------- solve: the picture
+
+
+def test_plot_draws_three_regions_with_cones(tmp_path, monkeypatch):
+    import icropt.plotting
+
+    drawn = []
+    original = icropt.plotting.plot_three_finger
+
+    def spy(*args, **kwargs):
+        drawn.append(original(*args, **kwargs))
+        return drawn[-1]
+
+    monkeypatch.setattr(icropt.plotting, "plot_three_finger", spy)
+    picture = tmp_path / "three.png"
+    code, out, err = solve(RECT, "--fingers", "3", *SEARCH, "--plot", str(picture))
+    assert code == 0, err
+    assert err == f"picture written to {picture}\n"
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    (plot,) = drawn
+    assert len(plot.regions) == 3 and len(plot.cones) == 6
+    colours = {line.get_color() for line in plot.regions}
+    assert colours == set(icropt.plotting.THREE_FINGER_COLOURS)
+    lower = float(field(out, "value").split()[0])
+    title = plot.ax.get_title()
+    assert f"{lower:.6g}" in title and "upper bound" in title and "stopped: " in title
+    assert [t.get_text().split(":")[0] for t in plot.legend.get_texts()] == [
+        "finger 1",
+        "finger 2",
+        "finger 3",
+    ]
+
+
+def test_plot_svg_with_json(tmp_path):
+    picture = tmp_path / "three.svg"
+    code, out, err = solve(
+        RECT, "--fingers", "3", "--mu", "0", "--format", "json", "--plot", str(picture)
+    )
+    assert code == 0, err
+    assert err == ""  # the JSON is the only output
+    assert b"<svg" in picture.read_bytes()[:1000]
+
+
+# ---------------------------------------------------------------- solve: refused options
+
+
+@pytest.mark.parametrize(
+    "options, words",
+    [
+        (["--fingers", "3", "--top", "2"], ["--top", "two fingers"]),
+        (["--fingers", "3", "--max-width", "1"], ["--max-width", "two fingers"]),
+        (["--fingers", "3", "--mode", "squeeze"], ["--mode squeeze", "two fingers"]),
+        (["--fingers", "3", "--no-certify"], ["--no-certify", "always certified"]),
+        (["--fingers", "3", "--criterion", "area"], ["--criterion area", "cube"]),
+        (["--fingers", "3", "--criterion", "square"], ["--criterion square"]),
+        (["--criterion", "cube"], ["--criterion cube", "--fingers 3"]),
+        (["--gap-tol", "0.1"], ["--gap-tol", "--fingers 3"]),
+        (["--fingers", "2", "--time-limit", "1"], ["--time-limit", "--fingers 3"]),
+        (["--min-separation", "0.1"], ["--min-separation", "--fingers 3"]),
+        (["--fingers", "4"], ["--fingers", "2 or 3"]),
+        (["--fingers", "three"], ["--fingers", "expected 2 or 3"]),
+        (["--fingers", "3", "--gap-tol", "0"], ["--gap-tol", "(0, 1)"]),
+        (["--fingers", "3", "--gap-tol", "nan"], ["--gap-tol", "finite"]),
+        (["--fingers", "3", "--time-limit", "-1"], ["--time-limit", "> 0"]),
+        (["--fingers", "3", "--min-separation", "-0.5"], ["--min-separation", ">= 0"]),
+        (["--fingers", "3", "--plot", "x.gif"], ["--plot", ".gif"]),
+    ],
+)
+def test_bad_option_combinations_are_one_line(capsys, options, words):
+    code, out, err = run(capsys, "solve", RECT, *options)
+    assert_usage_error(code, out, err, *words)
+
+
+def test_explicit_two_fingers_change_nothing(capsys):
+    outs = []
+    for extra in ([], ["--fingers", "2"]):
+        code, out, err = run(capsys, "solve", RECT, "--no-certify", *extra)
+        assert code == 0, err
+        outs.append([ln for ln in out.splitlines() if not ln.startswith("time: ")])
+    assert outs[0] == outs[1]
+    assert "criterion: area, half-angle 20 deg" in "\n".join(outs[0])
