@@ -24,9 +24,9 @@ from icropt.errors import ICRError, ParameterError
 from icropt.plotting import (
     ALTERNATIVE_COLOURS,
     FINGER_COLOURS,
-    THREE_FINGER_COLOURS,
     GRID_MIN_CELL_POINTS,
     INSET_THRESHOLD,
+    THREE_FINGER_COLOURS,
     UNREACHABLE_COLOUR,
     ConfigurationSpacePlot,
     ICRPlot,
