@@ -1,7 +1,8 @@
 """Many objects at many frictions, in parallel on Dask.
 
-:func:`solve_many` runs :func:`icropt.optimal_icr` for every (object,
-friction, criterion) of a batch on a Dask cluster -- by default a
+:func:`solve_many` runs :func:`icropt.optimal_icr` (or, with ``fingers=3``,
+:func:`icropt.three_finger_icr`) for every (object, friction, criterion) of a
+batch on a Dask cluster -- by default a
 ``LocalCluster`` on this machine's cores, started and closed here -- and yields
 one :class:`BatchRecord` per row as the tasks finish. An object that cannot be
 read or solved gives an error record; the batch goes on.
@@ -35,13 +36,16 @@ import uuid
 import warnings
 from collections.abc import Callable, Container, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ._version import __version__
 from .errors import ICRError, InputWarning, ParameterError, ParseError
 from .results import ICR, SCHEMA_VERSION
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .three_finger import ThreeFingerICR
 
 __all__ = [
     "BatchItem",
@@ -95,6 +99,11 @@ MAX_ROW_BYTES = 2**26
 KEY_FIELDS = ("source", "feature", "criterion", "half_angle_deg", "mu", "mode", "certify")
 #: The gripper's options: in a row (and its key) only when given.
 GRIPPER_FIELDS = ("max_width", "finger_radius")
+#: The three-finger search's options: in every three-finger row and its key, after
+#: ``fingers`` (two-finger rows have none of them).
+THREE_FINGER_FIELDS = ("gap_tol", "time_limit", "min_separation")
+#: The bounds of a three-finger row's result (``value`` is ``lower``).
+THREE_FINGER_BOUNDS = ("lower", "upper", "gap", "rel_gap", "status")
 
 
 class MissingExtraError(ICRError, ImportError):
@@ -155,16 +164,20 @@ class BatchRecord:
     ----------
     source, feature, id : str or None, int or None, str or None
         Where the object came from (see :class:`BatchItem`).
-    criterion : {"area", "square"}
+    criterion : {"area", "square", "cube"}
+        ``"cube"`` for three fingers.
     half_angle_deg : float
         Friction-cone half-angle in degrees (as asked for, or ``atan(mu)``).
     mu : float
         Friction coefficient (as asked for, or ``tan(half_angle)``).
-    mode : {"both", "squeeze", "stretch"}
+    mode : {"both", "squeeze", "stretch"} or None
+        None for three fingers (every force-closure grasp counts).
     certify : bool
-        Whether the optimum was cross-checked by its convex program.
-    result : ICR or None
-        The optimal ICR; None when the row is an error.
+        Whether the optimum was cross-checked by its convex program; always
+        True for three fingers (the regions are certified: that is ``lower``).
+    result : ICR or ThreeFingerICR or None
+        The optimal ICR (the three-finger result for ``fingers=3``); None when
+        the row is an error.
     error : str or None
         None, or the one-line reason the row failed (bad object, time limit,
         solver trouble, a worker that kept dying).
@@ -172,6 +185,12 @@ class BatchRecord:
         The exception's class name, or ``"TaskTimeout"``, ``"KilledWorker"``.
     max_width, finger_radius : float or None
         The gripper's options (:func:`icropt.optimal_icr`), None when not given.
+    fingers : {2, 3}
+        Two fingers (:func:`icropt.optimal_icr`) or three
+        (:func:`icropt.three_finger_icr`).
+    gap_tol, time_limit, min_separation : float or None
+        The three-finger search's options (``time_limit`` None: none); all
+        None for two fingers.
     timings : dict of str to float
         Seconds: the result's stages (``geometry``, ``cells``, ``optimise``,
         ``certificate``, ``total``), ``worker`` (this object at this friction
@@ -186,13 +205,17 @@ class BatchRecord:
     criterion: str
     half_angle_deg: float
     mu: float
-    mode: str
+    mode: str | None
     certify: bool
-    result: ICR | None = None
+    result: ICR | ThreeFingerICR | None = None
     error: str | None = None
     error_type: str | None = None
     max_width: float | None = None
     finger_radius: float | None = None
+    fingers: int = 2
+    gap_tol: float | None = None
+    time_limit: float | None = None
+    min_separation: float | None = None
     timings: dict[str, float] = field(default_factory=dict, compare=False, repr=False)
 
     @property
@@ -202,13 +225,15 @@ class BatchRecord:
 
     @property
     def value(self) -> float | None:
-        """The optimal value, or None for an error row."""
+        """The optimal value (for three fingers the certified ``lower``), or None for an
+        error row."""
         return None if self.result is None else float(self.result.value)
 
     @property
     def key(self) -> tuple:
         """What identifies the row for resuming: source, feature, criterion,
-        friction, mode, certify and the gripper's options (see :func:`record_key`)."""
+        friction, mode, certify, the gripper's options and, for three fingers,
+        the finger count and the search's options (see :func:`record_key`)."""
         return record_key(self.to_dict(with_result=False))
 
     def to_dict(self, with_result: bool = True) -> dict[str, Any]:
@@ -224,18 +249,24 @@ class BatchRecord:
         -------
         dict
             ``schema_version``, ``icropt_version``, ``source``, ``feature``,
-            ``id``, ``criterion``, ``half_angle_deg``, ``mu``, ``mode``,
-            ``certify`` (then ``max_width`` and ``finger_radius`` when given),
-            ``value``, ``kind``, ``regions`` (each
+            ``id`` (then ``fingers`` for three fingers), ``criterion``,
+            ``half_angle_deg``, ``mu``, ``mode``, ``certify`` (then
+            ``max_width`` and ``finger_radius`` when given; for three fingers
+            ``gap_tol``, ``time_limit`` and ``min_separation``), ``value`` (for
+            three fingers then ``lower``, ``upper``, ``gap``, ``rel_gap`` and
+            ``status``), ``kind``, ``regions`` (each
             :meth:`ContactRegion.to_dict`, or None), ``timings``, ``error``
-            and ``error_type``. Plain Python values, strict JSON.
+            and ``error_type``. Plain Python values, strict JSON. A
+            two-finger row has no ``fingers`` key.
         """
+        three = self.fingers == 3
         d: dict[str, Any] = {
             "schema_version": SCHEMA_VERSION,
             "icropt_version": __version__,
             "source": self.source,
             "feature": None if self.feature is None else int(self.feature),
             "id": self.id,
+            **({"fingers": 3} if three else {}),
             "criterion": self.criterion,
             "half_angle_deg": float(self.half_angle_deg),
             "mu": float(self.mu),
@@ -245,11 +276,19 @@ class BatchRecord:
         for name in GRIPPER_FIELDS:
             if getattr(self, name) is not None:
                 d[name] = float(getattr(self, name))
+        if three:
+            for name in THREE_FINGER_FIELDS:
+                v = getattr(self, name)
+                d[name] = None if v is None else float(v)
         if not with_result:
             return d
         res = self.result
         d["value"] = None if res is None else float(res.value)
-        d["kind"] = None if res is None else res.kind
+        if three:
+            for name in THREE_FINGER_BOUNDS:
+                v = None if res is None else getattr(res, name)
+                d[name] = v if v is None or isinstance(v, str) else float(v)
+        d["kind"] = None if res is None else getattr(res, "kind", None)
         d["regions"] = (
             None if res is None or res.regions is None else [r.to_dict() for r in res.regions]
         )
@@ -271,8 +310,11 @@ def record_key(row: Mapping[str, Any]) -> tuple:
     -------
     tuple
         ``(source, feature, criterion, half_angle_deg, mu, mode, certify,
-        max_width, finger_radius)``, the last two None when absent; floats
-        compare exactly, which JSON's shortest round-trip form keeps.
+        max_width, finger_radius)``, the last two None when absent; for a
+        three-finger row (``fingers`` 3) followed by ``(3, gap_tol,
+        time_limit, min_separation)``, so that two- and three-finger rows
+        never share a key. Floats compare exactly, which JSON's shortest
+        round-trip form keeps.
 
     Raises
     ------
@@ -280,15 +322,23 @@ def record_key(row: Mapping[str, Any]) -> tuple:
         When a field is missing.
     """
     src, feat, crit, deg, mu, mode, cert = (row[k] for k in KEY_FIELDS)
-    return (
+    key = (
         None if src is None else str(src),
         None if feat is None else int(feat),
         str(crit),
         float(deg),
         float(mu),
-        str(mode),
+        None if mode is None else str(mode),
         bool(cert),
         *(None if row.get(k) is None else float(row[k]) for k in GRIPPER_FIELDS),
+    )
+    fingers = row.get("fingers", 2)
+    if fingers == 2:
+        return key
+    return (
+        *key,
+        int(fingers),
+        *(None if row[k] is None else float(row[k]) for k in THREE_FINGER_FIELDS),
     )
 
 
@@ -668,8 +718,11 @@ def _timed_out(criterion: str, timeout: float) -> tuple:
     return (criterion, None, "TaskTimeout", msg)
 
 
-def _solve_one(obj, half, mu, criteria, mode, certify, timeout, gripper=None):
+def _solve_one(obj, half, mu, criteria, mode, certify, timeout, gripper=None, three=None):
     """Solve one object at one friction for each criterion, within the time limit.
+
+    With ``three`` (the keywords of :func:`icropt.three_finger_icr` besides
+    the fingertip's radius), three fingers instead of two.
 
     Returns ``([(criterion, ICR or None, error_type, error), ...], seconds)``;
     invalid objects, solver trouble and the time limit give error entries.
@@ -697,15 +750,24 @@ def _solve_one(obj, half, mu, criteria, mode, certify, timeout, gripper=None):
             else:
                 for c in criteria:
                     try:
-                        res = optimal_icr(
-                            obj,
-                            half if mu is None else None,
-                            mu=mu,
-                            criterion=c,
-                            mode=mode,
-                            certify=certify,
-                            **(gripper or {}),
-                        )
+                        if three is not None:
+                            from .three_finger import three_finger_icr
+
+                            radius = (gripper or {}).get("finger_radius")
+                            res = three_finger_icr(
+                                obj, half if mu is None else None, mu=mu, criterion=c,
+                                finger_radius=radius, **three,
+                            )  # fmt: skip
+                        else:
+                            res = optimal_icr(
+                                obj,
+                                half if mu is None else None,
+                                mu=mu,
+                                criterion=c,
+                                mode=mode,
+                                certify=certify,
+                                **(gripper or {}),
+                            )
                         add([(c, res, None, None)])
                     except ICRError as e:
                         add([(c, None, type(e).__name__, _one_line(e))])
@@ -718,7 +780,7 @@ def _solve_one(obj, half, mu, criteria, mode, certify, timeout, gripper=None):
     return [kept.get(c) or _timed_out(c, timeout) for c in criteria], seconds
 
 
-def _solve_task(objects, mode, certify, timeout, gripper=None):
+def _solve_task(objects, mode, certify, timeout, gripper=None, three=None):
     """One Dask task: some objects, each at some frictions (runs on a worker).
 
     ``objects`` is ``[(geometry, [(half, mu or None, criteria), ...]), ...]``;
@@ -745,7 +807,9 @@ def _solve_task(objects, mode, certify, timeout, gripper=None):
             if over or (timeout is not None and seconds > timeout):
                 out.append([([_timed_out(c, timeout) for c in cr], seconds) for _, _, cr in jobs])
                 continue
-        out.append([_solve_one(obj, h, m, c, mode, certify, timeout, gripper) for h, m, c in jobs])
+        out.append(
+            [_solve_one(obj, h, m, c, mode, certify, timeout, gripper, three) for h, m, c in jobs]
+        )
     return out
 
 
@@ -1333,7 +1397,10 @@ def _plan(items, frictions, given_mu, criteria, mode, certify, gripper, skip, on
 
     A task holds one object at all its frictions, or consecutive small objects
     until it has :data:`JOBS_PER_TASK` (object, friction) pairs or
-    :data:`VERTEX_JOBS_PER_TASK` vertices times frictions.
+    :data:`VERTEX_JOBS_PER_TASK` vertices times frictions; with three fingers
+    (``gripper["fingers"]`` 3, a search of up to its time limit each) one
+    object at one friction. ``gripper`` holds every field of the rows past
+    ``certify`` (the gripper's options, and the three-finger ones).
     """
     import shapely
 
@@ -1347,9 +1414,10 @@ def _plan(items, frictions, given_mu, criteria, mode, certify, gripper, skip, on
             todo = []
             for c in criteria:
                 n_rows += 1
-                key = (
-                    item.source, item.feature, c, half, mu, mode, bool(certify),
-                    *(gripper[k] for k in GRIPPER_FIELDS),
+                key = record_key(
+                    {"source": item.source, "feature": item.feature, "criterion": c,
+                     "half_angle_deg": half, "mu": mu, "mode": mode, "certify": certify,
+                     **gripper}
                 )  # fmt: skip
                 if skip is not None and key in skip:
                     skipped.append(key)
@@ -1364,6 +1432,10 @@ def _plan(items, frictions, given_mu, criteria, mode, certify, gripper, skip, on
         if on_plan is not None:
             on_plan(n_rows, skipped)
         if not todo_jobs:
+            continue
+        if gripper.get("fingers", 2) == 3:
+            for job in todo_jobs:
+                yield _Task(((item, [job]),))
             continue
         parts.append((item, todo_jobs))
         jobs += len(todo_jobs)
@@ -1380,11 +1452,15 @@ def solve_many(
     half_angles: float | Sequence[float] | None = None,
     *,
     mu: float | Sequence[float] | None = None,
-    criterion: str | Sequence[str] = "area",
+    criterion: str | Sequence[str] | None = None,
     mode: str = "both",
     certify: bool = True,
     max_width: float | None = None,
     finger_radius: float | None = None,
+    fingers: int = 2,
+    gap_tol: float | None = None,
+    time_limit: float | None = None,
+    min_separation: float | None = None,
     client=None,
     workers: int | None = None,
     task_timeout: float | None = None,
@@ -1407,14 +1483,26 @@ def solve_many(
     mu : float or sequence of float, optional
         Friction coefficients, each >= 0, instead of ``half_angles`` (give one
         of the two).
-    criterion : {"area", "square"} or sequence of them
-        Criteria to optimise; each gives its own row.
+    criterion : {"area", "square"} or sequence of them, optional
+        Criteria to optimise; each gives its own row. Default ``"area"``; with
+        three fingers ``"cube"``, the only one.
     mode : {"both", "squeeze", "stretch"}
-        Which grasps count (see :func:`icropt.optimal_icr`).
+        Which grasps count (see :func:`icropt.optimal_icr`); two fingers only.
     certify : bool
-        Cross-check every optimum with its convex program.
+        Cross-check every optimum with its convex program; two fingers only
+        (three-finger regions are always certified).
     max_width, finger_radius : float, optional
-        The gripper, as for :func:`icropt.optimal_icr`: every row uses them.
+        The gripper, as for :func:`icropt.optimal_icr`: every row uses them
+        (``max_width`` two fingers only).
+    fingers : {2, 3}
+        Two fingers (:func:`icropt.optimal_icr`, the exact optimum) or three
+        (:func:`icropt.three_finger_icr`: certified regions, an upper bound
+        and the gap; rows carry ``fingers``, ``lower``, ``upper``, ``gap``,
+        ``rel_gap`` and ``status``, and ``value`` is ``lower``).
+    gap_tol, time_limit, min_separation : float, optional
+        Three fingers only: the search's options (defaults 0.02, none and 0),
+        as for :func:`icropt.three_finger_icr`; each row records them, and
+        its key holds them.
     client : distributed.Client, str or None
         Where to run: an existing client, a scheduler address or scheduler
         file, or None for a ``LocalCluster`` (one process of one thread per
@@ -1458,9 +1546,13 @@ def solve_many(
     -----
     An object that cannot be read, is invalid or too large, whose certificate
     fails, or that runs past ``task_timeout`` gives error records; the batch
-    goes on. A task solves one object at all its frictions (or several small
-    objects), calling :func:`icropt.optimal_icr` on the validated geometry
-    once per friction and criterion, on rings built once. The overhead is a
+    goes on. With three fingers a task is one object at one friction (each a
+    search of up to ``time_limit``), and ``time_limit`` ends a search with
+    the bounds it reached (a row with ``status`` ``"time_limit"``), where
+    ``task_timeout`` would end it with an error row. A two-finger task solves
+    one object at all its frictions (or several small objects), calling
+    :func:`icropt.optimal_icr` on the validated geometry once per friction
+    and criterion, on rings built once. The overhead is a
     few milliseconds per (object, friction) on a local cluster (see
     ``docs/batch.md``), so the running time is about the sum of the solves
     divided by the number of workers. The client holds O(window) tasks.
@@ -1478,12 +1570,26 @@ def solve_many(
     from .optimize import CRITERIA
 
     frictions, given_mu = _check_frictions(half_angles, mu)
+    if isinstance(fingers, (bool, np.bool_)) or fingers not in (2, 3):
+        raise ParameterError(f"fingers must be 2 or 3; got {fingers!r}")
+    fingers = int(fingers)
+    if criterion is None:
+        criterion = "area" if fingers == 2 else "cube"
     criteria = (criterion,) if isinstance(criterion, str) else tuple(criterion)
     if not criteria:
         raise ParameterError("criterion is empty: give 'area', 'square' or both")
+    if fingers == 3:
+        from .three_finger._api import CRITERIA as THREE_CRITERIA
+
+        allowed_criteria = THREE_CRITERIA
+    else:
+        allowed_criteria = CRITERIA
     for c in criteria:
-        if not isinstance(c, str) or c not in CRITERIA:
-            raise ParameterError(f"criterion must be one of {', '.join(CRITERIA)}; got {c!r}")
+        if not isinstance(c, str) or c not in allowed_criteria:
+            raise ParameterError(
+                f"criterion must be one of {', '.join(allowed_criteria)}"
+                f"{' with fingers=3' if fingers == 3 else ''}; got {c!r}"
+            )
     criteria = tuple(dict.fromkeys(criteria))
     if not isinstance(mode, str) or mode not in MODES:
         raise ParameterError(f"mode must be one of {', '.join(MODES)}; got {mode!r}")
@@ -1493,7 +1599,32 @@ def solve_many(
     from .pipeline import check_options
 
     checked = check_options(20.0, None, max_width=max_width, finger_radius=finger_radius)
-    gripper = {"max_width": checked.max_width, "finger_radius": checked.finger_radius}
+    gripper: dict[str, Any] = {
+        "max_width": checked.max_width,
+        "finger_radius": checked.finger_radius,
+    }
+    three = None
+    searched = {"gap_tol": gap_tol, "time_limit": time_limit, "min_separation": min_separation}
+    if fingers == 2:
+        for name, v in searched.items():
+            if v is not None:
+                raise ParameterError(f"{name} is for fingers=3; got {name}={v!r} with two fingers")
+    else:
+        from .three_finger._api import _check
+
+        for name, bad in (("mode", mode != "both"), ("certify", not certify),
+                          ("max_width", max_width is not None)):  # fmt: skip
+            if bad:
+                raise ParameterError(
+                    f"{name} is for two fingers; with fingers=3 leave it at its default"
+                )
+        g, tl, sep, _ = _check(
+            0.02 if gap_tol is None else gap_tol, time_limit,
+            0.0 if min_separation is None else min_separation, None, criteria[0],
+        )  # fmt: skip
+        three = {"gap_tol": g, "time_limit": tl, "min_separation": sep}
+        gripper = {**gripper, "fingers": 3, **three}
+        mode = None
     if task_timeout is not None:
         task_timeout = _check_seconds("task_timeout", task_timeout, MAX_TASK_TIMEOUT)
     for name, v, lo in (("retries", retries, 0), ("window", window, 1), ("workers", workers, 1)):
@@ -1513,11 +1644,13 @@ def solve_many(
         timeout=task_timeout,
         retries=int(retries),
         given_mu=given_mu,
+        three=three,
     )
     return _run(plan, client, workers, window, **run)
 
 
-def _run(plan, client, workers, window, *, mode, certify, gripper, timeout, retries, given_mu):
+def _run(plan, client, workers, window, *, mode, certify, gripper, timeout, retries, given_mu,
+         three=None):  # fmt: skip
     distributed = _import_distributed()
     with dask_client(client, workers) as c:
         if window is None:
@@ -1543,13 +1676,17 @@ def _run(plan, client, workers, window, *, mode, certify, gripper, timeout, retr
                             (item.geometry, [(h, m if given_mu else None, cr) for h, m, cr in js])
                             for item, js in t.parts
                         ]
+                        # the worker takes the gripper's options alone (the three-finger
+                        # ones go in ``three``)
+                        worker_gripper = {k: gripper[k] for k in GRIPPER_FIELDS}
                         fut = c.submit(
                             _solve_task,
                             payload,
                             mode,
                             certify,
                             timeout,
-                            gripper,
+                            worker_gripper,
+                            *(() if three is None else (three,)),
                             key=f"icropt-solve-{batch}-{count}",
                             retries=retries,
                             pure=False,

@@ -536,6 +536,71 @@ def test_bad_gripper_options_are_refused_before_anything_runs():
             solve_many([icropt.shapes.rectangle()], 20, **kw)
 
 
+# ---------------------------------------------------------------- three fingers
+
+
+def test_three_finger_rows(client):
+    from support_three_finger import plane_force_closure, triples
+
+    objs = {"rect": icropt.shapes.rectangle(), "hole": icropt.shapes.letter_a(), "bow": BOWTIE}
+    rows = list(solve_many(objs, [20, 30], fingers=3, time_limit=0.3, client=client))
+    assert len(rows) == 6 and len({r.key for r in rows}) == 6
+    for r in rows:
+        d = r.to_dict()
+        assert_valid(json.loads(json.dumps(d, allow_nan=False)), "batch-line")
+        assert d["fingers"] == 3 and d["criterion"] == "cube" and d["mode"] is None
+        assert (d["gap_tol"], d["time_limit"], d["min_separation"]) == (0.02, 0.3, 0.0)
+        assert r.key == record_key(d) and r.key[-4:] == (3, 0.02, 0.3, 0.0)
+        if r.id == "bow":
+            assert r.error_type == "SelfIntersectionError" and d["lower"] is None
+            continue
+        res = r.result
+        assert r.ok and isinstance(res, icropt.ThreeFingerICR)
+        assert d["value"] == d["lower"] == res.lower and 0 < res.lower <= res.upper
+        assert d["status"] == res.status and d["regions"] == [g.to_dict() for g in res.regions]
+        assert icropt.three_finger.check_certificate(res)
+        pts, nrm = triples(res, n=3)
+        assert plane_force_closure(pts, nrm, np.deg2rad(r.half_angle_deg)).all()
+    # two fingers on the same objects are other rows
+    two = list(solve_many({"rect": objs["rect"]}, [20], criterion="square", certify=False,
+                          client=client))  # fmt: skip
+    assert two[0].key not in {r.key for r in rows} and "fingers" not in two[0].to_dict()
+
+
+def test_three_finger_skip_and_options(client):
+    rect = {"rect": icropt.shapes.rectangle()}
+    kw = dict(fingers=3, time_limit=0.2, min_separation=0.1, finger_radius=0.02, client=client)
+    (first,) = solve_many(rect, 20, **kw)
+    assert first.ok and first.finger_radius == 0.02 and first.result.min_separation == 0.1
+    assert list(solve_many(rect, 20, skip={first.key}, **kw)) == []
+    (other,) = solve_many(rect, 20, skip={first.key}, **{**kw, "time_limit": 0.25})
+    assert other.key != first.key
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"fingers": 4}, ["fingers", "2 or 3"]),
+        ({"fingers": True}, ["fingers"]),
+        ({"fingers": 3, "criterion": "area"}, ["criterion", "cube", "fingers=3"]),
+        ({"criterion": "cube"}, ["criterion", "area"]),
+        ({"fingers": 3, "mode": "squeeze"}, ["mode", "two fingers"]),
+        ({"fingers": 3, "certify": False}, ["certify", "two fingers"]),
+        ({"fingers": 3, "max_width": 1.0}, ["max_width", "two fingers"]),
+        ({"fingers": 3, "gap_tol": 1.5}, ["gap_tol", "(0, 1)"]),
+        ({"fingers": 3, "time_limit": 0}, ["time_limit"]),
+        ({"fingers": 3, "min_separation": -1}, ["min_separation"]),
+        ({"gap_tol": 0.1}, ["gap_tol", "fingers=3"]),
+        ({"time_limit": 1.0}, ["time_limit", "fingers=3"]),
+    ],
+)
+def test_bad_three_finger_parameters_are_refused_before_anything_runs(kwargs, words):
+    with pytest.raises(ParameterError) as e:
+        solve_many([icropt.shapes.rectangle()], **kwargs)
+    for w in words:
+        assert w in str(e.value)
+
+
 # ---------------------------------------------------------------- the cluster and connections
 
 

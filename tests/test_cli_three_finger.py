@@ -8,6 +8,7 @@ import contextlib
 import io
 import json
 import re
+import types
 from pathlib import Path
 
 import matplotlib
@@ -20,6 +21,7 @@ from support_cli import run_cli, validate_output
 from support_schema import assert_valid, errors
 from support_three_finger import plane_force_closure, triples
 
+import icropt
 from icropt.cli import main
 from icropt.three_finger import STATUSES, ThreeFingerICR, check_certificate
 
@@ -284,3 +286,78 @@ def test_explicit_two_fingers_change_nothing(capsys):
         outs.append([ln for ln in out.splitlines() if not ln.startswith("time: ")])
     assert outs[0] == outs[1]
     assert "criterion: area, half-angle 20 deg" in "\n".join(outs[0])
+
+
+# ---------------------------------------------------------------- batch
+
+
+@pytest.fixture
+def distributed():
+    return pytest.importorskip("distributed")
+
+
+def rows_of(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines()]
+
+
+def test_batch_rows_with_three_fingers_and_resume(capsys, tmp_path, distributed):
+    out = tmp_path / "rows.jsonl"
+    code, _, err = run(
+        capsys, "batch", RECT, "example:triangle", "--fingers", "3", "--half-angle", "20,30",
+        "--time-limit", "0.5", "--workers", "1", "--quiet", "-o", out,
+    )  # fmt: skip
+    assert code == 0, err
+    rows = rows_of(out)
+    assert len(rows) == 4
+    for row in rows:
+        assert_valid(row, "batch-line")
+        assert row["fingers"] == 3 and row["criterion"] == "cube" and row["error"] is None
+        assert 0 < row["lower"] == row["value"] <= row["upper"]
+        assert row["status"] in STATUSES and row["time_limit"] == 0.5
+        assert len(row["regions"]) == 3
+        regions = [icropt.ContactRegion.from_dict(r) for r in row["regions"]]
+        assert min(r.length for r in regions) == pytest.approx(row["lower"], rel=1e-12)
+        got = types.SimpleNamespace(
+            regions=regions,
+            geometry=icropt.read_geometry_file(row["source"]),
+            half_angle_deg=row["half_angle_deg"],
+        )
+        assert_force_closure(got)
+    # a rerun skips every three-finger row; a two-finger run of the same file does not
+    code, _, err = run(
+        capsys, "batch", RECT, "example:triangle", "--fingers", "3", "--half-angle", "20,30",
+        "--time-limit", "0.5", "--workers", "1", "-o", out,
+    )  # fmt: skip
+    assert code == 0, err
+    assert "0 done, 0 failed, 4 skipped" in err
+    assert len(rows_of(out)) == 4
+    code, _, err = run(capsys, "batch", RECT, "--half-angle", "20", "--no-certify",
+                       "--criterion", "square", "--workers", "1", "-o", out)  # fmt: skip
+    assert code == 0, err
+    assert "1 done, 0 failed in" in err
+    rows = rows_of(out)
+    assert len(rows) == 5 and "fingers" not in rows[-1] and rows[-1]["criterion"] == "square"
+    assert len({icropt.batch.record_key(r) for r in rows}) == 5
+    # another time limit is another row
+    code, _, err = run(capsys, "batch", RECT, "--fingers", "3", "--half-angle", "20",
+                       "--time-limit", "0.4", "--workers", "1", "-o", out)  # fmt: skip
+    assert code == 0, err
+    assert "1 done" in err and len(rows_of(out)) == 6
+
+
+@pytest.mark.parametrize(
+    "options, words",
+    [
+        (["--fingers", "3", "--criterion", "area"], ["--criterion area", "cube"]),
+        (["--fingers", "3", "--max-width", "1"], ["--max-width"]),
+        (["--fingers", "3", "--no-certify"], ["--no-certify"]),
+        (["--fingers", "3", "--mode", "stretch"], ["--mode stretch"]),
+        (["--gap-tol", "0.1"], ["--gap-tol", "--fingers 3"]),
+        (["--criterion", "area", "cube"], ["--criterion cube", "--fingers 3"]),
+    ],
+)
+def test_batch_refuses_options_of_the_other_finger_count(capsys, tmp_path, options, words):
+    out = tmp_path / "rows.jsonl"
+    code, stdout, err = run(capsys, "batch", RECT, *options, "-o", out)
+    assert_usage_error(code, stdout, err, *words)
+    assert not out.exists()

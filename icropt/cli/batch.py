@@ -38,6 +38,7 @@ from ._common import (
     progress_bar,
     reader_options,
 )
+from ._fingers import THREE_FINGER_CRITERIA, THREE_FINGER_FLAGS, add_fingers, check_fingers
 from ._gripper import add_gripper, gripper_keywords
 
 #: Exit status when the output is complete but some of its rows are errors.
@@ -105,9 +106,9 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--criterion",
         nargs="+",
-        choices=CRITERIA,
-        default=["area"],
-        help="criteria to optimise, one row each (default area)",
+        choices=CRITERIA + THREE_FINGER_CRITERIA,
+        default=None,
+        help="criteria to optimise, one row each (default area; with --fingers 3, cube)",
     )
     add_mode(p)
     p.add_argument(
@@ -116,6 +117,7 @@ def add_parser(sub) -> None:
         help="skip the convex cross-check of every optimum (faster, same answer)",
     )
     add_gripper(p)
+    add_fingers(p, rows="; every row says which, and a rerun skips only its own rows")
     p.add_argument(
         "--output",
         "-o",
@@ -445,6 +447,7 @@ def run(args: argparse.Namespace) -> int:
     t_start = time.perf_counter()
     if args.half_angle is None and args.mu is None:
         args.half_angle = [20.0]
+    check_fingers(args)
     _check_output(args.output)  # first: nothing is read or started for a bad output
     _check_cluster_options(args)
     # checks that every INPUT exists; each reader option applies to the formats it fits
@@ -491,6 +494,8 @@ def run(args: argparse.Namespace) -> int:
                 mode=args.mode,
                 certify=not args.no_certify,
                 **gripper_keywords(args),
+                fingers=args.fingers,
+                **{key: getattr(args, key) for key in THREE_FINGER_FLAGS.values()},
                 client=client,
                 task_timeout=args.task_timeout,
                 skip=scan.keys,
