@@ -14,8 +14,9 @@ It writes
   the style of the paper's Fig. 5 and 6, both criteria at 20 degrees), every
   picture drawn by ``icropt solve --plot`` itself;
 * ``docs/img/cli_*.png`` and ``docs/snippets/*.txt``: real command-line runs
-  that ``docs/getting-started.md`` and ``docs/cli.md`` include verbatim (those
-  of ``docs/gripper.md`` by ``docs/gripper_pages.py``, run from here);
+  that ``docs/getting-started.md``, ``docs/cli.md`` and ``docs/three-finger.md``
+  include verbatim (those of ``docs/gripper.md`` by ``docs/gripper_pages.py``,
+  run from here);
 * ``docs/benchmarks.md``, a placeholder, only when it does not exist yet.
 
 Every number on the pages comes from a run made here, and every region drawn is
@@ -44,6 +45,7 @@ import shlex
 import sys
 import tempfile
 import time
+import types
 from pathlib import Path
 
 import matplotlib
@@ -779,6 +781,97 @@ def cli_snippets() -> None:
     )
     transcript("error-missing.txt", ["solve", "no-such-file.wkt"], expect=2)
     transcript("error-example.txt", ["solve", "example:letter-z"], expect=2)
+    three_finger_snippets()
+
+
+#: ``solve --fingers 3`` of the transcripts: a gap the rectangle reaches in about a
+#: second, with no time limit, so that the same code prints the same bounds every run.
+THREE_FINGER_ARGS = ["solve", "examples/rectangle.wkt", "--fingers", "3", "--gap-tol", "0.1"]
+
+
+def three_finger_snippets() -> None:
+    """``icropt solve --fingers 3``: text with its picture, and a refused option.
+
+    The regions printed are read back from the JSON of the same command and
+    checked on a grid of contact triples by an independent linear program
+    (``docs/three_finger_pages.py``'s check), so the page cannot show regions
+    that are not force closure.
+    """
+    import three_finger_pages
+
+    picture = "docs/img/cli_three_finger.png"
+    text = transcript("solve-three-finger.txt", [*THREE_FINGER_ARGS, "--plot", picture])
+    write_png((IMG / "cli_three_finger.png").read_bytes(), IMG / "cli_three_finger.png")
+    rc, out, err = run_cli([*THREE_FINGER_ARGS, "--format", "json"])
+    if rc != 0:
+        raise SystemExit(f"icropt {' '.join(THREE_FINGER_ARGS)} --format json: {err}")
+    doc = json.loads(out)
+    res = icropt.ThreeFingerICR.from_dict(
+        {k: v for k, v in doc.items() if k not in ("input", "simplified", "source")}
+    )
+    three_finger_pages.check(res)
+    if f"value: {res.lower:.10g}" not in text or not icropt.three_finger.check_certificate(res):
+        raise SystemExit("solve --fingers 3: the text and the JSON disagree")
+    transcript("error-three-finger-top.txt", [*THREE_FINGER_ARGS[:4], "--top", "2"], expect=2)
+    three_finger_batch()
+
+
+#: ``batch --fingers 3`` of the transcripts: two objects, one friction, no time limit.
+THREE_FINGER_BATCH = ["batch", "example:rectangle", "example:triangle", "--fingers", "3"]
+#: The columns of the rows' table under the batch transcript.
+BATCH_COLUMNS = ("source", "fingers", "criterion", "value", "upper", "rel_gap", "status")
+
+
+def batch_summary(text: str) -> str:
+    """A batch transcript with the wall-clock seconds of its summary line elided."""
+    return re.sub(r" in [0-9.]+ s; rows in ", f" in {ELIDED} s; rows in ", text)
+
+
+def three_finger_batch() -> None:
+    """``icropt batch --fingers 3``, its resume and a two-finger run into the same file.
+
+    Writes ``batch-three-finger.txt`` (the three commands and what they print)
+    and ``batch-three-finger-rows.md`` (the rows' main keys as a table). Every
+    three-finger row's regions are checked by the independent linear program of
+    ``docs/three_finger_pages.py``.
+    """
+    import three_finger_pages
+
+    args = [*THREE_FINGER_BATCH, "--gap-tol", "0.1", "--workers", "1", "-o", "rows.jsonl"]
+    two = ["batch", "example:rectangle", "--criterion", "square", "--workers", "1"]
+    two += ["-o", "rows.jsonl"]
+    with tempfile.TemporaryDirectory() as tmp:
+        parts = [
+            transcript("batch-three-finger.txt", args, cwd=Path(tmp), write=False),
+            transcript("batch-three-finger.txt", args, cwd=Path(tmp), write=False),
+            transcript("batch-three-finger.txt", two, cwd=Path(tmp), write=False),
+        ]
+        rows = [json.loads(line) for line in (Path(tmp) / "rows.jsonl").read_text().splitlines()]
+    text = batch_summary("".join(parts))
+    if "2 skipped" not in text or len(rows) != 3:
+        raise SystemExit(f"batch --fingers 3: a rerun did not skip its rows\n{text}")
+    (SNIPPETS / "batch-three-finger.txt").write_text(text, encoding="utf-8")
+    lines = ["| " + " | ".join(f"`{c}`" for c in BATCH_COLUMNS) + " |"]
+    lines.append("|" + " --- |" * len(BATCH_COLUMNS))
+    for row in sorted(rows, key=lambda r: (-r.get("fingers", 2), r["source"])):
+        if row["error"] is not None:
+            raise SystemExit(f"batch: {row['source']}: {row['error']}")
+        if row.get("fingers") == 3:
+            regions = [ContactRegion.from_dict(r) for r in row["regions"]]
+            three_finger_pages.check(
+                types.SimpleNamespace(regions=regions, half_angle_deg=row["half_angle_deg"])
+            )
+        cells = []
+        for c in BATCH_COLUMNS:
+            v = row.get(c)
+            if isinstance(v, float):
+                cells.append(f"{v:.4g}")
+            elif v is None or c not in row:
+                cells.append("—" if c not in row else "`null`")  # two-finger rows: no key
+            else:
+                cells.append(str(v))
+        lines.append("| " + " | ".join(cells) + " |")
+    (SNIPPETS / "batch-three-finger-rows.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
 def placeholder_benchmarks() -> None:

@@ -1,6 +1,7 @@
 """Tests of ``icropt solve --fingers 3`` and ``icropt batch --fingers 3``: text, JSON and
-GeoJSON checked for content, every returned triple force closure by an independent test,
-the picture's artists, options refused in one line, batch rows and their resume."""
+GeoJSON checked for content, every returned triple force closure by two independent
+tests (the plane test and a linear program), the picture's artists, options refused in
+one line, batch rows and their resume, and the docs' transcripts against the CLI."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import contextlib
 import io
 import json
 import re
+import shlex
 import types
 from pathlib import Path
 
@@ -19,7 +21,7 @@ import numpy as np
 import pytest
 from support_cli import run_cli, validate_output
 from support_schema import assert_valid, errors
-from support_three_finger import plane_force_closure, triples
+from support_three_finger import lp_force_closure, plane_force_closure, triples
 
 import icropt
 from icropt.cli import main
@@ -34,6 +36,9 @@ SEARCH = ["--gap-tol", "0.1", "--time-limit", "5"]
 CLI_KEYS = ("input", "simplified", "source")
 #: The value printed with ten digits against the JSON's.
 PRINTED_RTOL = 1e-9
+#: Contact triples per result also checked by the linear program (a seeded sample).
+LP_TRIPLES = 400
+SNIPPETS = ROOT / "docs" / "snippets"
 
 run = run_cli
 
@@ -72,10 +77,16 @@ def assert_usage_error(code: int, out: str, err: str, *words: str) -> None:
 
 
 def assert_force_closure(res: ThreeFingerICR) -> None:
-    """Every sampled contact triple of the regions is force closure (independent test)."""
+    """Every sampled contact triple of the regions is force closure, by two independent
+    tests: the plane test on all of them, scipy's linear program on a seeded sample."""
     pts, nrm = triples(res, n=5)
-    fc = plane_force_closure(pts, nrm, np.deg2rad(res.half_angle_deg))
+    alpha = np.deg2rad(res.half_angle_deg)
+    fc = plane_force_closure(pts, nrm, alpha)
     assert fc.all(), f"{np.count_nonzero(~fc)} of {len(fc)} triples not force closure"
+    rng = np.random.default_rng(23)
+    pick = rng.choice(len(pts), size=min(LP_TRIPLES, len(pts)), replace=False)
+    bad = [k for k in pick if not lp_force_closure(pts[k], nrm[k], alpha)]
+    assert not bad, f"the LP finds {len(bad)} of {len(pick)} triples not force closure"
 
 
 # ---------------------------------------------------------------- solve: text
@@ -157,6 +168,23 @@ def test_json_is_the_result_with_the_inputs_keys(outputs):
     assert len(res.regions) == 3 and res.lower == doc["lower"]
     assert check_certificate(res)
     assert_force_closure(res)
+
+
+def test_the_independent_checks_refuse_triples_on_one_edge(outputs):
+    """The checks above can fail: all three fingers in the first region (its forces lie
+    in a cone narrower than a half-plane, whatever edges of the rectangle it holds)."""
+    doc = json.loads(outputs["json"][0])
+    res = ThreeFingerICR.from_dict({k: v for k, v in doc.items() if k not in CLI_KEYS})
+    assert len(res.regions[0].edges) <= 2
+    one_edge = types.SimpleNamespace(
+        regions=[res.regions[0]] * 3, geometry=res.geometry, half_angle_deg=res.half_angle_deg
+    )
+    pts, nrm = triples(one_edge, n=2)
+    alpha = np.deg2rad(res.half_angle_deg)
+    assert not plane_force_closure(pts, nrm, alpha).any()
+    assert not any(lp_force_closure(p, n, alpha) for p, n in zip(pts[:20], nrm[:20], strict=True))
+    with pytest.raises(AssertionError, match="not force closure"):
+        assert_force_closure(one_edge)
 
 
 def test_three_finger_schema_still_refuses_unknown_keys(outputs):
@@ -286,6 +314,44 @@ def test_explicit_two_fingers_change_nothing(capsys):
         outs.append([ln for ln in out.splitlines() if not ln.startswith("time: ")])
     assert outs[0] == outs[1]
     assert "criterion: area, half-angle 20 deg" in "\n".join(outs[0])
+
+
+# ---------------------------------------------------------------- the docs' transcripts
+
+
+def snippet_run(name: str) -> tuple[list[str], str, str]:
+    """A transcript of docs/gallery.py: its command (without --plot), output, and status."""
+    text = (SNIPPETS / name).read_text(encoding="utf-8")
+    first, rest = text.split("\n", 1)
+    args = shlex.split(first.removeprefix("$ icropt "))
+    if "--plot" in args:
+        i = args.index("--plot")
+        del args[i : i + 2]
+        rest = "".join(ln for ln in rest.splitlines(True) if not ln.startswith("picture "))
+    status = "0"
+    if "$ echo $?\n" in rest:
+        rest, status = rest.split("$ echo $?\n")
+    return args, rest, status.strip()
+
+
+def steady(out: str) -> str:
+    """Output with the time line's numbers elided as docs/gallery.py elides them."""
+    return "".join(
+        re.sub(r"-?[0-9][0-9.e+-]*", "…", ln) if ln.startswith("time: ") else ln
+        for ln in out.splitlines(True)
+    )
+
+
+@pytest.mark.parametrize("name", ["solve-three-finger.txt", "error-three-finger-top.txt"])
+def test_docs_transcripts_are_what_the_cli_prints(name, monkeypatch):
+    """docs/cli.md's three-finger transcripts (rerun docs/gallery.py when this fails)."""
+    args, expected, status = snippet_run(name)
+    assert args[:2] == ["solve", "examples/rectangle.wkt"] and "--fingers" in args
+    assert "--time-limit" not in args  # the same search every run
+    monkeypatch.chdir(ROOT)
+    code, out, err = solve(*args[1:])
+    assert str(code) == status
+    assert steady(out) + err == expected
 
 
 # ---------------------------------------------------------------- batch

@@ -58,7 +58,7 @@ def separation(text: str) -> float:
 def add_fingers(p: argparse.ArgumentParser, *, rows: str = "") -> None:
     """Add ``--fingers`` and the three-finger options, in a group of their own."""
     g = p.add_argument_group(
-        "three fingers (--fingers 3; docs/three-finger.md)",
+        "three fingers (--fingers 3)",
     )
     g.add_argument(
         "--fingers",
