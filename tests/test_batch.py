@@ -540,7 +540,7 @@ def test_bad_gripper_options_are_refused_before_anything_runs():
 
 
 def test_three_finger_rows(client):
-    from support_three_finger import plane_force_closure, triples
+    from support_three_finger import lp_force_closure, plane_force_closure, triples
 
     objs = {"rect": icropt.shapes.rectangle(), "hole": icropt.shapes.letter_a(), "bow": BOWTIE}
     rows = list(solve_many(objs, [20, 30], fingers=3, time_limit=0.3, client=client))
@@ -560,7 +560,10 @@ def test_three_finger_rows(client):
         assert d["status"] == res.status and d["regions"] == [g.to_dict() for g in res.regions]
         assert icropt.three_finger.check_certificate(res)
         pts, nrm = triples(res, n=3)
-        assert plane_force_closure(pts, nrm, np.deg2rad(r.half_angle_deg)).all()
+        alpha = np.deg2rad(r.half_angle_deg)
+        assert plane_force_closure(pts, nrm, alpha).all()
+        pick = np.random.default_rng(23).choice(len(pts), min(100, len(pts)), replace=False)
+        assert all(lp_force_closure(pts[k], nrm[k], alpha) for k in pick)  # scipy's HiGHS
     # two fingers on the same objects are other rows
     two = list(solve_many({"rect": objs["rect"]}, [20], criterion="square", certify=False,
                           client=client))  # fmt: skip

@@ -427,3 +427,27 @@ def test_batch_refuses_options_of_the_other_finger_count(capsys, tmp_path, optio
     code, stdout, err = run(capsys, "batch", RECT, *options, "-o", out)
     assert_usage_error(code, stdout, err, *words)
     assert not out.exists()
+
+
+def test_docs_batch_transcript_and_rows_are_what_the_cli_writes(
+    capsys, tmp_path, distributed, monkeypatch
+):
+    """docs/cli.md's batch transcript (three commands into one file) and its rows' table."""
+    text = (SNIPPETS / "batch-three-finger.txt").read_text(encoding="utf-8").splitlines()
+    commands = [ln.removeprefix("$ icropt ") for ln in text if ln.startswith("$ ")]
+    assert len(commands) == 3 and all("--time-limit" not in c for c in commands)
+    monkeypatch.chdir(tmp_path)
+    printed = []
+    for command in commands:
+        code, out, err = run(capsys, *shlex.split(command))
+        assert code == 0 and out == "", err
+        printed += [re.sub(r" in [0-9.]+ s; ", " in … s; ", ln) for ln in err.splitlines()]
+    assert printed == [ln for ln in text if not ln.startswith("$ ")]
+    table = (SNIPPETS / "batch-three-finger-rows.md").read_text(encoding="utf-8").splitlines()
+    cells = [[c.strip() for c in ln.strip("|").split("|")] for ln in table[2:]]
+    shown = {(c[0], c[3], c[4], c[6]) for c in cells if c[1] == "3"}
+    rows = [r for r in rows_of(tmp_path / "rows.jsonl") if r.get("fingers") == 3]
+    assert len(shown) == len(rows) == 2
+    assert shown == {
+        (r["source"], f"{r['value']:.4g}", f"{r['upper']:.4g}", r["status"]) for r in rows
+    }
