@@ -522,6 +522,16 @@ class _Watchdog:
     Starting a thread per task costs milliseconds on a loaded machine (the new
     thread must be scheduled before ``start()`` returns); registering a
     deadline with this one costs microseconds.
+
+    An asynchronous raise lands at the target thread's next check point, which
+    may be inside this class's own code. Hence the one lock is a plain
+    ``threading.Lock`` taken only by ``with`` (for a C lock, CPython leaves no
+    check point between the acquisition and the block's own clean-up, so a raise
+    landing there still releases it; ``threading.Condition``'s own ``__enter__``
+    is Python code, and a raise landing inside it left its reentrant lock owned by
+    the task's thread, so that the watchdog never woke again), and a thread
+    leaving its block clears any raise not yet delivered while it holds the lock,
+    when the watchdog cannot issue another.
     """
 
     #: Seconds between repeated raises in a thread that is still inside its block.
@@ -531,35 +541,56 @@ class _Watchdog:
 
     def __init__(self) -> None:
         self.pid = os.getpid()
-        self.cond = threading.Condition()
+        self.lock = threading.Lock()
+        self.cond = threading.Condition(self.lock)
         self.entries: dict[int, dict] = {}
         self.count = 0
         _quiet_unraisable_timeouts()
         threading.Thread(target=self._loop, name="icropt-time-limit", daemon=True).start()
 
-    def add(self, seconds: float, grace: float) -> int:
+    def entry(self, seconds: float, grace: float) -> dict:
+        """A deadline for the calling thread, not yet watched (:meth:`arm` it)."""
         now = time.monotonic()
-        with self.cond:
+        return {
+            "tid": threading.get_ident(),
+            "due": now + seconds,
+            "hard": now + seconds + grace,
+            "fired": False,
+            "token": None,
+        }
+
+    def arm(self, entry: dict) -> None:
+        """Watch ``entry``; :meth:`disarm` it afterwards even if this raises."""
+        with self.lock:
             self.count += 1
-            self.entries[self.count] = {
-                "tid": threading.get_ident(),
-                "due": now + seconds,
-                "hard": now + seconds + grace,
-                "fired": False,
-            }
+            entry["token"] = self.count
+            self.entries[self.count] = entry
             self.cond.notify()
-            return self.count
+
+    def disarm(self, entry: dict) -> None:
+        """Forget ``entry`` and drop a raise of it not yet delivered (again without
+        harm, should a raise land in here: call it until it returns)."""
+        with self.lock:
+            self.entries.pop(entry["token"], None)
+            if entry["fired"]:
+                _async_raise(entry["tid"], None)
+
+    def add(self, seconds: float, grace: float) -> int:
+        """Watch a deadline of the calling thread; its token for :meth:`remove`."""
+        entry = self.entry(seconds, grace)
+        self.arm(entry)
+        return entry["token"]
 
     def remove(self, token: int) -> None:
-        """Forget a deadline (again without harm, should a raise land in here)."""
-        with self.cond:
-            entry = self.entries.pop(token, None)
-            if entry is not None and entry["fired"]:
-                _async_raise(entry["tid"], None)  # drop an exception not yet delivered
+        """Forget the deadline of ``token`` (:meth:`add`)."""
+        with self.lock:
+            entry = self.entries.get(token)
+        if entry is not None:
+            self.disarm(entry)
 
     def _loop(self) -> None:
         while True:
-            with self.cond:
+            with self.lock:
                 now = time.monotonic()
                 for entry in self.entries.values():
                     if now >= entry["hard"]:
@@ -648,14 +679,15 @@ def time_limit(seconds: float | None, grace: float = HARD_KILL_GRACE):
     if grace != 0:
         grace = _check_seconds("grace", grace, MAX_TASK_TIMEOUT)
     dog = _get_watchdog()
-    token = dog.add(seconds, grace)
+    entry = dog.entry(seconds, grace)
     try:
+        dog.arm(entry)
         yield
     finally:
         late = False
         while True:  # a raise may land while the deadline is being removed: remove again
             try:
-                dog.remove(token)
+                dog.disarm(entry)
                 break
             except TaskTimeout:
                 late = True

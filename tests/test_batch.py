@@ -304,6 +304,41 @@ def test_time_limits_are_checked_and_the_watchdog_outlives_a_far_deadline():
                 pass
 
 
+#: Blocks of the watchdog stress test, and the longest wait for the watchdog's lock.
+WATCHDOG_ROUNDS = 600
+WATCHDOG_WAIT = 5.0
+
+
+def _spin(seconds: float) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        pass
+
+
+def test_raises_landing_in_the_watchdogs_own_code_never_leave_its_lock_held():
+    # Limits just shorter than their blocks, so that raises (repeated every 50 ms)
+    # often land while the thread registers or removes its deadline. With a
+    # threading.Condition's reentrant lock, one landing inside Condition.__enter__
+    # left the lock owned by this thread after a few hundred blocks, and the
+    # watchdog never woke again (the next block spun for ever).
+    dog = _get_watchdog()
+    timeouts = 0
+    for k in range(WATCHDOG_ROUNDS):
+        try:
+            with time_limit(0.0005):
+                _spin(0.002)
+        except TaskTimeout:
+            timeouts += 1
+        assert dog.lock.acquire(timeout=WATCHDOG_WAIT), f"lock held after block {k}"
+        dog.lock.release()
+    assert timeouts > 0
+    t0 = time.monotonic()
+    with pytest.raises(TaskTimeout):
+        with time_limit(0.05):
+            _spin(WATCHDOG_WAIT)  # returns (and the test fails) if the watchdog is stuck
+    assert time.monotonic() - t0 < WATCHDOG_WAIT
+
+
 def test_time_limit_ends_a_process_stuck_in_a_c_call():
     code = (
         "import time\nfrom icropt.batch import time_limit\n"
