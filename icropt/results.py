@@ -217,6 +217,13 @@ class ContactRegion(_Value):
         """Arc length where the interval ends (may exceed the ring length)."""
         return self.start + self.length
 
+    def __repr__(self) -> str:
+        """Short and exact: ring, start, length and edges (the path left out)."""
+        return (
+            f"ContactRegion(ring={self.ring!r}, start={self.start!r}, length={self.length!r}, "
+            f"edges={self.edges!r})"
+        )
+
     @property
     def linestring(self) -> LineString:
         """The interval as a shapely LineString."""
@@ -510,6 +517,37 @@ class ICR(_Value):
     def found(self) -> bool:
         """Whether a force-closure grasp exists (``regions`` is not None)."""
         return self.regions is not None
+
+    def __str__(self) -> str:
+        """The readable summary ``icropt solve`` prints (the object named by its size)."""
+        from ._text import solve_text
+
+        return solve_text(self)
+
+    def __repr__(self) -> str:
+        """Short and exact: the problem, the value, the kind and the regions (full floats)."""
+        extra = "".join(
+            f", {name}={getattr(self, name)!r}"
+            for name in ("max_width", "finger_radius")
+            if getattr(self, name) is not None
+        )
+        return (
+            f"ICR(criterion={self.criterion!r}, half_angle_deg={self.half_angle_deg!r}, "
+            f"mode={self.mode!r}, value={self.value!r}, kind={self.kind!r}, "
+            f"regions={self.regions!r}{extra})"
+        )
+
+    def _repr_svg_(self) -> str:
+        """Jupyter: a small SVG of the object, both regions and the value (:mod:`icropt._repr`)."""
+        from ._repr import svg
+
+        return svg(self)
+
+    def _repr_html_(self) -> str:
+        """Jupyter: the picture beside a table of value, kind, regions and certificate."""
+        from ._repr import html_table
+
+        return html_table(self)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (the CLI's ``--format json``); :meth:`from_dict` reads it back.

@@ -47,6 +47,12 @@ INSET_RTOL = 1e-10
 rectangle's side, so that every contact pair of the returned regions is
 strictly force closure (the exact optimum touches the boundary of G)."""
 
+PRINT_ZERO_RTOL = 2 * INSET_RTOL
+"""Text output (``icropt solve``, ``str(result)``) prints a coordinate or arc length
+whose magnitude is at most this fraction of the object's longest ring as 0: it
+is 0 up to the inset (a region's end lies inside the exact optimum by at most
+:data:`INSET_RTOL` of its side, a side at most a ring long, plus a few ulps)."""
+
 CERTIFICATE_RTOL = 1e-6
 """Relative gap allowed between the combinatorial optimum and its convex
 certificate; a larger gap is a bug."""

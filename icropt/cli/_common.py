@@ -15,6 +15,7 @@ from typing import Any, NamedTuple, NoReturn
 import numpy as np
 
 from .. import _interrupt
+from .._text import edge_ranges, fmt_angle, fmt_g, fmt_xy  # noqa: F401 (used by the subcommands)
 from ..cells import MODES
 from ..errors import ICRError, ParameterError, TooLargeError
 
@@ -443,49 +444,6 @@ def progress_bar(total: int, *, quiet: bool, desc: str, unit: str):
     except ImportError:
         return _NoProgress()
     return tqdm(total=total, desc=desc, unit=unit, file=stream, dynamic_ncols=True, leave=False)
-
-
-def fmt_g(x: float, digits: int = 6) -> str:
-    return f"{float(x):.{digits}g}"
-
-
-def fmt_angle(deg: float) -> str:
-    """A half-angle in degrees, to six digits unless that would show 90 (it is below)."""
-    text = fmt_g(deg)
-    return text if float(text) < 90 or deg >= 90 else f"{float(deg):.15g}"
-
-
-def fmt_xy(p: np.ndarray) -> str:
-    return f"({fmt_g(p[0])}, {fmt_g(p[1])})"
-
-
-def edge_ranges(edges: Sequence[int]) -> str:
-    """Edge numbers in the order given, runs of consecutive ones shown as ``a-b``.
-
-    Parameters
-    ----------
-    edges : sequence of int
-        Edge numbers along a region, e.g. ``ContactRegion.edges``; a region
-        that wraps past a ring's last edge continues at edge 0.
-
-    Returns
-    -------
-    str
-        ``"3"``, ``"12-91"``, ``"3, 7-9"`` or ``"98-99, 0-3"`` (a wrap splits
-        the run, so the numbers stay those of the input's vertices).
-
-    Examples
-    --------
-    >>> edge_ranges([98, 99, 0, 1, 2, 3]), edge_ranges([3, 7, 8, 9]), edge_ranges([])
-    ('98-99, 0-3', '3, 7-9', '')
-    """
-    runs: list[list[int]] = []
-    for e in (int(e) for e in edges):
-        if runs and e == runs[-1][1] + 1:
-            runs[-1][1] = e
-        else:
-            runs.append([e, e])
-    return ", ".join(str(a) if a == b else f"{a}-{b}" for a, b in runs)
 
 
 def jsonable(obj: Any) -> Any:

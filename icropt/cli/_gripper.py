@@ -84,34 +84,3 @@ def with_option_names(message: str) -> str:
     for key, flag in OPTION_NAMES.items():
         message = re.sub(rf"\b{key}\b(?= must)", flag, message)
     return message
-
-
-def unreachable_summary(res) -> str | None:
-    """One line on the boundary a fingertip cannot reach, or None for point fingers.
-
-    Parameters
-    ----------
-    res : ICR
-        A result; its ``finger_radius``, ``unreachable`` and ``rings`` are read.
-
-    Returns
-    -------
-    str or None
-        ``"unreachable: 12.5 % of ring 0 (3 stretches), 100 % of ring 1 (1 stretch)"``,
-        ``"unreachable: none"`` when the fingertip reaches everything.
-    """
-    if not res.finger_radius:
-        return None
-    lengths = {int(r["ring"]): float(r["length"]) for r in res.rings}
-    per_ring: dict[int, list[float]] = {}
-    for iv in res.unreachable:
-        per_ring.setdefault(int(iv.ring), []).append(float(iv.length))
-    if not per_ring:
-        return "unreachable: none (the fingertip reaches the whole boundary)"
-    parts = []
-    for ring in sorted(per_ring):
-        stretches = per_ring[ring]
-        share = 100.0 * sum(stretches) / lengths[ring] if ring in lengths else float("nan")
-        n = len(stretches)
-        parts.append(f"{share:.3g} % of ring {ring} ({n} stretch{'es' if n != 1 else ''})")
-    return "unreachable: " + ", ".join(parts)

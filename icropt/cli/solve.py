@@ -5,8 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-import numpy as np
-
+from .._text import header, region_lines, solve_text, time_line, top_text, value_text
 from ..optimize import CRITERIA
 from ._common import (
     add_friction,
@@ -14,10 +13,6 @@ from ._common import (
     add_mode,
     add_simplify,
     check_plot_path,
-    edge_ranges,
-    fmt_angle,
-    fmt_g,
-    fmt_xy,
     friction,
     json_text,
     load_source,
@@ -26,14 +21,10 @@ from ._common import (
     write_stderr,
     write_stdout,
 )
-from ._gripper import add_gripper, gripper_keywords, unreachable_summary
+from ._gripper import add_gripper, gripper_keywords
 
 #: Output formats of ``solve --format``.
 FORMATS = ("text", "json", "geojson")
-#: The certificate line says "before the inset" when the value is lower than the
-#: combinatorial optimum by more than this (relative): the inset is 1e-10 of each
-#: side, more only on sides a few ulps of their ring long.
-INSET_SHOWN = 1e-9
 
 
 def add_parser(sub) -> None:
@@ -76,132 +67,12 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _ring_label(info: dict) -> str:
-    if info.get("kind") == "hole":
-        return f"ring {info['ring']} (a hole of polygon {info['polygon']})"
-    return f"ring {info['ring']} (exterior of polygon {info['polygon']})"
-
-
-def _header(res, spec: str, note: str | None) -> list[str]:
-    """The lines before the regions: input, reader note, problem, gripper."""
-    lines = []
-    n_rings = res.stats.get("n_rings", len(res.rings))
-    shown = "standard input" if spec == "-" else spec
-    lines.append(
-        f"input: {shown} ({res.stats.get('n_vertices', '?')} vertices, "
-        f"{n_rings} ring{'s' if n_rings != 1 else ''})"
-    )
-    if note:
-        lines.append(note)
-    lines.append(
-        f"criterion: {res.criterion}, half-angle {fmt_angle(res.half_angle_deg)} deg "
-        f"(mu {fmt_g(res.mu)}), mode {res.mode}"
-    )
-    gripper = []
-    if res.max_width is not None:
-        gripper.append(f"max width {fmt_g(res.max_width)}")
-    if res.finger_radius:
-        gripper.append(f"fingertip radius {fmt_g(res.finger_radius)}")
-    if gripper:
-        lines.append("gripper: " + ", ".join(gripper))
-    summary = unreachable_summary(res)
-    if summary:
-        lines.append(summary)
-    return lines
-
-
-def _value_text(res) -> str:
-    what = "a * b" if res.criterion == "area" else "min(a, b)"
-    kind = f", {res.kind} grasps" if res.kind else ""
-    return f"{res.value:.10g} ({what}{kind})"
-
-
-def _region_lines(res, indent: str = "") -> list[str]:
-    """Both fingers' regions and the certificate of a found result."""
-    lines = []
-    infos = {int(r["ring"]): r for r in res.rings}
-    for k, reg in enumerate(res.regions):
-        info = infos.get(reg.ring, {"ring": reg.ring, "polygon": "?", "kind": "?"})
-        L = float(info.get("length", np.inf))
-        end = reg.start + reg.length
-        wrap = ""
-        if end > L:
-            end -= L
-            wrap = " (runs past the ring's start)"
-        pts = np.asarray(reg.points)
-        lines.append(
-            f"{indent}finger {k + 1}: {_ring_label(info)}, start {fmt_g(reg.start)}, "
-            f"end {fmt_g(end)}{wrap}, length {reg.length:.7g}"
-        )
-        lines.append(
-            f"{indent}  path from {fmt_xy(pts[0])} to {fmt_xy(pts[-1])}, "
-            f"edge{'s' if len(reg.edges) != 1 else ''} {edge_ranges(reg.edges)}"
-        )
-    cert = res.certificate
-    if cert is None:
-        lines.append(f"{indent}certificate: not computed (--no-certify)")
-    else:
-        progs = []
-        for name, value in cert.values.items():
-            if name == "combinatorial":
-                continue
-            gap = cert.gaps.get(name, float("nan"))
-            status = cert.status.get(name, "?")
-            progs.append(f"{name} {float(value):.10g} (gap {float(gap):.2g}, {status})")
-        comb = float(cert.values.get("combinatorial", res.value))
-        # the regions lie inside the optimum by the inset, a relative 1e-10 per
-        # side: say so where that shows (sides of a few ulps of their ring)
-        inset = "" if res.value >= comb * (1 - INSET_SHOWN) else " before the inset"
-        lines.append(
-            f"{indent}certificate: combinatorial {comb:.10g}{inset}; {'; '.join(progs)}; "
-            f"solver {cert.solver}"
-        )
-    return lines
-
-
-def _time_line(results) -> str:
-    """Total seconds and seconds per stage, summed over ``results``."""
-    keys = ("geometry", "cells", "optimise", "certificate")
-    total = sum(r.timings.get("total", 0.0) for r in results)
-    sums = {k: sum(r.timings.get(k, 0.0) for r in results) for k in keys}
-    parts = ", ".join(f"{k} {sums[k]:.3f}" for k in keys if any(k in r.timings for r in results))
-    return f"time: {total:.3f} s ({parts})"
-
-
-def _solve_text(res, spec: str, note: str | None) -> str:
-    lines = _header(res, spec, note)
-    if res.regions is None:
-        lines.append("value: 0")
-        lines.append("no force-closure grasp exists (value 0)")
-    else:
-        lines.append(f"value: {_value_text(res)}")
-        lines.extend(_region_lines(res))
-    lines.append(_time_line([res]))
-    return "\n".join(lines)
-
-
-def _top_text(results, top: int, empty, spec: str, note: str | None) -> str:
-    """``solve --top K`` as text: the alternatives numbered 1..n."""
-    lines = _header(results[0] if results else empty, spec, note)
-    n = len(results)
-    if n == 0:
-        lines.append(f"alternatives: none found (asked for {top})")
-        lines.append("value: 0")
-        lines.append("no force-closure grasp exists (value 0)")
-        lines.append(_time_line([empty]))
-        return "\n".join(lines)
-    if n < top:
-        lines.append(
-            f"alternatives: {n} found (asked for {top}; no further force-closure grasp "
-            "avoids the regions already chosen)"
-        )
-    else:
-        lines.append(f"alternatives: {n} found")
-    for k, res in enumerate(results):
-        lines.append(f"alternative {k + 1}: value {_value_text(res)}")
-        lines.extend(_region_lines(res, indent="  "))
-    lines.append(_time_line(results))
-    return "\n".join(lines)
+_header = header
+_value_text = value_text
+_region_lines = region_lines
+_time_line = time_line
+_solve_text = solve_text
+_top_text = top_text
 
 
 def json_document(

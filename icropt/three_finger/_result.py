@@ -216,6 +216,32 @@ class ThreeFingerICR(_Value):
         """The certified value, ``lower`` (the shortest region)."""
         return self.lower
 
+    def __str__(self) -> str:
+        """A readable summary: bounds, gap, status, the three regions, the certificate."""
+        from .._text import three_finger_text
+
+        return three_finger_text(self)
+
+    def __repr__(self) -> str:
+        """Short and exact: the problem, the bounds, the status and the regions."""
+        return (
+            f"ThreeFingerICR(criterion={self.criterion!r}, "
+            f"half_angle_deg={self.half_angle_deg!r}, lower={self.lower!r}, "
+            f"upper={self.upper!r}, status={self.status!r}, regions={self.regions!r})"
+        )
+
+    def _repr_svg_(self) -> str:
+        """Jupyter: a small SVG of the object, the three regions and the bounds."""
+        from .._repr import svg
+
+        return svg(self)
+
+    def _repr_html_(self) -> str:
+        """Jupyter: the picture beside a table of bounds, regions and certificate."""
+        from .._repr import html_table
+
+        return html_table(self)
+
     def _summary(self) -> dict[str, Any]:
         return {
             "schema_version": THREE_FINGER_SCHEMA_VERSION,
