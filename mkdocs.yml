@@ -6,7 +6,8 @@ strict: true
 
 # not pages: the scripts that draw the pictures, the griffe extension of the
 # API reference, the mkdocs hook, and the command-line transcripts that
-# gallery.py writes (pulled into pages by pymdownx.snippets). docs/schemas/
+# gallery.py writes (pulled into pages by pymdownx.snippets). docs/schemas/ (a link
+# to the package's icropt/schemas/)
 # is copied into the site as it is, so the JSON Schemas are published with it.
 exclude_docs: |
   gallery.py

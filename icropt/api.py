@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ._typing import Criterion, Mode
 from .cells import CellSet, count_candidate_pairs, graspable_cells
 from .cspace import configuration_space, graspable_set_geometry
 from .errors import ParameterError, TooLargeError
@@ -45,8 +46,8 @@ def optimal_icr(
     half_angle_deg: float | None = None,
     *,
     mu: float | None = None,
-    criterion: str = "area",
-    mode: str = "both",
+    criterion: Criterion = "area",
+    mode: Mode = "both",
     rings: Sequence[int] | None = None,
     certify: bool = True,
     finger_radius: float | None = None,
@@ -148,8 +149,8 @@ def top_icrs(
     half_angle_deg: float | None = None,
     *,
     mu: float | None = None,
-    criterion: str = "area",
-    mode: str = "both",
+    criterion: Criterion = "area",
+    mode: Mode = "both",
     rings: Sequence[int] | None = None,
     certify: bool = True,
     finger_radius: float | None = None,
@@ -304,7 +305,7 @@ def graspable_set(
     *,
     mu: float | None = None,
     rings: Sequence[int] = (0, 0),
-    mode: str = "both",
+    mode: Mode = "both",
 ):
     """The graspable set G of a ring pair, as a shapely geometry.
 
@@ -399,7 +400,7 @@ def grasp_margin(
     half_angle_deg: float | None = None,
     *,
     mu: float | None = None,
-    mode: str = "both",
+    mode: Mode = "both",
 ) -> float:
     """Robustness of a grasp: the largest square ICR centred at it.
 

@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from ._typing import Criterion, Mode
 from ._version import __version__
 from .errors import ICRError, InputWarning, ParameterError, ParseError
 from .results import ICR, SCHEMA_VERSION
@@ -183,10 +184,10 @@ class BatchRecord:
     source: str | None
     feature: int | None
     id: str | None
-    criterion: str
+    criterion: Criterion
     half_angle_deg: float
     mu: float
-    mode: str
+    mode: Mode
     certify: bool
     result: ICR | None = None
     error: str | None = None
@@ -1380,8 +1381,8 @@ def solve_many(
     half_angles: float | Sequence[float] | None = None,
     *,
     mu: float | Sequence[float] | None = None,
-    criterion: str | Sequence[str] = "area",
-    mode: str = "both",
+    criterion: Criterion | Sequence[Criterion] = "area",
+    mode: Mode = "both",
     certify: bool = True,
     max_width: float | None = None,
     finger_radius: float | None = None,

@@ -35,6 +35,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon, box
 from shapely.geometry.polygon import orient
 
+from ._typing import Mode
 from .errors import ParameterError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -1106,7 +1107,7 @@ def plot_configuration_space(
     *,
     half_angle_deg: float | None = None,
     mu: float | None = None,
-    mode: str | None = None,
+    mode: Mode | None = None,
     inset: bool | str = False,
     grid: bool | str = "auto",
     g_kw: Mapping[str, Any] | None = None,

@@ -26,8 +26,9 @@ from typing import Any
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, shape
+from shapely.geometry import LineString, MultiPolygon, Polygon, shape
 
+from ._typing import Criterion, Kind, Mode
 from ._version import __version__
 
 __all__ = [
@@ -40,7 +41,7 @@ __all__ = [
 ]
 
 #: Version of the JSON documents icropt writes (``schema_version`` key); the
-#: schemas are published in ``docs/schemas/``. Bumped on incompatible changes.
+#: schemas ship in the package, ``icropt/schemas/`` (:func:`icropt.schema`). Bumped on incompatible changes.
 SCHEMA_VERSION = "1.0"
 
 
@@ -464,18 +465,18 @@ class ICR(_Value):
     True
     """
 
-    criterion: str
+    criterion: Criterion
     half_angle_deg: float
     mu: float
-    mode: str
+    mode: Mode
     value: float
     regions: tuple[ContactRegion, ContactRegion] | None
     rectangle: np.ndarray | None = field(repr=False)
-    kind: str | None = None
+    kind: Kind | None = None
     certificate: Certificate | None = field(default=None, repr=False)
     timings: dict[str, float] = field(default_factory=dict, repr=False)
     stats: dict[str, int] = field(default_factory=dict, repr=False)
-    geometry: Any = field(default=None, repr=False)
+    geometry: Polygon | MultiPolygon | None = field(default=None, repr=False)
     rings: tuple[dict[str, Any], ...] = field(default=(), repr=False)
     max_width: float | None = None
     finger_radius: float | None = None

@@ -1,7 +1,7 @@
 """Shared helpers of the command-line tests: running icropt, on a terminal too.
 
 :func:`run_cli` validates every JSON document a successful command prints
-against its published schema (``docs/schemas/``), so that each CLI test that
+against its published schema (``icropt/schemas/``), so that each CLI test that
 asks for JSON also checks the schema.
 """
 

@@ -1,12 +1,12 @@
-"""Validate JSON documents against the published schemas in ``docs/schemas/``.
+"""Validate JSON documents against the published schemas in ``icropt/schemas/``.
 
 ::
 
     from support_schema import assert_valid
 
-    assert_valid(json.loads(out), "solve")  # docs/schemas/solve.schema.json
+    assert_valid(json.loads(out), "solve")  # icropt/schemas/solve.schema.json
 
-Every ``docs/schemas/*.schema.json`` is loaded into one registry under its
+Every ``icropt/schemas/*.schema.json`` is loaded into one registry under its
 ``$id``, so that schemas may refer to each other by relative ``$ref``
 (``"icr.schema.json#/$defs/region"``).
 """
@@ -20,7 +20,7 @@ from typing import Any
 
 import pytest
 
-SCHEMAS = Path(__file__).resolve().parent.parent / "docs" / "schemas"
+SCHEMAS = Path(__file__).resolve().parent.parent / "icropt" / "schemas"
 #: The JSON Schema dialect of every published schema.
 DIALECT = "https://json-schema.org/draft/2020-12/schema"
 #: Longest validation message shown (jsonschema's may quote a whole document).
@@ -34,7 +34,7 @@ def schema_names() -> list[str]:
 
 @functools.cache
 def load_schema(name: str) -> dict[str, Any]:
-    """The schema ``docs/schemas/<name>.schema.json``, parsed."""
+    """The schema ``icropt/schemas/<name>.schema.json``, parsed."""
     path = SCHEMAS / f"{name}.schema.json"
     if not path.is_file():
         raise FileNotFoundError(f"no schema {path.name} in {SCHEMAS} (have: {schema_names()})")
@@ -92,7 +92,7 @@ def assert_valid(document: Any, schema_name: str) -> None:
         A parsed document (``json.loads`` of a command's output) or a dict such
         as ``ICR.to_dict()``; it must survive strict JSON (no NaN, no infinity).
     schema_name : str
-        ``"solve"`` for ``docs/schemas/solve.schema.json``, and so on.
+        ``"solve"`` for ``icropt/schemas/solve.schema.json``, and so on.
     """
     problems = errors(document, schema_name)
     if problems:

@@ -330,7 +330,7 @@ def repository_url() -> str:
 def test_published_schemas_are_2020_12_with_ids_under_the_repository():
     names = schema_names()
     assert {"icr", "solve", "icr-geojson", "solve-geojson", "gspace"} <= set(names)
-    base = f"{repository_url()}/raw/main/docs/schemas/"
+    base = f"{repository_url()}/raw/main/icropt/schemas/"
     for name in names:
         schema = load_schema(name)
         assert schema["$schema"] == DIALECT, name

@@ -110,7 +110,7 @@ def json_document(
     Returns
     -------
     dict
-        A document of ``docs/schemas/gspace.schema.json``.
+        A document of ``icropt/schemas/gspace.schema.json``.
     """
     from shapely.geometry import mapping
 

@@ -96,7 +96,7 @@ def json_document(
     Returns
     -------
     dict
-        A document of ``docs/schemas/solve.schema.json``.
+        A document of ``icropt/schemas/solve.schema.json``.
     """
     d = res.to_dict()
     head = {k: d.pop(k) for k in ("schema_version", "icropt_version")}
@@ -119,7 +119,7 @@ def geojson_document(res, spec: str, simplified: float | None) -> dict[str, Any]
     Returns
     -------
     dict
-        A GeoJSON FeatureCollection (``docs/schemas/solve-geojson.schema.json``):
+        A GeoJSON FeatureCollection (``icropt/schemas/solve-geojson.schema.json``):
         the object (its properties the result's summary plus ``input`` and
         ``simplified``), then finger 1's and finger 2's regions as LineStrings.
     """
@@ -152,7 +152,7 @@ def top_json_document(
     Returns
     -------
     dict
-        A document of ``docs/schemas/solve-top.schema.json``.
+        A document of ``icropt/schemas/solve-top.schema.json``.
     """
     from .._version import __version__
     from ..results import SCHEMA_VERSION
@@ -189,7 +189,7 @@ def top_geojson_document(
     Returns
     -------
     dict
-        A GeoJSON FeatureCollection (``docs/schemas/solve-top-geojson.schema.json``):
+        A GeoJSON FeatureCollection (``icropt/schemas/solve-top-geojson.schema.json``):
         the object, its properties the problem, ``input``, ``simplified``,
         ``top``, ``n_results`` and ``values``; then for alternative k = 1, 2,
         ... finger 1's and finger 2's regions as LineStrings whose properties

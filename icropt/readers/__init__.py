@@ -54,6 +54,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
+from .._typing import ReaderFormat
 from ..errors import (
     ICRError,
     InputError,
@@ -399,7 +400,7 @@ def _validated(raw: Raw, label_: str, max_vertices: int | None, names) -> Polygo
 def read_outline(
     path: str | os.PathLike,
     *,
-    format: str | None = None,
+    format: ReaderFormat | None = None,
     max_vertices: int | None = MAX_VERTICES,
     option_names: Mapping[str, str] | None = None,
     **options: Any,

@@ -7,6 +7,7 @@ import time
 
 import numpy as np
 
+from .._typing import ThreeFingerCriterion
 from ..errors import ParameterError
 from ..force_closure import friction_half_angle, real_number, short
 from ..geometry import GraspObject, grasp_object, rotation_period
@@ -200,7 +201,7 @@ def three_finger_icr(
     half_angle_deg: float | None = None,
     *,
     mu: float | None = None,
-    criterion: str = "cube",
+    criterion: ThreeFingerCriterion = "cube",
     gap_tol: float = 0.02,
     time_limit: float | None = None,
     min_separation: float = 0.0,

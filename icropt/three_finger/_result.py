@@ -6,7 +6,7 @@ returned cube of regions), a valid upper bound ``upper`` on the optimum, the
 gap between them, why the search stopped, and the certificate that proves the
 regions force closure (:class:`ThreeFingerCertificate`, re-checked by
 :func:`icropt.three_finger.check_certificate`). ``to_dict`` / ``from_dict``
-round-trip it exactly (``docs/schemas/three-finger.schema.json``) and
+round-trip it exactly (``icropt/schemas/three-finger.schema.json``) and
 ``__geo_interface__`` is a GeoJSON FeatureCollection of the object and the
 three regions, each with the friction cone at its middle for plotting.
 """
@@ -19,7 +19,9 @@ from typing import Any
 
 import numpy as np
 import shapely
+from shapely.geometry import MultiPolygon, Polygon
 
+from .._typing import ThreeFingerCriterion
 from .._version import __version__
 from ..results import (
     BoundaryInterval,
@@ -152,7 +154,7 @@ class ThreeFingerICR(_Value):
         ``ring``, ``polygon``, ``kind`` and ``length`` of every ring.
     """
 
-    criterion: str
+    criterion: ThreeFingerCriterion
     half_angle_deg: float
     mu: float
     lower: float
@@ -171,7 +173,7 @@ class ThreeFingerICR(_Value):
     timings: dict[str, float] = field(default_factory=dict, repr=False)
     stats: dict[str, int] = field(default_factory=dict, repr=False)
     history: tuple[tuple[float, float, float], ...] = field(default=(), repr=False)
-    geometry: Any = field(default=None, repr=False)
+    geometry: Polygon | MultiPolygon | None = field(default=None, repr=False)
     rings: tuple[dict[str, Any], ...] = field(default=(), repr=False)
 
     def __post_init__(self) -> None:
