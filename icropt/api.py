@@ -57,9 +57,11 @@ def optimal_icr(
 
     Parameters
     ----------
-    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
-        The object: shapely geometry, WKT, GeoJSON, icropt's JSON form, or the
-        vertices of a simple polygon.
+    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like, os.PathLike or GraspObject
+        The object: shapely geometry, WKT, GeoJSON, icropt's JSON form, the
+        vertices of a simple polygon, or a path (``pathlib.Path``) to a file
+        in any format :func:`icropt.readers.read_outline` reads. A string is
+        always the object's text, never a file name.
     half_angle_deg : float, optional
         Friction-cone half-angle in degrees, in [0, 90). Default 20.
     mu : float, optional
@@ -311,7 +313,7 @@ def graspable_set(
 
     Parameters
     ----------
-    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
+    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like, os.PathLike or GraspObject
         The object, in any form :func:`optimal_icr` accepts.
     half_angle_deg, mu : float, optional
         Friction (see :func:`optimal_icr`).
@@ -406,7 +408,7 @@ def grasp_margin(
 
     Parameters
     ----------
-    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
+    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like, os.PathLike or GraspObject
         The object, in any form :func:`optimal_icr` accepts.
     contact_1, contact_2 : (2,) array_like
         The fingers' contact points, on the object's boundary (within

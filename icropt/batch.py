@@ -41,7 +41,7 @@ import numpy as np
 
 from ._typing import Criterion, Mode
 from ._version import __version__
-from .errors import ICRError, InputWarning, ParameterError, ParseError
+from .errors import ICRError, InputWarning, MissingExtraError, ParameterError, ParseError
 from .results import ICR, SCHEMA_VERSION
 
 __all__ = [
@@ -96,10 +96,6 @@ MAX_ROW_BYTES = 2**26
 KEY_FIELDS = ("source", "feature", "criterion", "half_angle_deg", "mu", "mode", "certify")
 #: The gripper's options: in a row (and its key) only when given.
 GRIPPER_FIELDS = ("max_width", "finger_radius")
-
-
-class MissingExtraError(ICRError, ImportError):
-    """An optional dependency is not installed; the message names the extra."""
 
 
 class TaskTimeout(BaseException):

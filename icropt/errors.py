@@ -11,11 +11,13 @@ The hierarchy::
     ICRError
     ├── InputError (also a ValueError): the object cannot be used
     │   ├── ParseError: not WKT, GeoJSON, icropt's JSON form or an array
+    │   │   └── MissingFileError (also a FileNotFoundError): no such input file
     │   └── GeometryError: it parses, but is not a valid outline
     │       ├── NotPolygonalError, TooFewVerticesError, NonFiniteError,
     │       └── SelfIntersectionError, HoleOutsideShellError, OverlappingPartsError
     ├── ParameterError (also a ValueError): an option is out of range
     ├── TooLargeError (also a ValueError): too many edge pairs; simplify the object
+    ├── MissingExtraError (also an ImportError): an optional extra is not installed
     └── SolverError (also a RuntimeError): a convex solver failed
         └── CertificateError: the certificate disagrees with the exact optimum
 
@@ -42,10 +44,14 @@ SelfIntersectionError - ring 0 self-intersects near (1, 1) (polygon 0 exterior)
 
 from __future__ import annotations
 
+import errno
+import os
+
 __all__ = [
     "ICRError",
     "InputError",
     "ParseError",
+    "MissingFileError",
     "GeometryError",
     "NotPolygonalError",
     "TooFewVerticesError",
@@ -57,6 +63,7 @@ __all__ = [
     "SolverError",
     "CertificateError",
     "TooLargeError",
+    "MissingExtraError",
     "ICRWarning",
     "InputWarning",
 ]
@@ -72,6 +79,33 @@ class InputError(ICRError, ValueError):
 
 class ParseError(InputError):
     """The input text is not WKT, GeoJSON or icropt's JSON form, or is truncated."""
+
+
+class MissingFileError(ParseError, FileNotFoundError):
+    """The input file does not exist.
+
+    Also a :class:`FileNotFoundError` (``errno`` ENOENT, ``filename`` the path),
+    so ``except FileNotFoundError`` catches it as it catches ``open``'s.
+
+    Parameters
+    ----------
+    message : str
+        The message, naming the path.
+    filename : str, optional
+        The path as given.
+    """
+
+    def __init__(self, message: str, filename: str | None = None) -> None:
+        super().__init__(message)
+        self.errno = errno.ENOENT
+        self.strerror = os.strerror(errno.ENOENT)
+        self.filename = filename
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+    def __reduce__(self):
+        return (type(self), (str(self), self.filename))
 
 
 class GeometryError(InputError):
@@ -121,6 +155,10 @@ class CertificateError(SolverError):
 
 class TooLargeError(ICRError, ValueError):
     """The object is too large to solve within the memory limit; simplify it."""
+
+
+class MissingExtraError(ICRError, ImportError):
+    """An optional dependency is not installed; the message names the extra."""
 
 
 class ICRWarning(UserWarning):

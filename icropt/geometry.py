@@ -671,9 +671,10 @@ def grasp_object(geometry, *, merge_collinear: bool = True) -> GraspObject:
 
     Parameters
     ----------
-    geometry : shapely Polygon or MultiPolygon, str, dict, (N, 2) array_like or GraspObject
-        A shapely geometry, WKT, GeoJSON, icropt's JSON form, or the vertices
-        of a simple polygon. See :func:`icropt.readers.load_geometry`.
+    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like, os.PathLike or GraspObject
+        A shapely geometry, WKT, GeoJSON, icropt's JSON form, the vertices
+        of a simple polygon, or a path to a file.
+        See :func:`icropt.readers.load_geometry`.
     merge_collinear : bool
         Merge exactly collinear consecutive edges (within
         :data:`~icropt.tolerances.COLLINEAR_RTOL` of the object's size) into

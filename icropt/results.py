@@ -41,7 +41,8 @@ __all__ = [
 ]
 
 #: Version of the JSON documents icropt writes (``schema_version`` key); the
-#: schemas ship in the package, ``icropt/schemas/`` (:func:`icropt.schema`). Bumped on incompatible changes.
+#: schemas ship in the package, ``icropt/schemas/`` (:func:`icropt.schema`).
+#: Bumped on incompatible changes.
 SCHEMA_VERSION = "1.0"
 
 

@@ -548,3 +548,49 @@ def test_grasp_margin_point_must_be_on_boundary():
     r = icropt.grasp_margin(g, (2.0, 2.0), (2.0, 5.0), 20.0)
     assert r >= 0.0
     assert Point(2.0, 2.0).distance(g.boundary) == 0.0
+
+
+# ---------------------------------------------------------------- paths
+
+
+def test_path_like_is_read_as_a_file(tmp_path):
+    import pathlib
+
+    path = tmp_path / "rect.wkt"
+    path.write_text(RECT_2x1 + "\n", encoding="utf-8")
+    want = icropt.optimal_icr(RECT_2x1)
+
+    class Fspath:  # any os.PathLike, not only pathlib
+        def __fspath__(self):
+            return str(path)
+
+    for p in (path, pathlib.PurePath(path), Fspath()):
+        got = icropt.optimal_icr(p)
+        assert got.value == want.value and got.kind == want.kind
+    assert icropt.top_icrs(path, k=1)[0].value == want.value
+    assert icropt.graspable_set(path).area == icropt.graspable_set(RECT_2x1).area
+    assert icropt.load_geometry(path).equals(icropt.load_geometry(RECT_2x1))
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("examples/letter-a.wkt", r"looks like a file path \(that file exists\).*pathlib\.Path"),
+        ("letter-a.wkt", r"'letter-a\.wkt' is not WKT or JSON but looks like a file path: "),
+        ("C:\\parts\\a.dxf", "looks like a file path"),
+        ("example:letter-a", r"names a bundled example: pass icropt\.shapes\.example\('letter-a"),
+    ],
+)
+def test_path_looking_string_says_so(text, match, monkeypatch):
+    import pathlib
+
+    monkeypatch.chdir(pathlib.Path(__file__).resolve().parents[1])
+    with pytest.raises(icropt.errors.ParseError, match=match):
+        icropt.optimal_icr(text)
+
+
+@pytest.mark.parametrize("text", ["POLYGN ((0 0, 1 0, 1 1))", "hello", '{"exterior": 3}'])
+def test_text_that_is_no_path_keeps_its_message(text):
+    with pytest.raises(icropt.errors.ParseError) as info:
+        icropt.optimal_icr(text)
+    assert "file path" not in str(info.value)

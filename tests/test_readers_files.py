@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import errno
 import io
 import json
 import os
+import pickle
 import sys
 
 import numpy as np
@@ -18,7 +20,9 @@ from support_readers import (
     assert_rect,
 )
 
+import icropt
 from icropt.errors import (
+    MissingFileError,
     NotPolygonalError,
     ParameterError,
     ParseError,
@@ -52,6 +56,28 @@ def test_missing_file(tmp_path):
     path = tmp_path / "x.wkt"
     with pytest.raises(ParseError, match=r"cannot read '.*x\.wkt': no such file"):
         read_geometry_file(path)
+
+
+def test_missing_file_is_file_not_found(tmp_path):
+    # as shapely and geopandas users catch it: FileNotFoundError, errno and filename set
+    path = tmp_path / "x.wkt"
+    for read in (read_geometry_file, read_outline, icropt.optimal_icr):
+        with pytest.raises(FileNotFoundError) as info:
+            read(path)
+        e = info.value
+        assert isinstance(e, MissingFileError) and isinstance(e, ParseError)
+        assert e.errno == errno.ENOENT and e.filename == str(path)
+        assert str(e) == f"cannot read {str(path)!r}: no such file"
+    back = pickle.loads(pickle.dumps(e))  # crosses process pools as it is
+    assert type(back) is MissingFileError and str(back) == str(e) and back.filename == e.filename
+
+
+def test_missing_extra_error_with_the_rest():
+    from icropt import batch, errors
+
+    assert errors.MissingExtraError is batch.MissingExtraError
+    assert "MissingExtraError" in errors.__all__ and "MissingFileError" in errors.__all__
+    assert issubclass(errors.MissingExtraError, (errors.ICRError, ImportError))
 
 
 def test_directory(tmp_path):

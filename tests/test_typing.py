@@ -196,4 +196,5 @@ def test_a_user_script_type_checks_strictly_without_any(tmp_path):
     misspelt = [ln for ln in lines if ln.startswith("misspelt.py:") and ": error:" in ln]
     assert len(misspelt) == 2, lines
     assert "Literal['areaa']" in misspelt[0] and "Literal['area', 'square']" in misspelt[0]
-    assert "Literal['squeez']" in misspelt[1] and "Literal['both', 'squeeze', 'stretch']" in misspelt[1]
+    assert "Literal['squeez']" in misspelt[1]
+    assert "Literal['both', 'squeeze', 'stretch']" in misspelt[1]

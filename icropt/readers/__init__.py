@@ -144,13 +144,50 @@ class Outline:
 # in-memory objects
 
 
+#: Characters no WKT or JSON text lacks all of (a string without any of them is no object).
+_TEXT_MARKS = frozenset("([{")
+
+
+def _looks_like_path(s: str) -> bool:
+    """Whether the text ``s`` reads as a file path rather than as WKT or JSON: one line,
+    no bracket, and a path separator, a readable file's extension or ``example:``."""
+    s = s.strip()
+    if not s or "\n" in s or len(s) > 4096 or _TEXT_MARKS & set(s):
+        return False
+    ext = os.path.splitext(s)[1].lower()
+    return (
+        "/" in s
+        or os.sep in s
+        or s.startswith(EXAMPLE_PREFIX)
+        or (bool(ext) and ext in registry.extensions())
+    )
+
+
+def _not_a_path(s: str) -> ParseError:
+    """The error for text that did not parse but looks like a file path."""
+    shown = excerpt(s.strip())
+    if s.strip().startswith(EXAMPLE_PREFIX):
+        how = f"icropt.shapes.example({s.strip()[len(EXAMPLE_PREFIX) :]!r})"
+        return ParseError(f"{shown} is not WKT or JSON but names a bundled example: pass {how}")
+    exists = " (that file exists)" if os.path.isfile(s.strip()) else ""
+    return ParseError(
+        f"{shown} is not WKT or JSON but looks like a file path{exists}: a string is read as "
+        f"the object's text; pass pathlib.Path({s.strip()!r}) to read the file"
+    )
+
+
 def _parse(obj: Any, max_vertices: int | None) -> tuple[Any, bool]:
     if isinstance(obj, BaseGeometry):
         if isinstance(obj, (Polygon, MultiPolygon)):
             check_vertex_count(int(shapely.get_num_coordinates(obj)), max_vertices)
         return from_shapely(obj)
     if isinstance(obj, str):
-        return text.parse_text(obj, max_vertices=max_vertices)
+        try:
+            return text.parse_text(obj, max_vertices=max_vertices)
+        except ParseError:
+            if _looks_like_path(obj):
+                raise _not_a_path(obj) from None
+            raise
     if isinstance(obj, (bytes, bytearray, memoryview)):
         return text.parse_text(text.decode(bytes(obj)), max_vertices=max_vertices)
     if isinstance(obj, Mapping):
@@ -172,10 +209,14 @@ def load_geometry(obj: Any, *, max_vertices: int | None = MAX_VERTICES) -> Polyg
 
     Parameters
     ----------
-    obj : shapely Polygon or MultiPolygon, str, bytes, dict or (N, 2) array_like
+    obj : shapely Polygon or MultiPolygon, str, bytes, dict, (N, 2) array_like or os.PathLike
         One of
 
         - a shapely ``Polygon`` or ``MultiPolygon``;
+        - a path (``pathlib.Path``, any ``os.PathLike``): the file is read with
+          :func:`read_outline` (any format it reads, by extension or first
+          bytes); a *string* is always the object's text, and one that does
+          not parse but looks like a path says so;
         - WKT text, e.g. ``"POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))"`` (the
           closing vertex of a ring may be left out);
         - GeoJSON (text, dict or an object with ``__geo_interface__``): a
@@ -208,7 +249,11 @@ def load_geometry(obj: Any, *, max_vertices: int | None = MAX_VERTICES) -> Polyg
     icropt.errors.ParseError
         The input is of an unsupported type, or text or JSON that cannot be
         read as one of the forms above (a NUL character, a duplicate JSON
-        key, nesting too deep).
+        key, nesting too deep), or text that looks like a file path (the
+        message says to pass a ``pathlib.Path``).
+    icropt.errors.MissingFileError
+        A path to a file that does not exist (also a ``FileNotFoundError``);
+        other errors of reading a file as :func:`read_outline`.
     icropt.errors.TooLargeError
         More than ``max_vertices`` coordinate positions.
     icropt.errors.NotPolygonalError
@@ -256,6 +301,9 @@ def load_geometry(obj: Any, *, max_vertices: int | None = MAX_VERTICES) -> Polyg
     if hit is not None:
         check_vertex_count(int(shapely.get_num_coordinates(hit)), max_vertices)
         return hit
+    if isinstance(obj, os.PathLike):
+        # a file: read through the readers, by its extension or first bytes
+        return read_outline(obj, max_vertices=max_vertices).geometry
     parts, multi = _parse(obj, max_vertices)
     geom = _validate(parts, multi, max_vertices=max_vertices)
     if isinstance(obj, (Polygon, MultiPolygon)) and not shapely.has_z(obj):

@@ -14,7 +14,7 @@ import stat
 import sys
 from typing import BinaryIO
 
-from ..errors import ParseError
+from ..errors import MissingFileError, ParseError
 from ._util import clip, excerpt, path_label
 from .text import HEAD_BYTES
 
@@ -86,7 +86,7 @@ def open_source(path: str | bytes | os.PathLike) -> Source:
     try:
         f = open(name, "rb")  # closed by Source
     except FileNotFoundError:
-        raise ParseError(f"cannot read {label}: no such file") from None
+        raise MissingFileError(f"cannot read {label}: no such file", name) from None
     except IsADirectoryError:
         raise ParseError(f"cannot read {label}: it is a directory") from None
     except PermissionError:

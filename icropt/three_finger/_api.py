@@ -216,7 +216,7 @@ def three_finger_icr(
 
     Parameters
     ----------
-    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
+    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like, os.PathLike or GraspObject
         The object, in any form :func:`icropt.optimal_icr` accepts.
     half_angle_deg : float, optional
         Friction-cone half-angle in degrees, in [0, 90). Default 20.
