@@ -549,6 +549,35 @@ def _legend_below(ax: Axes, handles, **kw):
 # ---------------------------------------------------------------- plot_alternatives
 
 
+def _result_first(geometry, result):
+    """``(geometry, result)`` of :func:`plot_configuration_space`, a result given first
+    (``plot_configuration_space(res)``, as ``plot_icr(res)``) moved to ``result``."""
+    from .results import ICR
+
+    if result is not None and not isinstance(result, ICR):
+        raise ParameterError(
+            f"result must be an ICR (from optimal_icr or top_icrs); got {type(result).__name__}"
+        )
+    if isinstance(geometry, ICR):
+        if result is not None and result is not geometry:
+            raise ParameterError(
+                "plot_configuration_space got a result first and another as result=; "
+                "pass one: plot_configuration_space(result=res)"
+            )
+        return None, geometry
+    if type(geometry).__name__ == "ThreeFingerICR":
+        raise ParameterError(
+            "plot_configuration_space draws a two-finger result's configuration space; "
+            "a ThreeFingerICR has none: draw it with plot_result"
+        )
+    if isinstance(geometry, (list, tuple)) and geometry and isinstance(geometry[0], ICR):
+        raise ParameterError(
+            "plot_configuration_space got a sequence of results first; pass them as "
+            "alternatives= (and a result as result=)"
+        )
+    return geometry, result
+
+
 def _check_results(results, name: str) -> tuple:
     """``results`` as a non-empty tuple of found ICRs of one object."""
     from .results import ICR
@@ -1100,7 +1129,7 @@ def _inset_corner(G, window, L1: float, L2: float) -> tuple[float, float]:
 
 
 def plot_configuration_space(
-    geometry: Any = None,
+    geometry: ICR | Any = None,
     rings: Sequence[int] | None = None,
     result: ICR | None = None,
     ax: Axes | None = None,
@@ -1124,9 +1153,11 @@ def plot_configuration_space(
 
     Parameters
     ----------
-    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
+    geometry : ICR, shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
         The object (anything :func:`icropt.optimal_icr` accepts); None takes
-        ``result.geometry``.
+        ``result.geometry``. A result here is ``result`` (as :func:`plot_icr`
+        takes it first): ``plot_configuration_space(res)`` is
+        ``plot_configuration_space(result=res)``.
     rings : (int, int), optional
         Finger 1's ring (the u axis) and finger 2's ring (the u' axis). Default:
         the rings of ``result``'s regions, else ``(0, 0)``.
@@ -1232,7 +1263,7 @@ def plot_configuration_space(
     With the gripper options, the width limit and the unreachable bands:
 
     >>> res = icropt.optimal_icr(rect, max_width=1.5, finger_radius=0.1, certify=False)
-    >>> drawn = icropt.plot_configuration_space(result=res)
+    >>> drawn = icropt.plot_configuration_space(res)  # the result first, as plot_icr(res)
     >>> drawn.width_limit is not None, len(drawn.unreachable)
     (True, 0)
     >>> plt.close(drawn.ax.figure)
@@ -1263,6 +1294,7 @@ def plot_configuration_space(
     from .api import graspable_set
     from .geometry import grasp_object
 
+    geometry, result = _result_first(geometry, result)
     if alternatives is not None:
         alternatives = _check_results(alternatives, "alternatives")
         if result is None:

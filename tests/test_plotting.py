@@ -302,6 +302,37 @@ def test_cspace_geometry_from_result_and_no_grasp(ax):
     assert patches_of(ax, PathPatch) == []  # G is empty
 
 
+def _drawn_rectangles(drawn: ConfigurationSpacePlot):
+    return [(r.get_xy(), r.get_width(), r.get_height()) for r in drawn.rectangle]
+
+
+def test_cspace_result_positionally(rect_result):
+    # plot_configuration_space(res), as plot_icr(res): the same picture as result=res
+    fig, (left, right) = plt.subplots(1, 2)
+    try:
+        first = plot_configuration_space(rect_result, ax=left)
+        named = plot_configuration_space(result=rect_result, ax=right)
+        assert first.rectangle and _drawn_rectangles(first) == _drawn_rectangles(named)
+        assert first.graspable_set.equals(named.graspable_set)
+        assert left.get_title() == right.get_title()
+        plt.close(plot_configuration_space(rect_result, result=rect_result).ax.figure)
+    finally:
+        plt.close(fig)
+
+
+def test_cspace_refuses_results_it_cannot_take(rect_result):
+    other = icropt.optimal_icr(RECT_2x1, 30, certify=False)
+    with pytest.raises(ParameterError, match=r"a result first and another as result=; pass one"):
+        plot_configuration_space(rect_result, result=other)
+    with pytest.raises(ParameterError, match=r"sequence of results first; pass them as alt"):
+        plot_configuration_space(icropt.top_icrs(RECT_2x1, k=2, certify=False))
+    with pytest.raises(ParameterError, match=r"result must be an ICR .*; got str"):
+        plot_configuration_space(RECT_2x1, result=RECT_2x1)
+    three = icropt.three_finger_icr(shapes.regular_polygon(4), 20, time_limit=1.0)
+    with pytest.raises(ParameterError, match=r"a ThreeFingerICR has none: draw it with plot_res"):
+        plot_configuration_space(three)
+
+
 def test_cspace_mu_and_mode(ax):
     plot_configuration_space(shapes.letter_o(16), rings=(1, 1), mu=0.5, mode="stretch", ax=ax)
     assert "mu 0.5" in ax.get_title() and "stretch" in ax.get_title()
