@@ -304,6 +304,80 @@ def test_solve_plot(capsys, tmp_path, ext):
         assert b"<svg" in data[:2000]
 
 
+#: First bytes of every picture format matplotlib writes (raw and rgba: white pixels).
+PICTURE_MAGIC = {
+    "png": PNG_MAGIC,
+    "pdf": b"%PDF-",
+    "svg": b"<?xml",
+    "svgz": b"\x1f\x8b",
+    "eps": b"%!PS-Adobe-3.0 EPSF",
+    "ps": b"%!PS-Adobe-3.0",
+    "jpg": b"\xff\xd8\xff",
+    "jpeg": b"\xff\xd8\xff",
+    "tif": b"II*\x00",
+    "tiff": b"II*\x00",
+    "gif": b"GIF8",
+    "webp": b"RIFF",
+    "avif": b"\x00\x00\x00",
+    "raw": b"\xff\xff\xff\xff",
+    "rgba": b"\xff\xff\xff\xff",
+    "pgf": b"%%",
+}
+
+
+def matplotlib_formats() -> list[str]:
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return sorted(FigureCanvasBase.get_supported_filetypes())
+
+
+def test_plot_formats_are_matplotlib_s():
+    from icropt.cli._common import plot_formats
+
+    assert sorted(plot_formats().values()) == matplotlib_formats()
+    assert {".jpg", ".tif", ".eps", ".svgz", ".webp"} <= set(plot_formats())
+    assert set(matplotlib_formats()) <= set(PICTURE_MAGIC), "a format new to this test"
+
+
+@pytest.mark.parametrize("fmt", matplotlib_formats())
+def test_solve_plot_writes_every_matplotlib_format(capsys, tmp_path, fmt):
+    # --plot x.jpg and every other format matplotlib writes, the same bytes every run
+    import shutil
+
+    import matplotlib
+
+    (tmp_path / "1").mkdir(), (tmp_path / "2").mkdir()
+    first, second = tmp_path / "1" / f"pic.{fmt}", tmp_path / "2" / f"pic.{fmt}"
+    tex = matplotlib.rcParams["pgf.texsystem"]
+    if fmt == "pgf" and shutil.which(tex) is None:  # matplotlib measures text with TeX
+        code, _, err = run(capsys, "solve", RECT, "--plot", str(first), "--no-certify")
+        assert code == 2 and f"matplotlib writes .pgf with {tex}, which is not inst" in err
+        assert not first.exists()
+        return
+    for path in (first, second):
+        code, _, err = run(capsys, "solve", RECT, "--plot", str(path), "--no-certify")
+        assert code == 0, err
+        said = err.strip().splitlines()
+        if fmt in ("eps", "ps"):  # the regions are translucent: said once, in icropt's words
+            assert said[0] == (
+                f"icropt: warning: {str(path)!r}: PostScript has no transparency; the "
+                "translucent fills are drawn opaque (.pdf or .svg keep them)"
+            )
+            said = said[1:]
+        assert said == [f"picture written to {path}"]
+    data = first.read_bytes()
+    assert data.startswith(PICTURE_MAGIC[fmt]) and len(data) > 1000
+    if fmt == "webp":
+        assert data[8:12] == b"WEBP"
+    if fmt == "avif":
+        assert data[4:12] == b"ftypavif"
+    if fmt == "svgz":
+        import gzip
+
+        assert b"<svg" in gzip.decompress(data)[:2000]
+    assert data == second.read_bytes()
+
+
 @pytest.mark.parametrize("ext", [".png", ".svg", ".pdf"])
 def test_solve_plot_is_reproducible(capsys, tmp_path, ext):
     # no dates, no random ids: the same run writes the same bytes
@@ -610,7 +684,7 @@ ERROR_CASES = [
     (["solve", RECT, "--simplify", "0"], ["--simplify", "> 0"]),
     (["solve", RECT, "--simplify", "-1"], ["--simplify", "> 0"]),
     (["solve", RECT, "--simplify", "x"], ["--simplify", "'x'"]),
-    (["solve", RECT, "--plot", "{tmp}/pic.eps"], ["--plot", "'.eps'", ".png, .svg or .pdf"]),
+    (["solve", RECT, "--plot", "{tmp}/pic.doc"], ["--plot", "'.doc'", "matplotlib writes", ".jpg"]),
     (["solve", RECT, "--format", "kml"], ["--format", "kml"]),
     (["solve", RECT, "--plot", "{tmp}/pic"], ["--plot", "extension"]),
     (["solve", RECT, "--plot", "{tmp}/no/such/dir/pic.png"], ["cannot write", "does not exist"]),
@@ -621,7 +695,7 @@ ERROR_CASES = [
     (["gspace", RECT, "--rings", "0", "-1", "--plot", "{tmp}/g.png"], ["--rings"]),
     (["gspace", RECT, "--rings", "0", "3", "--plot", "{tmp}/g.png"], ["rings", "0..0"]),
     (["gspace", RECT, "--rings", "0", "0", "--format", "geojson"], ["--format", "geojson"]),
-    (["gspace", RECT, "--rings", "0", "0", "--plot", "{tmp}/g.jpg"], ["'.jpg'"]),
+    (["gspace", RECT, "--rings", "0", "0", "--plot", "{tmp}/g.xlsx"], ["'.xlsx'"]),
     (
         [
             "gspace",
@@ -650,7 +724,7 @@ ERROR_CASES = [
     (["sweep", RECT, "--half-angle=-5:10:5"], ["[0, 90)", "-5"]),
     (["sweep", RECT, "--half-angle", "0:80:0.0001"], ["STEP"]),
     (["sweep", RECT, "--half-angle", "5:45:5", "--format", "xls"], ["--format", "xls"]),
-    (["sweep", RECT, "--half-angle", "5:45:5", "--plot", "{tmp}/s.gif"], ["'.gif'"]),
+    (["sweep", RECT, "--half-angle", "5:45:5", "--plot", "{tmp}/s.gi"], ["'.gi'"]),
     (["sweep", "{bow}", "--half-angle", "5:45:5"], ["self-intersects"]),
 ]
 

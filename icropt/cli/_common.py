@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import gzip
 import io
 import json
+import logging
 import math
 import os
 import re
 import sys
+import warnings
 from collections.abc import Sequence
 from typing import Any, NamedTuple, NoReturn
 
@@ -17,20 +21,27 @@ import numpy as np
 from .. import _interrupt
 from .._text import edge_ranges, fmt_angle, fmt_g, fmt_xy  # noqa: F401 (used by the subcommands)
 from ..cells import MODES
-from ..errors import ICRError, ParameterError, TooLargeError
+from ..errors import ICRError, ICRWarning, ParameterError, TooLargeError
 
 PROG = "icropt"
-#: Picture formats ``--plot`` can write, by file extension.
-PLOT_FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
-#: Resolution of ``--plot`` pictures in PNG (SVG and PDF are vector pictures).
+#: The picture formats named in ``--plot``'s help; it writes every format
+#: matplotlib's ``savefig`` writes (:func:`plot_formats`), chosen by extension.
+PLOT_FORMATS_SHOWN = (".png", ".svg", ".pdf", ".jpg")
+#: Resolution of ``--plot`` raster pictures (PNG, JPEG, TIFF, ...; SVG, PDF and
+#: PostScript are vector pictures).
 PLOT_DPI = 120
 #: matplotlib ``savefig`` metadata per format: no creation date, so that the
 #: same run writes the same bytes (reproducible pictures under version control).
+#: PostScript has no such key: its date is ``SOURCE_DATE_EPOCH``, 0 unless set
+#: (:func:`save_figure`); ``.svgz`` is gzipped SVG with a zero gzip time.
 PLOT_METADATA: dict[str, dict[str, Any]] = {
     "png": {},
     "svg": {"Date": None},
+    "svgz": {"Date": None},
     "pdf": {"CreationDate": None},
 }
+#: ``--plot`` help: the formats it writes.
+PLOT_HELP = f"({', '.join(PLOT_FORMATS_SHOWN)} or any other format matplotlib writes, by extension)"
 #: Salt of the ids in SVG pictures (matplotlib draws a random one otherwise).
 SVG_HASHSALT = "icropt"
 #: Most half-angles one sweep may hold.
@@ -536,17 +547,38 @@ def friction(args: argparse.Namespace) -> tuple[float | None, float | None]:
     return args.half_angle, args.mu
 
 
+def plot_formats() -> dict[str, str]:
+    """The picture formats ``--plot`` writes, by extension: every format matplotlib's
+    ``savefig`` writes (``{".png": "png", ".jpg": "jpg", ".eps": "eps", ...}``)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return {f".{k.lower()}": k.lower() for k in FigureCanvasBase.get_supported_filetypes()}
+
+
 def check_plot_path(path: str | None) -> str | None:
     """The picture format of ``path``, after checking that it can be written."""
     if path is None:
         return None
     ext = os.path.splitext(path)[1]
-    fmt = PLOT_FORMATS.get(ext.lower())
+    formats = plot_formats()
+    fmt = formats.get(ext.lower())
     if fmt is None:
         shown = repr(ext) if ext else "none"
         raise UsageError(
-            f"--plot {path!r}: unsupported picture extension {shown}; use .png, .svg or .pdf"
+            f"--plot {path!r}: unsupported picture extension {shown}; matplotlib writes "
+            + ", ".join(sorted(formats))
         )
+    if fmt == "pgf":  # matplotlib measures the text with TeX
+        import shutil
+
+        import matplotlib
+
+        tex = matplotlib.rcParams["pgf.texsystem"]
+        if shutil.which(tex) is None:
+            raise UsageError(
+                f"--plot {path!r}: matplotlib writes .pgf with {tex}, which is not installed; "
+                "use .pdf or .svg"
+            )
     if os.path.isdir(path):
         raise UsageError(f"cannot write picture {path!r}: it is a directory")
     folder = os.path.dirname(os.path.abspath(path))
@@ -581,21 +613,68 @@ def aspect(width: float, height: float) -> float:
     return width / height if width > 0 and height > 0 else 1.0
 
 
+class _Opaque(logging.Filter):
+    """Holds back matplotlib's PostScript "does not support transparency" log line
+    (said instead once as an icropt warning, see :func:`save_figure`)."""
+
+    seen = False
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if "transparency" in record.getMessage():
+            self.seen = True
+            return False
+        return True
+
+
+@contextlib.contextmanager
+def _source_date():
+    """``SOURCE_DATE_EPOCH`` 0 unless set (the date matplotlib writes in PostScript)."""
+    if "SOURCE_DATE_EPOCH" in os.environ:
+        yield
+        return
+    os.environ["SOURCE_DATE_EPOCH"] = "0"
+    try:
+        yield
+    finally:
+        os.environ.pop("SOURCE_DATE_EPOCH", None)
+
+
 def save_figure(fig, path: str, fmt: str) -> None:
-    """Write ``fig`` to ``path`` as ``fmt`` (see :data:`PLOT_FORMATS`), the same bytes every run."""
+    """Write ``fig`` to ``path`` as ``fmt`` (see :func:`plot_formats`), the same bytes every
+    run: no dates, no random ids."""
     import matplotlib
 
+    kw = {"dpi": PLOT_DPI, "bbox_inches": "tight"}
+    if fmt in PLOT_METADATA:
+        kw["metadata"] = PLOT_METADATA[fmt]
+    opaque = _Opaque()
+    ps_log = logging.getLogger("matplotlib.backends.backend_ps")
+    ps_log.addFilter(opaque)
     try:
-        with matplotlib.rc_context({"svg.hashsalt": SVG_HASHSALT}):
-            fig.savefig(
-                path,
-                format=fmt,
-                dpi=PLOT_DPI,
-                bbox_inches="tight",
-                metadata=PLOT_METADATA.get(fmt, {}),
-            )
+        with matplotlib.rc_context({"svg.hashsalt": SVG_HASHSALT}), _source_date():
+            if fmt == "svgz":  # matplotlib's gzip stream carries the time: gzip here
+                buf = io.BytesIO()
+                fig.savefig(buf, format="svg", **kw)
+                with open(path, "wb") as fh:
+                    fh.write(gzip.compress(buf.getvalue(), mtime=0))
+            else:
+                fig.savefig(path, format=fmt, **kw)
     except OSError as e:
         raise UsageError(f"cannot write picture {path!r}: {one_line(e.strerror or e)}") from None
+    except (RuntimeError, ValueError, ImportError) as e:
+        if fmt in ("png", "svg", "pdf"):
+            raise
+        # a backend of matplotlib's that needs what is not installed (TeX, a Pillow plugin)
+        raise UsageError(f"cannot write picture {path!r} as {fmt}: {one_line(e)}") from None
+    finally:
+        ps_log.removeFilter(opaque)
+    if opaque.seen:
+        warnings.warn(
+            f"{path!r}: PostScript has no transparency; the translucent fills are drawn opaque "
+            "(.pdf or .svg keep them)",
+            ICRWarning,
+            stacklevel=2,
+        )
 
 
 def reader_options(args: argparse.Namespace) -> dict[str, Any]:

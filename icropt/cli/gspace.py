@@ -8,6 +8,7 @@ from typing import Any
 
 from .._version import __version__
 from ._common import (
+    PLOT_HELP,
     UsageError,
     add_friction,
     add_input,
@@ -61,7 +62,7 @@ def add_parser(sub) -> None:
         "--plot",
         metavar="FILE",
         default=None,
-        help="write the picture (.png, .svg or .pdf) to FILE",
+        help=f"write the picture to FILE {PLOT_HELP}",
     )
     add_simplify(p)
     add_gripper(p, what="drawn over G; G itself is unchanged")

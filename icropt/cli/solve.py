@@ -8,6 +8,7 @@ from typing import Any
 from .._text import header, region_lines, solve_text, time_line, top_text, value_text
 from ..optimize import CRITERIA
 from ._common import (
+    PLOT_HELP,
     add_friction,
     add_input,
     add_mode,
@@ -55,7 +56,7 @@ def add_parser(sub) -> None:
         "--plot",
         metavar="FILE",
         default=None,
-        help="write a picture (.png, .svg or .pdf) to FILE",
+        help=f"write a picture to FILE {PLOT_HELP}",
     )
     p.add_argument(
         "--no-certify",

@@ -11,6 +11,7 @@ import numpy as np
 
 from ._common import (
     EXIT_INTERRUPTED,
+    PLOT_HELP,
     PROG,
     add_input,
     add_mode,
@@ -60,7 +61,7 @@ def add_parser(sub) -> None:
         "document at the end (default text)",
     )
     p.add_argument(
-        "--plot", metavar="FILE", default=None, help="draw value against angle (.png, .svg or .pdf)"
+        "--plot", metavar="FILE", default=None, help=f"draw value against angle to FILE {PLOT_HELP}"
     )
     p.add_argument(
         "--certify",
