@@ -140,12 +140,21 @@ def run_cli(args: list[str], stdin: str | None = None, cwd: Path = ROOT) -> tupl
 ELIDED = "…"
 
 
-def steady(out: str) -> str:
-    """Command output with its wall-clock times replaced by :data:`ELIDED`.
+#: In a certificate, the convex solvers' values and gaps: what differs from machine to
+#: machine (their last digits depend on the floating-point library); ``combinatorial``,
+#: the exact optimum, stays.
+SOLVER_FIGURE = re.compile(r"\b(geo_mean|log|lp) -?[0-9][0-9.e+-]* \(gap [0-9][0-9.e+-]*,")
 
-    Times are the only part of icropt's output that changes from run to run:
-    the ``time:`` line of ``solve``'s text, and in JSON the values under
-    ``timings`` and ``certificate.solve_seconds``.
+
+def steady(out: str) -> str:
+    """Command output with what changes from run to run or machine to machine replaced
+    by :data:`ELIDED`, so that ``make docs`` rewrites a snippet only when icropt changed.
+
+    That is: the wall-clock times (the ``time:`` line of ``solve``'s text, and in
+    JSON the values under ``timings`` and ``certificate.solve_seconds``) and the
+    convex solvers' values and gaps of a certificate (:data:`SOLVER_FIGURE`; in
+    JSON under ``certificate.values`` but ``combinatorial``, ``certificate.gaps``
+    and ``certificate.max_gap``).
     """
     lines = out.splitlines(keepends=True)
     number = r"-?[0-9][0-9.e+-]*"
@@ -153,21 +162,28 @@ def steady(out: str) -> str:
         doc = json.loads(out)
         keys = "|".join(map(re.escape, doc.get("timings") or {}))
         timing = re.compile(rf'^(\s*"(?:{keys})": ){number}(,?)$')
-        seconds = re.compile(rf'^(\s*"solve_seconds": ){number}(,?)$')
-        inside = False  # in the (flat) "timings" object
+        seconds = re.compile(rf'^(\s*"(?:solve_seconds|max_gap)": ){number}(,?)$')
+        solver = re.compile(rf'^(\s*"(?!combinatorial")[a-z_]+": ){number}(,?)$')
+        inside = None  # the flat object the line is in: "timings", "values" or "gaps"
         for k, line in enumerate(lines):
             text = line.rstrip("\n")
-            if re.match(r'^\s*"timings": \{$', text):
-                inside = True
+            opened = re.match(r'^\s*"(timings|values|gaps)": \{$', text)
+            if opened:
+                inside = opened[1]
             elif inside and re.match(r"^\s*\}", text):
-                inside = False
-            elif inside and keys:
+                inside = None
+            elif inside == "timings" and keys:
                 text = timing.sub(rf"\g<1>{ELIDED}\g<2>", text)
+            elif inside in ("values", "gaps"):
+                text = solver.sub(rf"\g<1>{ELIDED}\g<2>", text)
             text = seconds.sub(rf"\g<1>{ELIDED}\g<2>", text)
             lines[k] = text + "\n"
         return "".join(lines)
     return "".join(
-        re.sub(number, ELIDED, line) if line.startswith("time: ") else line for line in lines
+        re.sub(number, ELIDED, line)
+        if line.startswith("time: ")
+        else SOLVER_FIGURE.sub(rf"\g<1> {ELIDED} (gap {ELIDED},", line)
+        for line in lines
     )
 
 

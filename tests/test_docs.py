@@ -22,6 +22,7 @@ import os
 import re
 import subprocess
 import sys
+import typing
 from pathlib import Path
 
 import pytest
@@ -77,8 +78,14 @@ def public_members(module):
 
 def test_every_public_name_has_a_docstring():
     missing = []
+    api = (DOCS / "api.md").read_text(encoding="utf-8")
     for name in icropt.__all__:
         obj = getattr(icropt, name)
+        if typing.get_origin(obj) is typing.Literal:  # an option type: its row in api.md
+            values = ", ".join(f'`"{v}"`' for v in typing.get_args(obj))
+            if f"| `icropt.{name}` | {values} |" not in api:
+                missing.append(f"icropt.{name} (a row of docs/api.md's option types)")
+            continue
         if inspect.ismodule(obj) or inspect.isclass(obj) or callable(obj):
             if not (inspect.getdoc(obj) or "").strip():
                 missing.append(f"icropt.{name}")
