@@ -168,12 +168,13 @@ def _object_line(res: Any, spec: str | None) -> str:
     return f"input: {shown} ({size})"
 
 
-def _gripper_lines(res: Any, extra: Sequence[str] = ()) -> list[str]:
+def _gripper_lines(res: Any, extra: Sequence[str] = (), after: Sequence[str] = ()) -> list[str]:
     gripper = list(extra)
     if getattr(res, "max_width", None) is not None:
         gripper.append(f"max width {fmt_g(res.max_width)}")
     if res.finger_radius:
         gripper.append(f"fingertip radius {fmt_g(res.finger_radius)}")
+    gripper += after
     lines = ["gripper: " + ", ".join(gripper)] if gripper else []
     summary = unreachable_summary(res)
     if summary:
@@ -181,17 +182,31 @@ def _gripper_lines(res: Any, extra: Sequence[str] = ()) -> list[str]:
     return lines
 
 
-def header(res: Any, spec: str | None = None, note: str | None = None) -> list[str]:
+def header(
+    res: Any,
+    spec: str | None = None,
+    note: str | None = None,
+    separation: float | None = None,
+    units: str | None = None,
+) -> list[str]:
     """The lines before the regions: input (``spec``; None: the object's size), the
-    reader's ``note``, the problem and the gripper."""
+    reader's ``note``, the ``units`` line (when the input gives its unit), the problem
+    and the gripper (with the ``separation`` of ``--top``, when given)."""
     lines = [_object_line(res, spec)]
     if note:
         lines.append(note)
+    if units:
+        lines.append(units)
     lines.append(
         f"criterion: {res.criterion}, half-angle {fmt_angle(res.half_angle_deg)} deg "
         f"(mu {fmt_g(res.mu)}), mode {res.mode}"
     )
-    return lines + _gripper_lines(res)
+    extra = (
+        []
+        if separation is None
+        else [f"sites at least {fmt_g(separation)} apart along the boundary"]
+    )
+    return lines + _gripper_lines(res, after=extra)
 
 
 def value_text(res: Any) -> str:
@@ -261,7 +276,9 @@ def time_line(results: Sequence[Any], keys: Sequence[str] | None = None) -> str:
     return f"time: {total:.3f} s ({parts})"
 
 
-def solve_text(res: Any, spec: str | None = None, note: str | None = None) -> str:
+def solve_text(
+    res: Any, spec: str | None = None, note: str | None = None, units: str | None = None
+) -> str:
     """``icropt solve``'s text: the problem, the value, both regions, the certificate, the time.
 
     Parameters
@@ -273,13 +290,15 @@ def solve_text(res: Any, spec: str | None = None, note: str | None = None) -> st
         object by its size instead.
     note : str, optional
         What the reader did (a line after the input's).
+    units : str, optional
+        The line on the input's unit of length, when the reader knows it.
 
     Returns
     -------
     str
         Lines without a final newline.
     """
-    lines = header(res, spec, note)
+    lines = header(res, spec, note, units=units)
     if res.regions is None:
         lines.append("value: 0")
         lines.append("no force-closure grasp exists (value 0)")
@@ -291,11 +310,17 @@ def solve_text(res: Any, spec: str | None = None, note: str | None = None) -> st
 
 
 def top_text(
-    results: Sequence[Any], top: int, empty: Any, spec: str | None, note: str | None
+    results: Sequence[Any],
+    top: int,
+    empty: Any,
+    spec: str | None,
+    note: str | None,
+    separation: float | None = None,
+    units: str | None = None,
 ) -> str:
     """``solve --top K`` as text: the alternatives numbered 1..n (``empty``: the value-0
-    result, for the header when there are none)."""
-    lines = header(results[0] if results else empty, spec, note)
+    result, for the header when there are none; ``separation``: ``--separation``)."""
+    lines = header(results[0] if results else empty, spec, note, separation, units)
     n = len(results)
     if n == 0:
         lines.append(f"alternatives: none found (asked for {top})")
@@ -304,9 +329,13 @@ def top_text(
         lines.append(time_line([empty]))
         return "\n".join(lines)
     if n < top:
+        keep = (
+            "avoids the regions already chosen"
+            if separation is None
+            else f"keeps at least {fmt_g(separation)} from the regions already chosen"
+        )
         lines.append(
-            f"alternatives: {n} found (asked for {top}; no further force-closure grasp "
-            "avoids the regions already chosen)"
+            f"alternatives: {n} found (asked for {top}; no further force-closure grasp {keep})"
         )
     else:
         lines.append(f"alternatives: {n} found")

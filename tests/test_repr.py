@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import shapely
 from shapely.geometry import Polygon
+from support import RECT_2x1
 
 import icropt
 from icropt import _repr, shapes
@@ -240,3 +241,19 @@ def test_html_escapes_what_it_shows(letter_a):
     text = letter_a._repr_html_()
     assert "a * b" in text and "<b>ICR</b>" in text
     assert ET.fromstring(f"<root>{text}</root>") is not None  # well-formed
+
+
+def test_the_formatter_takes_units_and_separation():
+    # what solve's text gains on branch i24b (--separation, a known unit): one formatter
+    from icropt._text import solve_text, top_text
+
+    res = icropt.optimal_icr(RECT_2x1, 20, max_width=3.0, certify=False)
+    lines = solve_text(res, "r.svg", "note", units="lengths in mm, values in mm^2").splitlines()
+    assert lines[1:4] == ["note", "lengths in mm, values in mm^2", lines[3]]
+    assert lines[3].startswith("criterion: area")
+    top = top_text([res], 2, res, "r.svg", None, separation=0.5).splitlines()
+    assert "gripper: max width 3, sites at least 0.5 apart along the boundary" in top
+    assert top[3] == (
+        "alternatives: 1 found (asked for 2; no further force-closure grasp keeps at least "
+        "0.5 from the regions already chosen)"
+    )
