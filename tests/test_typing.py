@@ -4,8 +4,9 @@ are ``Literal`` types (a misspelt criterion fails the check).
 A small user script is checked with ``mypy --strict`` (the dev extra installs
 mypy and types-shapely): it must pass, every ``reveal_type`` of what the API
 returns must be free of ``Any``, and a second script with ``criterion="areaa"``
-must fail. pyright is not run: it is a node program, and its PyPI package
-downloads it from npm on first use.
+must fail. pyright checks the same two scripts when it is installed (a node
+program: ``npm install pyright``, or ``ICROPT_PYRIGHT`` naming it; the test says
+it skipped otherwise); it passed here with pyright 1.1.414 from npm (~4 s).
 """
 
 from __future__ import annotations
@@ -198,3 +199,53 @@ def test_a_user_script_type_checks_strictly_without_any(tmp_path):
     assert "Literal['areaa']" in misspelt[0] and "Literal['area', 'square']" in misspelt[0]
     assert "Literal['squeez']" in misspelt[1]
     assert "Literal['both', 'squeeze', 'stretch']" in misspelt[1]
+
+
+def pyright_command() -> list[str] | None:
+    """pyright on this machine: ``ICROPT_PYRIGHT``, else ``pyright`` on PATH (npm's
+    ``pyright`` package; pip's downloads it from npm on first use), else None."""
+    import os
+    import shutil
+
+    found = os.environ.get("ICROPT_PYRIGHT") or shutil.which("pyright")
+    return [found] if found else None
+
+
+@pytest.mark.slow
+def test_a_user_script_type_checks_with_pyright_without_any(tmp_path):
+    command = pyright_command()
+    if command is None:
+        pytest.skip("pyright is not installed (npm install pyright; or set ICROPT_PYRIGHT)")
+    for name, code in {"user": USER_SCRIPT, "misspelt": MISSPELT}.items():
+        (tmp_path / f"{name}.py").write_text(textwrap.dedent(code), encoding="utf-8")
+    proc = subprocess.run(
+        [*command, "--outputjson", "--pythonpath", sys.executable, "user.py", "misspelt.py"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    report = json.loads(proc.stdout)
+    diagnostics = report["generalDiagnostics"]
+    by_file: dict[str, list[dict]] = {"user.py": [], "misspelt.py": []}
+    for d in diagnostics:
+        by_file[Path(d["file"]).name].append(d)
+    errors = [d["message"] for d in by_file["user.py"] if d["severity"] == "error"]
+    assert not errors, "\n".join(errors)
+    revealed = {}
+    for d in by_file["user.py"]:
+        m = re.fullmatch(r'Type of "(.*)" is "(.*)"', d["message"], re.S)
+        if m:
+            revealed[m[1]] = m[2]
+    source = textwrap.dedent(USER_SCRIPT).splitlines()
+    assert len(revealed) == sum(ln.startswith("reveal_type(") for ln in source)
+    leaks = {}
+    for expr, shown in revealed.items():
+        # a function's own parameters may be Any (an object "in any form"): not its result
+        result = shown.rsplit("->", 1)[-1] if shown.startswith("(") else shown
+        if re.search(r"\b(Any|Unknown)\b", result) and ALLOWED_ANY.get(expr, "") not in result:
+            leaks[expr] = shown
+    assert not leaks, f"Any from the public API: {leaks}"
+    assert revealed["icropt.plot_result"].endswith("-> ResultPlot")
+    assert revealed["res.criterion"] == "Literal['area', 'square']"
+    misspelt = [d["message"] for d in by_file["misspelt.py"] if d["severity"] == "error"]
+    assert len(misspelt) == 2, misspelt
+    assert "Literal['areaa']" in misspelt[0] and '"Criterion"' in misspelt[0]
+    assert "Literal['squeez']" in misspelt[1] and '"Mode"' in misspelt[1]
