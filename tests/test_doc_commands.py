@@ -12,9 +12,11 @@ or 0, and a transcript of ``docs/snippets/`` is what the command prints now,
 wall-clock times elided as ``docs/gallery.py`` elides them: so ``make docs``
 leaves every tracked snippet as it is.
 
-What is not run, or not run exactly as written, is listed in :data:`NOT_RUN`
-and :data:`ADAPTED`, each with its reason; a command no rule covers, and a rule
-no command matches, fail the test.
+Every command is run but those :data:`NOT_RUN` and :data:`RUN_ELSEWHERE` list,
+each with its reason; :data:`ADAPTED` lists the ones run with a change and why,
+:data:`STATUS` the exit statuses the prose gives. A rule that no command matches
+fails the test, so the lists stay those of the pages. About a minute (50 s at
+load 10 on 2 cores, a Dask batch of the README's and one of docs/batch.md's).
 """
 
 from __future__ import annotations
