@@ -33,7 +33,9 @@ PLOT_DPI = 120
 #: matplotlib ``savefig`` metadata per format: no creation date, so that the
 #: same run writes the same bytes (reproducible pictures under version control).
 #: PostScript has no such key: its date is ``SOURCE_DATE_EPOCH``, 0 unless set
-#: (:func:`save_figure`); ``.svgz`` is gzipped SVG with a zero gzip time.
+#: (:func:`save_figure`), but matplotlib's PostScript keys clip paths by object
+#: identity, so a picture with clipped artists may still differ in their order;
+#: ``.svgz`` is gzipped SVG with a zero gzip time.
 PLOT_METADATA: dict[str, dict[str, Any]] = {
     "png": {},
     "svg": {"Date": None},
