@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ._typing import Criterion, Mode
 from .cells import CellSet, count_candidate_pairs, graspable_cells
 from .cspace import configuration_space, graspable_set_geometry
 from .errors import ParameterError, TooLargeError
@@ -46,8 +47,8 @@ def optimal_icr(
     half_angle_deg: float | None = None,
     *,
     mu: float | None = None,
-    criterion: str = "area",
-    mode: str = "both",
+    criterion: Criterion = "area",
+    mode: Mode = "both",
     rings: Sequence[int] | None = None,
     certify: bool = True,
     finger_radius: float | None = None,
@@ -57,9 +58,11 @@ def optimal_icr(
 
     Parameters
     ----------
-    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
-        The object: shapely geometry, WKT, GeoJSON, icropt's JSON form, or the
-        vertices of a simple polygon.
+    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like, os.PathLike or GraspObject
+        The object: shapely geometry, WKT, GeoJSON, icropt's JSON form, the
+        vertices of a simple polygon, or a path (``pathlib.Path``) to a file
+        in any format :func:`icropt.readers.read_outline` reads. A string is
+        always the object's text, never a file name.
     half_angle_deg : float, optional
         Friction-cone half-angle in degrees, in [0, 90). Default 20.
     mu : float, optional
@@ -149,8 +152,8 @@ def top_icrs(
     half_angle_deg: float | None = None,
     *,
     mu: float | None = None,
-    criterion: str = "area",
-    mode: str = "both",
+    criterion: Criterion = "area",
+    mode: Mode = "both",
     rings: Sequence[int] | None = None,
     certify: bool = True,
     finger_radius: float | None = None,
@@ -366,13 +369,13 @@ def graspable_set(
     *,
     mu: float | None = None,
     rings: Sequence[int] = (0, 0),
-    mode: str = "both",
+    mode: Mode = "both",
 ):
     """The graspable set G of a ring pair, as a shapely geometry.
 
     Parameters
     ----------
-    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
+    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like, os.PathLike or GraspObject
         The object, in any form :func:`optimal_icr` accepts.
     half_angle_deg, mu : float, optional
         Friction (see :func:`optimal_icr`).
@@ -461,13 +464,13 @@ def grasp_margin(
     half_angle_deg: float | None = None,
     *,
     mu: float | None = None,
-    mode: str = "both",
+    mode: Mode = "both",
 ) -> float:
     """Robustness of a grasp: the largest square ICR centred at it.
 
     Parameters
     ----------
-    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
+    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like, os.PathLike or GraspObject
         The object, in any form :func:`optimal_icr` accepts.
     contact_1, contact_2 : (2,) array_like
         The fingers' contact points, on the object's boundary (within

@@ -40,8 +40,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._typing import Criterion, Mode, ThreeFingerCriterion
 from ._version import __version__
-from .errors import ICRError, InputWarning, ParameterError, ParseError
+from .errors import ICRError, InputWarning, MissingExtraError, ParameterError, ParseError
 from .results import ICR, SCHEMA_VERSION
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -104,10 +105,6 @@ GRIPPER_FIELDS = ("max_width", "finger_radius")
 THREE_FINGER_FIELDS = ("gap_tol", "time_limit", "min_separation")
 #: The bounds of a three-finger row's result (``value`` is ``lower``).
 THREE_FINGER_BOUNDS = ("lower", "upper", "gap", "rel_gap", "status")
-
-
-class MissingExtraError(ICRError, ImportError):
-    """An optional dependency is not installed; the message names the extra."""
 
 
 class TaskTimeout(BaseException):
@@ -202,10 +199,10 @@ class BatchRecord:
     source: str | None
     feature: int | None
     id: str | None
-    criterion: str
+    criterion: Criterion | ThreeFingerCriterion
     half_angle_deg: float
     mu: float
-    mode: str | None
+    mode: Mode | None
     certify: bool
     result: ICR | ThreeFingerICR | None = None
     error: str | None = None
@@ -1484,8 +1481,11 @@ def solve_many(
     half_angles: float | Sequence[float] | None = None,
     *,
     mu: float | Sequence[float] | None = None,
-    criterion: str | Sequence[str] | None = None,
-    mode: str = "both",
+    criterion: Criterion
+    | ThreeFingerCriterion
+    | Sequence[Criterion | ThreeFingerCriterion]
+    | None = None,
+    mode: Mode = "both",
     certify: bool = True,
     max_width: float | None = None,
     finger_radius: float | None = None,

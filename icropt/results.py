@@ -26,8 +26,9 @@ from typing import Any
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, shape
+from shapely.geometry import LineString, MultiPolygon, Polygon, shape
 
+from ._typing import Criterion, Kind, Mode
 from ._version import __version__
 
 __all__ = [
@@ -40,7 +41,8 @@ __all__ = [
 ]
 
 #: Version of the JSON documents icropt writes (``schema_version`` key); the
-#: schemas are published in ``docs/schemas/``. Bumped on incompatible changes.
+#: schemas ship in the package, ``icropt/schemas/`` (:func:`icropt.schema`).
+#: Bumped on incompatible changes.
 SCHEMA_VERSION = "1.0"
 
 
@@ -216,6 +218,13 @@ class ContactRegion(_Value):
     def end(self) -> float:
         """Arc length where the interval ends (may exceed the ring length)."""
         return self.start + self.length
+
+    def __repr__(self) -> str:
+        """Short and exact: ring, start, length and edges (the path left out)."""
+        return (
+            f"ContactRegion(ring={self.ring!r}, start={self.start!r}, length={self.length!r}, "
+            f"edges={self.edges!r})"
+        )
 
     @property
     def linestring(self) -> LineString:
@@ -457,18 +466,18 @@ class ICR(_Value):
     True
     """
 
-    criterion: str
+    criterion: Criterion
     half_angle_deg: float
     mu: float
-    mode: str
+    mode: Mode
     value: float
     regions: tuple[ContactRegion, ContactRegion] | None
     rectangle: np.ndarray | None = field(repr=False)
-    kind: str | None = None
+    kind: Kind | None = None
     certificate: Certificate | None = field(default=None, repr=False)
     timings: dict[str, float] = field(default_factory=dict, repr=False)
     stats: dict[str, int] = field(default_factory=dict, repr=False)
-    geometry: Any = field(default=None, repr=False)
+    geometry: Polygon | MultiPolygon | None = field(default=None, repr=False)
     rings: tuple[dict[str, Any], ...] = field(default=(), repr=False)
     max_width: float | None = None
     finger_radius: float | None = None
@@ -510,6 +519,37 @@ class ICR(_Value):
     def found(self) -> bool:
         """Whether a force-closure grasp exists (``regions`` is not None)."""
         return self.regions is not None
+
+    def __str__(self) -> str:
+        """The readable summary ``icropt solve`` prints (the object named by its size)."""
+        from ._text import solve_text
+
+        return solve_text(self)
+
+    def __repr__(self) -> str:
+        """Short and exact: the problem, the value, the kind and the regions (full floats)."""
+        extra = "".join(
+            f", {name}={getattr(self, name)!r}"
+            for name in ("max_width", "finger_radius")
+            if getattr(self, name) is not None
+        )
+        return (
+            f"ICR(criterion={self.criterion!r}, half_angle_deg={self.half_angle_deg!r}, "
+            f"mode={self.mode!r}, value={self.value!r}, kind={self.kind!r}, "
+            f"regions={self.regions!r}{extra})"
+        )
+
+    def _repr_svg_(self) -> str:
+        """Jupyter: a small SVG of the object, both regions and the value (:mod:`icropt._repr`)."""
+        from ._repr import svg
+
+        return svg(self)
+
+    def _repr_html_(self) -> str:
+        """Jupyter: the picture beside a table of value, kind, regions and certificate."""
+        from ._repr import html_table
+
+        return html_table(self)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (the CLI's ``--format json``); :meth:`from_dict` reads it back.

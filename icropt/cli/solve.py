@@ -5,19 +5,23 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-import numpy as np
-
+from .._text import (
+    header,
+    region_lines,
+    solve_text,
+    three_finger_text,
+    time_line,
+    top_text,
+    value_text,
+)
 from ..optimize import CRITERIA
 from ._common import (
+    PLOT_HELP,
     add_friction,
     add_input,
     add_mode,
     add_simplify,
     check_plot_path,
-    edge_ranges,
-    fmt_angle,
-    fmt_g,
-    fmt_xy,
     friction,
     json_text,
     load_source,
@@ -28,14 +32,10 @@ from ._common import (
     write_stdout,
 )
 from ._fingers import THREE_FINGER_CRITERIA, add_fingers, check_fingers, three_finger_keywords
-from ._gripper import add_gripper, gripper_keywords, top_keywords, unreachable_summary
+from ._gripper import add_gripper, gripper_keywords, top_keywords
 
 #: Output formats of ``solve --format``.
 FORMATS = ("text", "json", "geojson")
-#: The certificate line says "before the inset" when the value is lower than the
-#: combinatorial optimum by more than this (relative): the inset is 1e-10 of each
-#: side, more only on sides a few ulps of their ring long.
-INSET_SHOWN = 1e-9
 
 
 def add_parser(sub) -> None:
@@ -67,7 +67,7 @@ def add_parser(sub) -> None:
         "--plot",
         metavar="FILE",
         default=None,
-        help="write a picture (.png, .svg or .pdf) to FILE",
+        help=f"write a picture to FILE {PLOT_HELP}",
     )
     p.add_argument(
         "--no-certify",
@@ -80,192 +80,16 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _ring_label(info: dict) -> str:
-    if info.get("kind") == "hole":
-        return f"ring {info['ring']} (a hole of polygon {info['polygon']})"
-    return f"ring {info['ring']} (exterior of polygon {info['polygon']})"
-
-
-def _input_line(res, spec: str) -> str:
-    n_rings = res.stats.get("n_rings", len(res.rings))
-    shown = "standard input" if spec == "-" else spec
-    return (
-        f"input: {shown} ({res.stats.get('n_vertices', '?')} vertices, "
-        f"{n_rings} ring{'s' if n_rings != 1 else ''})"
-    )
-
-
-def _header(
-    res, spec: str, note: str | None, separation: float | None = None, unit: str | None = None
-) -> list[str]:
-    """The lines before the regions: input, reader note, units (when the input gives
-    them), problem, gripper (and the ``--separation`` of ``--top``)."""
-    lines = [_input_line(res, spec)]
-    if note:
-        lines.append(note)
-    units = unit_line(unit, res.criterion)
-    if units:
-        lines.append(units)
-    lines.append(
-        f"criterion: {res.criterion}, half-angle {fmt_angle(res.half_angle_deg)} deg "
-        f"(mu {fmt_g(res.mu)}), mode {res.mode}"
-    )
-    gripper = []
-    if res.max_width is not None:
-        gripper.append(f"max width {fmt_g(res.max_width)}")
-    if res.finger_radius:
-        gripper.append(f"fingertip radius {fmt_g(res.finger_radius)}")
-    if separation is not None:
-        gripper.append(f"sites at least {fmt_g(separation)} apart along the boundary")
-    if gripper:
-        lines.append("gripper: " + ", ".join(gripper))
-    summary = unreachable_summary(res)
-    if summary:
-        lines.append(summary)
-    return lines
-
-
-def _value_text(res) -> str:
-    what = "a * b" if res.criterion == "area" else "min(a, b)"
-    kind = f", {res.kind} grasps" if res.kind else ""
-    return f"{res.value:.10g} ({what}{kind})"
-
-
-def _region_lines(res, indent: str = "") -> list[str]:
-    """Both fingers' regions and the certificate of a found result."""
-    lines = _finger_lines(res, indent)
-    cert = res.certificate
-    if cert is None:
-        lines.append(f"{indent}certificate: not computed (--no-certify)")
-    else:
-        progs = []
-        for name, value in cert.values.items():
-            if name == "combinatorial":
-                continue
-            gap = cert.gaps.get(name, float("nan"))
-            status = cert.status.get(name, "?")
-            progs.append(f"{name} {float(value):.10g} (gap {float(gap):.2g}, {status})")
-        comb = float(cert.values.get("combinatorial", res.value))
-        # the regions lie inside the optimum by the inset, a relative 1e-10 per
-        # side: say so where that shows (sides of a few ulps of their ring)
-        inset = "" if res.value >= comb * (1 - INSET_SHOWN) else " before the inset"
-        lines.append(
-            f"{indent}certificate: combinatorial {comb:.10g}{inset}; {'; '.join(progs)}; "
-            f"solver {cert.solver}"
-        )
-    return lines
-
-
-def _finger_lines(res, indent: str = "") -> list[str]:
-    """Two lines per region of a found result (two or three fingers): ring, start, end
-    and length; the path and its input edges."""
-    lines = []
-    infos = {int(r["ring"]): r for r in res.rings}
-    for k, reg in enumerate(res.regions):
-        info = infos.get(reg.ring, {"ring": reg.ring, "polygon": "?", "kind": "?"})
-        L = float(info.get("length", np.inf))
-        end = reg.start + reg.length
-        wrap = ""
-        if end > L:
-            end -= L
-            wrap = " (runs past the ring's start)"
-        pts = np.asarray(reg.points)
-        lines.append(
-            f"{indent}finger {k + 1}: {_ring_label(info)}, start {fmt_g(reg.start)}, "
-            f"end {fmt_g(end)}{wrap}, length {reg.length:.7g}"
-        )
-        lines.append(
-            f"{indent}  path from {fmt_xy(pts[0])} to {fmt_xy(pts[-1])}, "
-            f"edge{'s' if len(reg.edges) != 1 else ''} {edge_ranges(reg.edges)}"
-        )
-    return lines
-
-
-def _time_line(results) -> str:
-    """Total seconds and seconds per stage, summed over ``results``."""
-    keys = ("geometry", "cells", "optimise", "certificate")
-    total = sum(r.timings.get("total", 0.0) for r in results)
-    sums = {k: sum(r.timings.get(k, 0.0) for r in results) for k in keys}
-    parts = ", ".join(f"{k} {sums[k]:.3f}" for k in keys if any(k in r.timings for r in results))
-    return f"time: {total:.3f} s ({parts})"
+_header = header
+_value_text = value_text
+_region_lines = region_lines
+_time_line = time_line
 
 
 def _solve_text(res, spec: str, note: str | None, unit: str | None = None) -> str:
-    lines = _header(res, spec, note, unit=unit)
-    if res.regions is None:
-        lines.append("value: 0")
-        lines.append("no force-closure grasp exists (value 0)")
-    else:
-        lines.append(f"value: {_value_text(res)}")
-        lines.extend(_region_lines(res))
-    lines.append(_time_line([res]))
-    return "\n".join(lines)
-
-
-#: Stages of a three-finger solve shown on its ``time:`` line, in order.
-THREE_FINGER_STAGES = (
-    "geometry",
-    "two_finger",
-    "two_finger_certificate",
-    "pieces",
-    "search",
-    "certificate",
-)
-
-
-def _three_finger_text(res, spec: str, note: str | None, unit: str | None = None) -> str:
-    """``solve --fingers 3`` as text: the problem, the bounds, the three regions."""
-    lines = [_input_line(res, spec)]
-    if note:
-        lines.append(note)
-    units = unit_line(unit, res.criterion)
-    if units:
-        lines.append(units)
-    lines.append(
-        f"criterion: {res.criterion}, half-angle {fmt_angle(res.half_angle_deg)} deg "
-        f"(mu {fmt_g(res.mu)}), 3 fingers"
-    )
-    if res.finger_radius:
-        lines.append(f"gripper: fingertip radius {fmt_g(res.finger_radius)}")
-    summary = unreachable_summary(res)
-    if summary:
-        lines.append(summary)
-    limit = "none" if res.time_limit is None else f"{fmt_g(res.time_limit)} s"
-    lines.append(
-        f"search: gap tolerance {fmt_g(res.gap_tol)}, time limit {limit}, "
-        f"min separation {fmt_g(res.min_separation)}"
-    )
-    lines.append(
-        f"value: {res.lower:.10g}"
-        + (" (min(a, b, c), certified: the lower bound)" if res.found else "")
-    )
-    lines.append(
-        f"upper bound: {res.upper:.10g} (no three regions are all longer); gap "
-        f"{res.gap:.4g} ({100 * res.rel_gap:.3g} % of the upper bound)"
-    )
-    lines.append(f"status: {res.status}")
-    if res.found:
-        lines.extend(_finger_lines(res))
-        n = res.certificate.n_leaves
-        lines.append(
-            f"certificate: the corner-wrench test on {n} box{'es' if n != 1 else ''}: every "
-            "contact triple of the three regions is force closure"
-        )
-        if res.incumbent > 0:
-            lines.append(
-                f"start: {res.incumbent:.10g} (the two-finger square ICR with a free third finger)"
-            )
-    elif res.upper == 0:
-        lines.append("no three-finger force-closure regions exist (value 0)")
-    else:
-        lines.append(
-            f"no regions certified before the search stopped ({res.status}); none is "
-            "longer than the upper bound"
-        )
-    total = res.timings.get("total", 0.0)
-    parts = ", ".join(f"{k} {res.timings[k]:.3f}" for k in THREE_FINGER_STAGES if k in res.timings)
-    lines.append(f"time: {total:.3f} s ({parts})")
-    return "\n".join(lines)
+    """``solve``'s text (:func:`icropt._text.solve_text`, as ``str(res)``), with the
+    line on the input's unit when the reader knows it."""
+    return solve_text(res, spec, note, units=unit_line(unit, res.criterion))
 
 
 def _top_text(
@@ -277,31 +101,15 @@ def _top_text(
     separation: float | None = None,
     unit: str | None = None,
 ) -> str:
-    """``solve --top K`` as text: the alternatives numbered 1..n."""
-    lines = _header(results[0] if results else empty, spec, note, separation, unit)
-    n = len(results)
-    if n == 0:
-        lines.append(f"alternatives: none found (asked for {top})")
-        lines.append("value: 0")
-        lines.append("no force-closure grasp exists (value 0)")
-        lines.append(_time_line([empty]))
-        return "\n".join(lines)
-    if n < top:
-        keep = (
-            "avoids the regions already chosen"
-            if separation is None
-            else f"keeps at least {fmt_g(separation)} from the regions already chosen"
-        )
-        lines.append(
-            f"alternatives: {n} found (asked for {top}; no further force-closure grasp {keep})"
-        )
-    else:
-        lines.append(f"alternatives: {n} found")
-    for k, res in enumerate(results):
-        lines.append(f"alternative {k + 1}: value {_value_text(res)}")
-        lines.extend(_region_lines(res, indent="  "))
-    lines.append(_time_line(results))
-    return "\n".join(lines)
+    """``solve --top K`` as text (:func:`icropt._text.top_text`)."""
+    first = results[0] if results else empty
+    return top_text(results, top, empty, spec, note, separation, unit_line(unit, first.criterion))
+
+
+def _three_finger_text(res, spec: str, note: str | None, unit: str | None = None) -> str:
+    """``solve --fingers 3``'s text (:func:`icropt._text.three_finger_text`, as
+    ``str(res)``), with the line on the input's unit when the reader knows it."""
+    return three_finger_text(res, spec, note, units=unit_line(unit, res.criterion))
 
 
 def json_document(
@@ -325,7 +133,7 @@ def json_document(
     Returns
     -------
     dict
-        A document of ``docs/schemas/solve.schema.json`` (for three fingers,
+        A document of ``icropt/schemas/solve.schema.json`` (for three fingers,
         ``solve-three-finger.schema.json``).
     """
     d = res.to_dict()
@@ -349,7 +157,7 @@ def geojson_document(res, spec: str, simplified: float | None) -> dict[str, Any]
     Returns
     -------
     dict
-        A GeoJSON FeatureCollection (``docs/schemas/solve-geojson.schema.json``,
+        A GeoJSON FeatureCollection (``icropt/schemas/solve-geojson.schema.json``,
         for three fingers ``solve-three-finger-geojson.schema.json``): the
         object (its properties the result's summary plus ``input`` and
         ``simplified``), then each finger's region as a LineString.
@@ -391,7 +199,7 @@ def top_json_document(
     Returns
     -------
     dict
-        A document of ``docs/schemas/solve-top.schema.json``.
+        A document of ``icropt/schemas/solve-top.schema.json``.
     """
     from .._version import __version__
     from ..results import SCHEMA_VERSION
@@ -429,7 +237,7 @@ def top_geojson_document(
     Returns
     -------
     dict
-        A GeoJSON FeatureCollection (``docs/schemas/solve-top-geojson.schema.json``):
+        A GeoJSON FeatureCollection (``icropt/schemas/solve-top-geojson.schema.json``):
         the object, its properties the problem, ``input``, ``simplified``,
         ``top``, ``n_results`` and ``values``; then for alternative k = 1, 2,
         ... finger 1's and finger 2's regions as LineStrings whose properties
