@@ -268,3 +268,113 @@ def test_symmetric_search_bounds_the_unrestricted_one():
     finally:
         _api._periods = saved
     assert res_sym.upper >= res_all.lower and res_all.upper >= res_sym.lower
+
+
+# ---------------------------------------------------------------- anchored cubes
+def convex_ellipse_polygon(n, seed):
+    """Sorted seeded random angles on the ellipse ``x = cos t, y = 0.7 sin t``."""
+    t = np.sort(np.random.default_rng(seed).uniform(0, 2 * np.pi, n))
+    return np.column_stack([np.cos(t), 0.7 * np.sin(t)])
+
+
+#: One-sided distance from a vertex of the contacts in a thin pocket of grasps
+#: that are not force closure (the pocket is about 1e-3 wide).
+POCKET_OFFSET = 1e-5
+
+
+def one_sided(b, u, side):
+    """Points and normals of the contacts at unrolled arc lengths ``u``, on the
+    edge after (``side=+1``) or before (``-1``) a vertex there."""
+    e = np.searchsorted(b.arc, u, side="right" if side > 0 else "left") - 1
+    e = np.clip(e, 0, b.arc.shape[0] - 2)
+    return b.vertices[e] + (u - b.arc[e])[:, None] * b.tangents[e], b.normals[e]
+
+
+def test_anchored_cube_stops_below_a_vertex_pocket():
+    # on this 20-gon the triples just before vertices 5, 15 and 20 (0) are not
+    # force closure; an anchored cube holding them may not be claimed (an open
+    # leaf too small to split used to be forgotten while its corner went on)
+    from icropt.three_finger._search import anchored
+
+    ctx = context(icropt.grasp_object(convex_ellipse_polygon(20, 1)), np.deg2rad(20))
+    b = ctx.bounds[0]
+    pocket = b.arc[[5, 15, 20]] - POCKET_OFFSET
+    pts, nrm = zip(*(one_sided(b, pocket[m : m + 1], -1) for m in range(3)), strict=True)
+    assert not plane_force_closure(np.stack(pts, 1), np.stack(nrm, 1), ctx.alpha)[0]
+    A = np.array([[1.1137689, 3.3413067, 4.9913347]])
+    level = float(np.max(pocket - A[0]))
+    # the round parameters under which the search once claimed 0.8015 here
+    lower, upper, wit, _ = anchored(
+        ctx, np.zeros((1, 3), dtype=int), A, np.array([0.806]), np.array([0.04125]),
+        np.array([0.783]), budget=600,
+    )  # fmt: skip
+    assert lower[0] < level <= 0.52
+    # the one-sided witnesses at the leaves' ends find the pocket itself
+    assert lower[0] <= upper[0] < level + 2 * POCKET_OFFSET
+    assert np.all(wit[0] >= A[0]) and np.all(wit[0] <= A[0] + upper[0])
+
+
+@pytest.mark.parametrize(
+    "geom, seed",
+    [
+        (convex_ellipse_polygon(20, 1), 0),
+        (shapes.regular_polygon(4), 1),
+        (shapes.star(12, seed=7), 2),
+    ],
+)
+def test_anchored_lower_bounds_are_force_closure(geom, seed):
+    # every cube at a corner up to its anchored lower bound: all contact triples
+    # (a grid, both sides of every vertex) force closure by the independent test
+    from icropt.three_finger._search import anchored
+
+    ctx = context(icropt.grasp_object(geom), np.deg2rad(20))
+    b = ctx.bounds[0]
+    L = b.length
+    rng = np.random.default_rng(seed)
+    A = np.sort(rng.uniform(0, L, size=(40, 3)), axis=1)
+    A[:, 1:] = A[:, :1] + np.sort(rng.uniform(0.1, 0.9, size=(40, 2)), axis=1) * L
+    k = A.shape[0]
+    rings = np.zeros((k, 3), dtype=int)
+    lower, upper, _, _ = anchored(
+        ctx, rings, A, np.full(k, 0.3 * L), rng.uniform(0.005, 0.05, k) * L,
+        np.full(k, np.nan), budget=400,
+    )  # fmt: skip
+    assert np.all(lower <= upper)
+    checked = 0
+    for a, t in zip(A, lower, strict=True):
+        if t <= 0:
+            continue
+        checked += 1
+        per = []
+        for m in range(3):
+            u = np.linspace(a[m], a[m] + t, 9)
+            inner = b.arc[(b.arc > a[m]) & (b.arc < a[m] + t)]
+            u = np.concatenate([u, inner - POCKET_OFFSET, inner + POCKET_OFFSET])
+            # an end only with the edge inside the region
+            p1, n1 = one_sided(b, u[u < a[m] + t], 1)
+            p2, n2 = one_sided(b, u[u > a[m]], -1)
+            per.append((np.concatenate([p1, p2]), np.concatenate([n1, n2])))
+        idx = np.stack(np.meshgrid(*[np.arange(len(p[0])) for p in per], indexing="ij"), -1)
+        idx = idx.reshape(-1, 3)
+        pts = np.stack([per[m][0][idx[:, m]] for m in range(3)], axis=1)
+        nrm = np.stack([per[m][1][idx[:, m]] for m in range(3)], axis=1)
+        fc = plane_force_closure(pts, nrm, ctx.alpha)
+        assert fc.all(), (a, t, np.count_nonzero(~fc))
+    assert checked >= 10
+
+
+def test_witness_candidates_hug_the_vertices_at_leaf_ends():
+    from icropt.three_finger._bound import WITNESS_RTOL, witness_candidates
+
+    ctx = context(icropt.grasp_object(shapes.regular_polygon(4)), np.deg2rad(20))
+    arc = ctx.bounds[0].arc
+    eps = WITNESS_RTOL * ctx.scale
+    # finger 0 ends at vertex 1, finger 1 starts at vertex 2, finger 2 holds vertex 3
+    lo = np.array([[arc[1] - 0.3, arc[2], arc[3] - 0.2]])
+    hi = np.array([[arc[1], arc[2] + 0.3, arc[3] + 0.2]])
+    u, mask = witness_candidates(ctx, np.zeros((1, 3), dtype=int), lo, hi)
+    pts = u[0][mask[0]]
+    assert np.all((pts >= lo[0]) & (pts <= hi[0]))
+    for m, want in enumerate([[arc[1] - eps], [arc[2] + eps], [arc[3] - eps, arc[3] + eps]]):
+        for w in want:
+            assert np.any(np.abs(pts[:, m] - w) < 1e-12), (m, w)

@@ -51,10 +51,11 @@ too thin to matter, and most boxes hold such vertices."""
 def witness_candidates(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.ndarray):
     """Contact triples to test in each box: (k, 27, 3) arc lengths and a (k, 27) mask.
 
-    Per finger: the middle of its interval and, when the interval holds a
-    vertex turning by at least :data:`POCKET_TURN` times ``alpha``, the two
-    points :data:`WITNESS_RTOL` on either side of the sharpest one; every
-    combination of the three fingers' points.
+    Per finger: the middle of its interval; :data:`WITNESS_RTOL` before the
+    sharpest vertex in ``(lo, hi]`` and after the sharpest in ``[lo, hi)``,
+    when it turns by at least :data:`POCKET_TURN` times ``alpha`` (a vertex at
+    an end counts on the side inside the interval: the leaves split at a sharp
+    vertex end there); every combination of the three fingers' points.
     """
     k = lo.shape[0]
     pts = np.empty((k, 3, 3))
@@ -64,24 +65,28 @@ def witness_candidates(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.n
     eps0 = WITNESS_RTOL * ctx.scale
     for m in range(3):
         for sel, b in per_ring(ctx, rings[:, m]):
-            e0, e1 = b.edges(lo[sel, m], hi[sel, m])
-            kv, turn = b.sharpest_vertex(e0, e1)
-            inner = (e1 > e0) & (turn >= POCKET_TURN * ctx.alpha)
-            v = b.arc[kv]
-            room = np.minimum.reduce(
-                [
-                    0.25 * (v - lo[sel, m]),
-                    0.25 * (hi[sel, m] - v),
-                    0.25 * (b.arc[kv + 1] - v),
-                    0.25 * (v - b.arc[np.maximum(kv - 1, 0)]),
-                ]
-            )
-            eps = np.minimum(eps0, room)
-            ok = inner & (eps > 0)
-            pts[sel, m, 1] = v - eps
-            pts[sel, m, 2] = v + eps
-            have[sel, m, 1] = ok
-            have[sel, m, 2] = ok
+            u0, u1 = lo[sel, m], hi[sel, m]
+            e0, e1 = b.edges(u0, u1)
+            # a vertex at (or within eps0 of) an end counts on the side inside the
+            # interval: leaves split at a sharp vertex end there, and the pockets
+            # hug the vertex from one side
+            top = np.minimum(e1 + 1, b.turn.shape[0] - 1)
+            e1b = np.where(b.arc[top] - u1 <= eps0, top, e1)
+            e0a = np.where(u0 - b.arc[e0] <= eps0, np.maximum(e0 - 1, 0), e0)
+            for slot, (f0, f1, side) in enumerate(((e0, e1b, -1.0), (e0a, e1, 1.0)), start=1):
+                kv, turn = b.sharpest_vertex(f0, f1)
+                inner = (f1 > f0) & (turn >= POCKET_TURN * ctx.alpha)
+                v = np.clip(b.arc[kv], u0, u1)
+                room = np.minimum.reduce(
+                    [
+                        0.25 * (u1 - u0),
+                        0.25 * (b.arc[np.minimum(kv + 1, b.arc.shape[0] - 1)] - b.arc[kv]),
+                        0.25 * (b.arc[kv] - b.arc[np.maximum(kv - 1, 0)]),
+                    ]
+                )
+                eps = np.minimum(eps0, room)
+                pts[sel, m, slot] = np.clip(v + side * eps, u0, u1)
+                have[sel, m, slot] = inner & (eps > 0)
     i, j, q = np.meshgrid(np.arange(3), np.arange(3), np.arange(3), indexing="ij")
     i, j, q = i.ravel(), j.ravel(), q.ravel()
     u = np.stack([pts[:, 0, i], pts[:, 1, j], pts[:, 2, q]], axis=-1)

@@ -225,6 +225,8 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
     K = corner.shape[0]
     upper = np.asarray(reach, dtype=float).copy()
     lower = np.zeros(K)
+    # the least level of the open leaves that stopped while their corner went on
+    cap = np.full(K, np.inf)
     witness = np.full((K, 3), np.nan)
     owner = np.arange(K)
     lo = corner.copy()
@@ -265,12 +267,17 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
         present[owner] = True
         low_open = np.full(K, np.inf)
         np.minimum.at(low_open, owner[keep], level[keep])
-        lower = np.where(present, np.minimum(upper, low_open), lower)
+        lower = np.where(present, np.minimum(np.minimum(upper, low_open), cap), lower)
         count = np.bincount(owner[keep], minlength=K)
         size = np.max(hi - lo, axis=1)
         done = (upper - lower <= precision) | (upper <= decide) | (lower >= decide)
         done |= 2 * count > budget
-        keep &= ~done[owner] & (size > min_leaf[owner])
+        # an open leaf too small to split stops, but its corner goes on: the
+        # cubes at that corner stay uncovered from the leaf's level on
+        small = keep & ~done[owner] & (size <= min_leaf[owner])
+        np.minimum.at(cap, owner[small], level[small])
+        lower = np.minimum(lower, cap)
+        keep &= ~done[owner] & ~small
         grown = int(keep.sum()) << SPLITS_PER_ROUND
         if grown > MAX_ROUND_LEAVES:
             # too many leaves for one round: the corners holding most stop here
