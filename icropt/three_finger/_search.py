@@ -245,7 +245,9 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
         if bad.shape[0]:
             u, mask = witness_candidates(ctx, R[bad], lo[bad], hi[bad])
             C = u.shape[1]
-            flat = np.flatnonzero(mask.ravel())
+            # only candidates below the bound they would lower
+            gain = np.max(u - corner[owner[bad]][:, None, :], axis=2) < upper[owner[bad]][:, None]
+            flat = np.flatnonzero((mask & gain).ravel())
             rr = np.repeat(R[bad], C, axis=0)[flat]
             uu = u.reshape(-1, 3)[flat]
             hit = refuted(ctx, rr, uu)
