@@ -378,3 +378,28 @@ def test_witness_candidates_hug_the_vertices_at_leaf_ends():
     for m, want in enumerate([[arc[1] - eps], [arc[2] + eps], [arc[3] - eps, arc[3] + eps]]):
         for w in want:
             assert np.any(np.abs(pts[:, m] - w) < 1e-12), (m, w)
+
+
+def test_pool_bound_takes_each_contact_at_its_first_copy_past_the_box():
+    # brute force: every copy p_m + j L_m at or beyond the box's top corner, the
+    # nearest one per finger, the best witness per box
+    from icropt.three_finger._bound import pool_bound
+
+    rng = np.random.default_rng(11)
+    lengths = np.array([3.0, 3.0, 5.0])
+    low = rng.uniform(-2.0, 8.0, size=(50, 3))
+    width = rng.uniform(0.0, 0.5, size=50)
+    wit = rng.uniform(-3.0, 9.0, size=(7, 3))
+    got = pool_bound(low, width, lengths, wit)
+    want = np.full(50, np.inf)
+    for i in range(50):
+        top = low[i] + width[i]
+        for p in wit:
+            d = []
+            for m in range(3):
+                copies = p[m] + lengths[m] * np.arange(-6, 7)
+                d.append(np.min(copies[copies >= top[m]]) - top[m])
+            want[i] = min(want[i], max(d) + width[i])
+    assert np.allclose(got, want, rtol=0, atol=1e-12)
+    assert np.all(got >= width)
+    assert np.all(pool_bound(low, width, lengths, wit[:0]) == np.inf)

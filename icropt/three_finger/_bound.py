@@ -190,6 +190,10 @@ def pool_bound(low: np.ndarray, width: np.ndarray, lengths: np.ndarray,
     top = low + width[:, None]
     step = max(1, POOL_CHUNK // q)
     for i in range(0, k, step):
-        d = np.mod(witnesses[None, :, :] - top[i : i + step, None, :], lengths)
-        out[i : i + step] = np.min(np.max(d, axis=2), axis=1) + width[i : i + step]
+        # finger by finger on contiguous (boxes, witnesses) planes
+        worst = None
+        for m in range(3):
+            d = np.mod(witnesses[None, :, m] - top[i : i + step, m, None], lengths[m])
+            worst = d if worst is None else np.maximum(worst, d, out=worst)
+        out[i : i + step] = np.min(worst, axis=1) + width[i : i + step]
     return out
