@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy import ndimage
+from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
-from support_three_finger import plane_force_closure, triples
+from support_three_finger import lp_force_closure, plane_force_closure, triples
 
 import icropt
 from icropt import shapes
@@ -19,9 +20,18 @@ from icropt.three_finger._certify import certify_box, context
 LIMIT = 2.0
 #: Grid points per ring length of the brute force.
 GRID = 48
+#: The study's certified side on the seed-1 convex 20-gon at 20 degrees.
+STUDY_20GON = 0.7136
 #: The brute force's liberal tolerance (negative: a grasp this close to a
 #: supporting plane counts as force closure, so no grid point is wrongly refused).
 LIBERAL_RTOL = -1e-9
+
+
+def convex_ellipse_polygon(n, seed):
+    """Sorted seeded random angles on the ellipse ``x = cos t, y = 0.7 sin t``."""
+    t = np.sort(np.random.default_rng(seed).uniform(0, 2 * np.pi, n))
+    return np.column_stack([np.cos(t), 0.7 * np.sin(t)])
+
 
 CASES = {
     "square": (shapes.regular_polygon(4), {}),
@@ -31,6 +41,8 @@ CASES = {
     "letter-a": (shapes.letter_a(), {"time_limit": 1.0}),
     "two-parts": (shapes.two_parts(), {"mu": 0.5, "time_limit": 1.0}),
     "fingertip": (shapes.letter_a(), {"finger_radius": 0.05, "time_limit": 1.0}),
+    # meets gap_tol, then the hill climb raises the cube
+    "convex-20": (convex_ellipse_polygon(20, 1), {"time_limit": 30.0}),
 }
 
 
@@ -61,6 +73,20 @@ def test_every_contact_triple_is_force_closure(case):
     pts, nrm = triples(res, n=5)
     fc = plane_force_closure(pts, nrm, np.deg2rad(res.half_angle_deg))
     assert fc.all(), f"{name}: {np.count_nonzero(~fc)} of {len(fc)} triples not force closure"
+
+
+def test_sampled_contact_triples_are_force_closure_by_lp(case):
+    name, res = case
+    pts, nrm = triples(res, n=3)
+    rng = np.random.default_rng(9)
+    for i in rng.choice(len(pts), min(60, len(pts)), replace=False):
+        assert lp_force_closure(pts[i], nrm[i], np.deg2rad(res.half_angle_deg)), (name, i)
+
+
+def test_the_climb_lifts_the_20_gon_past_the_study(results):
+    res = results["convex-20"]
+    assert res.status == "gap_tol reached"
+    assert res.lower > STUDY_20GON and res.stats["n_climb_leaves"] > 0
 
 
 def test_bounds_are_ordered_and_the_certificate_holds(case):
@@ -271,12 +297,6 @@ def test_symmetric_search_bounds_the_unrestricted_one():
 
 
 # ---------------------------------------------------------------- anchored cubes
-def convex_ellipse_polygon(n, seed):
-    """Sorted seeded random angles on the ellipse ``x = cos t, y = 0.7 sin t``."""
-    t = np.sort(np.random.default_rng(seed).uniform(0, 2 * np.pi, n))
-    return np.column_stack([np.cos(t), 0.7 * np.sin(t)])
-
-
 #: One-sided distance from a vertex of the contacts in a thin pocket of grasps
 #: that are not force closure (the pocket is about 1e-3 wide).
 POCKET_OFFSET = 1e-5
@@ -345,22 +365,54 @@ def test_anchored_lower_bounds_are_force_closure(geom, seed):
         if t <= 0:
             continue
         checked += 1
-        per = []
-        for m in range(3):
-            u = np.linspace(a[m], a[m] + t, 9)
-            inner = b.arc[(b.arc > a[m]) & (b.arc < a[m] + t)]
-            u = np.concatenate([u, inner - POCKET_OFFSET, inner + POCKET_OFFSET])
-            # an end only with the edge inside the region
-            p1, n1 = one_sided(b, u[u < a[m] + t], 1)
-            p2, n2 = one_sided(b, u[u > a[m]], -1)
-            per.append((np.concatenate([p1, p2]), np.concatenate([n1, n2])))
-        idx = np.stack(np.meshgrid(*[np.arange(len(p[0])) for p in per], indexing="ij"), -1)
-        idx = idx.reshape(-1, 3)
-        pts = np.stack([per[m][0][idx[:, m]] for m in range(3)], axis=1)
-        nrm = np.stack([per[m][1][idx[:, m]] for m in range(3)], axis=1)
+        pts, nrm = cube_triples(b, a, t)
         fc = plane_force_closure(pts, nrm, ctx.alpha)
         assert fc.all(), (a, t, np.count_nonzero(~fc))
     assert checked >= 10
+
+
+def cube_triples(b, a, t, n=9):
+    """Contact triples of the cube ``prod [a_m, a_m + t]`` on one ring: ``n`` points
+    per region and both sides of every inner vertex (points, normals: (k, 3, 2))."""
+    per = []
+    for m in range(3):
+        u = np.linspace(a[m], a[m] + t, n)
+        inner = b.arc[(b.arc > a[m]) & (b.arc < a[m] + t)]
+        u = np.concatenate([u, inner - POCKET_OFFSET, inner + POCKET_OFFSET])
+        # an end only with the edge inside the region
+        p1, n1 = one_sided(b, u[u < a[m] + t], 1)
+        p2, n2 = one_sided(b, u[u > a[m]], -1)
+        per.append((np.concatenate([p1, p2]), np.concatenate([n1, n2])))
+    idx = np.stack(np.meshgrid(*[np.arange(len(p[0])) for p in per], indexing="ij"), -1)
+    idx = idx.reshape(-1, 3)
+    pts = np.stack([per[m][0][idx[:, m]] for m in range(3)], axis=1)
+    nrm = np.stack([per[m][1][idx[:, m]] for m in range(3)], axis=1)
+    return pts, nrm
+
+
+def test_hill_climb_raises_the_cube_past_the_study():
+    # from the corner where the search met gap_tol on the seed-1 20-gon (0.7093):
+    # the climbed cube is longer than the study's, and force closure (independent LP)
+    from icropt.three_finger._search import domains, hill_climb
+
+    geom = convex_ellipse_polygon(20, 1)
+    ctx = context(icropt.grasp_object(geom), np.deg2rad(20))
+    b = ctx.bounds[0]
+    (dom,) = domains(np.array([b.length]), 0.0)
+    a0 = np.array([1.33033508, 3.5063095, 5.2800896])
+    a, t, leaves = hill_climb(ctx, dom, a0, 0.7093, 0.02, np.inf)
+    assert t > STUDY_20GON and leaves > 0
+    assert dom.corner_bound(a[None])[0] >= t  # the regions keep their order apart
+    pts, nrm = cube_triples(b, a, t)
+    assert plane_force_closure(pts, nrm, ctx.alpha).all()
+    rng = np.random.default_rng(5)
+    for i in rng.choice(len(pts), 200, replace=False):
+        assert lp_force_closure(pts[i], nrm[i], ctx.alpha), (a, t, i)
+    # and certified with the final inset: the returned regions are force closure
+    assert certify_box(ctx, dom.rings, a + 1e-5 * t, a + t - 1e-5 * t, max_leaves=50_000)
+    # a brute force grid's largest block of force-closure triples bounds it
+    ok, h = grid_fc(Polygon(geom), 20)
+    assert t < (largest_block(ok) + 1) * h
 
 
 def test_witness_candidates_hug_the_vertices_at_leaf_ends():

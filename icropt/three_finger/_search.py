@@ -41,6 +41,7 @@ __all__ = [
     "Domain",
     "domains",
     "anchored",
+    "hill_climb",
     "Search",
     "branch_and_bound",
 ]
@@ -87,6 +88,15 @@ POLISH_BUDGET = 300
 POLISH_BUDGET_MAX = 1000
 #: The pattern search stops when its step falls below this fraction of the best side.
 POLISH_MIN = 1e-3
+#: After the search meets ``gap_tol``, a pattern search around the best cube
+#: raises it (the lower bound) for at most this fraction of the time spent so far.
+CLIMB_SHARE = 0.5
+#: Its first step, times ``gap_tol`` and the best side.
+CLIMB_STEP = 0.5
+#: Leaves per corner of its moves.
+CLIMB_BUDGET = 2000
+#: Its moves are decided at this fraction of the step (the bound's precision).
+CLIMB_PRECISION = 0.1
 #: Leaves of an anchored cube are not split below this fraction of its precision.
 MIN_LEAF = 0.125
 
@@ -303,6 +313,61 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
     return lower, upper, witness, tested
 
 
+def hill_climb(ctx: Context, dom: Domain, corner: np.ndarray, side: float, gap_tol: float,
+               until: float):  # fmt: skip
+    """A pattern search that raises a certified cube: its corner moved to the best neighbour.
+
+    Parameters
+    ----------
+    ctx : Context
+    dom : Domain
+        The cube's domain.
+    corner : (3,) ndarray
+        Its corner.
+    side : float
+        A certified side at ``corner`` (every cube there up to it is force closure).
+    gap_tol : float
+        The search's tolerance: the first step is :data:`CLIMB_STEP` times it and the side.
+    until : float
+        ``time.perf_counter()`` value after which no round starts.
+
+    Returns
+    -------
+    corner : (3,) ndarray
+    side : float
+        At least ``side``: an anchored lower bound (:func:`anchored`), so every
+        cube at the corner up to it is covered by certified boxes.
+    leaves : int
+
+    Notes
+    -----
+    Per round the corner moves by the step to each of its 26 neighbours, each
+    anchored cube decided against the side raised by half the step (a cheap
+    question: a witness below it, or certified boxes up to it); the best
+    neighbour that certifies more than the side is taken, and the step is
+    halved when none gains half a step, down to :data:`POLISH_MIN` of the side.
+    """
+    a, t = np.asarray(corner, dtype=float), float(side)
+    step = CLIMB_STEP * gap_tol * t
+    rings = np.repeat(dom.rings[None], len(_MOVES), 0)
+    leaves = 0
+    while step > POLISH_MIN * t and time.perf_counter() < until:
+        cand = dom.wrap(a[None, :] + step * _MOVES)
+        reach = np.minimum(np.maximum(dom.corner_bound(cand), 0.0), t + 2.0 * step)
+        goal = t + 0.5 * step
+        lo, _, _, n = anchored(
+            ctx, rings, cand, reach, np.full(len(cand), CLIMB_PRECISION * step),
+            np.full(len(cand), goal), budget=CLIMB_BUDGET, deadline=until,
+        )  # fmt: skip
+        leaves += n
+        q = int(np.argmax(lo))
+        if lo[q] > t:
+            a, t = cand[q], float(lo[q])
+        if lo[q] < goal:
+            step *= 0.5
+    return a, t, leaves
+
+
 @dataclass
 class Search:
     """What the branch and bound found.
@@ -517,11 +582,26 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
                     pb = pool_bound(low[sel], width[sel], doms[int(k)].lengths, pts)
                     ub[sel] = np.minimum(ub[sel], pb)
     upper = max(lower, pruned_max, float(ub.max()) if ub.size else 0.0)
+    climbed = 0
+    if status == "gap_tol reached" and best is not None:
+        now = time.perf_counter()
+        until = now + CLIMB_SHARE * (now - t0)
+        if deadline is not None:
+            until = min(until, deadline)
+        k_best, a_best, _ = best
+        a_new, t_new, climbed = hill_climb(ctx, doms[k_best], a_best, lower, gap_tol, until)
+        leaves += climbed
+        if t_new > lower:
+            lower = t_new
+            best = (k_best, a_new, lower)
+            upper = max(upper, lower)
+            history.append((time.perf_counter() - t0, lower, upper))
     stats = {
         "n_domains": len(doms),
         "n_rounds": rounds,
         "n_corners": anchors,
         "n_leaves": leaves,
+        "n_climb_leaves": climbed,
         "n_boxes_left": int(ub.size),
     }
     return Search(lower, upper, best, status, history, stats)
