@@ -455,3 +455,27 @@ def test_pool_bound_takes_each_contact_at_its_first_copy_past_the_box():
     assert np.allclose(got, want, rtol=0, atol=1e-12)
     assert np.all(got >= width)
     assert np.all(pool_bound(low, width, lengths, wit[:0]) == np.inf)
+
+
+def test_a_corner_cube_that_is_not_force_closure_is_refuted_at_once():
+    # on the triangle the contacts at this corner are not force closure: the
+    # witness at a leaf's lower corner bounds its cubes near 0 within the budget
+    # (the leaves' middles and vertex sides alone left the bound at 0.4685, the
+    # next vertex's pocket, and the search stalled at a 4.6 % gap)
+    from icropt.three_finger._search import anchored
+
+    ctx = context(icropt.grasp_object(shapes.regular_polygon(3)), np.deg2rad(20))
+    b = ctx.bounds[0]
+    A = np.array([[1.25844316, 2.33928346, 3.46579307]]) + 0.0050743676
+    lower, upper, wit, _ = anchored(
+        ctx, np.zeros((1, 3), dtype=int), A, np.array([0.4686]), np.array([0.005]),
+        np.array([0.4602]), budget=600,
+    )  # fmt: skip
+    assert lower[0] <= upper[0] < 0.02
+    p = wit[0]
+    assert np.all(p >= A[0]) and np.max(p - A[0]) == pytest.approx(upper[0], abs=1e-12)
+    # the witness (on the edge after a vertex, where it is one) is not force closure
+    pts, nrm = zip(*(one_sided(b, p[m : m + 1], 1) for m in range(3)), strict=True)
+    pts, nrm = np.stack(pts, 1)[0], np.stack(nrm, 1)[0]
+    assert not lp_force_closure(pts, nrm, ctx.alpha)
+    assert not plane_force_closure(pts[None], nrm[None], ctx.alpha, rtol=LIBERAL_RTOL)[0]
