@@ -18,8 +18,9 @@ Witnesses are tried where boxes of contacts fail to certify: at their middle,
 on both sides of their sharpest inner vertex, :data:`WITNESS_RTOL` of the
 object's size away from it, where thin pockets of grasps that are not force
 closure hug vertex triples (the one-sided limits of the edges' normals) and a
-plain grid would never land, and at their lower corner (the least level of a
-witness in the box).
+plain grid would never land; and first at their lower corner, the least level
+of a witness in the box (:func:`~icropt.three_finger._search.anchored`; a
+contact there at a vertex is on the edge after it, inside the box).
 """
 
 from __future__ import annotations
@@ -50,15 +51,14 @@ too thin to matter, and most boxes hold such vertices."""
 
 
 def witness_candidates(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.ndarray):
-    """Contact triples to test in each box: (k, 28, 3) arc lengths and a (k, 28) mask.
+    """Contact triples to test in each box: (k, 27, 3) arc lengths and a (k, 27) mask.
 
     Per finger: the middle of its interval; :data:`WITNESS_RTOL` before the
     sharpest vertex in ``(lo, hi]`` and after the sharpest in ``[lo, hi)``,
     when it turns by at least :data:`POCKET_TURN` times ``alpha`` (a vertex at
     an end counts on the side inside the interval: the leaves split at a sharp
-    vertex end there); every combination of the three fingers' points. And the
-    box's lower corner ``lo``, the least level any witness in the box can have
-    (a contact there at a vertex is on the edge after it, inside the box).
+    vertex end there); every combination of the three fingers' points. (The
+    search tries each box's lower corner ``lo`` first, on its own.)
     """
     k = lo.shape[0]
     pts = np.empty((k, 3, 3))
@@ -94,9 +94,6 @@ def witness_candidates(ctx: Context, rings: np.ndarray, lo: np.ndarray, hi: np.n
     i, j, q = i.ravel(), j.ravel(), q.ravel()
     u = np.stack([pts[:, 0, i], pts[:, 1, j], pts[:, 2, q]], axis=-1)
     mask = have[:, 0, i] & have[:, 1, j] & have[:, 2, q]
-    # and the box's lower corner: the least level a witness in it can have
-    u = np.concatenate([u, lo[:, None, :]], axis=1)
-    mask = np.concatenate([mask, np.ones((k, 1), dtype=bool)], axis=1)
     return u, mask
 
 

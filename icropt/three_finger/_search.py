@@ -187,6 +187,21 @@ def domains(lengths: np.ndarray, sep: float, periods=None) -> list[Domain]:
     return out
 
 
+def _lower_bounds(upper, witness, corner, who, p):
+    """Lower each corner's ``upper`` (in place) to the least level ``max(p - A)`` of
+    its new witnesses ``p`` (rows of ``who``), and keep that witness."""
+    if not who.shape[0]:
+        return
+    lev = np.max(p - corner[who], axis=1)
+    order = np.lexsort((lev, who))
+    who, lev, p = who[order], lev[order], p[order]
+    first = np.concatenate([[True], who[1:] != who[:-1]])
+    who, lev, p = who[first], lev[first], p[first]
+    better = lev < upper[who]
+    upper[who[better]] = lev[better]
+    witness[who[better]] = p[better]
+
+
 def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndarray,
              precision: np.ndarray, decide: np.ndarray, budget=LEAF_BUDGET,
              deadline: float | None = None):  # fmt: skip
@@ -253,6 +268,12 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
         level = np.max(lo - corner[owner], axis=1)
         bad = np.flatnonzero(~ok & (level < upper[owner]))
         if bad.shape[0]:
+            # first each leaf's lower corner, the least level a witness in it can
+            # have (a contact at a vertex is on the edge after it, in the leaf)
+            hit = refuted(ctx, R[bad], lo[bad])
+            _lower_bounds(upper, witness, corner, owner[bad][hit], lo[bad][hit])
+            bad = bad[~hit]
+        if bad.shape[0]:
             u, mask = witness_candidates(ctx, R[bad], lo[bad], hi[bad])
             C = u.shape[1]
             # only candidates below the bound they would lower
@@ -261,18 +282,7 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
             rr = np.repeat(R[bad], C, axis=0)[flat]
             uu = u.reshape(-1, 3)[flat]
             hit = refuted(ctx, rr, uu)
-            if hit.any():
-                fi = flat[hit]
-                who = owner[bad][fi // C]
-                p = uu[hit]
-                lev = np.max(p - corner[who], axis=1)
-                order = np.lexsort((lev, who))
-                who, lev, p = who[order], lev[order], p[order]
-                first = np.concatenate([[True], who[1:] != who[:-1]])
-                who, lev, p = who[first], lev[first], p[first]
-                better = lev < upper[who]
-                upper[who[better]] = lev[better]
-                witness[who[better]] = p[better]
+            _lower_bounds(upper, witness, corner, owner[bad][flat[hit] // C], uu[hit])
         keep = ~ok & (level < upper[owner])
         # a corner still being refined: covered up to its lowest open leaf
         present = np.zeros(K, dtype=bool)
