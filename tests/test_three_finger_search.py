@@ -479,3 +479,24 @@ def test_a_corner_cube_that_is_not_force_closure_is_refuted_at_once():
     pts, nrm = np.stack(pts, 1)[0], np.stack(nrm, 1)[0]
     assert not lp_force_closure(pts, nrm, ctx.alpha)
     assert not plane_force_closure(pts[None], nrm[None], ctx.alpha, rtol=LIBERAL_RTOL)[0]
+
+
+#: The study's certified side on its convex 100-gon (seed 2) at 20 degrees.
+STUDY_100GON = 1.0531
+
+
+@pytest.mark.slow
+def test_the_100_gon_meets_five_percent_past_the_study():
+    # the witnesses at leaves' lower corners, the budgets raised where corners
+    # ran out of leaves undecided, and the climb: past the study's 1.0531
+    # (before them: 1.0036 / 1.1564 after 10 s)
+    res = icropt.three_finger_icr(convex_ellipse_polygon(100, 2), 20, gap_tol=0.05, time_limit=90)
+    assert res.status == "gap_tol reached" and res.rel_gap <= 0.05
+    assert res.lower > STUDY_100GON
+    assert res.stats["n_budget_raises"] > 0 and res.stats["n_climb_leaves"] > 0
+    assert check_certificate(res)
+    pts, nrm = triples(res, n=3, cap=4000)
+    assert plane_force_closure(pts, nrm, np.deg2rad(20)).all()
+    rng = np.random.default_rng(2)
+    for i in rng.choice(len(pts), 100, replace=False):
+        assert lp_force_closure(pts[i], nrm[i], np.deg2rad(20)), i

@@ -58,6 +58,10 @@ INITIAL_CELLS = 16
 
 #: Most boxes of contacts an anchored cube may hold before it stops refining.
 LEAF_BUDGET = 600
+#: A box whose corner ran out of leaves undecided gets this many times more
+#: next time, up to :data:`MAX_BUDGET`.
+STALL_GROWTH = 4
+MAX_BUDGET = 64 * LEAF_BUDGET
 #: Most leaves one round of :func:`anchored` may make (memory and time per round).
 MAX_ROUND_LEAVES = 100_000
 #: Most corners refined at once.
@@ -463,16 +467,20 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
         sel = dom_id == k
         ub[sel] = dom.box_bound(low[sel], width[sel])
     wit = np.full((dom_id.shape[0], 3), np.nan)
+    # each box's leaf budget, raised while its corner runs out of leaves undecided
+    bud = np.full(dom_id.shape[0], LEAF_BUDGET)
     pruned_max = 0.0
     history = []
-    rounds = leaves = anchors = 0
+    rounds = leaves = anchors = raised = 0
     status = "gap_tol reached"
     while True:
         target = lower / (1.0 - gap_tol) if gap_tol < 1 else np.inf
         drop = ub <= target
         if drop.any():
             pruned_max = max(pruned_max, float(ub[drop].max()))
-            dom_id, low, width, ub, wit = (a[~drop] for a in (dom_id, low, width, ub, wit))
+            dom_id, low, width, ub, wit, bud = (
+                a[~drop] for a in (dom_id, low, width, ub, wit, bud)
+            )
         upper = max(lower, pruned_max, float(ub.max()) if ub.size else 0.0)
         history.append((time.perf_counter() - t0, lower, upper))
         if not ub.size:
@@ -499,7 +507,7 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
         # the best certified side and the box's bound, at least at the target
         decide = np.maximum(target - width[pick], 0.5 * (lower + reach))
         rings_p = dom_rings[dom_id[pick]]
-        budget = np.full(n, LEAF_BUDGET)
+        budget = bud[pick].copy()
         # with them, a pattern search around the best cube: its corner moved by
         # a step to each of its 26 neighbours, each refined to precision
         polish = best is not None and step > POLISH_MIN * lower
@@ -547,6 +555,11 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
         nb = np.minimum(nb, np.where(has, box_bound(low[pick], width[pick], wp), np.inf))
         ub[pick] = nb
         wit[pick] = np.where(has[:, None], wp, wit[pick])
+        # a corner that neither certified nor refuted its decision gets more
+        # leaves next time (its box's, or its children's)
+        stalled = (lo_c < decide) & (hi_c > decide)
+        bud[pick[stalled]] = np.minimum(bud[pick[stalled]] * STALL_GROWTH, MAX_BUDGET)
+        raised += int(stalled.sum())
         # split the picked boxes still above the target into eight when their
         # corner cube held (the box cannot go below it at this width) or the
         # width dominates their bound; the others are bisected again
@@ -566,6 +579,7 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
             c_w = np.repeat(half, 8)
             c_dom = np.repeat(dom_id[grow], 8)
             c_wit = np.repeat(wit[grow], 8, axis=0)
+            c_bud = np.repeat(bud[grow], 8)
             c_ub = np.repeat(ub[grow], 8)
             c_ub = np.minimum(c_ub, box_bound(c_low, c_w, c_wit))
             for k in np.unique(c_dom):
@@ -578,6 +592,7 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
             width = np.concatenate([width[keep], c_w])
             ub = np.concatenate([ub[keep], c_ub])
             wit = np.concatenate([wit[keep], c_wit])
+            bud = np.concatenate([bud[keep], c_bud])
         # this round's tightest witnesses bound every box of their domain, not only
         # their own box and its children (neighbouring boxes share witnesses)
         fresh = np.flatnonzero(~np.isnan(wp[:, 0]))
@@ -612,6 +627,7 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
         "n_corners": anchors,
         "n_leaves": leaves,
         "n_climb_leaves": climbed,
+        "n_budget_raises": raised,
         "n_boxes_left": int(ub.size),
     }
     return Search(lower, upper, best, status, history, stats)
