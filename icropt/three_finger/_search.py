@@ -90,11 +90,15 @@ _MOVES = np.array(
 #: region runs along many edges whose turn the leaves must split.
 POLISH_BUDGET = 300
 POLISH_BUDGET_MAX = 1000
+#: The pattern search's corners are decided against the best side raised by this
+#: fraction of the step (certified up to it, or a witness below it): a cheap
+#: question, and a move that gains less is not worth a round.
+POLISH_GOAL = 0.25
 #: The pattern search stops when its step falls below this fraction of the best side.
 POLISH_MIN = 1e-3
 #: After the search meets ``gap_tol``, a pattern search around the best cube
-#: raises it (the lower bound) for at most this fraction of the time spent so far.
-CLIMB_SHARE = 0.5
+#: raises it (the lower bound) for at most this multiple of the time spent so far.
+CLIMB_SHARE = 1.0
 #: Its first step, times ``gap_tol`` and the best side.
 CLIMB_STEP = 0.5
 #: Leaves per corner of its moves.
@@ -509,7 +513,7 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
         rings_p = dom_rings[dom_id[pick]]
         budget = bud[pick].copy()
         # with them, a pattern search around the best cube: its corner moved by
-        # a step to each of its 26 neighbours, each refined to precision
+        # a step to each of its 26 neighbours, each decided at a quarter step more
         polish = best is not None and step > POLISH_MIN * lower
         if polish:
             k_best, a_best, _ = best
@@ -521,7 +525,7 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
             A_all = np.concatenate([A, cand])
             reach_all = np.concatenate([reach, rch])
             prec_all = np.concatenate([prec, np.full(m, 0.1 * gap_tol * lower)])
-            decide_all = np.concatenate([decide, np.full(m, np.nan)])
+            decide_all = np.concatenate([decide, np.full(m, lower + POLISH_GOAL * step)])
             rings_all = np.concatenate([rings_p, np.repeat(dom.rings[None], m, 0)])
             pb = min(POLISH_BUDGET * (1 + ctx.obj.n_edges // 200), POLISH_BUDGET_MAX)
             budget = np.concatenate([budget, np.full(m, pb)])
