@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy import ndimage
+from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
-from support_three_finger import plane_force_closure, triples
+from support_three_finger import lp_force_closure, plane_force_closure, triples
 
 import icropt
 from icropt import shapes
@@ -19,9 +20,18 @@ from icropt.three_finger._certify import certify_box, context
 LIMIT = 2.0
 #: Grid points per ring length of the brute force.
 GRID = 48
+#: The study's certified side on the seed-1 convex 20-gon at 20 degrees.
+STUDY_20GON = 0.7136
 #: The brute force's liberal tolerance (negative: a grasp this close to a
 #: supporting plane counts as force closure, so no grid point is wrongly refused).
 LIBERAL_RTOL = -1e-9
+
+
+def convex_ellipse_polygon(n, seed):
+    """Sorted seeded random angles on the ellipse ``x = cos t, y = 0.7 sin t``."""
+    t = np.sort(np.random.default_rng(seed).uniform(0, 2 * np.pi, n))
+    return np.column_stack([np.cos(t), 0.7 * np.sin(t)])
+
 
 CASES = {
     "square": (shapes.regular_polygon(4), {}),
@@ -31,6 +41,8 @@ CASES = {
     "letter-a": (shapes.letter_a(), {"time_limit": 1.0}),
     "two-parts": (shapes.two_parts(), {"mu": 0.5, "time_limit": 1.0}),
     "fingertip": (shapes.letter_a(), {"finger_radius": 0.05, "time_limit": 1.0}),
+    # meets gap_tol, then the hill climb raises the cube
+    "convex-20": (convex_ellipse_polygon(20, 1), {"time_limit": 30.0}),
 }
 
 
@@ -61,6 +73,20 @@ def test_every_contact_triple_is_force_closure(case):
     pts, nrm = triples(res, n=5)
     fc = plane_force_closure(pts, nrm, np.deg2rad(res.half_angle_deg))
     assert fc.all(), f"{name}: {np.count_nonzero(~fc)} of {len(fc)} triples not force closure"
+
+
+def test_sampled_contact_triples_are_force_closure_by_lp(case):
+    name, res = case
+    pts, nrm = triples(res, n=3)
+    rng = np.random.default_rng(9)
+    for i in rng.choice(len(pts), min(60, len(pts)), replace=False):
+        assert lp_force_closure(pts[i], nrm[i], np.deg2rad(res.half_angle_deg)), (name, i)
+
+
+def test_the_climb_lifts_the_20_gon_past_the_study(results):
+    res = results["convex-20"]
+    assert res.status == "gap_tol reached"
+    assert res.lower > STUDY_20GON and res.stats["n_climb_leaves"] > 0
 
 
 def test_bounds_are_ordered_and_the_certificate_holds(case):
@@ -268,3 +294,209 @@ def test_symmetric_search_bounds_the_unrestricted_one():
     finally:
         _api._periods = saved
     assert res_sym.upper >= res_all.lower and res_all.upper >= res_sym.lower
+
+
+# ---------------------------------------------------------------- anchored cubes
+#: One-sided distance from a vertex of the contacts in a thin pocket of grasps
+#: that are not force closure (the pocket is about 1e-3 wide).
+POCKET_OFFSET = 1e-5
+
+
+def one_sided(b, u, side):
+    """Points and normals of the contacts at unrolled arc lengths ``u``, on the
+    edge after (``side=+1``) or before (``-1``) a vertex there."""
+    e = np.searchsorted(b.arc, u, side="right" if side > 0 else "left") - 1
+    e = np.clip(e, 0, b.arc.shape[0] - 2)
+    return b.vertices[e] + (u - b.arc[e])[:, None] * b.tangents[e], b.normals[e]
+
+
+def test_anchored_cube_stops_below_a_vertex_pocket():
+    # on this 20-gon the triples just before vertices 5, 15 and 20 (0) are not
+    # force closure; an anchored cube holding them may not be claimed (an open
+    # leaf too small to split used to be forgotten while its corner went on)
+    from icropt.three_finger._search import anchored
+
+    ctx = context(icropt.grasp_object(convex_ellipse_polygon(20, 1)), np.deg2rad(20))
+    b = ctx.bounds[0]
+    pocket = b.arc[[5, 15, 20]] - POCKET_OFFSET
+    pts, nrm = zip(*(one_sided(b, pocket[m : m + 1], -1) for m in range(3)), strict=True)
+    assert not plane_force_closure(np.stack(pts, 1), np.stack(nrm, 1), ctx.alpha)[0]
+    A = np.array([[1.1137689, 3.3413067, 4.9913347]])
+    level = float(np.max(pocket - A[0]))
+    # the round parameters under which the search once claimed 0.8015 here
+    lower, upper, wit, _ = anchored(
+        ctx, np.zeros((1, 3), dtype=int), A, np.array([0.806]), np.array([0.04125]),
+        np.array([0.783]), budget=600,
+    )  # fmt: skip
+    assert lower[0] < level <= 0.52
+    # the one-sided witnesses at the leaves' ends find the pocket itself
+    assert lower[0] <= upper[0] < level + 2 * POCKET_OFFSET
+    assert np.all(wit[0] >= A[0]) and np.all(wit[0] <= A[0] + upper[0])
+
+
+@pytest.mark.parametrize(
+    "geom, seed",
+    [
+        (convex_ellipse_polygon(20, 1), 0),
+        (shapes.regular_polygon(4), 1),
+        (shapes.star(12, seed=7), 2),
+    ],
+)
+def test_anchored_lower_bounds_are_force_closure(geom, seed):
+    # every cube at a corner up to its anchored lower bound: all contact triples
+    # (a grid, both sides of every vertex) force closure by the independent test
+    from icropt.three_finger._search import anchored
+
+    ctx = context(icropt.grasp_object(geom), np.deg2rad(20))
+    b = ctx.bounds[0]
+    L = b.length
+    rng = np.random.default_rng(seed)
+    A = np.sort(rng.uniform(0, L, size=(40, 3)), axis=1)
+    A[:, 1:] = A[:, :1] + np.sort(rng.uniform(0.1, 0.9, size=(40, 2)), axis=1) * L
+    k = A.shape[0]
+    rings = np.zeros((k, 3), dtype=int)
+    lower, upper, _, _ = anchored(
+        ctx, rings, A, np.full(k, 0.3 * L), rng.uniform(0.005, 0.05, k) * L,
+        np.full(k, np.nan), budget=400,
+    )  # fmt: skip
+    assert np.all(lower <= upper)
+    checked = 0
+    for a, t in zip(A, lower, strict=True):
+        if t <= 0:
+            continue
+        checked += 1
+        pts, nrm = cube_triples(b, a, t)
+        fc = plane_force_closure(pts, nrm, ctx.alpha)
+        assert fc.all(), (a, t, np.count_nonzero(~fc))
+    assert checked >= 10
+
+
+def cube_triples(b, a, t, n=9):
+    """Contact triples of the cube ``prod [a_m, a_m + t]`` on one ring: ``n`` points
+    per region and both sides of every inner vertex (points, normals: (k, 3, 2))."""
+    per = []
+    for m in range(3):
+        u = np.linspace(a[m], a[m] + t, n)
+        inner = b.arc[(b.arc > a[m]) & (b.arc < a[m] + t)]
+        u = np.concatenate([u, inner - POCKET_OFFSET, inner + POCKET_OFFSET])
+        # an end only with the edge inside the region
+        p1, n1 = one_sided(b, u[u < a[m] + t], 1)
+        p2, n2 = one_sided(b, u[u > a[m]], -1)
+        per.append((np.concatenate([p1, p2]), np.concatenate([n1, n2])))
+    idx = np.stack(np.meshgrid(*[np.arange(len(p[0])) for p in per], indexing="ij"), -1)
+    idx = idx.reshape(-1, 3)
+    pts = np.stack([per[m][0][idx[:, m]] for m in range(3)], axis=1)
+    nrm = np.stack([per[m][1][idx[:, m]] for m in range(3)], axis=1)
+    return pts, nrm
+
+
+def test_hill_climb_raises_the_cube_past_the_study():
+    # from the corner where the search met gap_tol on the seed-1 20-gon (0.7093):
+    # the climbed cube is longer than the study's, and force closure (independent LP)
+    from icropt.three_finger._search import domains, hill_climb
+
+    geom = convex_ellipse_polygon(20, 1)
+    ctx = context(icropt.grasp_object(geom), np.deg2rad(20))
+    b = ctx.bounds[0]
+    (dom,) = domains(np.array([b.length]), 0.0)
+    a0 = np.array([1.33033508, 3.5063095, 5.2800896])
+    a, t, leaves = hill_climb(ctx, dom, a0, 0.7093, 0.02, np.inf)
+    assert t > STUDY_20GON and leaves > 0
+    assert dom.corner_bound(a[None])[0] >= t  # the regions keep their order apart
+    pts, nrm = cube_triples(b, a, t)
+    assert plane_force_closure(pts, nrm, ctx.alpha).all()
+    rng = np.random.default_rng(5)
+    for i in rng.choice(len(pts), 200, replace=False):
+        assert lp_force_closure(pts[i], nrm[i], ctx.alpha), (a, t, i)
+    # and certified with the final inset: the returned regions are force closure
+    assert certify_box(ctx, dom.rings, a + 1e-5 * t, a + t - 1e-5 * t, max_leaves=50_000)
+    # a brute force grid's largest block of force-closure triples bounds it
+    ok, h = grid_fc(Polygon(geom), 20)
+    assert t < (largest_block(ok) + 1) * h
+
+
+def test_witness_candidates_hug_the_vertices_at_leaf_ends():
+    from icropt.three_finger._bound import WITNESS_RTOL, witness_candidates
+
+    ctx = context(icropt.grasp_object(shapes.regular_polygon(4)), np.deg2rad(20))
+    arc = ctx.bounds[0].arc
+    eps = WITNESS_RTOL * ctx.scale
+    # finger 0 ends at vertex 1, finger 1 starts at vertex 2, finger 2 holds vertex 3
+    lo = np.array([[arc[1] - 0.3, arc[2], arc[3] - 0.2]])
+    hi = np.array([[arc[1], arc[2] + 0.3, arc[3] + 0.2]])
+    u, mask = witness_candidates(ctx, np.zeros((1, 3), dtype=int), lo, hi)
+    pts = u[0][mask[0]]
+    assert np.all((pts >= lo[0]) & (pts <= hi[0]))
+    for m, want in enumerate([[arc[1] - eps], [arc[2] + eps], [arc[3] - eps, arc[3] + eps]]):
+        for w in want:
+            assert np.any(np.abs(pts[:, m] - w) < 1e-12), (m, w)
+
+
+def test_pool_bound_takes_each_contact_at_its_first_copy_past_the_box():
+    # brute force: every copy p_m + j L_m at or beyond the box's top corner, the
+    # nearest one per finger, the best witness per box
+    from icropt.three_finger._bound import pool_bound
+
+    rng = np.random.default_rng(11)
+    lengths = np.array([3.0, 3.0, 5.0])
+    low = rng.uniform(-2.0, 8.0, size=(50, 3))
+    width = rng.uniform(0.0, 0.5, size=50)
+    wit = rng.uniform(-3.0, 9.0, size=(7, 3))
+    got = pool_bound(low, width, lengths, wit)
+    want = np.full(50, np.inf)
+    for i in range(50):
+        top = low[i] + width[i]
+        for p in wit:
+            d = []
+            for m in range(3):
+                copies = p[m] + lengths[m] * np.arange(-6, 7)
+                d.append(np.min(copies[copies >= top[m]]) - top[m])
+            want[i] = min(want[i], max(d) + width[i])
+    assert np.allclose(got, want, rtol=0, atol=1e-12)
+    assert np.all(got >= width)
+    assert np.all(pool_bound(low, width, lengths, wit[:0]) == np.inf)
+
+
+def test_a_corner_cube_that_is_not_force_closure_is_refuted_at_once():
+    # on the triangle the contacts at this corner are not force closure: the
+    # witness at a leaf's lower corner bounds its cubes near 0 within the budget
+    # (the leaves' middles and vertex sides alone left the bound at 0.4685, the
+    # next vertex's pocket, and the search stalled at a 4.6 % gap)
+    from icropt.three_finger._search import anchored
+
+    ctx = context(icropt.grasp_object(shapes.regular_polygon(3)), np.deg2rad(20))
+    b = ctx.bounds[0]
+    A = np.array([[1.25844316, 2.33928346, 3.46579307]]) + 0.0050743676
+    lower, upper, wit, _ = anchored(
+        ctx, np.zeros((1, 3), dtype=int), A, np.array([0.4686]), np.array([0.005]),
+        np.array([0.4602]), budget=600,
+    )  # fmt: skip
+    assert lower[0] <= upper[0] < 0.02
+    p = wit[0]
+    assert np.all(p >= A[0]) and np.max(p - A[0]) == pytest.approx(upper[0], abs=1e-12)
+    # the witness (on the edge after a vertex, where it is one) is not force closure
+    pts, nrm = zip(*(one_sided(b, p[m : m + 1], 1) for m in range(3)), strict=True)
+    pts, nrm = np.stack(pts, 1)[0], np.stack(nrm, 1)[0]
+    assert not lp_force_closure(pts, nrm, ctx.alpha)
+    assert not plane_force_closure(pts[None], nrm[None], ctx.alpha, rtol=LIBERAL_RTOL)[0]
+
+
+#: The study's certified side on its convex 100-gon (seed 2) at 20 degrees.
+STUDY_100GON = 1.0531
+
+
+@pytest.mark.slow
+def test_the_100_gon_meets_five_percent_past_the_study():
+    # the witnesses at leaves' lower corners, the budgets raised where corners
+    # ran out of leaves undecided, and the climb: past the study's 1.0531
+    # (before them: 1.0036 / 1.1564 after 10 s)
+    res = icropt.three_finger_icr(convex_ellipse_polygon(100, 2), 20, gap_tol=0.05, time_limit=90)
+    assert res.status == "gap_tol reached" and res.rel_gap <= 0.05
+    assert res.lower > STUDY_100GON
+    assert res.stats["n_budget_raises"] > 0 and res.stats["n_climb_leaves"] > 0
+    assert check_certificate(res)
+    pts, nrm = triples(res, n=3, cap=4000)
+    assert plane_force_closure(pts, nrm, np.deg2rad(20)).all()
+    rng = np.random.default_rng(2)
+    for i in rng.choice(len(pts), 100, replace=False):
+        assert lp_force_closure(pts[i], nrm[i], np.deg2rad(20)), i

@@ -41,6 +41,7 @@ __all__ = [
     "Domain",
     "domains",
     "anchored",
+    "hill_climb",
     "Search",
     "branch_and_bound",
 ]
@@ -57,6 +58,10 @@ INITIAL_CELLS = 16
 
 #: Most boxes of contacts an anchored cube may hold before it stops refining.
 LEAF_BUDGET = 600
+#: A box whose corner ran out of leaves undecided gets this many times more
+#: next time, up to :data:`MAX_BUDGET`.
+STALL_GROWTH = 4
+MAX_BUDGET = 64 * LEAF_BUDGET
 #: Most leaves one round of :func:`anchored` may make (memory and time per round).
 MAX_ROUND_LEAVES = 100_000
 #: Most corners refined at once.
@@ -85,8 +90,21 @@ _MOVES = np.array(
 #: region runs along many edges whose turn the leaves must split.
 POLISH_BUDGET = 300
 POLISH_BUDGET_MAX = 1000
+#: The pattern search's corners are decided against the best side raised by this
+#: fraction of the step (certified up to it, or a witness below it): a cheap
+#: question, and a move that gains less is not worth a round.
+POLISH_GOAL = 0.25
 #: The pattern search stops when its step falls below this fraction of the best side.
 POLISH_MIN = 1e-3
+#: After the search meets ``gap_tol``, a pattern search around the best cube
+#: raises it (the lower bound) for at most this multiple of the time spent so far.
+CLIMB_SHARE = 1.0
+#: Its first step, times ``gap_tol`` and the best side.
+CLIMB_STEP = 0.5
+#: Leaves per corner of its moves.
+CLIMB_BUDGET = 2000
+#: Its moves are decided at this fraction of the step (the bound's precision).
+CLIMB_PRECISION = 0.1
 #: Leaves of an anchored cube are not split below this fraction of its precision.
 MIN_LEAF = 0.125
 
@@ -177,6 +195,21 @@ def domains(lengths: np.ndarray, sep: float, periods=None) -> list[Domain]:
     return out
 
 
+def _lower_bounds(upper, witness, corner, who, p):
+    """Lower each corner's ``upper`` (in place) to the least level ``max(p - A)`` of
+    its new witnesses ``p`` (rows of ``who``), and keep that witness."""
+    if not who.shape[0]:
+        return
+    lev = np.max(p - corner[who], axis=1)
+    order = np.lexsort((lev, who))
+    who, lev, p = who[order], lev[order], p[order]
+    first = np.concatenate([[True], who[1:] != who[:-1]])
+    who, lev, p = who[first], lev[first], p[first]
+    better = lev < upper[who]
+    upper[who[better]] = lev[better]
+    witness[who[better]] = p[better]
+
+
 def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndarray,
              precision: np.ndarray, decide: np.ndarray, budget=LEAF_BUDGET,
              deadline: float | None = None):  # fmt: skip
@@ -225,6 +258,8 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
     K = corner.shape[0]
     upper = np.asarray(reach, dtype=float).copy()
     lower = np.zeros(K)
+    # the least level of the open leaves that stopped while their corner went on
+    cap = np.full(K, np.inf)
     witness = np.full((K, 3), np.nan)
     owner = np.arange(K)
     lo = corner.copy()
@@ -241,36 +276,38 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
         level = np.max(lo - corner[owner], axis=1)
         bad = np.flatnonzero(~ok & (level < upper[owner]))
         if bad.shape[0]:
+            # first each leaf's lower corner, the least level a witness in it can
+            # have (a contact at a vertex is on the edge after it, in the leaf)
+            hit = refuted(ctx, R[bad], lo[bad])
+            _lower_bounds(upper, witness, corner, owner[bad][hit], lo[bad][hit])
+            bad = bad[~hit]
+        if bad.shape[0]:
             u, mask = witness_candidates(ctx, R[bad], lo[bad], hi[bad])
             C = u.shape[1]
-            flat = np.flatnonzero(mask.ravel())
+            # only candidates below the bound they would lower
+            gain = np.max(u - corner[owner[bad]][:, None, :], axis=2) < upper[owner[bad]][:, None]
+            flat = np.flatnonzero((mask & gain).ravel())
             rr = np.repeat(R[bad], C, axis=0)[flat]
             uu = u.reshape(-1, 3)[flat]
             hit = refuted(ctx, rr, uu)
-            if hit.any():
-                fi = flat[hit]
-                who = owner[bad][fi // C]
-                p = uu[hit]
-                lev = np.max(p - corner[who], axis=1)
-                order = np.lexsort((lev, who))
-                who, lev, p = who[order], lev[order], p[order]
-                first = np.concatenate([[True], who[1:] != who[:-1]])
-                who, lev, p = who[first], lev[first], p[first]
-                better = lev < upper[who]
-                upper[who[better]] = lev[better]
-                witness[who[better]] = p[better]
+            _lower_bounds(upper, witness, corner, owner[bad][flat[hit] // C], uu[hit])
         keep = ~ok & (level < upper[owner])
         # a corner still being refined: covered up to its lowest open leaf
         present = np.zeros(K, dtype=bool)
         present[owner] = True
         low_open = np.full(K, np.inf)
         np.minimum.at(low_open, owner[keep], level[keep])
-        lower = np.where(present, np.minimum(upper, low_open), lower)
+        lower = np.where(present, np.minimum(np.minimum(upper, low_open), cap), lower)
         count = np.bincount(owner[keep], minlength=K)
         size = np.max(hi - lo, axis=1)
         done = (upper - lower <= precision) | (upper <= decide) | (lower >= decide)
         done |= 2 * count > budget
-        keep &= ~done[owner] & (size > min_leaf[owner])
+        # an open leaf too small to split stops, but its corner goes on: the
+        # cubes at that corner stay uncovered from the leaf's level on
+        small = keep & ~done[owner] & (size <= min_leaf[owner])
+        np.minimum.at(cap, owner[small], level[small])
+        lower = np.minimum(lower, cap)
+        keep &= ~done[owner] & ~small
         grown = int(keep.sum()) << SPLITS_PER_ROUND
         if grown > MAX_ROUND_LEAVES:
             # too many leaves for one round: the corners holding most stop here
@@ -292,6 +329,61 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
             lo = np.concatenate([lo, lo_b])
             hi = np.concatenate([hi_a, hi])
     return lower, upper, witness, tested
+
+
+def hill_climb(ctx: Context, dom: Domain, corner: np.ndarray, side: float, gap_tol: float,
+               until: float):  # fmt: skip
+    """A pattern search that raises a certified cube: its corner moved to the best neighbour.
+
+    Parameters
+    ----------
+    ctx : Context
+    dom : Domain
+        The cube's domain.
+    corner : (3,) ndarray
+        Its corner.
+    side : float
+        A certified side at ``corner`` (every cube there up to it is force closure).
+    gap_tol : float
+        The search's tolerance: the first step is :data:`CLIMB_STEP` times it and the side.
+    until : float
+        ``time.perf_counter()`` value after which no round starts.
+
+    Returns
+    -------
+    corner : (3,) ndarray
+    side : float
+        At least ``side``: an anchored lower bound (:func:`anchored`), so every
+        cube at the corner up to it is covered by certified boxes.
+    leaves : int
+
+    Notes
+    -----
+    Per round the corner moves by the step to each of its 26 neighbours, each
+    anchored cube decided against the side raised by half the step (a cheap
+    question: a witness below it, or certified boxes up to it); the best
+    neighbour that certifies more than the side is taken, and the step is
+    halved when none gains half a step, down to :data:`POLISH_MIN` of the side.
+    """
+    a, t = np.asarray(corner, dtype=float), float(side)
+    step = CLIMB_STEP * gap_tol * t
+    rings = np.repeat(dom.rings[None], len(_MOVES), 0)
+    leaves = 0
+    while step > POLISH_MIN * t and time.perf_counter() < until:
+        cand = dom.wrap(a[None, :] + step * _MOVES)
+        reach = np.minimum(np.maximum(dom.corner_bound(cand), 0.0), t + 2.0 * step)
+        goal = t + 0.5 * step
+        lo, _, _, n = anchored(
+            ctx, rings, cand, reach, np.full(len(cand), CLIMB_PRECISION * step),
+            np.full(len(cand), goal), budget=CLIMB_BUDGET, deadline=until,
+        )  # fmt: skip
+        leaves += n
+        q = int(np.argmax(lo))
+        if lo[q] > t:
+            a, t = cand[q], float(lo[q])
+        if lo[q] < goal:
+            step *= 0.5
+    return a, t, leaves
 
 
 @dataclass
@@ -379,16 +471,20 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
         sel = dom_id == k
         ub[sel] = dom.box_bound(low[sel], width[sel])
     wit = np.full((dom_id.shape[0], 3), np.nan)
+    # each box's leaf budget, raised while its corner runs out of leaves undecided
+    bud = np.full(dom_id.shape[0], LEAF_BUDGET)
     pruned_max = 0.0
     history = []
-    rounds = leaves = anchors = 0
+    rounds = leaves = anchors = raised = 0
     status = "gap_tol reached"
     while True:
         target = lower / (1.0 - gap_tol) if gap_tol < 1 else np.inf
         drop = ub <= target
         if drop.any():
             pruned_max = max(pruned_max, float(ub[drop].max()))
-            dom_id, low, width, ub, wit = (a[~drop] for a in (dom_id, low, width, ub, wit))
+            dom_id, low, width, ub, wit, bud = (
+                a[~drop] for a in (dom_id, low, width, ub, wit, bud)
+            )
         upper = max(lower, pruned_max, float(ub.max()) if ub.size else 0.0)
         history.append((time.perf_counter() - t0, lower, upper))
         if not ub.size:
@@ -415,9 +511,9 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
         # the best certified side and the box's bound, at least at the target
         decide = np.maximum(target - width[pick], 0.5 * (lower + reach))
         rings_p = dom_rings[dom_id[pick]]
-        budget = np.full(n, LEAF_BUDGET)
+        budget = bud[pick].copy()
         # with them, a pattern search around the best cube: its corner moved by
-        # a step to each of its 26 neighbours, each refined to precision
+        # a step to each of its 26 neighbours, each decided at a quarter step more
         polish = best is not None and step > POLISH_MIN * lower
         if polish:
             k_best, a_best, _ = best
@@ -429,7 +525,7 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
             A_all = np.concatenate([A, cand])
             reach_all = np.concatenate([reach, rch])
             prec_all = np.concatenate([prec, np.full(m, 0.1 * gap_tol * lower)])
-            decide_all = np.concatenate([decide, np.full(m, np.nan)])
+            decide_all = np.concatenate([decide, np.full(m, lower + POLISH_GOAL * step)])
             rings_all = np.concatenate([rings_p, np.repeat(dom.rings[None], m, 0)])
             pb = min(POLISH_BUDGET * (1 + ctx.obj.n_edges // 200), POLISH_BUDGET_MAX)
             budget = np.concatenate([budget, np.full(m, pb)])
@@ -463,6 +559,11 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
         nb = np.minimum(nb, np.where(has, box_bound(low[pick], width[pick], wp), np.inf))
         ub[pick] = nb
         wit[pick] = np.where(has[:, None], wp, wit[pick])
+        # a corner that neither certified nor refuted its decision gets more
+        # leaves next time (its box's, or its children's)
+        stalled = (lo_c < decide) & (hi_c > decide)
+        bud[pick[stalled]] = np.minimum(bud[pick[stalled]] * STALL_GROWTH, MAX_BUDGET)
+        raised += int(stalled.sum())
         # split the picked boxes still above the target into eight when their
         # corner cube held (the box cannot go below it at this width) or the
         # width dominates their bound; the others are bisected again
@@ -482,6 +583,7 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
             c_w = np.repeat(half, 8)
             c_dom = np.repeat(dom_id[grow], 8)
             c_wit = np.repeat(wit[grow], 8, axis=0)
+            c_bud = np.repeat(bud[grow], 8)
             c_ub = np.repeat(ub[grow], 8)
             c_ub = np.minimum(c_ub, box_bound(c_low, c_w, c_wit))
             for k in np.unique(c_dom):
@@ -494,6 +596,7 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
             width = np.concatenate([width[keep], c_w])
             ub = np.concatenate([ub[keep], c_ub])
             wit = np.concatenate([wit[keep], c_wit])
+            bud = np.concatenate([bud[keep], c_bud])
         # this round's tightest witnesses bound every box of their domain, not only
         # their own box and its children (neighbouring boxes share witnesses)
         fresh = np.flatnonzero(~np.isnan(wp[:, 0]))
@@ -508,11 +611,27 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
                     pb = pool_bound(low[sel], width[sel], doms[int(k)].lengths, pts)
                     ub[sel] = np.minimum(ub[sel], pb)
     upper = max(lower, pruned_max, float(ub.max()) if ub.size else 0.0)
+    climbed = 0
+    if status == "gap_tol reached" and best is not None:
+        now = time.perf_counter()
+        until = now + CLIMB_SHARE * (now - t0)
+        if deadline is not None:
+            until = min(until, deadline)
+        k_best, a_best, _ = best
+        a_new, t_new, climbed = hill_climb(ctx, doms[k_best], a_best, lower, gap_tol, until)
+        leaves += climbed
+        if t_new > lower:
+            lower = t_new
+            best = (k_best, a_new, lower)
+            upper = max(upper, lower)
+            history.append((time.perf_counter() - t0, lower, upper))
     stats = {
         "n_domains": len(doms),
         "n_rounds": rounds,
         "n_corners": anchors,
         "n_leaves": leaves,
+        "n_climb_leaves": climbed,
+        "n_budget_raises": raised,
         "n_boxes_left": int(ub.size),
     }
     return Search(lower, upper, best, status, history, stats)
