@@ -97,7 +97,9 @@ POLISH_GOAL = 0.25
 #: The pattern search stops when its step falls below this fraction of the best side.
 POLISH_MIN = 1e-3
 #: After the search meets ``gap_tol``, a pattern search around the best cube
-#: raises it (the lower bound) for at most this multiple of the time spent so far.
+#: raises it (the lower bound) for at most this multiple of the leaves the search
+#: took (a count, not a time, so that a solve without a time limit gives the same
+#: bounds on every run and machine).
 CLIMB_SHARE = 1.0
 #: Its first step, times ``gap_tol`` and the best side.
 CLIMB_STEP = 0.5
@@ -332,7 +334,7 @@ def anchored(ctx: Context, rings: np.ndarray, corner: np.ndarray, reach: np.ndar
 
 
 def hill_climb(ctx: Context, dom: Domain, corner: np.ndarray, side: float, gap_tol: float,
-               until: float):  # fmt: skip
+               until: float | None, max_leaves: int | None = None):  # fmt: skip
     """A pattern search that raises a certified cube: its corner moved to the best neighbour.
 
     Parameters
@@ -346,8 +348,10 @@ def hill_climb(ctx: Context, dom: Domain, corner: np.ndarray, side: float, gap_t
         A certified side at ``corner`` (every cube there up to it is force closure).
     gap_tol : float
         The search's tolerance: the first step is :data:`CLIMB_STEP` times it and the side.
-    until : float
-        ``time.perf_counter()`` value after which no round starts.
+    until : float or None
+        ``time.perf_counter()`` value after which no round starts (None: no limit).
+    max_leaves : int, optional
+        No round starts once the climb has tested this many leaves (None: no limit).
 
     Returns
     -------
@@ -369,7 +373,11 @@ def hill_climb(ctx: Context, dom: Domain, corner: np.ndarray, side: float, gap_t
     step = CLIMB_STEP * gap_tol * t
     rings = np.repeat(dom.rings[None], len(_MOVES), 0)
     leaves = 0
-    while step > POLISH_MIN * t and time.perf_counter() < until:
+    while (
+        step > POLISH_MIN * t
+        and (max_leaves is None or leaves < max_leaves)
+        and (until is None or time.perf_counter() < until)
+    ):
         cand = dom.wrap(a[None, :] + step * _MOVES)
         reach = np.minimum(np.maximum(dom.corner_bound(cand), 0.0), t + 2.0 * step)
         goal = t + 0.5 * step
@@ -613,12 +621,11 @@ def branch_and_bound(ctx: Context, doms: list[Domain], incumbent: float, gap_tol
     upper = max(lower, pruned_max, float(ub.max()) if ub.size else 0.0)
     climbed = 0
     if status == "gap_tol reached" and best is not None:
-        now = time.perf_counter()
-        until = now + CLIMB_SHARE * (now - t0)
-        if deadline is not None:
-            until = min(until, deadline)
         k_best, a_best, _ = best
-        a_new, t_new, climbed = hill_climb(ctx, doms[k_best], a_best, lower, gap_tol, until)
+        a_new, t_new, climbed = hill_climb(
+            ctx, doms[k_best], a_best, lower, gap_tol, deadline,
+            max_leaves=max(int(CLIMB_SHARE * leaves), CLIMB_BUDGET),
+        )  # fmt: skip
         leaves += climbed
         if t_new > lower:
             lower = t_new
