@@ -206,7 +206,7 @@ def transcript(
     cmd = "icropt " + " ".join(shlex.quote(a) for a in args)
     if pipe:
         cmd = f"{pipe} | {cmd}"
-    text = f"$ {cmd}\n{steady(out)}{err}"
+    text = f"$ {cmd}\n{steady(out)}{batch_summary(err)}"
     if not text.endswith("\n"):
         text += "\n"
     if expect != 0:
@@ -863,7 +863,7 @@ def three_finger_batch() -> None:
             transcript("batch-three-finger.txt", two, cwd=Path(tmp), write=False),
         ]
         rows = [json.loads(line) for line in (Path(tmp) / "rows.jsonl").read_text().splitlines()]
-    text = batch_summary("".join(parts))
+    text = "".join(parts)
     if "2 skipped" not in text or len(rows) != 3:
         raise SystemExit(f"batch --fingers 3: a rerun did not skip its rows\n{text}")
     (SNIPPETS / "batch-three-finger.txt").write_text(text, encoding="utf-8")

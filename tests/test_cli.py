@@ -939,7 +939,12 @@ def test_real_ctrl_c_at_any_time_is_one_line(delay):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert "Traceback" not in err and "Exception" not in err, err
-    if proc.returncode != 0:  # not done before the signal
+    if proc.returncode == -signal.SIGINT:
+        # the signal landed while Python itself was starting or shutting down
+        # (the solve done, its handlers restored to the default): killed by SIGINT
+        # with nothing written, which a shell reports as exit status 130 too
+        assert err == "", err
+    elif proc.returncode != 0:  # not done before the signal
         assert proc.returncode == 130, err
         assert err == "icropt: error: interrupted\n"
 

@@ -298,7 +298,7 @@ def test_plot_svg_with_json(tmp_path):
         (["--fingers", "3", "--gap-tol", "nan"], ["--gap-tol", "finite"]),
         (["--fingers", "3", "--time-limit", "-1"], ["--time-limit", "> 0"]),
         (["--fingers", "3", "--min-separation", "-0.5"], ["--min-separation", ">= 0"]),
-        (["--fingers", "3", "--plot", "x.gif"], ["--plot", ".gif"]),
+        (["--fingers", "3", "--plot", "x.doc"], ["--plot", ".doc"]),
     ],
 )
 def test_bad_option_combinations_are_one_line(capsys, options, words):
