@@ -62,7 +62,8 @@ sys.path.insert(0, str(HERE))
 from glyphs import glyph_features  # noqa: E402
 
 import icropt  # noqa: E402
-from icropt.batch import _solve_one, dask_client, solve_many, time_limit  # noqa: E402
+from icropt.batch import dask_client, solve_many, time_limit  # noqa: E402
+from icropt.batch._task import _solve_one  # noqa: E402
 
 WORKERS = 2
 SEED = 0

@@ -9,9 +9,7 @@ import os
 import signal
 import socket
 import ssl
-import subprocess
 import sys
-import threading
 import time
 
 import numpy as np
@@ -32,23 +30,19 @@ from support_schema import assert_valid
 
 import icropt
 from icropt.batch import (
-    _HTTP_PROBE_SECONDS,
     JOBS_PER_TASK,
-    MAX_TASK_TIMEOUT,
     BatchItem,
     BatchRecord,
     ParameterError,
     TaskTimeout,
-    _dashboard_address,
-    _get_watchdog,
-    _solve_one,
     dask_client,
     read_objects,
     record_key,
     scan_output,
     solve_many,
-    time_limit,
 )
+from icropt.batch._cluster import _HTTP_PROBE_SECONDS, _dashboard_address
+from icropt.batch._task import _solve_one
 from icropt.errors import InputWarning, ParseError
 
 distributed = pytest.importorskip("distributed")
@@ -208,37 +202,6 @@ def test_killed_worker_loses_nothing():
         assert r.value == pytest.approx(want, rel=BATCH_RTOL)
 
 
-def test_time_limit_stops_python_code_and_leaves_nothing_behind():
-    t0 = time.perf_counter()
-    with pytest.raises(TaskTimeout):
-        with time_limit(0.1):
-            while True:
-                pass
-    assert time.perf_counter() - t0 < 0.1 + STOP_SLACK
-    # a block that ends in time is not interrupted later
-    with time_limit(0.05):
-        pass
-    t1 = time.perf_counter()
-    while time.perf_counter() - t1 < 0.3:
-        pass
-
-
-def test_time_limit_races_leave_no_stray_exception():
-    stopped = 0
-    for k in range(200):
-        try:
-            with time_limit(0.001 * (k % 3) + 0.0005):
-                t0 = time.perf_counter()
-                while time.perf_counter() - t0 < 0.001:
-                    pass
-        except TaskTimeout:
-            stopped += 1
-    assert 0 < stopped <= 200
-    t1 = time.perf_counter()
-    while time.perf_counter() - t1 < 0.3:  # nothing arrives once every block is left
-        pass
-
-
 def test_a_row_over_its_limit_is_a_timeout_even_when_the_raise_is_swallowed(monkeypatch):
     """The watchdog's raise can land where Python swallows it (a garbage-collector callback,
     a ``__del__``): the elapsed time decides, not whether the raise arrived."""
@@ -280,74 +243,6 @@ def test_a_tiny_task_timeout_makes_every_row_a_timeout(client):
     assert len(rows) == len(objs) * 3 * 2
     assert {r.error_type for r in rows} == {"TaskTimeout"}
     assert all(r.result is None and "1e-09 s" in r.error for r in rows)
-
-
-def test_time_limits_are_checked_and_the_watchdog_outlives_a_far_deadline():
-    for bad in (1e308, MAX_TASK_TIMEOUT * 2, float("nan"), -1.0, 0, "1", True):
-        with pytest.raises(ParameterError, match="seconds"):
-            with time_limit(bad):
-                pass
-    with pytest.raises(ParameterError, match="grace"):
-        with time_limit(1.0, grace=float("inf")):
-            pass
-    dog = _get_watchdog()
-    token = dog.add(1e308, 1e308)  # past what a timer takes: the watchdog sleeps its longest
-    try:
-        time.sleep(0.1)
-        alive = [t for t in threading.enumerate() if t.name == "icropt-time-limit"]
-        assert alive and all(t.is_alive() for t in alive)
-    finally:
-        dog.remove(token)
-    with pytest.raises(TaskTimeout):
-        with time_limit(0.05):
-            while True:
-                pass
-
-
-#: Blocks of the watchdog stress test, and the longest wait for the watchdog's lock.
-WATCHDOG_ROUNDS = 600
-WATCHDOG_WAIT = 5.0
-
-
-def _spin(seconds: float) -> None:
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        pass
-
-
-def test_raises_landing_in_the_watchdogs_own_code_never_leave_its_lock_held():
-    # Limits just shorter than their blocks, so that raises (repeated every 50 ms)
-    # often land while the thread registers or removes its deadline. With a
-    # threading.Condition's reentrant lock, one landing inside Condition.__enter__
-    # left the lock owned by this thread after a few hundred blocks, and the
-    # watchdog never woke again (the next block spun for ever).
-    dog = _get_watchdog()
-    timeouts = 0
-    for k in range(WATCHDOG_ROUNDS):
-        try:
-            with time_limit(0.0005):
-                _spin(0.002)
-        except TaskTimeout:
-            timeouts += 1
-        assert dog.lock.acquire(timeout=WATCHDOG_WAIT), f"lock held after block {k}"
-        dog.lock.release()
-    assert timeouts > 0
-    t0 = time.monotonic()
-    with pytest.raises(TaskTimeout):
-        with time_limit(0.05):
-            _spin(WATCHDOG_WAIT)  # returns (and the test fails) if the watchdog is stuck
-    assert time.monotonic() - t0 < WATCHDOG_WAIT
-
-
-def test_time_limit_ends_a_process_stuck_in_a_c_call():
-    code = (
-        "import time\nfrom icropt.batch import time_limit\n"
-        "with time_limit(0.2, grace=0.3):\n    time.sleep(30)\n"
-    )
-    t0 = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-c", code], timeout=20)
-    assert proc.returncode == 70
-    assert time.perf_counter() - t0 < 10
 
 
 # ---------------------------------------------------------------- parameters

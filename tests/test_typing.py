@@ -190,7 +190,9 @@ def test_a_user_script_type_checks_strictly_without_any(tmp_path):
     assert not leaks, f"Any from the public API: {leaks}"
     # the lazy names are their functions and classes, not Any
     assert revealed["icropt.plot_result"].endswith("-> icropt.plotting.ResultPlot")
-    assert revealed["icropt.solve_many"].endswith("-> typing.Iterator[icropt.batch.BatchRecord]")
+    # (named by the private module that defines it)
+    rows = r"-> typing\.Iterator\[icropt\.batch\._rows\.BatchRecord\]$"
+    assert re.search(rows, revealed["icropt.solve_many"])
     assert revealed["res.criterion"] == "Literal['area'] | Literal['square']"
     assert "Polygon" in revealed["res.geometry"]
     # and the misspelt options fail the check, naming what is allowed

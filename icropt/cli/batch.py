@@ -268,7 +268,7 @@ def _open_output(stack: contextlib.ExitStack, path: str):
     any process holding a ``flock`` on it) makes this refuse at once, naming
     that process. A file made here and left empty by an error is removed.
     """
-    from ..batch import OutputScan, _scan_lines
+    from ..batch._output import OutputScan, _scan_lines
 
     if path == "-":
         return sys.stdout.buffer, OutputScan({}, 0, 0)
@@ -329,7 +329,7 @@ def _check_cluster_options(args: argparse.Namespace) -> None:
     tls["--tls-key"] = args.tls_key
     remote_only = {**tls, "--connect-timeout": args.connect_timeout}
     if args.dashboard not in (None, True):
-        from ..batch import _dashboard_address
+        from ..batch._cluster import _dashboard_address
 
         try:
             _dashboard_address(args.dashboard)
@@ -366,7 +366,7 @@ def _security(args: argparse.Namespace):
     """The TLS settings of ``--tls-*`` as a ``distributed.Security``, or None for dask's own."""
     if args.tls_ca_file is None:
         return None
-    from ..batch import _import_distributed
+    from ..batch._cluster import _import_distributed
 
     distributed = _import_distributed()
     return distributed.Security(
