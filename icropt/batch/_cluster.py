@@ -268,7 +268,7 @@ def _local_client(stack: contextlib.ExitStack, distributed, workers, dashboard):
 
     import dask
 
-    from .. import _dask_servers
+    from . import _dask_servers
 
     n = _worker_count(workers)
     http = None if dashboard in (None, False) else _dashboard_address(dashboard)
