@@ -1,5 +1,5 @@
 """Tests of icropt.batch: solve_many on a real Dask LocalCluster, inputs, output scans,
-the time limit and lost workers."""
+task time limits and lost workers (the watchdog itself: test_watchdog.py)."""
 
 from __future__ import annotations
 

@@ -20,8 +20,9 @@ measurements behind that choice, the time limit and the retries.
 The modules inside are private: ``_rows`` (the rows and their keys),
 ``_inputs`` (:func:`read_objects`), ``_watchdog`` (:func:`time_limit`, the
 thread that stops a solve past its limit), ``_task`` (what a worker runs),
-``_cluster`` (:func:`dask_client`), ``_engine`` (:func:`solve_many`) and
-``_output`` (:func:`scan_output`).
+``_cluster`` (:func:`dask_client`; its servers without HTTP in
+``_dask_servers``), ``_engine`` (:func:`solve_many`) and ``_output``
+(:func:`scan_output`). Each imports only those before it in this list.
 """
 
 # every name the module had before it was split stays importable from here (those

@@ -7,8 +7,8 @@ on a shared machine every user can. The embedded cluster of
 :func:`icropt.batch.dask_client` runs these subclasses instead, which start
 none (``--dashboard`` brings the scheduler's back, on the address asked for).
 
-This module imports distributed: :mod:`icropt.batch` loads it only when it
-starts a cluster. The worker class must be importable by name, as the
+This module imports distributed: ``icropt/batch/_cluster.py`` loads it only when
+it starts a cluster. The worker class must be importable by name, as the
 nannies send it to the worker processes they spawn.
 """
 
