@@ -25,7 +25,13 @@ returned regions against the limit (:func:`beyond_width`).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
+import shapely
+from shapely.geometry import box
+
+from .errors import ParameterError
 
 __all__ = [
     "beyond_width",
@@ -264,3 +270,198 @@ def beyond_width(p: np.ndarray, q: np.ndarray, width: float) -> np.ndarray:
     s, e2 = _two_sum(s, -ww)
     small = (e1 + e2) + (exx + eyy - eww) + (2.0 * (dx * ex + dy * ey) + (ex * ex + ey * ey))
     return s + small > 0
+
+
+#: Points per ellipse arc of :func:`width_limit_curve` in one cell.
+WIDTH_CURVE_POINTS = 65
+
+
+#: Cells handled at once by :func:`width_limit_curve` (memory stays below ~100 MB).
+WIDTH_CURVE_BLOCK = 1 << 20
+
+
+def _box_min_distance(D, t1, t2, l1, l2) -> np.ndarray:
+    """Smallest ``|D + s t1 - s' t2|`` over ``[0, l1] x [0, l2]``, per cell, (k,).
+
+    The function is convex: its minimum is 0 where ``D + s t1 - s' t2 = 0``
+    has a solution in the box, else on one of the box's four sides, where it
+    is a one-dimensional convex quadratic (minimised by clamping).
+    """
+    best = np.full(D.shape[0], np.inf)
+    for base, direction, length in (
+        (D, t1, l1),  # s' = 0, s from 0 to l1
+        (D - l2[:, None] * t2, t1, l1),  # s' = l2
+        (D, -t2, l2),  # s = 0, s' from 0 to l2
+        (D + l1[:, None] * t1, -t2, l2),  # s = l1
+    ):
+        u = np.clip(-np.einsum("kd,kd->k", base, direction), 0.0, length)
+        q = base + u[:, None] * direction
+        best = np.minimum(best, np.hypot(q[:, 0], q[:, 1]))
+    det = -t1[:, 0] * t2[:, 1] + t1[:, 1] * t2[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # s t1 - s' t2 = -D by Cramer's rule
+        s = (-D[:, 0] * -t2[:, 1] + t2[:, 0] * -D[:, 1]) / det
+        s2 = (t1[:, 0] * -D[:, 1] - t1[:, 1] * -D[:, 0]) / det
+    inside = (det != 0) & (s >= 0) & (s <= l1) & (s2 >= 0) & (s2 <= l2)
+    return np.where(inside, 0.0, best)
+
+
+def _cell_curves(D, t1, t2, l1, l2, width: float, n: int) -> list[np.ndarray]:
+    """The level set ``|D + s t1 - s' t2| = width`` in one cell ``[0, l1] x [0, l2]``.
+
+    Non-parallel edges: ``q = D + s t1 - s' t2`` is an invertible affine map
+    of ``(s, s')``, and the level set is the preimage of the circle
+    ``|q| = width`` (an ellipse). The circle meets the cell's image, a
+    parallelogram, in arcs between the points where it crosses the
+    parallelogram's sides (roots of a quadratic per side); each arc inside is
+    sampled at ``n`` angles from one crossing to the next, so every point
+    returned lies on the curve. Parallel edges: two lines, clipped by shapely.
+    Returns polylines in ``(s, s')``.
+    """
+    M = np.column_stack([t1, -t2])
+    det = float(M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0])
+    if abs(det) > 1e-12:
+        cross = []
+        for q0, d, length in (
+            (D, t1, l1),
+            (D - l2 * t2, t1, l1),
+            (D, -t2, l2),
+            (D + l1 * t1, -t2, l2),
+        ):
+            b = float(np.dot(q0, d))
+            c = float(np.dot(q0, q0)) - width * width
+            disc = b * b - c
+            if disc < 0:
+                continue
+            root = np.sqrt(disc)
+            for u in (-b - root, -b + root):
+                if 0.0 <= u <= length:
+                    q = q0 + u * d
+                    cross.append(float(np.arctan2(q[1], q[0])))
+        Minv = np.linalg.inv(M)
+
+        def to_cell(theta):
+            q = width * np.column_stack([np.cos(theta), np.sin(theta)])
+            return (Minv @ (q - D).T).T
+
+        def inside(theta) -> bool:
+            st = to_cell(np.array([theta]))[0]
+            return bool(0.0 <= st[0] <= l1 and 0.0 <= st[1] <= l2)
+
+        if not cross:
+            # the circle lies wholly inside the parallelogram, or wholly outside
+            return [to_cell(np.linspace(-np.pi, np.pi, 4 * n))] if inside(0.0) else []
+        angles = np.sort(np.array(cross))
+        out = []
+        for k, a in enumerate(angles):
+            b = angles[k + 1] if k + 1 < len(angles) else angles[0] + 2 * np.pi
+            if b - a <= 0.0 or not inside(0.5 * (a + b)):
+                continue
+            out.append(to_cell(np.linspace(a, b, n)))
+        return out
+    # parallel: t2 = sigma t1, |q|^2 = h^2 + (c + s - sigma s')^2
+    sigma = float(np.sign(np.dot(t1, t2)))
+    nrm = np.array([-t1[1], t1[0]])
+    h, c = float(np.dot(D, nrm)), float(np.dot(D, t1))
+    if width <= abs(h):
+        return []
+    r = np.sqrt(width * width - h * h)
+    reach = l1 + l2 + abs(c) + r + 1.0
+    cell = box(0.0, 0.0, l1, l2)
+    out = []
+    for rho in (r, -r):
+        # c + s - sigma s' = rho  <=>  s' = sigma (c + s - rho)
+        s = np.array([-reach, reach])
+        piece = shapely.LineString(np.column_stack([s, sigma * (c + s - rho)])).intersection(cell)
+        out.extend(
+            np.asarray(seg.coords)
+            for seg in shapely.get_parts(piece)
+            if seg.geom_type == "LineString" and not seg.is_empty
+        )
+    return out
+
+
+def width_limit_curve(geometry, rings: Sequence[int] = (0, 0), max_width: float = 1.0):
+    """The curve ``|p(u) - p'(u')| = max_width`` over a ring pair's domain.
+
+    Parameters
+    ----------
+    geometry : shapely (Multi)Polygon, str, dict, (N, 2) array_like or GraspObject
+        The object.
+    rings : (int, int)
+        Finger 1's ring (``u``) and finger 2's ring (``u'``).
+    max_width : float
+        The opening limit W, > 0.
+
+    Returns
+    -------
+    shapely MultiLineString
+        The curve in ``(u, u')`` over ``[0, L] x [0, L']``, empty when no
+        contact pair is exactly W apart: on one side of it the contacts are
+        within W, on the other beyond.
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        For a bad ring pair or width.
+
+    Notes
+    -----
+    Exact per cell: in the cell of edges ``(i, j)`` the contacts are
+    ``p = v_i + s t_i`` and ``p' = v'_j + s' t'_j``, and ``p - p'`` is an
+    affine map of ``(s, s')``, so the curve is the preimage of a circle of
+    radius W (an ellipse; two lines for parallel edges). Its points are
+    computed in closed form: where the circle crosses the cell's sides (a
+    quadratic per side), and :data:`WIDTH_CURVE_POINTS` angles along each arc
+    in between, so every vertex of the polyline lies on the curve. Only cells whose
+    largest distance (at a corner, by convexity) exceeds W and whose smallest
+    is below it are visited: O(n n') for the corners, then time in proportion
+    to the cells the curve crosses.
+
+    Examples
+    --------
+    >>> import icropt
+    >>> from icropt.plotting import width_limit_curve
+    >>> curve = width_limit_curve("POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))", (0, 0), 1.5)
+    >>> curve.is_empty, curve.bounds[2] <= 6.0
+    (False, True)
+    """
+    from .force_closure import real_number
+    from .geometry import GraspObject, grasp_object
+
+    W = real_number("max_width", max_width)
+    if not np.isfinite(W) or W <= 0:
+        raise ParameterError(f"max_width must be a finite length > 0; got {max_width!r}")
+    obj = geometry if isinstance(geometry, GraspObject) else grasp_object(geometry)
+    try:
+        r1, r2 = (int(r) for r in rings)
+    except (TypeError, ValueError):
+        raise ParameterError(f"rings must be a pair of ring numbers; got {rings!r}") from None
+    if not (0 <= r1 < len(obj.rings) and 0 <= r2 < len(obj.rings)):
+        raise ParameterError(
+            f"rings must hold ring numbers in 0..{len(obj.rings) - 1}; got {rings!r}"
+        )
+    ring1, ring2 = obj.rings[r1], obj.rings[r2]
+    n1, n2 = ring1.n, ring2.n
+    parts = []
+    step = max(1, WIDTH_CURVE_BLOCK // max(n2, 1))
+    for i0 in range(0, n1, step):
+        i = np.repeat(np.arange(i0, min(n1, i0 + step)), n2)
+        j = np.tile(np.arange(n2), len(i) // n2)
+        D = ring1.vertices[i] - ring2.vertices[j]
+        t1, t2 = ring1.tangents[i], ring2.tangents[j]
+        l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
+        far = np.zeros(len(i))
+        for a, b in ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)):
+            q = D + (a * l1)[:, None] * t1 - (b * l2)[:, None] * t2
+            far = np.maximum(far, np.hypot(q[:, 0], q[:, 1]))
+        near = _box_min_distance(D, t1, t2, l1, l2)
+        for k in np.flatnonzero((far > W) & (near < W)):
+            x0, y0 = ring1.arc[i[k]], ring2.arc[j[k]]
+            for line in _cell_curves(D[k], t1[k], t2[k], l1[k], l2[k], W, WIDTH_CURVE_POINTS):
+                # clip rounding: the cell's own box, exactly
+                xy = np.column_stack(
+                    [np.clip(line[:, 0], 0.0, l1[k]), np.clip(line[:, 1], 0.0, l2[k])]
+                )
+                parts.append(shapely.LineString(xy + (x0, y0)))
+    return shapely.MultiLineString(parts) if parts else shapely.MultiLineString()

@@ -69,11 +69,15 @@ OWN_PICTURES = ("demo.png", "concept_*.png", "gallery_*.png", "cli_*.png")
 
 
 def public_members(module):
-    """Functions and classes defined in ``module`` whose names do not start with '_'."""
+    """Functions and classes defined in ``module`` (or, for a package, its modules) whose
+    names do not start with '_'."""
     names = getattr(module, "__all__", None) or [n for n in vars(module) if not n.startswith("_")]
     for name in names:
         obj = getattr(module, name)
-        if (inspect.isfunction(obj) or inspect.isclass(obj)) and obj.__module__ == module.__name__:
+        home = getattr(obj, "__module__", None) or ""
+        if (inspect.isfunction(obj) or inspect.isclass(obj)) and (
+            home == module.__name__ or home.startswith(module.__name__ + ".")
+        ):
             yield f"{module.__name__}.{name}", obj
 
 

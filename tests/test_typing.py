@@ -189,8 +189,8 @@ def test_a_user_script_type_checks_strictly_without_any(tmp_path):
             leaks[expr] = shown
     assert not leaks, f"Any from the public API: {leaks}"
     # the lazy names are their functions and classes, not Any
-    assert revealed["icropt.plot_result"].endswith("-> icropt.plotting.ResultPlot")
-    # (named by the private module that defines it)
+    # (named by the private modules that define them)
+    assert revealed["icropt.plot_result"].endswith("-> icropt.plotting._result.ResultPlot")
     rows = r"-> typing\.Iterator\[icropt\.batch\._rows\.BatchRecord\]$"
     assert re.search(rows, revealed["icropt.solve_many"])
     assert revealed["res.criterion"] == "Literal['area'] | Literal['square']"

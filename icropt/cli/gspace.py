@@ -116,7 +116,7 @@ def json_document(
     """
     from shapely.geometry import mapping
 
-    from ..plotting import _polygons
+    from ..plotting._draw import _polygons
     from ..results import SCHEMA_VERSION
 
     return {
@@ -153,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
     from ..api import graspable_set
     from ..force_closure import friction_half_angle
     from ..geometry import grasp_object
-    from ..plotting import width_limit_curve
+    from ..width import width_limit_curve
 
     half_angle, mu = friction(args)
     fmt = check_plot_path(args.plot)
@@ -208,7 +208,7 @@ def run(args: argparse.Namespace) -> int:
         )
         write_stdout(json_text(doc))
     else:
-        from ..plotting import _polygons
+        from ..plotting._draw import _polygons
 
         k = len(_polygons(G))
         lines = [note] if note else []

@@ -1,0 +1,136 @@
+"""The plots' style defaults in one place: colours, sizes, the inset's rule, the
+default matplotlib properties of the outline plots, the two-panel figure's widths.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
+from ..errors import ParameterError
+
+if TYPE_CHECKING:  # pragma: no cover
+    pass
+
+
+#: Colours of finger 1's and finger 2's regions (and cones).
+FINGER_COLOURS = ("#d62728", "#1f77b4")
+
+
+#: Colours of fingers 1, 2 and 3 in :func:`plot_three_finger` (the first two are
+#: :data:`FINGER_COLOURS`).
+THREE_FINGER_COLOURS = (*FINGER_COLOURS, "#2ca02c")
+
+
+#: Colour pairs (finger 1, finger 2) of alternatives 1, 2, ... in :func:`plot_alternatives`,
+#: taken in turn (the first is :data:`FINGER_COLOURS`).
+ALTERNATIVE_COLOURS = (
+    FINGER_COLOURS,
+    ("#ff7f0e", "#9467bd"),
+    ("#2ca02c", "#8c564b"),
+    ("#e377c2", "#17becf"),
+    ("#bcbd22", "#393b79"),
+)
+
+
+#: Colour of the boundary a fingertip cannot reach (outline) and of its bands (G).
+UNREACHABLE_COLOUR = "#8c8c8c"
+
+
+#: Colour of the opening limit's curve in configuration space.
+WIDTH_COLOUR = "#238b45"
+
+
+#: Number labels sit this far outside a region's midpoint, times the object's size.
+LABEL_OFFSET = 0.035
+
+
+#: Fill and outline of the object.
+OBJECT_FACE, OBJECT_EDGE = "#d9d9d9", "#303030"
+
+
+#: Fill and outline of the graspable set G, colour of the ICR rectangle and of the grid.
+G_FACE, G_EDGE, RECT_EDGE, GRID_COLOUR = "#9ecae1", "#3182bd", "#d62728", "#808080"
+
+
+#: Cone size as a fraction of the object's bounding-box diagonal.
+CONE_SIZE = 0.09
+
+
+#: The vertex lines of one axis of the configuration space are drawn only when
+#: its cells are on average at least this wide on the page, in points (1/72
+#: inch; 3 points is about 4 pixels at 100 dpi). Below that the lines merge
+#: into solid grey and hide G.
+GRID_MIN_CELL_POINTS = 3.0
+
+
+#: ``inset="auto"`` magnifies the rectangle when its larger side, relative to
+#: the domain's side along the same axis, is below this fraction.
+INSET_THRESHOLD = 0.05
+
+
+#: The inset shows a window this many times the rectangle's larger relative
+#: side (clipped to the domain), with the domain's proportions.
+INSET_CONTEXT = 4.0
+
+
+#: Side of the inset, as a fraction of the axes; it goes to one of the four corners.
+INSET_SIZE = 0.36
+
+
+_INSET_CORNERS = ((0.02, 0.62), (0.62, 0.02), (0.02, 0.02), (0.62, 0.62))
+
+
+def _style(defaults: dict[str, Any], given: Mapping[str, Any] | None, name: str) -> dict:
+    """``defaults`` overlaid with the user's ``given`` matplotlib properties."""
+    if given is None:
+        return dict(defaults)
+    if not isinstance(given, Mapping):
+        raise ParameterError(f"{name} must be a dict of matplotlib properties; got {given!r}")
+    return {**defaults, **given}
+
+
+def _check_colours(colors, default: tuple = FINGER_COLOURS) -> tuple:
+    if colors is None:
+        return default
+    from matplotlib.colors import is_color_like
+
+    n = len(default)
+    if isinstance(colors, str) or len(colors) != n or not all(is_color_like(c) for c in colors):
+        what = {2: "two", 3: "three"}[n]
+        raise ParameterError(f"colors must be {what} matplotlib colours; got {colors!r}")
+    return tuple(colors)
+
+
+def _unreachable_style(given) -> dict:
+    return _style(
+        {
+            "color": UNREACHABLE_COLOUR,
+            "linewidth": 4,
+            "solid_capstyle": "butt",
+            "alpha": 0.9,
+            "zorder": 2,
+        },
+        given,
+        "unreachable_kw",
+    )
+
+
+def _outline_styles(object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha: float):
+    """The object's, regions', cones' and unreachable boundary's styles, defaults
+    updated by the user's keywords (each checked, :func:`_style`)."""
+    object_style = _style(
+        {"facecolor": OBJECT_FACE, "edgecolor": OBJECT_EDGE, "linewidth": 1.2, "zorder": 1},
+        object_kw,
+        "object_kw",
+    )
+    region_style = _style(
+        {"linewidth": 5, "solid_capstyle": "round", "zorder": 4}, region_kw, "region_kw"
+    )
+    cone_style = _style({"alpha": cone_alpha, "linewidth": 1.0, "zorder": 3}, cone_kw, "cone_kw")
+    return object_style, region_style, cone_style, _unreachable_style(unreachable_kw)
+
+
+def _panel_width(width: float, height: float, lo: float = 0.6, hi: float = 2.0) -> float:
+    ratio = width / height if width > 0 and height > 0 else 1.0
+    return min(max(ratio, lo), hi)
