@@ -20,7 +20,9 @@ This module holds the geometry, for the pieces stage and for the per-range
 program (:mod:`icropt.width_ranges`): the corners' cones written so that a
 limit nearly tangent to G keeps its digits (:func:`corner_cone`), the sides'
 vertices' intervals (:func:`segment_interval`), and the exact test of the
-returned regions against the limit (:func:`beyond_width`).
+returned regions against the limit (:func:`beyond_width`); and for pictures and
+``icropt gspace --format json`` the limit's exact curve in ``(u, u')``
+(:func:`width_limit_curve`, re-exported by :mod:`icropt.plotting`).
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ __all__ = [
     "corner_margins",
     "piece_min_distance",
     "segment_interval",
+    "width_limit_curve",
 ]
 
 

@@ -620,16 +620,15 @@ def offscreen_figure():
 
 
 def new_figure(widths: Sequence[float] = (1.0,)):
-    """An off-screen matplotlib Figure (no pyplot, no GUI) with panels of relative ``widths``."""
-    widths = [min(max(float(w), 0.6), 2.0) for w in widths]
+    """An off-screen matplotlib Figure (no pyplot, no GUI) with panels of relative ``widths``
+    (each clamped, sized as :func:`icropt.plot_result`'s, ``icropt/plotting/_style.py``)."""
+    from ..plotting._style import clamped_width, figure_size
+
+    widths = [clamped_width(float(w)) for w in widths]
     fig = offscreen_figure()
-    fig.set_size_inches(min(1.5 + 5.0 * sum(widths), 16.0), 6.0)
+    fig.set_size_inches(*figure_size(widths))
     axes = fig.subplots(1, len(widths), squeeze=False, width_ratios=widths)[0]
     return fig, list(axes)
-
-
-def aspect(width: float, height: float) -> float:
-    return width / height if width > 0 and height > 0 else 1.0
 
 
 class _Opaque(logging.Filter):

@@ -14,7 +14,6 @@ from ._common import (
     add_input,
     add_mode,
     add_simplify,
-    aspect,
     check_plot_path,
     fmt_g,
     friction,
@@ -107,7 +106,7 @@ def json_document(
     unreachable : sequence of BoundaryInterval
         The boundary of either ring a fingertip of ``finger_radius`` cannot reach.
     width_limit : shapely MultiLineString or None
-        The curve ``|p(u) - p'(u')| = max_width`` (:func:`icropt.plotting.width_limit_curve`).
+        The curve ``|p(u) - p'(u')| = max_width`` (:func:`icropt.width.width_limit_curve`).
 
     Returns
     -------
@@ -173,9 +172,9 @@ def run(args: argparse.Namespace) -> int:
     curve = None if args.max_width is None else width_limit_curve(obj, rings, args.max_width)
     if args.plot is not None:
         from ..plotting import plot_configuration_space
+        from ..plotting._style import domain_width
 
-        ratio = aspect(L1, L2)
-        fig, (ax,) = new_figure((ratio if 1 / 3 <= ratio <= 3 else 1.3,))
+        fig, (ax,) = new_figure((domain_width(L1, L2),))
         drawn = plot_configuration_space(
             obj,
             rings,

@@ -297,11 +297,11 @@ def _run_three_finger(args: argparse.Namespace, half_angle, mu, fmt) -> int:
     res = three_finger_icr(geom, half_angle, mu=mu, **three_finger_keywords(args))
     if args.plot is not None:
         from ..plotting import plot_three_finger
+        from ..plotting._style import figure_size, panel_width
 
         fig = offscreen_figure()
         minx, miny, maxx, maxy = res.geometry.bounds
-        ratio = (maxx - minx) / (maxy - miny) if maxy > miny else 1.0
-        fig.set_size_inches(1.5 + 5.0 * min(max(ratio, 0.6), 2.0), 6.0)
+        fig.set_size_inches(*figure_size([panel_width(maxx - minx, maxy - miny)]))
         plot_three_finger(res, fig.subplots(), unit=loaded.unit)
         save_figure(fig, args.plot, fmt)
     if args.format == "json":

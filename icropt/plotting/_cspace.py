@@ -21,17 +21,12 @@ from ._labels import _separate_labels, _with_unit, check_unit, length_label
 from ._style import (
     _INSET_CORNERS,
     ALTERNATIVE_COLOURS,
-    G_EDGE,
-    G_FACE,
-    GRID_COLOUR,
     GRID_MIN_CELL_POINTS,
     INSET_CONTEXT,
     INSET_SIZE,
     INSET_THRESHOLD,
     RECT_EDGE,
-    UNREACHABLE_COLOUR,
-    WIDTH_COLOUR,
-    _style,
+    _cspace_styles,
 )
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -445,24 +440,8 @@ def plot_configuration_space(
     if grid not in (True, False, "auto"):
         raise ParameterError(f"grid must be True, False or 'auto'; got {grid!r}")
     unit = check_unit(unit)
-    g_style = _style(
-        {"facecolor": G_FACE, "edgecolor": G_EDGE, "linewidth": 0.8, "zorder": 2}, g_kw, "g_kw"
-    )
-    grid_style = _style(
-        {"colors": GRID_COLOUR, "linewidths": 0.5, "alpha": 0.8, "zorder": 1}, grid_kw, "grid_kw"
-    )
-    rect_style = _style(
-        {"fill": False, "edgecolor": RECT_EDGE, "linewidth": 2.5, "zorder": 4}, rect_kw, "rect_kw"
-    )
-    width_style = _style(
-        {"colors": WIDTH_COLOUR, "linewidths": 1.6, "linestyles": "--", "zorder": 3.5},
-        width_kw,
-        "width_kw",
-    )
-    band_style = _style(
-        {"facecolor": UNREACHABLE_COLOUR, "edgecolor": "none", "alpha": 0.35, "zorder": 3},
-        unreachable_kw,
-        "unreachable_kw",
+    g_style, grid_style, rect_style, width_style, band_style = _cspace_styles(
+        g_kw, grid_kw, rect_kw, width_kw, unreachable_kw
     )
     from ..api import graspable_set
     from ..geometry import grasp_object

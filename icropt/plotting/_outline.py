@@ -30,8 +30,8 @@ from ._style import (
     CONE_SIZE,
     LABEL_OFFSET,
     _check_colours,
+    _label_style,
     _outline_styles,
-    _style,
 )
 from ._three_finger import plot_three_finger
 
@@ -312,9 +312,7 @@ def plot_alternatives(
     object_style, region_style, cone_style, unreachable_style = _outline_styles(
         object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha=0.3
     )
-    label_style = _style(
-        {"fontsize": "small", "ha": "center", "va": "center", "zorder": 6}, label_kw, "label_kw"
-    )
+    label_style = _label_style(label_kw)
     from matplotlib.legend_handler import HandlerTuple
 
     from ..geometry import grasp_object

@@ -15,7 +15,7 @@ from ._cspace import ConfigurationSpacePlot, plot_configuration_space
 from ._draw import ICRPlot, _check_results
 from ._labels import _separate_labels, check_unit
 from ._outline import AlternativesPlot, plot_alternatives, plot_icr
-from ._style import _panel_width
+from ._style import domain_width, figure_size, panel_width
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
@@ -156,15 +156,14 @@ def plot_result(
     cspace_kw = {"inset": inset, "unit": unit, **(configuration_space_kw or {})}
 
     minx, miny, maxx, maxy = result.geometry.bounds
-    widths = [_panel_width(maxx - minx, maxy - miny), 1.0]
+    widths = [panel_width(maxx - minx, maxy - miny), 1.0]
     if result.regions is not None:
         lengths = {int(r["ring"]): float(r["length"]) for r in result.rings}
         L1 = lengths.get(result.regions[0].ring, 1.0)
         L2 = lengths.get(result.regions[1].ring, 1.0)
-        domain = L1 / L2
-        widths[1] = _panel_width(L1, L2) if 1 / 3 <= domain <= 3 else 1.3
+        widths[1] = domain_width(L1, L2)
     if figsize is None:
-        figsize = (min(1.5 + 5.0 * sum(widths), 16.0), 6.0)
+        figsize = figure_size(widths)
     if fig is None:
         import matplotlib.pyplot as plt
 

@@ -131,6 +131,68 @@ def _outline_styles(object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha: f
     return object_style, region_style, cone_style, _unreachable_style(unreachable_kw)
 
 
-def _panel_width(width: float, height: float, lo: float = 0.6, hi: float = 2.0) -> float:
-    ratio = width / height if width > 0 and height > 0 else 1.0
+def _cspace_styles(g_kw, grid_kw, rect_kw, width_kw, unreachable_kw):
+    """G's, the grid's, the rectangle's, the width limit's and the unreachable bands'
+    styles in configuration space, defaults updated by the user's keywords (each
+    checked, :func:`_style`)."""
+    g_style = _style(
+        {"facecolor": G_FACE, "edgecolor": G_EDGE, "linewidth": 0.8, "zorder": 2}, g_kw, "g_kw"
+    )
+    grid_style = _style(
+        {"colors": GRID_COLOUR, "linewidths": 0.5, "alpha": 0.8, "zorder": 1}, grid_kw, "grid_kw"
+    )
+    rect_style = _style(
+        {"fill": False, "edgecolor": RECT_EDGE, "linewidth": 2.5, "zorder": 4}, rect_kw, "rect_kw"
+    )
+    width_style = _style(
+        {"colors": WIDTH_COLOUR, "linewidths": 1.6, "linestyles": "--", "zorder": 3.5},
+        width_kw,
+        "width_kw",
+    )
+    band_style = _style(
+        {"facecolor": UNREACHABLE_COLOUR, "edgecolor": "none", "alpha": 0.35, "zorder": 3},
+        unreachable_kw,
+        "unreachable_kw",
+    )
+    return g_style, grid_style, rect_style, width_style, band_style
+
+
+def _label_style(label_kw) -> dict:
+    """The style of :func:`plot_alternatives`' number labels (``label_kw`` over the defaults)."""
+    return _style(
+        {"fontsize": "small", "ha": "center", "va": "center", "zorder": 6}, label_kw, "label_kw"
+    )
+
+
+#: Relative widths of a panel: its aspect ratio, clamped to this range.
+PANEL_WIDTHS = (0.6, 2.0)
+#: Relative width of a configuration-space panel whose domain's aspect ratio is
+#: outside [1/3, 3] (drawn at that ratio it would be a sliver).
+FAR_DOMAIN_WIDTH = 1.3
+#: A figure is this many inches wide for its margins, plus this many per unit of
+#: relative panel width, at most this wide, and this high.
+FIGURE_MARGIN, FIGURE_PER_PANEL, FIGURE_MAX_WIDTH, FIGURE_HEIGHT = 1.5, 5.0, 16.0, 6.0
+
+
+def clamped_width(ratio: float) -> float:
+    """A relative panel width ``ratio`` clamped to :data:`PANEL_WIDTHS`."""
+    lo, hi = PANEL_WIDTHS
     return min(max(ratio, lo), hi)
+
+
+def panel_width(width: float, height: float) -> float:
+    """Relative width of a panel showing a ``width`` x ``height`` box: its aspect ratio
+    (1 for a degenerate box), clamped to :data:`PANEL_WIDTHS`."""
+    return clamped_width(width / height if width > 0 and height > 0 else 1.0)
+
+
+def domain_width(L1: float, L2: float) -> float:
+    """Relative width of a configuration-space panel over ``[0, L1] x [0, L2]``:
+    :func:`panel_width`, or :data:`FAR_DOMAIN_WIDTH` when ``L1 / L2`` is outside [1/3, 3]."""
+    return panel_width(L1, L2) if 1 / 3 <= L1 / L2 <= 3 else FAR_DOMAIN_WIDTH
+
+
+def figure_size(widths) -> tuple[float, float]:
+    """Width and height in inches of a figure of panels of relative ``widths``
+    (:func:`plot_result` and the pictures of the command line)."""
+    return (min(FIGURE_MARGIN + FIGURE_PER_PANEL * sum(widths), FIGURE_MAX_WIDTH), FIGURE_HEIGHT)
