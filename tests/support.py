@@ -243,8 +243,8 @@ def config_space(geometry, rings=(0, 0), half_angle_deg: float = 20.0, mode: str
 def reference_value(
     geometry, half_angle_deg: float, criterion: str, mode: str = "both", rings=None
 ) -> float:
-    """Exhaustive closed-form optimum (icropt.reference), maximised over ring pairs."""
-    from icropt.reference import exhaustive_optimum
+    """Exhaustive closed-form optimum (icropt.testing.reference), maximised over ring pairs."""
+    from icropt.testing.reference import exhaustive_optimum
 
     obj = icropt.grasp_object(geometry)
     pairs = obj.ring_pairs() if rings is None else [tuple(rings)]

@@ -16,18 +16,16 @@ from support import (
 
 import icropt
 from icropt import shapes
-from icropt.certificates import (
-    SOLVER,
-    certificate_ok,
-    certify,
+from icropt.certificates import SOLVER, certificate_ok, certify
+from icropt.errors import CertificateError, ParameterError
+from icropt.optimize import optimise
+from icropt.ranges import Thresholds, range_bounds, solve_ranges
+from icropt.testing.range_programs import (
     exhaustive_convex_optimum,
     range_constraints,
     solve_range_program,
 )
-from icropt.errors import CertificateError, ParameterError
-from icropt.optimize import optimise
-from icropt.ranges import Thresholds, range_bounds, solve_ranges
-from icropt.reference import feasible_ranges
+from icropt.testing.reference import feasible_ranges
 
 PROGRAMS = {"square": ("lp",), "area": ("geo_mean", "log")}
 

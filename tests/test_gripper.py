@@ -44,8 +44,8 @@ from support_gripper import (
 import icropt
 from icropt import shapes
 from icropt.errors import ParameterError
-from icropt.reference import exhaustive_width_optimum
 from icropt.results import BoundaryInterval
+from icropt.testing.reference import exhaustive_width_optimum
 
 #: The exact optimisers and the convex reference agree to this (relative);
 #: the returned regions are moved inwards by a relative 1e-10 per side.
@@ -559,7 +559,7 @@ def facing_sides_value(d: float, W: float, criterion: str) -> float:
 @pytest.mark.parametrize("name, width, criterion", [("U", 1.1, "area"), ("L", 1.01, "square")])
 def test_the_closed_forms_equal_the_exhaustive_convex_reference(name, width, criterion):
     """The closed form of the U and the L against the convex program over every cell
-    range (``icropt.reference``: no code shared with the optimiser or the closed form)."""
+    range (``icropt.testing.reference``: no code shared with the optimiser or the closed form)."""
     geom, d = TANGENCY_SHAPES[name]
     obj = icropt.grasp_object(geom)
     W = width * d

@@ -34,8 +34,8 @@ from support import (
 
 import icropt
 from icropt import shapes
-from icropt.certificates import exhaustive_convex_optimum
-from icropt.reference import exhaustive_optimum
+from icropt.testing.range_programs import exhaustive_convex_optimum
+from icropt.testing.reference import exhaustive_optimum
 
 CRITERIA = ("area", "square")
 MODES = ("both", "squeeze", "stretch")

@@ -26,7 +26,7 @@ from icropt import shapes
 from icropt.errors import TooLargeError
 from icropt.ranges import Thresholds, evaluate_ranges
 from icropt.rectangles import interior_runs, maximal_rectangles
-from icropt.reference import exhaustive_optimum
+from icropt.testing.reference import exhaustive_optimum
 
 CRITERIA = ("area", "square")
 SMALL = {**filleted_objects(1), **{f"{k}-2": g for k, g in filleted_objects(2).items()}}

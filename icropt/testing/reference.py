@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .cspace import ConfigurationSpace
-from .ranges import Thresholds, range_bounds, solve_ranges
-from .rectangles import interior_vertices
+from ..cspace import ConfigurationSpace
+from ..ranges import Thresholds, range_bounds, solve_ranges
+from ..rectangles import interior_vertices
 
 __all__ = ["feasible_ranges", "exhaustive_optimum"]
 
@@ -140,9 +140,9 @@ def exhaustive_width_optimum(
 
     import cvxpy as cp
 
-    from .cells import graspable_cells
-    from .cspace import configuration_space
-    from .errors import ParameterError
+    from ..cells import graspable_cells
+    from ..cspace import configuration_space
+    from ..errors import ParameterError
 
     cells = graspable_cells(obj, rings, alpha, mode).expanded()
     sp = configuration_space(cells)
