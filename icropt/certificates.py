@@ -9,9 +9,9 @@ likewise for the upper-right one, so every constraint is affine in the four
 unknowns (or a constant that must hold). Maximising ``min(a, b)`` over them is
 an LP; maximising ``a * b`` is concave as a geometric mean (second-order cone)
 or as a sum of logs (exponential cone). :func:`certify` solves these programs
-for the optimum's range; :func:`exhaustive_convex_optimum` solves them for
-every feasible range of a small configuration space -- the ground truth used
-by the tests.
+for the optimum's range, in a window around it; the same programs solved from
+scratch for every feasible range of a small configuration space, the ground
+truth of the tests, are in :mod:`icropt.testing.range_programs`.
 """
 
 from __future__ import annotations

@@ -5,8 +5,8 @@ Two independent brute forces over *every* cell range of the extended grid:
 * :func:`exhaustive_optimum` -- closed form (:func:`icropt.ranges.solve_ranges`)
   on every range whose grid vertices are all interior (or, one column or row
   wide, whose cells are all non-empty); O(N^4) for an N x N grid;
-* :func:`icropt.certificates.exhaustive_convex_optimum` -- a convex program on
-  every range of non-empty cells, sharing no code with the optimiser.
+* :func:`icropt.testing.range_programs.exhaustive_convex_optimum` -- a convex
+  program on every range of non-empty cells, sharing no code with the optimiser.
 """
 
 from __future__ import annotations
