@@ -29,6 +29,7 @@ nav:
   - Concepts: concepts.md
   - Inputs: inputs.md
   - Algorithms: algorithms.md
+  - Architecture: architecture.md
   - Certificates & tolerances: certificates.md
   - How it is tested: testing.md
   - The real gripper: gripper.md
