@@ -41,8 +41,31 @@ class _Task:
     parts: tuple
 
 
-def _records(item: BatchItem, half, mu, criteria, mode, certify, gripper, entries=None,
-             seconds=None):  # fmt: skip
+@dataclass(frozen=True)
+class _BatchOptions:
+    """What every row of one :func:`solve_many` shares, checked.
+
+    ``gripper`` holds every field of the rows past ``certify`` (the gripper's
+    options, and the three-finger ones); ``three`` the keywords of the
+    three-finger search (None for two fingers); ``given_mu`` whether the
+    frictions were given as ``mu`` (the worker is then passed ``mu``).
+    """
+
+    criteria: tuple
+    mode: str | None
+    certify: bool
+    gripper: dict
+    three: dict | None
+    given_mu: bool
+    timeout: float | None
+    retries: int
+
+    @property
+    def fingers(self) -> int:
+        return self.gripper.get("fingers", 2)
+
+
+def _records(item: BatchItem, half, mu, criteria, opts: _BatchOptions, entries=None, seconds=None):
     """Records of one (object, friction) from worker entries, or the item's error."""
     out = []
     by_crit = {e[0]: e for e in entries or ()}
@@ -64,13 +87,13 @@ def _records(item: BatchItem, half, mu, criteria, mode, certify, gripper, entrie
                 criterion=c,
                 half_angle_deg=half,
                 mu=mu,
-                mode=mode,
-                certify=certify,
+                mode=opts.mode,
+                certify=opts.certify,
                 result=res,
                 error=err,
                 error_type=etype,
                 timings=timings,
-                **gripper,
+                **opts.gripper,
             )
         )
     return out
@@ -105,15 +128,13 @@ def _check_frictions(half_angles, mu) -> tuple[list[tuple[float, float]], bool]:
     return list(dict.fromkeys(out)), given_mu
 
 
-def _plan(items, frictions, given_mu, criteria, mode, certify, gripper, skip, on_plan):
+def _plan(items, frictions, opts: _BatchOptions, skip, on_plan):
     """Tasks and ready-made error records, object by object, skipping done rows.
 
     A task holds one object at all its frictions, or consecutive small objects
     until it has :data:`JOBS_PER_TASK` (object, friction) pairs or
     :data:`VERTEX_JOBS_PER_TASK` vertices times frictions; with three fingers
-    (``gripper["fingers"]`` 3, a search of up to its time limit each) one
-    object at one friction. ``gripper`` holds every field of the rows past
-    ``certify`` (the gripper's options, and the three-finger ones).
+    (a search of up to its time limit each) one object at one friction.
     """
     import shapely
 
@@ -125,12 +146,12 @@ def _plan(items, frictions, given_mu, criteria, mode, certify, gripper, skip, on
         todo_jobs = []
         for half, mu in frictions:
             todo = []
-            for c in criteria:
+            for c in opts.criteria:
                 n_rows += 1
                 key = record_key(
                     {"source": item.source, "feature": item.feature, "criterion": c,
-                     "half_angle_deg": half, "mu": mu, "mode": mode, "certify": certify,
-                     **gripper}
+                     "half_angle_deg": half, "mu": mu, "mode": opts.mode, "certify": opts.certify,
+                     **opts.gripper}
                 )  # fmt: skip
                 if skip is not None and key in skip:
                     skipped.append(key)
@@ -139,16 +160,16 @@ def _plan(items, frictions, given_mu, criteria, mode, certify, gripper, skip, on
             if not todo:
                 continue
             if item.geometry is None:
-                yield from _records(item, half, mu, todo, mode, certify, gripper)
+                yield from _records(item, half, mu, todo, opts)
             else:
                 todo_jobs.append((half, mu, tuple(todo)))
         if on_plan is not None:
             on_plan(n_rows, skipped)
         if not todo_jobs:
             continue
-        if gripper.get("fingers", 2) == 3:
-            for job in todo_jobs:
-                yield _Task(((item, [job]),))
+        if opts.fingers == 3:
+            for one in todo_jobs:
+                yield _Task(((item, [one]),))
             continue
         parts.append((item, todo_jobs))
         jobs += len(todo_jobs)
@@ -352,21 +373,20 @@ def solve_many(
         _worker_count(workers)
     items = _items_from_objects(objects)
     _import_distributed()
-    plan = _plan(items, frictions, given_mu, criteria, mode, certify, gripper, skip, on_plan)
-    run = dict(
+    opts = _BatchOptions(
+        criteria=criteria,
         mode=mode,
         certify=certify,
         gripper=gripper,
+        three=three,
+        given_mu=given_mu,
         timeout=task_timeout,
         retries=int(retries),
-        given_mu=given_mu,
-        three=three,
     )
-    return _run(plan, client, workers, window, **run)
+    return _run(_plan(items, frictions, opts, skip, on_plan), client, workers, window, opts)
 
 
-def _run(plan, client, workers, window, *, mode, certify, gripper, timeout, retries, given_mu,
-         three=None):  # fmt: skip
+def _run(plan, client, workers, window, opts: _BatchOptions):
     distributed = _import_distributed()
     with dask_client(client, workers) as c:
         if window is None:
@@ -389,22 +409,25 @@ def _run(plan, client, workers, window, *, mode, certify, gripper, timeout, retr
                     else:
                         count += 1
                         payload = [
-                            (item.geometry, [(h, m if given_mu else None, cr) for h, m, cr in js])
+                            (
+                                item.geometry,
+                                [(h, m if opts.given_mu else None, cr) for h, m, cr in js],
+                            )
                             for item, js in t.parts
                         ]
                         # the worker takes the gripper's options alone (the three-finger
                         # ones go in ``three``)
-                        worker_gripper = {k: gripper[k] for k in GRIPPER_FIELDS}
+                        worker_gripper = {k: opts.gripper[k] for k in GRIPPER_FIELDS}
                         fut = c.submit(
                             _solve_task,
                             payload,
-                            mode,
-                            certify,
-                            timeout,
+                            opts.mode,
+                            opts.certify,
+                            opts.timeout,
                             worker_gripper,
-                            *(() if three is None else (three,)),
+                            *(() if opts.three is None else (opts.three,)),
                             key=f"icropt-solve-{batch}-{count}",
-                            retries=retries,
+                            retries=opts.retries,
                             pure=False,
                         )
                         inflight[fut.key] = (fut, t)
@@ -431,7 +454,7 @@ def _run(plan, client, workers, window, *, mode, certify, gripper, timeout, retr
                 del fut
                 for (item, js), per_friction in zip(t.parts, results, strict=True):
                     for (h, m, cr), (entries, seconds) in zip(js, per_friction, strict=True):
-                        ready += _records(item, h, m, cr, mode, certify, gripper, entries, seconds)
+                        ready += _records(item, h, m, cr, opts, entries, seconds)
         finally:
             if inflight:
                 with contextlib.suppress(Exception):
