@@ -6,7 +6,7 @@ width limit's curve and the unreachable bands.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -172,29 +172,54 @@ def _band_pieces(intervals, ring: int, period: float) -> list[tuple[float, float
     return out
 
 
-def _draw_cspace(
-    ax,
-    G,
-    ring1,
-    ring2,
-    pieces,
-    window,
-    *,
-    grid,
-    g_style,
-    grid_style,
-    rect_style,
-    curve=None,
-    width_style=None,
-    bands=((), ()),
-    band_style=None,
-    others=(),
-):
+@dataclass(frozen=True)
+class _Scene:
+    """What a configuration-space panel shows, the same in the main axes and the inset.
+
+    ``pieces`` are the result's rectangle pieces, ``curve`` the width limit's
+    curve (or None), ``bands`` the unreachable stretches along ``u`` and along
+    ``u'``, ``others`` the other alternatives as ``(number, pieces, style)``.
+    """
+
+    G: Any
+    ring1: Any
+    ring2: Any
+    pieces: list
+    grid: Any
+    g_style: dict
+    grid_style: dict
+    rect_style: dict
+    curve: Any = None
+    width_style: dict | None = None
+    bands: tuple = ((), ())
+    band_style: dict | None = None
+    others: tuple = ()
+
+
+@dataclass(frozen=True)
+class _Drawn:
+    """The artists :func:`_draw_cspace` drew (the fields of :class:`ConfigurationSpacePlot`)."""
+
+    g: tuple
+    grid: tuple
+    rectangle: tuple
+    width_limit: Any
+    unreachable: tuple
+    alternatives: tuple
+    labels: tuple
+
+
+def _draw_cspace(ax, scene: _Scene, window) -> _Drawn:
     """G, the legible vertex lines, the rectangle pieces, the gripper's limits and the
-    other alternatives' rectangles over ``window`` (x0, x1, y0, y1)."""
+    other alternatives' rectangles of ``scene`` over ``window`` (x0, x1, y0, y1)."""
     from matplotlib.collections import LineCollection
     from matplotlib.patches import Rectangle
 
+    G, ring1, ring2, pieces, grid = scene.G, scene.ring1, scene.ring2, scene.pieces, scene.grid
+    g_style, grid_style, rect_style = scene.g_style, scene.grid_style, scene.rect_style
+    curve, width_style, band_style, others = (
+        scene.curve, scene.width_style, scene.band_style, scene.others
+    )  # fmt: skip
     x0, x1, y0, y1 = window
     L1, L2 = ring1.length, ring2.length
     ax.set_xlim(x0, x1)
@@ -210,7 +235,7 @@ def _draw_cspace(
             grids.append(ax.hlines(ys, x0, x1, **grid_style))
     g = _fill_polygons(ax, G, **g_style)
     grey = []
-    along_u, along_v = bands
+    along_u, along_v = scene.bands
     for a, b in along_u:
         grey.append(Rectangle((a, 0.0), b - a, L2, **band_style))
     for a, b in along_v:
@@ -264,7 +289,15 @@ def _draw_cspace(
                 clip_on=True,
             )
         )
-    return g, tuple(grids), tuple(rects), lc, tuple(grey), tuple(alt_rects), tuple(labels)
+    return _Drawn(
+        g=g,
+        grid=tuple(grids),
+        rectangle=tuple(rects),
+        width_limit=lc,
+        unreachable=tuple(grey),
+        alternatives=tuple(alt_rects),
+        labels=tuple(labels),
+    )
 
 
 def _inset_window(pieces, L1: float, L2: float) -> tuple[float, float, float, float, float]:
@@ -508,7 +541,11 @@ def plot_configuration_space(
     ax = _new_axes(ax)
     ratio = max(L1, L2) / min(L1, L2)
     ax.set_aspect("equal" if ratio <= 3 else "auto")
-    styles = dict(
+    scene = _Scene(
+        G=G,
+        ring1=ring1,
+        ring2=ring2,
+        pieces=pieces,
         grid=grid,
         g_style=g_style,
         grid_style=grid_style,
@@ -517,21 +554,20 @@ def plot_configuration_space(
         width_style=width_style,
         bands=bands,
         band_style=band_style,
-        others=others,
+        others=tuple(others),
     )
-    g, grids, rects, lc, grey, alt_rects, labels = _draw_cspace(
-        ax, G, ring1, ring2, pieces, (0.0, L1, 0.0, L2), **styles
-    )
+    drawn = _draw_cspace(ax, scene, (0.0, L1, 0.0, L2))
     ax.set_xlabel(length_label(f"u, finger 1 on ring {r1}", unit))
     ax.set_ylabel(length_label(f"u', finger 2 on ring {r2}", unit))
     friction = f"mu {mu:.4g}" if mu is not None else f"half-angle {half_angle_deg:.4g}°"
     extra = "" if mode == "both" else f", {mode}"
     ax.set_title(f"graspable set G, rings ({r1}, {r2}), {friction}{extra}")
     leg = None
-    handles = ([lc] if lc is not None else []) + list(grey[:1])
+    lc = drawn.width_limit
+    handles = ([lc] if lc is not None else []) + list(drawn.unreachable[:1])
     if legend and handles:
         leg = _legend_below(ax, handles, ncol=1)
-    _separate_labels(ax, labels)
+    _separate_labels(ax, drawn.labels)
 
     zoom, indicator = None, None
     if pieces:
@@ -540,9 +576,7 @@ def plot_configuration_space(
             fx, fy = _inset_corner(G, window, L1, L2)
             iax = ax.inset_axes([fx, fy, INSET_SIZE, INSET_SIZE])
             iax.set_facecolor("white")
-            ig, igrids, irects, ilc, igrey, _, ilabels = _draw_cspace(
-                iax, G, ring1, ring2, pieces, window, **{**styles, "others": ()}
-            )
+            inner = _draw_cspace(iax, replace(scene, others=()), window)
             # no tick labels: they would collide with the main plot's; its axes give the scale
             iax.tick_params(labelbottom=False, labelleft=False, length=0)
             indicator = ax.indicate_inset_zoom(iax, edgecolor="black", alpha=0.8)
@@ -550,24 +584,24 @@ def plot_configuration_space(
                 ax=iax,
                 rings=(r1, r2),
                 graspable_set=G,
-                g=ig,
-                grid=igrids,
-                rectangle=irects,
-                width_limit=ilc,
-                unreachable=igrey,
+                g=inner.g,
+                grid=inner.grid,
+                rectangle=inner.rectangle,
+                width_limit=inner.width_limit,
+                unreachable=inner.unreachable,
             )
     return ConfigurationSpacePlot(
         ax=ax,
         rings=(r1, r2),
         graspable_set=G,
-        g=g,
-        grid=grids,
-        rectangle=rects,
+        g=drawn.g,
+        grid=drawn.grid,
+        rectangle=drawn.rectangle,
         inset=zoom,
         indicator=indicator,
         width_limit=lc,
-        unreachable=grey,
-        alternatives=alt_rects if alternatives is not None else (),
-        labels=labels,
+        unreachable=drawn.unreachable,
+        alternatives=drawn.alternatives if alternatives is not None else (),
+        labels=drawn.labels,
         legend=leg,
     )
