@@ -33,6 +33,7 @@ import weakref
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+import shapely
 from shapely.geometry import LineString, MultiPolygon, Polygon
 
 from .errors import GeometryError, ParameterError, TooFewVerticesError
@@ -229,6 +230,22 @@ class Ring:
     def as_linestring(self) -> LineString:
         """The closed path as a shapely LineString (first vertex repeated), local coordinates."""
         return LineString(np.vstack([self.path_vertices, self.path_vertices[:1]]))
+
+
+def _polygons(geom) -> list[Polygon]:
+    """The non-empty polygons of a (possibly mixed or empty) shapely geometry."""
+    if geom is None or geom.is_empty:
+        return []
+    if isinstance(geom, Polygon):
+        return [geom]
+    out: list[Polygon] = []
+    for part in shapely.get_parts(geom):
+        if isinstance(part, Polygon):
+            if not part.is_empty:
+                out.append(part)
+        elif isinstance(part, MultiPolygon) or part.geom_type == "GeometryCollection":
+            out.extend(_polygons(part))
+    return out
 
 
 def gap_to_line(width: float, a: np.ndarray, b: np.ndarray, q: np.ndarray) -> float:

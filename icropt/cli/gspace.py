@@ -115,7 +115,7 @@ def json_document(
     """
     from shapely.geometry import mapping
 
-    from ..plotting._draw import _polygons
+    from ..geometry import _polygons
     from ..results import SCHEMA_VERSION
 
     return {
@@ -207,7 +207,7 @@ def run(args: argparse.Namespace) -> int:
         )
         write_stdout(json_text(doc))
     else:
-        from ..plotting._draw import _polygons
+        from ..geometry import _polygons
 
         k = len(_polygons(G))
         lines = [note] if note else []

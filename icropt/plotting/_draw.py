@@ -9,11 +9,11 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-import shapely
-from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
 from ..errors import ParameterError
+from ..geometry import _polygons
 from ._labels import _with_unit
 from ._style import CONE_SIZE
 
@@ -62,22 +62,6 @@ def _new_axes(ax: Axes | None) -> Axes:
 
     _, ax = plt.subplots()
     return ax
-
-
-def _polygons(geom) -> list[Polygon]:
-    """The non-empty polygons of a (possibly mixed or empty) shapely geometry."""
-    if geom is None or geom.is_empty:
-        return []
-    if isinstance(geom, Polygon):
-        return [geom]
-    out: list[Polygon] = []
-    for part in shapely.get_parts(geom):
-        if isinstance(part, Polygon):
-            if not part.is_empty:
-                out.append(part)
-        elif isinstance(part, MultiPolygon) or part.geom_type == "GeometryCollection":
-            out.extend(_polygons(part))
-    return out
 
 
 def _polygon_path(poly: Polygon):
