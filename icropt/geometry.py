@@ -52,6 +52,7 @@ __all__ = [
     "grasp_object",
     "rotation_period",
     "gap_to_line",
+    "polygon_parts",
     "sine_between",
 ]
 
@@ -232,7 +233,7 @@ class Ring:
         return LineString(np.vstack([self.path_vertices, self.path_vertices[:1]]))
 
 
-def _polygons(geom) -> list[Polygon]:
+def polygon_parts(geom) -> list[Polygon]:
     """The non-empty polygons of a (possibly mixed or empty) shapely geometry."""
     if geom is None or geom.is_empty:
         return []
@@ -244,7 +245,7 @@ def _polygons(geom) -> list[Polygon]:
             if not part.is_empty:
                 out.append(part)
         elif isinstance(part, MultiPolygon) or part.geom_type == "GeometryCollection":
-            out.extend(_polygons(part))
+            out.extend(polygon_parts(part))
     return out
 
 

@@ -115,7 +115,7 @@ def json_document(
     """
     from shapely.geometry import mapping
 
-    from ..geometry import _polygons
+    from ..geometry import polygon_parts
     from ..results import SCHEMA_VERSION
 
     return {
@@ -128,7 +128,7 @@ def json_document(
         "mu": math.tan(math.radians(half_angle_deg)),
         "mode": mode,
         "domain": [float(x) for x in domain],
-        "n_polygons": len(_polygons(G)),
+        "n_polygons": len(polygon_parts(G)),
         "area": float(G.area),
         "graspable_set": mapping(G),
         "max_width": max_width,
@@ -207,9 +207,9 @@ def run(args: argparse.Namespace) -> int:
         )
         write_stdout(json_text(doc))
     else:
-        from ..geometry import _polygons
+        from ..geometry import polygon_parts
 
-        k = len(_polygons(G))
+        k = len(polygon_parts(G))
         lines = [note] if note else []
         if unit_line(unit):
             lines.append(unit_line(unit))

@@ -13,7 +13,7 @@ from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
 from ..errors import ParameterError
-from ..geometry import _polygons
+from ..geometry import polygon_parts
 from ._labels import _with_unit
 from ._style import CONE_SIZE
 
@@ -83,7 +83,7 @@ def _fill_polygons(ax: Axes, geom, **kwargs) -> tuple:
     from matplotlib.patches import PathPatch
 
     patches = []
-    for poly in _polygons(geom):
+    for poly in polygon_parts(geom):
         patch = PathPatch(_polygon_path(poly), **kwargs)
         ax.add_patch(patch)
         patches.append(patch)
