@@ -22,15 +22,14 @@ from .errors import ParameterError, TooLargeError
 from .force_closure import real_number, short
 from .geometry import GraspObject, grasp_object
 from .margin import centred_square
+from .options import Options, check_options
 from .pipeline import (
     MAX_CANDIDATE_PAIRS,
     MAX_EXPLICIT_PIECES,
     MIN_SITE_RTOL,
-    Options,
     Prepared,
     Reach,
     build_result,
-    check_options,
     claimed,
     fingertip_reach,
     prepare,

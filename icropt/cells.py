@@ -29,6 +29,7 @@ import numpy as np
 
 from .errors import ParameterError, TooLargeError
 from .geometry import GraspObject, Ring, rotation_period
+from .options import MODES
 from .tolerances import CONE_OVERLAP_ATOL, CORNER_RTOL, SYMMETRY_RTOL
 from .width import corner_margins, piece_min_distance
 
@@ -47,7 +48,6 @@ __all__ = [
     "piece_sums",
 ]
 
-MODES = ("both", "squeeze", "stretch")
 #: Candidate edge pairs processed at a time (bounds memory, keeps arrays in cache).
 BLOCK_PAIRS = 1 << 14
 FULL, PARTIAL = 2, 1

@@ -33,6 +33,7 @@ from .cells import transposed
 from .cspace import ConfigurationSpace, configuration_space
 from .errors import ParameterError, TooLargeError
 from .intervals import unique
+from .options import CRITERIA
 from .ranges import (
     Thresholds,
     box_bound,
@@ -47,7 +48,6 @@ from .trims import TRIM_BLOCK, _Special, trims
 
 __all__ = ["CRITERIA", "Optimum", "optimise"]
 
-CRITERIA = ("area", "square")
 #: Candidate ranges evaluated at a time in the best-first search.
 CHUNK = 1 << 12
 #: Candidates held before the running lower bound is refreshed while collecting.

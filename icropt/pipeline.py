@@ -22,7 +22,6 @@ import numpy as np
 
 from . import allowed as allowed_sets
 from .cells import (
-    MODES,
     CellSet,
     candidate_area,
     candidate_pairs,
@@ -32,10 +31,10 @@ from .cells import (
 )
 from .cspace import ConfigurationSpace, configuration_space
 from .errors import CertificateError, ParameterError, SolverError, TooLargeError
-from .force_closure import friction_half_angle, real_number, short
 from .geometry import GraspObject, grasp_object
 from .memory import solver_memory
-from .optimize import CRITERIA, Optimum, optimise
+from .optimize import Optimum, optimise
+from .options import Options, check_options
 from .ranges import sides_bound
 from .results import ICR, BoundaryInterval, ContactRegion
 from .tolerances import CERTIFICATE_RTOL, CORNER_RTOL, INSET_RTOL
@@ -65,91 +64,6 @@ MAX_EXPLICIT_PIECES = 3_000_000
 counting as a third of one: they hold the memory (about 300 bytes per explicit
 piece with its copies on the extended grid, so about 1 GB at the limit). On
 smooth objects full cells come in long runs and cost next to nothing."""
-
-
-@dataclass(frozen=True)
-class Options:
-    """Checked options of one solve (:func:`check_options`)."""
-
-    alpha: float
-    criterion: str = "area"
-    mode: str = "both"
-    certify: bool = True
-    rings: tuple[int, int] | None = None
-    finger_radius: float | None = None
-    max_width: float | None = None
-
-    @property
-    def half_angle_deg(self) -> float:
-        """Friction-cone half-angle in degrees."""
-        return float(np.rad2deg(self.alpha))
-
-    @property
-    def mu(self) -> float:
-        """Friction coefficient."""
-        return float(np.tan(self.alpha))
-
-
-def _check_choice(name: str, value, choices) -> None:
-    if not isinstance(value, str) or value not in choices:
-        raise ParameterError(f"{name} must be one of {', '.join(choices)}; got {value!r}")
-
-
-def _check_length(name: str, value) -> float | None:
-    if value is None:
-        return None
-    v = real_number(name, value)
-    if not np.isfinite(v) or v < 0:
-        raise ParameterError(f"{name} must be a finite length >= 0 or None; got {short(value)}")
-    return v
-
-
-def check_options(
-    half_angle_deg=None,
-    mu=None,
-    *,
-    criterion: str = "area",
-    mode: str = "both",
-    certify: bool = True,
-    rings=None,
-    finger_radius=None,
-    max_width=None,
-) -> Options:
-    """Check every option of a solve at once.
-
-    Raises
-    ------
-    icropt.errors.ParameterError
-        Naming the first option out of range or of the wrong kind.
-    """
-    alpha = friction_half_angle(half_angle_deg, mu)
-    _check_choice("criterion", criterion, CRITERIA)
-    _check_choice("mode", mode, MODES)
-    if not isinstance(certify, (bool, np.bool_)):
-        raise ParameterError(f"certify must be True or False; got {certify!r}")
-    pair = None
-    if rings is not None:
-        try:
-            r1, r2 = rings
-        except (TypeError, ValueError):
-            raise ParameterError(f"rings must be a pair of ring numbers; got {rings!r}") from None
-        for r in (r1, r2):
-            if isinstance(r, bool) or not isinstance(r, (int, np.integer)) or r < 0:
-                raise ParameterError(f"rings must hold ring numbers >= 0; got {rings!r}")
-        pair = (int(r1), int(r2))
-    radius = _check_length("finger_radius", finger_radius)
-    width = _check_length("max_width", max_width)
-    if width == 0.0:
-        raise ParameterError("max_width must be > 0 (None: no limit); got 0")
-    return Options(
-        alpha=alpha,
-        criterion=criterion,
-        mode=mode,
-        certify=bool(certify),
-        rings=pair,
-        finger_radius=radius if radius else None,
-        max_width=width,
-    )
 
 
 @dataclass(frozen=True, eq=False)

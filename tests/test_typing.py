@@ -107,9 +107,8 @@ def _lazy_names() -> dict[str, str]:
 
 
 def test_literal_aliases_list_what_the_functions_accept():
-    from icropt.cells import MODES
     from icropt.cli.solve import FORMATS
-    from icropt.optimize import CRITERIA
+    from icropt.options import CRITERIA, MODES
     from icropt.readers import FORMATS as READER_FORMATS
 
     assert get_args(icropt.Criterion) == CRITERIA

@@ -303,8 +303,7 @@ def solve_many(
     >>> sorted((r.id, r.half_angle_deg, round(r.value, 6)) for r in rows)
     [('rect', 10.0, 0.124365), ('rect', 20.0, 0.529897)]
     """
-    from ..cells import MODES
-    from ..optimize import CRITERIA
+    from ..options import CRITERIA, MODES
 
     frictions, given_mu = _check_frictions(half_angles, mu)
     if isinstance(fingers, (bool, np.bool_)) or fingers not in (2, 3):
@@ -333,7 +332,7 @@ def solve_many(
     if not isinstance(certify, (bool, np.bool_)):
         raise ParameterError(f"certify must be True or False; got {certify!r}")
     certify = bool(certify)
-    from ..pipeline import check_options
+    from ..options import check_options
 
     checked = check_options(20.0, None, max_width=max_width, finger_radius=finger_radius)
     gripper: dict[str, Any] = {

@@ -20,8 +20,8 @@ import numpy as np
 
 from .. import _interrupt
 from .._text import edge_ranges, fmt_angle, fmt_g, fmt_xy  # noqa: F401 (used by the subcommands)
-from ..cells import MODES
 from ..errors import ICRError, ICRWarning, ParameterError, TooLargeError
+from ..options import MODES
 
 PROG = "icropt"
 #: The picture formats named in ``--plot``'s help; it writes every format

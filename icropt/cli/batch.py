@@ -20,7 +20,7 @@ from ..batch import (
     MAX_TASK_TIMEOUT,
 )
 from ..errors import ParameterError
-from ..optimize import CRITERIA
+from ..options import CRITERIA
 from ._common import (
     EXIT_CERTIFICATE,
     EXIT_INTERRUPTED,

@@ -14,7 +14,7 @@ from .._text import (
     top_text,
     value_text,
 )
-from ..optimize import CRITERIA
+from ..options import CRITERIA
 from ._common import (
     PLOT_HELP,
     add_friction,

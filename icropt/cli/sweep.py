@@ -209,7 +209,7 @@ def _values(prep, reach, a: float, args: argparse.Namespace, gripper: dict, top_
     whole sweep (:func:`icropt.api.solve_criteria`).
     """
     from ..api import solve_criteria
-    from ..pipeline import check_options
+    from ..options import check_options
 
     options = [
         check_options(a, criterion=c, mode=args.mode, certify=args.certify, **gripper)
@@ -226,7 +226,8 @@ def _values(prep, reach, a: float, args: argparse.Namespace, gripper: dict, top_
 
 def run(args: argparse.Namespace) -> int:
     from ..geometry import grasp_object
-    from ..pipeline import check_options, fingertip_reach, prepare
+    from ..options import check_options
+    from ..pipeline import fingertip_reach, prepare
 
     angles = args.half_angle
     top_kw = top_keywords(args)

@@ -11,7 +11,8 @@ from .._typing import ThreeFingerCriterion
 from ..errors import ParameterError
 from ..force_closure import friction_half_angle, real_number, short
 from ..geometry import GraspObject, grasp_object, rotation_period
-from ..pipeline import Options, _coordinate_floor, _rings_info, prepare
+from ..options import Options
+from ..pipeline import _coordinate_floor, _rings_info, prepare
 from ..results import BoundaryInterval, ContactRegion
 from ..tolerances import INSET_RTOL, SYMMETRY_RTOL
 from ._certify import BoxCertificate, certify_box, context, replay

@@ -1,0 +1,103 @@
+"""The options of a two-finger solve, checked once: the criteria, the grasp modes, the
+frozen :class:`Options` and :func:`check_options`, shared by every entry point
+(:func:`icropt.optimal_icr`, ``icropt solve``, ``icropt sweep``, :func:`icropt.solve_many`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParameterError
+from .force_closure import friction_half_angle, real_number, short
+
+__all__ = ["CRITERIA", "MODES", "Options", "check_options"]
+
+CRITERIA = ("area", "square")
+MODES = ("both", "squeeze", "stretch")
+
+
+@dataclass(frozen=True)
+class Options:
+    """Checked options of one solve (:func:`check_options`)."""
+
+    alpha: float
+    criterion: str = "area"
+    mode: str = "both"
+    certify: bool = True
+    rings: tuple[int, int] | None = None
+    finger_radius: float | None = None
+    max_width: float | None = None
+
+    @property
+    def half_angle_deg(self) -> float:
+        """Friction-cone half-angle in degrees."""
+        return float(np.rad2deg(self.alpha))
+
+    @property
+    def mu(self) -> float:
+        """Friction coefficient."""
+        return float(np.tan(self.alpha))
+
+
+def _check_choice(name: str, value, choices) -> None:
+    if not isinstance(value, str) or value not in choices:
+        raise ParameterError(f"{name} must be one of {', '.join(choices)}; got {value!r}")
+
+
+def _check_length(name: str, value) -> float | None:
+    if value is None:
+        return None
+    v = real_number(name, value)
+    if not np.isfinite(v) or v < 0:
+        raise ParameterError(f"{name} must be a finite length >= 0 or None; got {short(value)}")
+    return v
+
+
+def check_options(
+    half_angle_deg=None,
+    mu=None,
+    *,
+    criterion: str = "area",
+    mode: str = "both",
+    certify: bool = True,
+    rings=None,
+    finger_radius=None,
+    max_width=None,
+) -> Options:
+    """Check every option of a solve at once.
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        Naming the first option out of range or of the wrong kind.
+    """
+    alpha = friction_half_angle(half_angle_deg, mu)
+    _check_choice("criterion", criterion, CRITERIA)
+    _check_choice("mode", mode, MODES)
+    if not isinstance(certify, (bool, np.bool_)):
+        raise ParameterError(f"certify must be True or False; got {certify!r}")
+    pair = None
+    if rings is not None:
+        try:
+            r1, r2 = rings
+        except (TypeError, ValueError):
+            raise ParameterError(f"rings must be a pair of ring numbers; got {rings!r}") from None
+        for r in (r1, r2):
+            if isinstance(r, bool) or not isinstance(r, (int, np.integer)) or r < 0:
+                raise ParameterError(f"rings must hold ring numbers >= 0; got {rings!r}")
+        pair = (int(r1), int(r2))
+    radius = _check_length("finger_radius", finger_radius)
+    width = _check_length("max_width", max_width)
+    if width == 0.0:
+        raise ParameterError("max_width must be > 0 (None: no limit); got 0")
+    return Options(
+        alpha=alpha,
+        criterion=criterion,
+        mode=mode,
+        certify=bool(certify),
+        rings=pair,
+        finger_radius=radius if radius else None,
+        max_width=width,
+    )
