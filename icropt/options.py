@@ -12,7 +12,7 @@ import numpy as np
 from .errors import ParameterError
 from .force_closure import friction_half_angle, real_number, short
 
-__all__ = ["CRITERIA", "MODES", "Options", "check_options"]
+__all__ = ["CRITERIA", "MODES", "Options", "check_gripper", "check_options"]
 
 CRITERIA = ("area", "square")
 MODES = ("both", "squeeze", "stretch")
@@ -55,6 +55,21 @@ def _check_length(name: str, value) -> float | None:
     return v
 
 
+def check_gripper(finger_radius=None, max_width=None) -> tuple[float | None, float | None]:
+    """The gripper's options checked: ``(finger_radius, max_width)``, a radius of 0 as None.
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        For a radius or width that is not a finite length >= 0 (a width of 0 too).
+    """
+    radius = _check_length("finger_radius", finger_radius)
+    width = _check_length("max_width", max_width)
+    if width == 0.0:
+        raise ParameterError("max_width must be > 0 (None: no limit); got 0")
+    return (radius if radius else None), width
+
+
 def check_options(
     half_angle_deg=None,
     mu=None,
@@ -88,16 +103,13 @@ def check_options(
             if isinstance(r, bool) or not isinstance(r, (int, np.integer)) or r < 0:
                 raise ParameterError(f"rings must hold ring numbers >= 0; got {rings!r}")
         pair = (int(r1), int(r2))
-    radius = _check_length("finger_radius", finger_radius)
-    width = _check_length("max_width", max_width)
-    if width == 0.0:
-        raise ParameterError("max_width must be > 0 (None: no limit); got 0")
+    radius, width = check_gripper(finger_radius, max_width)
     return Options(
         alpha=alpha,
         criterion=criterion,
         mode=mode,
         certify=bool(certify),
         rings=pair,
-        finger_radius=radius if radius else None,
+        finger_radius=radius,
         max_width=width,
     )

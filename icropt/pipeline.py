@@ -4,7 +4,7 @@
 go through the same four stages, in one direction:
 
 1. :func:`check_options` -- every option checked once, into a frozen
-   :class:`Options`;
+   :class:`Options` (both in :mod:`icropt.options`, re-exported here);
 2. :func:`prepare` -- the object (rings), the boundary a finger may touch
    (fingertip radius, regions taken by earlier alternatives) and the size guard;
 3. :func:`search` -- for each ring pair, best first: the pieces G_ij, the

@@ -332,13 +332,10 @@ def solve_many(
     if not isinstance(certify, (bool, np.bool_)):
         raise ParameterError(f"certify must be True or False; got {certify!r}")
     certify = bool(certify)
-    from ..options import check_options
+    from ..options import check_gripper
 
-    checked = check_options(20.0, None, max_width=max_width, finger_radius=finger_radius)
-    gripper: dict[str, Any] = {
-        "max_width": checked.max_width,
-        "finger_radius": checked.finger_radius,
-    }
+    radius, width = check_gripper(finger_radius, max_width)
+    gripper: dict[str, Any] = {"max_width": width, "finger_radius": radius}
     three = None
     searched = {"gap_tol": gap_tol, "time_limit": time_limit, "min_separation": min_separation}
     if fingers == 2:
