@@ -33,6 +33,7 @@ import weakref
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+import shapely
 from shapely.geometry import LineString, MultiPolygon, Polygon
 
 from .errors import GeometryError, ParameterError, TooFewVerticesError
@@ -51,6 +52,7 @@ __all__ = [
     "grasp_object",
     "rotation_period",
     "gap_to_line",
+    "polygon_parts",
     "sine_between",
 ]
 
@@ -229,6 +231,22 @@ class Ring:
     def as_linestring(self) -> LineString:
         """The closed path as a shapely LineString (first vertex repeated), local coordinates."""
         return LineString(np.vstack([self.path_vertices, self.path_vertices[:1]]))
+
+
+def polygon_parts(geom) -> list[Polygon]:
+    """The non-empty polygons of a (possibly mixed or empty) shapely geometry."""
+    if geom is None or geom.is_empty:
+        return []
+    if isinstance(geom, Polygon):
+        return [geom]
+    out: list[Polygon] = []
+    for part in shapely.get_parts(geom):
+        if isinstance(part, Polygon):
+            if not part.is_empty:
+                out.append(part)
+        elif isinstance(part, MultiPolygon) or part.geom_type == "GeometryCollection":
+            out.extend(polygon_parts(part))
+    return out
 
 
 def gap_to_line(width: float, a: np.ndarray, b: np.ndarray, q: np.ndarray) -> float:

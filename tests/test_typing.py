@@ -107,9 +107,8 @@ def _lazy_names() -> dict[str, str]:
 
 
 def test_literal_aliases_list_what_the_functions_accept():
-    from icropt.cells import MODES
     from icropt.cli.solve import FORMATS
-    from icropt.optimize import CRITERIA
+    from icropt.options import CRITERIA, MODES
     from icropt.readers import FORMATS as READER_FORMATS
 
     assert get_args(icropt.Criterion) == CRITERIA
@@ -189,8 +188,10 @@ def test_a_user_script_type_checks_strictly_without_any(tmp_path):
             leaks[expr] = shown
     assert not leaks, f"Any from the public API: {leaks}"
     # the lazy names are their functions and classes, not Any
-    assert revealed["icropt.plot_result"].endswith("-> icropt.plotting.ResultPlot")
-    assert revealed["icropt.solve_many"].endswith("-> typing.Iterator[icropt.batch.BatchRecord]")
+    # (named by the private modules that define them)
+    assert revealed["icropt.plot_result"].endswith("-> icropt.plotting._result.ResultPlot")
+    rows = r"-> typing\.Iterator\[icropt\.batch\._rows\.BatchRecord\]$"
+    assert re.search(rows, revealed["icropt.solve_many"])
     assert revealed["res.criterion"] == "Literal['area'] | Literal['square']"
     assert "Polygon" in revealed["res.geometry"]
     # and the misspelt options fail the check, naming what is allowed

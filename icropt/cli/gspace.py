@@ -14,7 +14,6 @@ from ._common import (
     add_input,
     add_mode,
     add_simplify,
-    aspect,
     check_plot_path,
     fmt_g,
     friction,
@@ -107,7 +106,7 @@ def json_document(
     unreachable : sequence of BoundaryInterval
         The boundary of either ring a fingertip of ``finger_radius`` cannot reach.
     width_limit : shapely MultiLineString or None
-        The curve ``|p(u) - p'(u')| = max_width`` (:func:`icropt.plotting.width_limit_curve`).
+        The curve ``|p(u) - p'(u')| = max_width`` (:func:`icropt.width.width_limit_curve`).
 
     Returns
     -------
@@ -116,7 +115,7 @@ def json_document(
     """
     from shapely.geometry import mapping
 
-    from ..plotting import _polygons
+    from ..geometry import polygon_parts
     from ..results import SCHEMA_VERSION
 
     return {
@@ -129,7 +128,7 @@ def json_document(
         "mu": math.tan(math.radians(half_angle_deg)),
         "mode": mode,
         "domain": [float(x) for x in domain],
-        "n_polygons": len(_polygons(G)),
+        "n_polygons": len(polygon_parts(G)),
         "area": float(G.area),
         "graspable_set": mapping(G),
         "max_width": max_width,
@@ -153,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
     from ..api import graspable_set
     from ..force_closure import friction_half_angle
     from ..geometry import grasp_object
-    from ..plotting import width_limit_curve
+    from ..width import width_limit_curve
 
     half_angle, mu = friction(args)
     fmt = check_plot_path(args.plot)
@@ -173,9 +172,9 @@ def run(args: argparse.Namespace) -> int:
     curve = None if args.max_width is None else width_limit_curve(obj, rings, args.max_width)
     if args.plot is not None:
         from ..plotting import plot_configuration_space
+        from ..plotting._style import domain_width
 
-        ratio = aspect(L1, L2)
-        fig, (ax,) = new_figure((ratio if 1 / 3 <= ratio <= 3 else 1.3,))
+        fig, (ax,) = new_figure((domain_width(L1, L2),))
         drawn = plot_configuration_space(
             obj,
             rings,
@@ -208,9 +207,9 @@ def run(args: argparse.Namespace) -> int:
         )
         write_stdout(json_text(doc))
     else:
-        from ..plotting import _polygons
+        from ..geometry import polygon_parts
 
-        k = len(_polygons(G))
+        k = len(polygon_parts(G))
         lines = [note] if note else []
         if unit_line(unit):
             lines.append(unit_line(unit))

@@ -5,17 +5,17 @@ Two independent brute forces over *every* cell range of the extended grid:
 * :func:`exhaustive_optimum` -- closed form (:func:`icropt.ranges.solve_ranges`)
   on every range whose grid vertices are all interior (or, one column or row
   wide, whose cells are all non-empty); O(N^4) for an N x N grid;
-* :func:`icropt.certificates.exhaustive_convex_optimum` -- a convex program on
-  every range of non-empty cells, sharing no code with the optimiser.
+* :func:`icropt.testing.range_programs.exhaustive_convex_optimum` -- a convex
+  program on every range of non-empty cells, sharing no code with the optimiser.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .cspace import ConfigurationSpace
-from .ranges import Thresholds, range_bounds, solve_ranges
-from .rectangles import interior_vertices
+from ..cspace import ConfigurationSpace
+from ..ranges import Thresholds, range_bounds, solve_ranges
+from ..rectangles import interior_vertices
 
 __all__ = ["feasible_ranges", "exhaustive_optimum"]
 
@@ -140,9 +140,9 @@ def exhaustive_width_optimum(
 
     import cvxpy as cp
 
-    from .cells import graspable_cells
-    from .cspace import configuration_space
-    from .errors import ParameterError
+    from ..cells import graspable_cells
+    from ..cspace import configuration_space
+    from ..errors import ParameterError
 
     cells = graspable_cells(obj, rings, alpha, mode).expanded()
     sp = configuration_space(cells)
