@@ -64,8 +64,10 @@ def test_segment_interval_agrees_with_sampled_distances():
     d = np.hypot(*(p0[None, None, :] + u[None, :, None] * t - q[:, None, :]).transpose(2, 0, 1))
     inside = d <= W
     claimed = (u[None, :] >= lo[:, None]) & (u[None, :] <= hi[:, None])
-    # samples within 1e-9 of an end may go either way
-    near = np.minimum(np.abs(u[None, :] - lo[:, None]), np.abs(u[None, :] - hi[:, None])) < 1e-9
+    # samples within VALUE_RTOL of an end (the lengths are of order one) may go either way
+    near = (
+        np.minimum(np.abs(u[None, :] - lo[:, None]), np.abs(u[None, :] - hi[:, None])) < VALUE_RTOL
+    )
     assert np.array_equal(inside | near, claimed | near)
 
 

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from support import U_SHAPE, RECT_2x1
-from support_gripper import WIDTH_SLACK_RTOL
+from support import U_SHAPE, VALUE_RTOL, RECT_2x1
 
 import icropt
 from icropt.cells import graspable_cells
@@ -15,6 +14,13 @@ from icropt.testing.reference import exhaustive_width_optimum, feasible_ranges
 from icropt.width_ranges import solve_width_ranges, width_touches
 
 ALPHA = float(np.deg2rad(20.0))
+#: The programs and the exhaustive cvxpy reference agree to this (relative; the
+#: reference's own solver tolerance). test_gripper.py holds the same value as
+#: its REFERENCE_RTOL.
+PROGRAM_REFERENCE_RTOL = 1e-7
+#: A program's rectangle may pass the limit by rounding (the pipeline, not the
+#: program, shrinks the returned regions into it): this much, times W.
+PROGRAM_WIDTH_RTOL = 1e-9
 
 
 def _space(geometry, max_width):
@@ -38,15 +44,16 @@ def _corner_distances(sp, ranges, rect):
     return np.column_stack(out)
 
 
+@pytest.mark.parametrize("geometry", [RECT_2x1, U_SHAPE])
 @pytest.mark.parametrize("criterion", ["area", "square"])
-def test_a_limit_beyond_the_diameter_changes_no_range(criterion):
-    _, sp, thr = _space(RECT_2x1, None)
+def test_a_limit_beyond_the_diameter_changes_no_range(geometry, criterion):
+    _, sp, thr = _space(geometry, None)
     r = feasible_ranges(sp)
     want, _ = evaluate_ranges(sp, thr, *r.T, criterion)
     got, _ = solve_width_ranges(sp, thr, r, criterion, 10.0)
     live = np.isfinite(want) & (want > 0)
     assert live.any()
-    np.testing.assert_allclose(got[live], want[live], rtol=1e-7)
+    np.testing.assert_allclose(got[live], want[live], rtol=VALUE_RTOL)
 
 
 @pytest.mark.parametrize("criterion", ["area", "square"])
@@ -58,12 +65,12 @@ def test_rectangles_are_within_the_limit_and_their_values_are_their_sides(criter
     live = np.isfinite(val)
     assert live.any()
     d = _corner_distances(sp, r[live], rect[live])
-    assert np.all(d <= W * (1.0 + WIDTH_SLACK_RTOL) + 1e-9)
+    assert np.all(d <= W * (1.0 + PROGRAM_WIDTH_RTOL))
     a, b, c, e = r[live].T
     wdt = sp.col_arc[b] + rect[live, 2] - sp.col_arc[a] - rect[live, 0]
     hgt = sp.row_arc[e] + rect[live, 3] - sp.row_arc[c] - rect[live, 1]
     want = wdt * hgt if criterion == "area" else np.minimum(wdt, hgt)
-    np.testing.assert_allclose(val[live], want, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(val[live], want, rtol=VALUE_RTOL)
 
 
 @pytest.mark.parametrize("criterion", ["area", "square"])
@@ -74,7 +81,7 @@ def test_values_never_rise_as_the_limit_tightens(criterion):
     for W in (2.2, 1.8, 1.5, 1.3, 1.1):
         val, _ = solve_width_ranges(sp, thr, r, criterion, W)
         if prev is not None:
-            assert np.all(val <= prev * (1.0 + 1e-9) + 1e-12)
+            assert np.all(val <= prev * (1.0 + VALUE_RTOL))
         prev = val
 
 
@@ -86,7 +93,7 @@ def test_best_range_equals_the_exhaustive_convex_reference(criterion, W):
     val, _ = solve_width_ranges(sp, thr, r, criterion, W)
     want = exhaustive_width_optimum(obj, (0, 0), ALPHA, criterion, W)
     assert want > 0
-    assert float(np.max(val)) == pytest.approx(want, rel=1e-6)
+    assert float(np.max(val)) == pytest.approx(want, rel=PROGRAM_REFERENCE_RTOL)
 
 
 def test_a_limit_below_the_facing_distance_leaves_nothing():
