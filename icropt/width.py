@@ -94,7 +94,7 @@ def piece_min_distance(ring1, ring2, i, j, poly: np.ndarray, count: np.ndarray) 
     with np.errstate(invalid="ignore", divide="ignore"):
         # solve s t1 - s2 t2 = -D
         su = (-D[:, 0] * -t2[:, 1] + D[:, 1] * -t2[:, 0]) / det
-        s2u = -(t1[:, 0] * -D[:, 1] - t1[:, 1] * -D[:, 0]) / det
+        s2u = (t1[:, 0] * -D[:, 1] - t1[:, 1] * -D[:, 0]) / det
     inside = np.isfinite(su) & np.isfinite(s2u)
     if np.any(inside):
         # point in convex polygon: same side of every edge (counter-clockwise)

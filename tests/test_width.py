@@ -147,15 +147,11 @@ def test_piece_min_distance_of_whole_cells_against_a_sampled_minimum():
     np.testing.assert_allclose(got[facing], 1.0, rtol=EXACT_RTOL)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="piece_min_distance's unconstrained minimiser has the sign of s' flipped "
-    "(compare _box_min_distance): lines that cross before edge j's start count as inside",
-)
 def test_piece_min_distance_where_the_edges_lines_cross_outside_the_cell():
     # L_SHAPE: edge 0 runs (0, 0)-(2, 0), edge 3 (0.7, 0.7)-(0.7, 2); their lines
     # cross at (0.7, 0), 0.7 before edge 3's start: the nearest pair is
-    # (0.7, 0)-(0.7, 0.7), 0.7 apart
+    # (0.7, 0)-(0.7, 0.7), 0.7 apart (the sign of s' in the unconstrained
+    # minimiser was flipped once, and this cell came out 0)
     ring, i, j, got = _whole_cell_minimum(L_SHAPE)
     k = int(np.flatnonzero((i == 0) & (j == 3))[0])
     assert got[k] == pytest.approx(0.7, rel=VALUE_RTOL)
