@@ -17,6 +17,8 @@ from icropt.errors import ParameterError
 
 #: Seconds a stopped block may overrun its time limit.
 STOP_SLACK = 0.5
+#: The interpreter's thread switch interval (seconds) while blocks race their limits.
+SWITCH_INTERVAL = 5e-5
 
 
 def test_time_limit_stops_python_code_and_leaves_nothing_behind():
@@ -35,15 +37,23 @@ def test_time_limit_stops_python_code_and_leaves_nothing_behind():
 
 
 def test_time_limit_races_leave_no_stray_exception():
+    # a busy loop holds the GIL: the watchdog thread gets it only at the switch
+    # interval (5 ms by default), after these 1 ms blocks are over, so under load
+    # it might never fire in one; a 50 us interval lets the raise land anywhere
     stopped = 0
-    for k in range(200):
-        try:
-            with time_limit(0.001 * (k % 3) + 0.0005):
-                t0 = time.perf_counter()
-                while time.perf_counter() - t0 < 0.001:
-                    pass
-        except TaskTimeout:
-            stopped += 1
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(SWITCH_INTERVAL)
+    try:
+        for k in range(200):
+            try:
+                with time_limit(0.001 * (k % 3) + 0.0005):
+                    t0 = time.perf_counter()
+                    while time.perf_counter() - t0 < 0.001:
+                        pass
+            except TaskTimeout:
+                stopped += 1
+    finally:
+        sys.setswitchinterval(interval)
     assert 0 < stopped <= 200
     t1 = time.perf_counter()
     while time.perf_counter() - t1 < 0.3:  # nothing arrives once every block is left
