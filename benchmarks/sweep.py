@@ -56,8 +56,8 @@ from icropt.cells import graspable_cells  # noqa: E402
 from icropt.cli.sweep import CRITERIA, _values  # noqa: E402
 from icropt.cspace import configuration_space  # noqa: E402
 from icropt.geometry import grasp_object  # noqa: E402
-from icropt.optimize import optimise  # noqa: E402
 from icropt.pipeline import check_options, fingertip_reach, prepare  # noqa: E402
+from icropt.two_finger.optimum import optimise  # noqa: E402
 
 #: (name, input, gripper keywords): single-ring objects, with and without the gripper.
 CASES = (

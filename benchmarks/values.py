@@ -11,7 +11,7 @@ space and ``--timeout`` seconds per case (a MemoryError, a crash or a timeout
 is recorded as such). ``--before PATH`` solves with an older checkout of
 icropt (``PYTHONPATH=PATH``); ``--set MODULE.NAME=VALUE`` sets an integer or
 boolean constant of ``icropt.MODULE`` in the child first (say
-``trims.PRUNE_TRIMS=0``: the search without its pruning of trims, for cases
+``two_finger.trims.PRUNE_TRIMS=0``: the search without its pruning of trims, for cases
 the old code cannot finish).
 
 Usage::

@@ -71,7 +71,7 @@ from icropt.force_closure import (  # noqa: E402
     wrench_force_closure,
 )
 from icropt.plotting import FINGER_COLOURS, plot_configuration_space, plot_icr  # noqa: E402
-from icropt.ranges import solve_ranges  # noqa: E402
+from icropt.two_finger.closed_form import solve_ranges  # noqa: E402
 
 DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent

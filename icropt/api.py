@@ -4,7 +4,7 @@
 Data flows one way: input -> :class:`~icropt.geometry.GraspObject` (rings) ->
 :class:`~icropt.cells.CellSet` (pieces G_ij) ->
 :class:`~icropt.cspace.ConfigurationSpace` (G, extended) ->
-:func:`~icropt.optimize.optimise` -> :func:`~icropt.certificates.certify` ->
+:func:`~icropt.two_finger.optimum.optimise` -> :func:`~icropt.certificates.certify` ->
 :class:`~icropt.results.ICR`, through the stages of :mod:`icropt.pipeline`.
 """
 
@@ -21,7 +21,6 @@ from .cspace import configuration_space, graspable_set_geometry
 from .errors import ParameterError, TooLargeError
 from .force_closure import real_number, short
 from .geometry import GraspObject, grasp_object
-from .margin import centred_square
 from .options import Options, check_options
 from .pipeline import (
     MAX_CANDIDATE_PAIRS,
@@ -37,6 +36,7 @@ from .pipeline import (
     solve,
 )
 from .results import ICR, BoundaryInterval
+from .two_finger.margin import centred_square
 
 __all__ = ["optimal_icr", "top_icrs", "graspable_set", "grasp_margin", "MAX_CANDIDATE_PAIRS"]
 
@@ -112,7 +112,7 @@ def optimal_icr(
     For n vertices the pieces take O(n^2) time in the worst case, memory in
     proportion to G's boundary; the exact optimiser works on runs of interior
     grid vertices and on the pieces along G's boundary (see
-    :func:`icropt.optimize.optimise`). Every returned side is moved inwards
+    :func:`icropt.two_finger.optimum.optimise`). Every returned side is moved inwards
     by a relative ``1e-10`` (and at least a few ulps of its arc lengths) so
     that all its contact pairs are strictly force closure
     (``docs/certificates.md``).
@@ -496,7 +496,7 @@ def grasp_margin(
     Notes
     -----
     The L-infinity distance from the grasp to the boundary of G, computed
-    exactly (see :func:`icropt.margin.centred_square`).
+    exactly (see :func:`icropt.two_finger.margin.centred_square`).
 
     References
     ----------

@@ -426,7 +426,7 @@ def certify(
     criterion : {"area", "square"}
     local : (4,) ndarray
         The optimum's rectangle, its corners in their cells' local coordinates
-        (:attr:`icropt.optimize.Optimum.local`); the programs are centred on it
+        (:attr:`icropt.two_finger.optimum.Optimum.local`); the programs are centred on it
         and scaled by it (:func:`windowed_constraints`).
 
     Returns

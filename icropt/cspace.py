@@ -29,7 +29,7 @@ import numpy as np
 import shapely
 
 from .cells import FULL, CellSet, piece_polygons, piece_sums
-from .intervals import search
+from .interval_sets import search
 
 __all__ = ["ConfigurationSpace", "configuration_space", "graspable_set_geometry"]
 

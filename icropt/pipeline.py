@@ -33,11 +33,11 @@ from .cspace import ConfigurationSpace, configuration_space
 from .errors import CertificateError, ParameterError, SolverError, TooLargeError
 from .geometry import GraspObject, grasp_object
 from .memory import solver_memory
-from .optimize import Optimum, optimise
 from .options import Options, check_options
-from .ranges import sides_bound
 from .results import ICR, BoundaryInterval, ContactRegion
 from .tolerances import CERTIFICATE_RTOL, CORNER_RTOL, INSET_RTOL
+from .two_finger.closed_form import sides_bound
+from .two_finger.optimum import Optimum, optimise
 
 __all__ = [
     "MAX_CANDIDATE_PAIRS",

@@ -14,10 +14,10 @@ part's corners. Hence (``docs/algorithms.md``, section 3):
   intervals for one coordinate each, the four corners one second-order cone
   each -- two of them couple the lower-left and the upper-right corner. The
   best rectangle of the range is then a small second-order cone program
-  (:mod:`icropt.width_ranges`).
+  (:mod:`icropt.two_finger.width_programs`).
 
 This module holds the geometry, for the pieces stage and for the per-range
-program (:mod:`icropt.width_ranges`): the corners' cones written so that a
+program (:mod:`icropt.two_finger.width_programs`): the corners' cones written so that a
 limit nearly tangent to G keeps its digits (:func:`corner_cone`), the sides'
 vertices' intervals (:func:`segment_interval`), and the exact test of the
 returned regions against the limit (:func:`beyond_width`); and for pictures and

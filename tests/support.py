@@ -261,7 +261,7 @@ def best_single_cell_value(geometry, half_angle_deg: float, criterion: str, mode
     The exhaustive reference restricted to the ranges with ``a == b`` and
     ``c == d``: what a single-edge-pair method finds.
     """
-    from icropt.ranges import Thresholds, range_bounds, solve_ranges
+    from icropt.two_finger.closed_form import Thresholds, range_bounds, solve_ranges
 
     obj = icropt.grasp_object(geometry)
     best = 0.0

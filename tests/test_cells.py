@@ -54,7 +54,7 @@ from icropt.cells import (
 from icropt.cspace import configuration_space, graspable_set_geometry
 from icropt.errors import ParameterError, TooLargeError
 from icropt.force_closure import SQUEEZE, STRETCH
-from icropt.optimize import optimise
+from icropt.two_finger.optimum import optimise
 
 #: Uniform samples of the whole ring-pair domain per case.
 N_UNIFORM = 2000

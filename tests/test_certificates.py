@@ -18,14 +18,14 @@ import icropt
 from icropt import shapes
 from icropt.certificates import SOLVER, certificate_ok, certify
 from icropt.errors import CertificateError, ParameterError
-from icropt.optimize import optimise
-from icropt.ranges import Thresholds, range_bounds, solve_ranges
 from icropt.testing.range_programs import (
     exhaustive_convex_optimum,
     range_constraints,
     solve_range_program,
 )
 from icropt.testing.reference import feasible_ranges
+from icropt.two_finger.closed_form import Thresholds, range_bounds, solve_ranges
+from icropt.two_finger.optimum import optimise
 
 PROGRAMS = {"square": ("lp",), "area": ("geo_mean", "log")}
 

@@ -612,8 +612,8 @@ def test_regions_shortened_to_fit_the_opening_are_a_certificate_error(monkeypatc
     shortened to fit and hold less than the certified optimum: that is exit 5, not
     a certified value beside a smaller one (the certificate line and the value
     must never disagree silently)."""
-    from icropt import width_ranges
     from icropt.errors import CertificateError
+    from icropt.two_finger import width_programs as width_ranges
 
     real = width_ranges.solve_width_ranges
 

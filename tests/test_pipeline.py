@@ -106,7 +106,7 @@ def test_width_shrink_refuses_rather_than_return_regions_beyond_the_limit():
 def _pair_optimum(obj, pair, alpha, criterion):
     from icropt.cells import graspable_cells
     from icropt.cspace import configuration_space
-    from icropt.optimize import optimise
+    from icropt.two_finger.optimum import optimise
 
     cells = graspable_cells(obj, pair, alpha, "both")
     return cells, optimise(configuration_space(cells), criterion).value

@@ -2,7 +2,7 @@
 
 Two independent brute forces over *every* cell range of the extended grid:
 
-* :func:`exhaustive_optimum` -- closed form (:func:`icropt.ranges.solve_ranges`)
+* :func:`exhaustive_optimum` -- closed form (:func:`icropt.two_finger.closed_form.solve_ranges`)
   on every range whose grid vertices are all interior (or, one column or row
   wide, whose cells are all non-empty); O(N^4) for an N x N grid;
 * :func:`icropt.testing.range_programs.exhaustive_convex_optimum` -- a convex
@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..cspace import ConfigurationSpace
-from ..ranges import Thresholds, range_bounds, solve_ranges
-from ..rectangles import interior_vertices
+from ..two_finger.closed_form import Thresholds, range_bounds, solve_ranges
+from ..two_finger.maximal_rectangles import interior_vertices
 
 __all__ = ["feasible_ranges", "exhaustive_optimum"]
 

@@ -385,9 +385,9 @@ MIRRORED = {
 def test_a_range_and_its_mirror_image_are_one_candidate(name, criterion):
     # on one ring's mirrored space, _mirror_nearer maps a range and its mirror
     # image to one range nearer the diagonal, holding the same best value
-    from icropt.optimize import _mirror_nearer, _unique_ranges
-    from icropt.ranges import Thresholds, evaluate_ranges
-    from icropt.rectangles import interior_runs, maximal_rectangles
+    from icropt.two_finger.closed_form import Thresholds, evaluate_ranges
+    from icropt.two_finger.maximal_rectangles import interior_runs, maximal_rectangles
+    from icropt.two_finger.optimum import _mirror_nearer, _unique_ranges
 
     sp = config_space(MIRRORED[name], (0, 0), 35.0)
     assert sp.cells.twin is not None

@@ -1,4 +1,4 @@
-"""Tests of icropt.rangemax: the vectorised segment tree against a naive maximum."""
+"""Tests of icropt.two_finger.range_max: the vectorised segment tree against a naive maximum."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from icropt.rangemax import RangeMax
+from icropt.two_finger.range_max import RangeMax
 
 SETTINGS = settings(max_examples=200, deadline=None, derandomize=True, database=None)
 

@@ -18,9 +18,9 @@ from functools import cached_property
 
 import numpy as np
 
-from .cspace import ConfigurationSpace
-from .intervals import search
-from .rangemax import RangeMax
+from ..cspace import ConfigurationSpace
+from ..interval_sets import search
+from .range_max import RangeMax
 
 __all__ = [
     "solve_ranges",

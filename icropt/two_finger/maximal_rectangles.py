@@ -18,9 +18,9 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
-from .cspace import ConfigurationSpace
-from .errors import TooLargeError
-from .intervals import intersect, merge, search
+from ..cspace import ConfigurationSpace
+from ..errors import TooLargeError
+from ..interval_sets import intersect, merge, search
 
 __all__ = ["interior_runs", "interior_vertices", "maximal_rectangles", "LL", "LR", "UL", "UR"]
 

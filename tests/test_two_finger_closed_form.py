@@ -1,4 +1,5 @@
-"""Tests of icropt.ranges.Thresholds: direct reads and segment trees against brute force."""
+"""Tests of icropt.two_finger.closed_form.Thresholds: direct reads and segment trees against
+brute force."""
 
 from __future__ import annotations
 
@@ -6,9 +7,9 @@ import numpy as np
 import pytest
 from support import config_space
 
-import icropt.ranges as ranges
+import icropt.two_finger.closed_form as ranges
 from icropt import shapes
-from icropt.ranges import Thresholds
+from icropt.two_finger.closed_form import Thresholds
 
 #: (geometry, rings, half-angle) of the spaces queried.
 SPACES = [
@@ -62,7 +63,7 @@ def test_direct_and_tree_answers_are_the_brute_force_maximum(
 def test_special_cells_read_directly_are_those_of_the_sorted_keys(
     monkeypatch, geometry, rings, deg, corner
 ):
-    import icropt.trims as trims
+    import icropt.two_finger.trims as trims
 
     sp = config_space(geometry, rings, deg)
     rng = np.random.default_rng(11)

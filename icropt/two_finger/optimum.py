@@ -2,12 +2,12 @@
 
 The search is over *cell ranges* ``[a..b] x [c..d]`` of the extended grid (a
 rectangle's corners lie in columns a, b and rows c, d); the best rectangle of
-one range has a closed form (:mod:`icropt.ranges`). Which ranges
+one range has a closed form (:mod:`icropt.two_finger.closed_form`). Which ranges
 (``docs/algorithms.md``, section 3):
 
 * ranges with ``a < b`` and ``c < d`` are feasible exactly when every grid
   vertex strictly inside them is interior. Let ``M`` be a maximal rectangle
-  of interior vertices (:func:`icropt.rectangles.maximal_rectangles`) holding
+  of interior vertices (:func:`icropt.two_finger.maximal_rectangles.maximal_rectangles`) holding
   an optimal, maximal rectangle's range; each side of that range is M's side
   or is pinned by a *special* cell on M's border (a corner outside its
   piece), and at most two sides leave M's. So the candidates are the M and
@@ -17,7 +17,7 @@ one range has a closed form (:mod:`icropt.ranges`). Which ranges
 
 Everything is searched best-first: a candidate is evaluated only while an
 upper bound on it (its box, then the trim bound of
-:func:`icropt.ranges.trim_bound`, valid for all its trims too) beats the
+:func:`icropt.two_finger.closed_form.trim_bound`, valid for all its trims too) beats the
 best value found, so near-ties cost little and the trims of a range that
 cannot win are never formed.
 """
@@ -29,12 +29,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cells import transposed
-from .cspace import ConfigurationSpace, configuration_space
-from .errors import ParameterError, TooLargeError
-from .intervals import unique
-from .options import CRITERIA
-from .ranges import (
+from ..cells import transposed
+from ..cspace import ConfigurationSpace, configuration_space
+from ..errors import ParameterError, TooLargeError
+from ..interval_sets import unique
+from ..options import CRITERIA
+from .closed_form import (
     Thresholds,
     box_bound,
     evaluate_ranges,
@@ -43,7 +43,7 @@ from .ranges import (
     solve_ranges,
     trim_bound,
 )
-from .rectangles import interior_runs, maximal_rectangles
+from .maximal_rectangles import interior_runs, maximal_rectangles
 from .trims import TRIM_BLOCK, _Special, trims
 
 __all__ = ["CRITERIA", "Optimum", "optimise"]
@@ -113,7 +113,7 @@ class _Best:
         self.width = None if sp is None else sp.cells.max_width
         self.touches = None
         if self.width is not None:
-            from .width_ranges import width_touches
+            from .width_programs import width_touches
 
             self.touches = width_touches(sp)
         self.pending: list[tuple[np.ndarray, np.ndarray]] = []
@@ -145,7 +145,7 @@ class _Best:
         """Solve the waiting ranges' width-limited programs while their bound beats the best."""
         if not self.pending:
             return
-        from .width_ranges import solve_width_ranges
+        from .width_programs import solve_width_ranges
 
         ranges = np.concatenate([p[0] for p in self.pending])
         bound = np.concatenate([p[1] for p in self.pending])
@@ -206,7 +206,7 @@ def _best_first(sp, thr, best: _Best, cand: np.ndarray, bound: np.ndarray, crite
 
     With ``trims``, each candidate is a maximal rectangle of interior vertices,
     and its trims may beat it: the candidates whose trim bound
-    (:func:`icropt.ranges.trim_bound`) still beats ``best`` after their own
+    (:func:`icropt.two_finger.closed_form.trim_bound`) still beats ``best`` after their own
     evaluation are returned, with that bound, for :func:`_trim_best_first`.
     """
     order = np.argsort(-bound, kind="stable")
@@ -235,8 +235,8 @@ def _best_first(sp, thr, best: _Best, cand: np.ndarray, bound: np.ndarray, crite
 def _trim_best_first(sp, thr, special, best: _Best, live, criterion) -> None:
     """The trims of maximal rectangles whose trim bound beats ``best``, best bound first.
 
-    The trims come in blocks of bounded size (:func:`icropt.trims.trims`), gathered
-    up to :data:`icropt.trims.TRIM_BLOCK` and evaluated best first.
+    The trims come in blocks of bounded size (:func:`icropt.two_finger.trims.trims`), gathered
+    up to :data:`icropt.two_finger.trims.TRIM_BLOCK` and evaluated best first.
     """
     if not live:
         return

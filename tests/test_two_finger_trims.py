@@ -1,4 +1,4 @@
-"""Tests of icropt.trims: the trims of maximal rectangles that the optimiser forms.
+"""Tests of icropt.two_finger.trims: the trims of maximal rectangles that the optimiser forms.
 
 * the search with its pruning (rules, pins, shared trims, bounds) equals the
   exhaustive closed form on small filleted outlines, and the search without
@@ -19,14 +19,14 @@ import pytest
 from support import VALUE_RTOL, config_space, filleted_objects
 
 import icropt
-import icropt.optimize as optimize
-import icropt.rectangles as rectangles
-import icropt.trims as trims
+import icropt.two_finger.maximal_rectangles as rectangles
+import icropt.two_finger.optimum as optimize
+import icropt.two_finger.trims as trims
 from icropt import shapes
 from icropt.errors import TooLargeError
-from icropt.ranges import Thresholds, evaluate_ranges
-from icropt.rectangles import interior_runs, maximal_rectangles
 from icropt.testing.reference import exhaustive_optimum
+from icropt.two_finger.closed_form import Thresholds, evaluate_ranges
+from icropt.two_finger.maximal_rectangles import interior_runs, maximal_rectangles
 
 CRITERIA = ("area", "square")
 SMALL = {**filleted_objects(1), **{f"{k}-2": g for k, g in filleted_objects(2).items()}}

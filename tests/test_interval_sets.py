@@ -1,4 +1,4 @@
-"""Tests of icropt.intervals: grouped integer interval sets against Python sets."""
+"""Tests of icropt.interval_sets: grouped integer interval sets against Python sets."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from icropt.intervals import SORT_QUERIES_MIN, intersect, merge, search, unique
+from icropt.interval_sets import SORT_QUERIES_MIN, intersect, merge, search, unique
 
 SETTINGS = settings(max_examples=200, deadline=None, derandomize=True, database=None)
 

@@ -1,4 +1,5 @@
-"""Tests of icropt.rectangles: interior grid vertices (as runs) and maximal rectangles.
+"""Tests of icropt.two_finger.maximal_rectangles: interior grid vertices (as runs) and maximal
+rectangles.
 
 Both are compared with brute forces: interior vertices from a dense
 evaluation of every laid cell's corners, maximal rectangles of a dense 0/1
@@ -22,7 +23,15 @@ import icropt
 from icropt import shapes
 from icropt.cells import graspable_cells
 from icropt.cspace import configuration_space
-from icropt.rectangles import LL, LR, UL, UR, interior_runs, interior_vertices, maximal_rectangles
+from icropt.two_finger.maximal_rectangles import (
+    LL,
+    LR,
+    UL,
+    UR,
+    interior_runs,
+    interior_vertices,
+    maximal_rectangles,
+)
 
 SETTINGS = settings(max_examples=150, deadline=None, derandomize=True, database=None)
 

@@ -1,4 +1,4 @@
-"""Unit tests of icropt.width_ranges: the per-range second-order cone programs."""
+"""Unit tests of icropt.two_finger.width_programs: the per-range second-order cone programs."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ from support import U_SHAPE, VALUE_RTOL, RECT_2x1
 import icropt
 from icropt.cells import graspable_cells
 from icropt.cspace import configuration_space
-from icropt.ranges import Thresholds, evaluate_ranges
 from icropt.testing.reference import exhaustive_width_optimum, feasible_ranges
-from icropt.width_ranges import solve_width_ranges, width_touches
+from icropt.two_finger.closed_form import Thresholds, evaluate_ranges
+from icropt.two_finger.width_programs import solve_width_ranges, width_touches
 
 ALPHA = float(np.deg2rad(20.0))
 #: The programs and the exhaustive cvxpy reference agree to this (relative; the

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .intervals import search
+from ..interval_sets import search
 
 __all__ = ["RangeMax"]
 

@@ -14,10 +14,10 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 
-from .cspace import ConfigurationSpace
-from .errors import SolverError
-from .ranges import Thresholds, range_bounds, solve_ranges
-from .width import corner_cone, segment_interval
+from ..cspace import ConfigurationSpace
+from ..errors import SolverError
+from ..width import corner_cone, segment_interval
+from .closed_form import Thresholds, range_bounds, solve_ranges
 
 __all__ = ["width_touches", "solve_width_ranges", "WIDTH_RTOL"]
 
@@ -47,7 +47,7 @@ class width_touches:  # noqa: N801 - a callable index, named for what it answers
     """
 
     def __init__(self, sp: ConfigurationSpace):
-        from .rangemax import RangeMax
+        from .range_max import RangeMax
 
         cut = sp.cells.wcut[sp.src] if sp.cells.wcut is not None else np.zeros(len(sp), bool)
         k = np.flatnonzero(cut)
@@ -103,7 +103,8 @@ def solve_width_ranges(
     value : (m,) ndarray
         ``-inf`` where the range holds no rectangle within W.
     rect : (m, 4) ndarray
-        Corners in their cells' local coordinates (as :func:`icropt.ranges.evaluate_ranges`).
+        Corners in their cells' local coordinates (as
+        :func:`icropt.two_finger.closed_form.evaluate_ranges`).
 
     Raises
     ------

@@ -26,10 +26,10 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
-from .cspace import ConfigurationSpace
-from .intervals import search, unique
-from .ranges import DIRECT_MIN, DIRECT_PER_QUERY
-from .rectangles import LL, LR, UL, UR, interior_runs
+from ..cspace import ConfigurationSpace
+from ..interval_sets import search, unique
+from .closed_form import DIRECT_MIN, DIRECT_PER_QUERY
+from .maximal_rectangles import LL, LR, UL, UR, interior_runs
 
 #: Whether trims are pruned by their rules, pins and bounds and shared trims formed
 #: once (False: every trim of every rectangle, the search as it was; for the tests).
@@ -391,7 +391,7 @@ class _Bounds:
     largest threshold of column a's lower lines over rows ``(c, d]``, ``y0`` at
     least that of row c over columns ``(a, b]``, ``x1`` at most the least of
     column b's upper lines over rows ``[c, d)``, ``y1`` of row d over ``[a, b)``
-    (:func:`icropt.ranges.range_bounds`). Over a part of such a stretch the
+    (:func:`icropt.two_finger.closed_form.range_bounds`). Over a part of such a stretch the
     extreme can only be weaker, so any part gives a bound: a stretch along one
     of M's kept sides is read from its running extremes, a stretch inside M is
     cut to its cell on M's side, or dropped (the grid line). Each part then

@@ -1,4 +1,4 @@
-"""Unit tests of icropt.margin: the largest square in G centred at a grasp."""
+"""Unit tests of icropt.two_finger.margin: the largest square in G centred at a grasp."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 from support import U_SHAPE, VALUE_RTOL, RECT_2x1, config_space, in_g_at_arc
 
 import icropt
-from icropt.margin import centred_square
+from icropt.two_finger.margin import centred_square
 
 HALF_ANGLE = 20.0
 ALPHA = float(np.deg2rad(HALF_ANGLE))

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .cspace import ConfigurationSpace
-from .ranges import Thresholds, range_bounds
-from .rectangles import interior_runs
+from ..cspace import ConfigurationSpace
+from .closed_form import Thresholds, range_bounds
+from .maximal_rectangles import interior_runs
 
 __all__ = ["centred_square"]
 
