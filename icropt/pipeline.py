@@ -22,12 +22,8 @@ import numpy as np
 
 from . import allowed as allowed_sets
 from .cells import (
-    CellSet,
-    candidate_area,
-    candidate_pairs,
     count_candidate_pairs,
     graspable_cells,
-    local_polygons,
 )
 from .cspace import ConfigurationSpace, configuration_space
 from .errors import CertificateError, ParameterError, SolverError, TooLargeError
@@ -35,8 +31,13 @@ from .geometry import GraspObject, grasp_object
 from .memory import solver_memory
 from .options import Options, check_options
 from .results import ICR, BoundaryInterval, ContactRegion
-from .tolerances import CERTIFICATE_RTOL, CORNER_RTOL, INSET_RTOL
-from .two_finger.closed_form import sides_bound
+from .tolerances import CERTIFICATE_RTOL, INSET_RTOL
+from .two_finger.bounds import (
+    CANDIDATE_BOUND_PAIRS,
+    _candidate_bound,
+    _isolated_bound,
+    _pair_bound,
+)
 from .two_finger.optimum import Optimum, optimise
 
 __all__ = [
@@ -178,110 +179,6 @@ class Found:
     pair: tuple[int, int] | None
     timings: dict[str, float] = field(default_factory=dict)
     stats: dict[str, int] = field(default_factory=dict)
-
-
-def _pair_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float:
-    """No rectangle of a ring pair is larger than its rings, nor than its candidate cells.
-
-    The area of the cells of every candidate edge pair bounds G's area
-    (:func:`icropt.cells.candidate_area`), hence any rectangle in it: an object
-    with many small holes has many ring pairs, most of which hold little.
-    """
-    r1, r2 = obj.rings[pair[0]], obj.rings[pair[1]]
-    area = candidate_area(r1, r2, alpha)
-    if criterion == "area":
-        return min(r1.length * r2.length, area)
-    return min(r1.length, r2.length, float(np.sqrt(area)))
-
-
-#: Relative margin (of a cell's size) on the extents of a piece in
-#: :func:`_isolated_bound`, added to eight times the pieces' length tolerance.
-ISOLATED_MARGIN_RTOL = 1e-9
-
-
-def _isolated_margin(l1: np.ndarray, l2: np.ndarray, tol: float) -> np.ndarray:
-    """Margin on a cell's extents for the isolated bounds: the optimiser accepts
-    points within ``tol`` of a piece's lines, so the bounds cover them too."""
-    return ISOLATED_MARGIN_RTOL * (l1 + l2) + 8.0 * tol
-
-
-#: Most candidate edge pairs :func:`_candidate_bound` forms for a ring pair (the
-#: pair of an outline and a small hole has a handful).
-CANDIDATE_BOUND_PAIRS = 1 << 12
-
-
-def _side_neighbours(i: np.ndarray, j: np.ndarray, n1: int, n2: int) -> bool:
-    """Whether two of the cells ``(i, j)`` (in any order) share a side.
-
-    The cells are taken on the periodic grid of ``n1`` x ``n2`` cells.
-    """
-    keys = i.astype(np.int64) * n2 + j
-    right = ((i + 1) % n1).astype(np.int64) * n2 + j
-    up = i.astype(np.int64) * n2 + (j + 1) % n2
-    return bool(np.isin(right, keys).any() or np.isin(up, keys).any())
-
-
-def _candidate_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float | None:
-    """A bound on any rectangle of a ring pair whose candidate cells share no side.
-
-    Every non-empty cell is a candidate cell (:func:`icropt.cells.candidate_pairs`).
-    When no two candidate cells share a side, no two non-empty ones do, and a
-    rectangle of positive area meeting two cells that touch only at a corner
-    also meets a third, empty one: every rectangle lies in one cell, so its
-    sides are at most the cell's edges. Between an outline and a small hole this
-    is below the best value found on the outline, before any piece is made.
-    None on one ring or when some candidate cells share a side; 0 when there
-    is no candidate.
-
-    Notes
-    -----
-    O(k log k) for the k candidate pairs (``np.isin``); called only for k at
-    most :data:`CANDIDATE_BOUND_PAIRS`.
-    """
-    if pair[0] == pair[1]:
-        return None
-    r1, r2 = obj.rings[pair[0]], obj.rings[pair[1]]
-    i, j = candidate_pairs(r1, r2, alpha)
-    if i.shape[0] == 0:
-        return 0.0
-    if _side_neighbours(i, j, r1.n, r2.n):
-        return None
-    l1, l2 = r1.edge_lengths[i], r2.edge_lengths[j]
-    margin = _isolated_margin(l1, l2, CORNER_RTOL * obj.scale)  # the pieces' tol
-    w, h = l1 + margin, l2 + margin
-    return float(np.max(sides_bound(w, h, w + h, criterion)))
-
-
-def _isolated_bound(cells: CellSet, criterion: str) -> float | None:
-    """A bound on any rectangle in G when no two non-empty cells share a side.
-
-    Then every rectangle lies in one cell, in one convex piece: its sides are
-    at most the piece's extents along u and u2, and ``a + b`` at most the
-    spread of ``u + u2`` (the lower-left and upper-right corners) and of
-    ``u - u2`` (the other two) over it. On the pairs of an outline and a small
-    hole the pieces are isolated thin bands, and the bound is far below the
-    rings' lengths and candidate area. None when some cells touch, a cell
-    holds two pieces or a run, or both fingers are on one ring.
-
-    Notes
-    -----
-    O(k log k) for k explicit pieces.
-    """
-    if cells.same_ring or cells.n_full_runs or cells.n_explicit == 0:
-        return None
-    keys = cells.i.astype(np.int64) * cells.ring2.n + cells.j
-    if np.any(keys[1:] == keys[:-1]):  # sorted by (i, j): a cell with two pieces
-        return None
-    if _side_neighbours(cells.i, cells.j, cells.ring1.n, cells.ring2.n):
-        return None
-    l1, l2 = cells.sizes
-    poly, _ = local_polygons(l1, l2, cells.lower, cells.upper)
-    x, y = poly[..., 0], poly[..., 1]
-    margin = _isolated_margin(l1, l2, cells.tol)
-    ext_x = x.max(axis=1) - x.min(axis=1) + margin
-    ext_y = y.max(axis=1) - y.min(axis=1) + margin
-    spread = np.minimum(np.ptp(x + y, axis=1), np.ptp(x - y, axis=1)) + 2 * margin
-    return float(np.max(sides_bound(ext_x, ext_y, spread, criterion)))
 
 
 @solver_memory()

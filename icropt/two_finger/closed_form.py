@@ -29,8 +29,6 @@ __all__ = [
     "evaluate_ranges",
     "corner_half_plane",
     "never_binding",
-    "box_bound",
-    "trim_bound",
 ]
 
 
@@ -420,85 +418,3 @@ def evaluate_ranges(sp, thr, a, b, c, d, criterion):
     ll_box, lower, ur_box, upper, shift, ok = range_bounds(sp, thr, a, b, c, d)
     val, rect = solve_ranges(ll_box, lower, ur_box, upper, criterion, shift)
     return np.where(ok, val, -np.inf), rect
-
-
-def box_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str) -> np.ndarray:
-    """Upper bound of every rectangle inside the cells ``[a..b] x [c..d]``: their box."""
-    w = sp.col_arc[b + 1] - sp.col_arc[a]
-    h = sp.row_arc[d + 1] - sp.row_arc[c]
-    return w * h if criterion == "area" else np.minimum(w, h)
-
-
-def sides_bound(W, H, S, criterion: str) -> np.ndarray:
-    """``max a b`` (area) or ``max min(a, b)`` (square) over ``0 <= a <= W``, ``0 <= b <= H``,
-    ``a + b <= S``."""
-    if criterion == "square":
-        return np.maximum(np.minimum(np.minimum(W, H), 0.5 * S), 0.0)
-    lo = np.maximum(S - H, 0.0)
-    hi = np.minimum(W, S)
-    x = np.clip(0.5 * S, lo, np.maximum(hi, lo))
-    val = x * (S - x)
-    return np.where(S >= W + H, W * H, np.where(hi >= lo, np.maximum(val, 0.0), 0.0))
-
-
-def _cell_thresholds(sp: ConfigurationSpace, col, row):
-    """Corner thresholds of cells ``(col, row)``: ``(tx0, ty0, tx1, ty1)`` in extended coordinates.
-
-    ``tx0``/``ty0``: where the lower line meets the cell's bottom / left edge
-    (x0 / y0 can go no lower when the cell lies above / right of the
-    rectangle's lower-left corner); ``tx1``/``ty1``: where the upper line meets
-    its top / right edge. Full and empty cells, and lines that do not cut,
-    give the cell's own edges.
-    """
-    X, Y = sp.col_arc, sp.row_arc
-    tx0, ty0 = X[col].astype(float), Y[row].astype(float)
-    tx1, ty1 = X[col + 1].astype(float), Y[row + 1].astype(float)
-    k = sp.lookup(col, row)
-    has = k >= 0
-    if np.any(has):
-        kk = k[has]
-        c, r = col[has], row[has]
-        L, U = sp.lower_of(kk), sp.upper_of(kk)
-        w = X[c + 1] - X[c]
-        h = Y[r + 1] - Y[r]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cut = L[:, 2] < -sp.tol
-            tx0[has] = np.where(cut, np.minimum(X[c] - L[:, 2] / L[:, 0], X[c + 1]), X[c])
-            ty0[has] = np.where(cut, np.minimum(Y[r] - L[:, 2] / L[:, 1], Y[r + 1]), Y[r])
-            cut = U[:, 0] * w + U[:, 1] * h + U[:, 2] < -sp.tol
-            x_top = np.maximum(X[c] - (U[:, 1] * h + U[:, 2]) / U[:, 0], X[c])
-            y_right = np.maximum(Y[r] - (U[:, 0] * w + U[:, 2]) / U[:, 1], Y[r])
-            tx1[has] = np.where(cut, x_top, X[c + 1])
-            ty1[has] = np.where(cut, y_right, Y[r + 1])
-    return tx0, ty0, tx1, ty1
-
-
-def trim_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str, trims: bool = True):
-    """Upper bound of the best rectangle of range ``[a..b] x [c..d]`` (and of its sub-ranges).
-
-    A sub-range either keeps a side or moves it inwards by at least one cell.
-    Keeping the left column and the top row keeps the top-left cell in both:
-    its lower line then bounds x0 (at its bottom edge) and its upper line y1
-    (at its right edge); likewise the bottom-right cell bounds x1 and y0. Each
-    of the 16 keep/move choices gives a box; the largest is the bound (with
-    ``trims=False``, only the all-keep box: the range's own bound).
-    ``a < b`` and ``c < d``. O(1) per range.
-    """
-    X, Y = sp.col_arc, sp.row_arc
-    tl_x0, _, _, tl_y1 = _cell_thresholds(sp, a, d)
-    _, br_y0, br_x1, _ = _cell_thresholds(sp, b, c)
-    best = None
-    choices = (True, False) if trims else (True,)
-    for ka in choices:
-        for kb in choices:
-            for kc in choices:
-                for kd in choices:
-                    x0 = (np.maximum(X[a], tl_x0) if kd else X[a]) if ka else X[a + 1]
-                    x1 = (np.minimum(X[b + 1], br_x1) if kc else X[b + 1]) if kb else X[b]
-                    y0 = (np.maximum(Y[c], br_y0) if kb else Y[c]) if kc else Y[c + 1]
-                    y1 = (np.minimum(Y[d + 1], tl_y1) if ka else Y[d + 1]) if kd else Y[d]
-                    w = np.maximum(x1 - x0, 0.0)
-                    h = np.maximum(y1 - y0, 0.0)
-                    v = w * h if criterion == "area" else np.minimum(w, h)
-                    best = v if best is None else np.maximum(best, v)
-    return best

@@ -17,7 +17,7 @@ one range has a closed form (:mod:`icropt.two_finger.closed_form`). Which ranges
 
 Everything is searched best-first: a candidate is evaluated only while an
 upper bound on it (its box, then the trim bound of
-:func:`icropt.two_finger.closed_form.trim_bound`, valid for all its trims too) beats the
+:func:`icropt.two_finger.bounds.trim_bound`, valid for all its trims too) beats the
 best value found, so near-ties cost little and the trims of a range that
 cannot win are never formed.
 """
@@ -34,14 +34,12 @@ from ..cspace import ConfigurationSpace, configuration_space
 from ..errors import ParameterError, TooLargeError
 from ..interval_sets import unique
 from ..options import CRITERIA
+from .bounds import box_bound, sides_bound, trim_bound
 from .closed_form import (
     Thresholds,
-    box_bound,
     evaluate_ranges,
     never_binding,
-    sides_bound,
     solve_ranges,
-    trim_bound,
 )
 from .maximal_rectangles import interior_runs, maximal_rectangles
 from .trims import TRIM_BLOCK, _Special, trims
@@ -206,7 +204,7 @@ def _best_first(sp, thr, best: _Best, cand: np.ndarray, bound: np.ndarray, crite
 
     With ``trims``, each candidate is a maximal rectangle of interior vertices,
     and its trims may beat it: the candidates whose trim bound
-    (:func:`icropt.two_finger.closed_form.trim_bound`) still beats ``best`` after their own
+    (:func:`icropt.two_finger.bounds.trim_bound`) still beats ``best`` after their own
     evaluation are returned, with that bound, for :func:`_trim_best_first`.
     """
     order = np.argsort(-bound, kind="stable")
