@@ -34,9 +34,9 @@ from .results import ICR, BoundaryInterval, ContactRegion
 from .tolerances import CERTIFICATE_RTOL, INSET_RTOL
 from .two_finger.bounds import (
     CANDIDATE_BOUND_PAIRS,
-    _candidate_bound,
-    _isolated_bound,
-    _pair_bound,
+    candidate_bound,
+    isolated_bound,
+    pair_bound,
 )
 from .two_finger.optimum import Optimum, optimise
 
@@ -224,7 +224,7 @@ def search(prep: Prepared, options: Options, spaces: dict | None = None) -> Foun
         pair = pairs[k]
         if best is not None and cheap[k] <= best[0].value:
             break
-        if best is not None and _pair_bound(obj, pair, options.alpha, crit) <= best[0].value:
+        if best is not None and pair_bound(obj, pair, options.alpha, crit) <= best[0].value:
             continue
         # the work of a pair grows with its candidate edge pairs: bound the total
         n_pairs = count_candidate_pairs(obj.rings[pair[0]], obj.rings[pair[1]], options.alpha)
@@ -238,7 +238,7 @@ def search(prep: Prepared, options: Options, spaces: dict | None = None) -> Foun
             )
         t0 = time.perf_counter()
         if best is not None and n_pairs <= CANDIDATE_BOUND_PAIRS:
-            bound = _candidate_bound(obj, pair, options.alpha, crit)
+            bound = candidate_bound(obj, pair, options.alpha, crit)
             if bound is not None and bound <= best[0].value:
                 timings["cells"] += time.perf_counter() - t0
                 continue
@@ -258,7 +258,7 @@ def search(prep: Prepared, options: Options, spaces: dict | None = None) -> Foun
         n_pieces += len(cells)
         n_explicit += cells.n_explicit + cells.n_full_runs // 3
         if best is not None:
-            isolated = _isolated_bound(cells, crit)
+            isolated = isolated_bound(cells, crit)
             if isolated is not None and isolated <= best[0].value:
                 if spaces is not None:
                     spaces.setdefault(key, (cells, None))

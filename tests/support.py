@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from shapely import affinity
-from shapely.geometry import LineString, MultiPolygon, Point, Polygon
+from shapely.geometry import LineString, MultiPolygon, Point, Polygon, box
 
 import icropt
 from icropt import shapes
@@ -96,6 +96,16 @@ def filleted_objects(quad_segs: int = 2) -> dict:
         ),
         "tilted-lbracket": affinity.rotate(bracket.buffer(0.3, quad_segs=q), 17),
     }
+
+
+def plate_with_holes(k: int, side: float = 0.6) -> Polygon:
+    """A square plate of side 2k + 1 with k x k small square holes of the given side."""
+    holes = [
+        box(1 + 2 * i, 1 + 2 * j, 1 + side + 2 * i, 1 + side + 2 * j).exterior.coords[::-1]
+        for i in range(k)
+        for j in range(k)
+    ]
+    return Polygon(box(0, 0, 2 * k + 1, 2 * k + 1).exterior.coords, holes)
 
 
 def two_part_object() -> MultiPolygon:

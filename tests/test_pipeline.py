@@ -6,9 +6,7 @@ import time
 
 import numpy as np
 import pytest
-from shapely import affinity
-from shapely.geometry import Polygon, box
-from support import VALUE_RTOL
+from support import VALUE_RTOL, plate_with_holes
 
 import icropt
 from icropt import pipeline, shapes
@@ -16,16 +14,6 @@ from icropt.errors import SolverError, TooLargeError
 
 #: Seconds a refused object may take before its error (the guards stop the work early).
 GUARD_SECONDS = 5.0
-
-
-def plate(k: int, side: float = 0.6) -> Polygon:
-    """A square plate with k x k small square holes of the given side."""
-    holes = [
-        box(1 + 2 * i, 1 + 2 * j, 1 + side + 2 * i, 1 + side + 2 * j).exterior.coords[::-1]
-        for i in range(k)
-        for j in range(k)
-    ]
-    return Polygon(box(0, 0, 2 * k + 1, 2 * k + 1).exterior.coords, holes)
 
 
 def test_explicit_pieces_guard_stops_while_the_pieces_are_made(monkeypatch):
@@ -48,7 +36,7 @@ def test_candidate_pairs_guard_counts_the_pairs_searched(monkeypatch):
 
 def test_many_holes_cost_little_more_than_the_outline():
     """Ring pairs are pruned by bounds: of 401 x 401 pairs only a few are searched."""
-    g = plate(20)
+    g = plate_with_holes(20)
     res = icropt.optimal_icr(g, 20.0, certify=False)
     assert res.stats["n_ring_pairs"] > 80_000
     assert res.stats["n_ring_pairs_searched"] <= 4
@@ -103,45 +91,10 @@ def test_width_shrink_refuses_rather_than_return_regions_beyond_the_limit():
 # ---------------------------------------------------------------- isolated pieces
 
 
-def _pair_optimum(obj, pair, alpha, criterion):
-    from icropt.cells import graspable_cells
-    from icropt.cspace import configuration_space
-    from icropt.two_finger.optimum import optimise
-
-    cells = graspable_cells(obj, pair, alpha, "both")
-    return cells, optimise(configuration_space(cells), criterion).value
-
-
-@pytest.mark.parametrize("criterion", ["area", "square"])
-@pytest.mark.parametrize("deg", [5.0, 10.0, 25.0])
-def test_pair_bounds_are_never_below_the_pair_optimum(criterion, deg):
-    """The isolated pieces' bound and the isolated candidate cells' bound."""
-    from support import random_polygon_with_holes
-
-    alpha = np.radians(deg)
-    used = {"pieces": 0, "candidates": 0}
-    for g in (plate(3), random_polygon_with_holes(2, n_outer=12, n_holes=3), shapes.letter_o(8)):
-        obj = icropt.grasp_object(g)
-        for pair in obj.ring_pairs():
-            cells, value = _pair_optimum(obj, pair, alpha, criterion)
-            bounds = {
-                "pieces": pipeline._isolated_bound(cells, criterion),
-                "candidates": pipeline._candidate_bound(obj, pair, alpha, criterion),
-            }
-            if pair[0] == pair[1]:
-                assert bounds == {"pieces": None, "candidates": None}
-            for name, bound in bounds.items():
-                if bound is not None:
-                    used[name] += 1
-                    assert bound >= value, (name, pair, bound, value)
-    # the outline-hole pairs of the plate are isolated, pieces and candidates
-    assert used["pieces"] > 0 and used["candidates"] > 0
-
-
 #: Each pair bound switched off: (name in icropt.pipeline, its stand-in).
 NO_BOUND = {
-    "_isolated_bound": lambda cells, criterion: None,
-    "_candidate_bound": lambda obj, pair, alpha, criterion: None,
+    "isolated_bound": lambda cells, criterion: None,
+    "candidate_bound": lambda obj, pair, alpha, criterion: None,
 }
 
 
@@ -171,7 +124,7 @@ def test_isolated_bound_changes_no_answer_and_skips_the_hole_pairs(monkeypatch):
     # the pieces' bound alone (the candidate cells' bound would skip the pairs first)
     monkeypatch.setattr(pipeline, "CANDIDATE_BOUND_PAIRS", -1)
     for c, res, optimised, ref, ref_optimised in _with_and_without(
-        monkeypatch, plate(6), "_isolated_bound", "optimise"
+        monkeypatch, plate_with_holes(6), "isolated_bound", "optimise"
     ):
         assert res.stats["n_ring_pairs_searched"] == ref.stats["n_ring_pairs_searched"]
         if c == "area":
@@ -197,20 +150,12 @@ def test_pair_bounds_agree_on_random_objects_with_holes(seed, bound, monkeypatch
 # ---------------------------------------------------------------- isolated candidate cells
 
 
-def test_candidate_bound_is_none_where_candidate_cells_touch():
-    # a ring with many short edges facing the outline: neighbouring candidate cells
-    disc = affinity.translate(shapes.regular_polygon(64, radius=2.0), 5.0, 5.0)
-    g = Polygon(box(0, 0, 10, 10).exterior.coords, [disc.exterior.coords[::-1]])
-    obj = icropt.grasp_object(g)
-    assert pipeline._candidate_bound(obj, (0, 1), np.radians(20.0), "area") is None
-
-
 def test_candidate_bound_skips_small_holes_before_their_pieces(monkeypatch):
     """A plate at 10 degrees: the pairs of the outline and a small hole are skipped by
     their candidate cells, with the same answer as when every pair's pieces are made."""
-    g = plate(6, side=0.2)  # a hole's edge times the outline's is below the optimum
+    g = plate_with_holes(6, side=0.2)  # a hole's edge times the outline's is below the optimum
     for c, _, made, _, ref_made in _with_and_without(
-        monkeypatch, g, "_candidate_bound", "graspable_cells"
+        monkeypatch, g, "candidate_bound", "graspable_cells"
     ):
         if c == "area":
             assert made < ref_made

@@ -10,9 +10,9 @@ bound here is at least the value it bounds (``tests/test_two_finger_bounds.py``,
   :func:`trim_bound` (from the corner thresholds of two of its cells, valid
   for all its sub-ranges too), :func:`sides_bound` (sides within limits and a
   limit on their sum);
-* of a ring pair, before or after its pieces are made: :func:`_pair_bound`
-  (the rings' lengths and the candidate cells' area), :func:`_candidate_bound`
-  and :func:`_isolated_bound` (when no two cells share a side, a rectangle
+* of a ring pair, before or after its pieces are made: :func:`pair_bound`
+  (the rings' lengths and the candidate cells' area), :func:`candidate_bound`
+  and :func:`isolated_bound` (when no two cells share a side, a rectangle
   lies in one cell).
 """
 
@@ -25,7 +25,17 @@ from ..cspace import ConfigurationSpace
 from ..geometry import GraspObject
 from ..tolerances import CORNER_RTOL
 
-__all__ = ["box_bound", "sides_bound", "trim_bound", "CANDIDATE_BOUND_PAIRS"]
+__all__ = [
+    "box_bound",
+    "sides_bound",
+    "trim_bound",
+    "cell_thresholds",
+    "pair_bound",
+    "candidate_bound",
+    "isolated_bound",
+    "CANDIDATE_BOUND_PAIRS",
+    "ISOLATED_MARGIN_RTOL",
+]
 
 
 def box_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str) -> np.ndarray:
@@ -47,7 +57,7 @@ def sides_bound(W, H, S, criterion: str) -> np.ndarray:
     return np.where(S >= W + H, W * H, np.where(hi >= lo, np.maximum(val, 0.0), 0.0))
 
 
-def _cell_thresholds(sp: ConfigurationSpace, col, row):
+def cell_thresholds(sp: ConfigurationSpace, col, row):
     """Corner thresholds of cells ``(col, row)``: ``(tx0, ty0, tx1, ty1)`` in extended coordinates.
 
     ``tx0``/``ty0``: where the lower line meets the cell's bottom / left edge
@@ -80,7 +90,8 @@ def _cell_thresholds(sp: ConfigurationSpace, col, row):
 
 
 def trim_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str, trims: bool = True):
-    """Upper bound of the best rectangle of range ``[a..b] x [c..d]`` (and of its sub-ranges).
+    """Upper bound of the best rectangle of range ``[a..b] x [c..d]`` and of its sub-ranges
+    at least two cells wide and high (its trims).
 
     A sub-range either keeps a side or moves it inwards by at least one cell.
     Keeping the left column and the top row keeps the top-left cell in both:
@@ -88,11 +99,14 @@ def trim_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str, trims: bool =
     (at its right edge); likewise the bottom-right cell bounds x1 and y0. Each
     of the 16 keep/move choices gives a box; the largest is the bound (with
     ``trims=False``, only the all-keep box: the range's own bound).
-    ``a < b`` and ``c < d``. O(1) per range.
+    ``a < b`` and ``c < d``, and so for the sub-ranges it bounds: the corner of
+    the bottom-right cell at its top edge lies in a rectangle that goes on to
+    the row above. A range one column wide or one row high is not bounded by
+    it (the optimiser sweeps those apart). O(1) per range.
     """
     X, Y = sp.col_arc, sp.row_arc
-    tl_x0, _, _, tl_y1 = _cell_thresholds(sp, a, d)
-    _, br_y0, br_x1, _ = _cell_thresholds(sp, b, c)
+    tl_x0, _, _, tl_y1 = cell_thresholds(sp, a, d)
+    _, br_y0, br_x1, _ = cell_thresholds(sp, b, c)
     best = None
     choices = (True, False) if trims else (True,)
     for ka in choices:
@@ -110,7 +124,7 @@ def trim_bound(sp: ConfigurationSpace, a, b, c, d, criterion: str, trims: bool =
     return best
 
 
-def _pair_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float:
+def pair_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float:
     """No rectangle of a ring pair is larger than its rings, nor than its candidate cells.
 
     The area of the cells of every candidate edge pair bounds G's area
@@ -125,7 +139,7 @@ def _pair_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float:
 
 
 #: Relative margin (of a cell's size) on the extents of a piece in
-#: :func:`_isolated_bound`, added to eight times the pieces' length tolerance.
+#: :func:`isolated_bound`, added to eight times the pieces' length tolerance.
 ISOLATED_MARGIN_RTOL = 1e-9
 
 
@@ -135,7 +149,7 @@ def _isolated_margin(l1: np.ndarray, l2: np.ndarray, tol: float) -> np.ndarray:
     return ISOLATED_MARGIN_RTOL * (l1 + l2) + 8.0 * tol
 
 
-#: Most candidate edge pairs :func:`_candidate_bound` forms for a ring pair (the
+#: Most candidate edge pairs :func:`candidate_bound` forms for a ring pair (the
 #: pair of an outline and a small hole has a handful).
 CANDIDATE_BOUND_PAIRS = 1 << 12
 
@@ -151,7 +165,7 @@ def _side_neighbours(i: np.ndarray, j: np.ndarray, n1: int, n2: int) -> bool:
     return bool(np.isin(right, keys).any() or np.isin(up, keys).any())
 
 
-def _candidate_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float | None:
+def candidate_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float | None:
     """A bound on any rectangle of a ring pair whose candidate cells share no side.
 
     Every non-empty cell is a candidate cell (:func:`icropt.cells.candidate_pairs`).
@@ -182,7 +196,7 @@ def _candidate_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> fl
     return float(np.max(sides_bound(w, h, w + h, criterion)))
 
 
-def _isolated_bound(cells: CellSet, criterion: str) -> float | None:
+def isolated_bound(cells: CellSet, criterion: str) -> float | None:
     """A bound on any rectangle in G when no two non-empty cells share a side.
 
     Then every rectangle lies in one cell, in one convex piece: its sides are
