@@ -9,7 +9,7 @@ import pytest
 from support import VALUE_RTOL, plate_with_holes
 
 import icropt
-from icropt import pipeline, shapes
+from icropt import pipeline, regions, shapes
 from icropt.errors import SolverError, TooLargeError
 
 #: Seconds a refused object may take before its error (the guards stop the work early).
@@ -76,16 +76,16 @@ def _regions_at(e):
 def test_width_shrink_is_the_least_that_fits():
     """Regions beyond the limit shrink by the least fraction (bisection), not more."""
     width = float(np.hypot(0.1 * 0.9, 1.0))  # fits from e = 0.1 on
-    reg, other = pipeline._within_width(width, _regions_at)
+    reg, other = regions._within_width(width, _regions_at)
     # within the limit up to the points' own rounding (WIDTH_ULPS of their coordinates)
-    assert not pipeline._points_beyond(reg.points, other.points, width)
-    assert pipeline._widest(reg, other) <= width + pipeline.WIDTH_ULPS * np.spacing(1.0)
+    assert not regions._points_beyond(reg.points, other.points, width)
+    assert regions._widest(reg, other) <= width + regions.WIDTH_ULPS * np.spacing(1.0)
     assert reg.points[1, 0] == pytest.approx(0.09, abs=1e-12)
 
 
 def test_width_shrink_refuses_rather_than_return_regions_beyond_the_limit():
     with pytest.raises(SolverError, match="max_width"):
-        pipeline._within_width(0.999, _regions_at)
+        regions._within_width(0.999, _regions_at)
 
 
 # ---------------------------------------------------------------- isolated pieces

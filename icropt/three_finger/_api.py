@@ -12,7 +12,8 @@ from ..errors import ParameterError
 from ..force_closure import friction_half_angle, real_number, short
 from ..geometry import GraspObject, grasp_object, rotation_period
 from ..options import Options
-from ..pipeline import _coordinate_floor, _rings_info, prepare
+from ..pipeline import _rings_info, prepare
+from ..regions import _coordinate_floor
 from ..results import BoundaryInterval, ContactRegion
 from ..tolerances import INSET_RTOL, SYMMETRY_RTOL
 from ._certify import BoxCertificate, certify_box, context, replay
