@@ -25,7 +25,6 @@ from .options import Options, check_options
 from .pipeline import (
     MAX_CANDIDATE_PAIRS,
     MAX_EXPLICIT_PIECES,
-    MIN_SITE_RTOL,
     Prepared,
     Reach,
     build_result,
@@ -36,6 +35,7 @@ from .pipeline import (
     solve,
 )
 from .results import ICR, BoundaryInterval
+from .tolerances import MIN_SITE_RTOL
 from .two_finger.margin import centred_square
 
 __all__ = ["optimal_icr", "top_icrs", "graspable_set", "grasp_margin", "MAX_CANDIDATE_PAIRS"]
@@ -190,7 +190,7 @@ def top_icrs(
         In order; the first is :func:`optimal_icr`'s answer whenever it
         finds a grasp; fewer than ``k`` when no further force-closure grasp
         exists (never a result with value 0) or the next one's regions would
-        be shorter than :data:`~icropt.pipeline.MIN_SITE_RTOL` times the
+        be shorter than :data:`~icropt.tolerances.MIN_SITE_RTOL` times the
         object's size (slivers, not grasp sites: none is returned). Values
         never increase, exactly: a site whose exact value equals the one
         before it (mirror sites of a symmetric object) is shortened by the

@@ -30,7 +30,15 @@ from .errors import CertificateError, ParameterError, TooLargeError
 from .geometry import GraspObject, grasp_object
 from .memory import solver_memory
 from .options import Options, check_options
-from .regions import _beyond, _capped, _coordinate_floor, _inset, _region, _value, _within_width
+from .regions import (
+    capped,
+    contact_region,
+    coordinate_floor,
+    inset,
+    regions_beyond,
+    regions_value,
+    within_width,
+)
 from .results import ICR, BoundaryInterval
 from .tolerances import CERTIFICATE_RTOL
 from .two_finger.bounds import (
@@ -53,6 +61,8 @@ __all__ = [
     "prepare",
     "search",
     "build_result",
+    "claimed",
+    "rings_info",
     "solve",
 ]
 
@@ -292,12 +302,8 @@ def search(prep: Prepared, options: Options, spaces: dict | None = None) -> Foun
     return Found(best[0], best[1], best[2], timings, stats)
 
 
-#: :func:`icropt.top_icrs` stops before a site whose regions are shorter than this
-#: fraction of the object's size: slivers, not places for a fingertip.
-MIN_SITE_RTOL = 1e-9
-
-
-def _rings_info(obj: GraspObject) -> tuple[dict, ...]:
+def rings_info(obj: GraspObject) -> tuple[dict, ...]:
+    """Each ring's index, polygon, kind and length: the ``rings`` of a result."""
     return tuple(
         {"ring": r.index, "polygon": r.polygon, "kind": r.kind, "length": r.length}
         for r in obj.rings
@@ -332,7 +338,7 @@ def build_result(
 ) -> ICR:
     """Stage 4: regions, certificate and the result.
 
-    Each side of the optimal rectangle is moved inwards (:func:`_inset`) so that
+    Each side of the optimal rectangle is moved inwards (:func:`inset`) so that
     every contact pair of the returned regions is strictly force closure, and
     the value is that of the returned regions. With ``cap``, regions whose value
     would exceed it are shortened, both by the same least amount, until it does
@@ -346,7 +352,7 @@ def build_result(
         mu=options.mu,
         mode=options.mode,
         geometry=prep.obj.geometry,
-        rings=_rings_info(prep.obj),
+        rings=rings_info(prep.obj),
         stats=found.stats,
         finger_radius=options.finger_radius,
         max_width=options.max_width,
@@ -365,29 +371,29 @@ def build_result(
     span_y = float(sp.row_span(np.array([c]), np.array([d]))[0])
     obj = prep.solver_obj
     L1, L2 = obj.rings[r1].length, obj.rings[r2].length
-    floor = _coordinate_floor(prep.obj, options.alpha)
-    pad1 = _inset(span_x + s1 - s0, 2 * L1, floor)
-    pad2 = _inset(span_y + t1 - t0, 2 * L2, floor)
-    reg1 = _region(obj, r1, a, s0, b, s1, span_x, pad1)
-    reg2 = _region(obj, r2, c, t0, d, t1, span_y, pad2)
-    inset_value = _value(options.criterion, reg1, reg2)
-    if options.max_width is not None and _beyond(obj, reg1, reg2, options.max_width):
-        reg1, reg2 = _within_width(
+    floor = coordinate_floor(prep.obj, options.alpha)
+    pad1 = inset(span_x + s1 - s0, 2 * L1, floor)
+    pad2 = inset(span_y + t1 - t0, 2 * L2, floor)
+    reg1 = contact_region(obj, r1, a, s0, b, s1, span_x, pad1)
+    reg2 = contact_region(obj, r2, c, t0, d, t1, span_y, pad2)
+    inset_value = regions_value(options.criterion, reg1, reg2)
+    if options.max_width is not None and regions_beyond(obj, reg1, reg2, options.max_width):
+        reg1, reg2 = within_width(
             options.max_width,
             lambda e: (
-                _region(obj, r1, a, s0, b, s1, span_x, pad1 + e * (span_x + s1 - s0)),
-                _region(obj, r2, c, t0, d, t1, span_y, pad2 + e * (span_y + t1 - t0)),
+                contact_region(obj, r1, a, s0, b, s1, span_x, pad1 + e * (span_x + s1 - s0)),
+                contact_region(obj, r2, c, t0, d, t1, span_y, pad2 + e * (span_y + t1 - t0)),
             ),
-            lambda reg1, reg2: _beyond(obj, reg1, reg2, options.max_width),
+            lambda reg1, reg2: regions_beyond(obj, reg1, reg2, options.max_width),
         )
-    kept = _value(options.criterion, reg1, reg2)  # below inset_value only if shrunk
+    kept = regions_value(options.criterion, reg1, reg2)  # below inset_value only if shrunk
     if r1 == r2 and reg2.start < reg1.start:
         # the fingers are interchangeable on one ring: report them in arc order
         reg1, reg2 = reg2, reg1
-    if cap is not None and _value(options.criterion, reg1, reg2) > cap:
-        reg1, reg2 = _capped(obj, options.criterion, reg1, reg2, cap)
+    if cap is not None and regions_value(options.criterion, reg1, reg2) > cap:
+        reg1, reg2 = capped(obj, options.criterion, reg1, reg2, cap)
     la, lb = reg1.length, reg2.length
-    value = _value(options.criterion, reg1, reg2)
+    value = regions_value(options.criterion, reg1, reg2)
     cert = None
     t3 = time.perf_counter()
     if options.certify:

@@ -4,12 +4,12 @@ A rectangle ``[x0, x1] x [y0, y1]`` of the configuration space is a pair of
 boundary intervals: finger 1 anywhere in ``[x0, x1]`` of its ring's arc
 length, finger 2 anywhere in ``[y0, y1]`` of its own. The exact optimum
 touches the boundary of G, so each side is moved inwards a little
-(:func:`_inset`, at least what survives rounding the points,
-:func:`_coordinate_floor`) before the regions are made (:func:`_region`);
+(:func:`inset`, at least what survives rounding the points,
+:func:`coordinate_floor`) before the regions are made (:func:`contact_region`);
 with a gripper's width limit the regions are shrunk, by bisection, until
-every contact pair is within the opening (:func:`_within_width`); the
+every contact pair is within the opening (:func:`within_width`); the
 alternatives of :func:`icropt.top_icrs` are capped at an earlier value
-(:func:`_capped`). ``docs/algorithms.md``, "From the rectangle to the
+(:func:`capped`). ``docs/algorithms.md``, "From the rectangle to the
 regions".
 """
 
@@ -20,23 +20,38 @@ import numpy as np
 from .errors import SolverError
 from .geometry import GraspObject
 from .results import ContactRegion
-from .tolerances import INSET_RTOL
+from .tolerances import INSET_RTOL, WIDTH_ULPS
+
+__all__ = [
+    "inset",
+    "coordinate_floor",
+    "contact_region",
+    "regions_value",
+    "widest",
+    "regions_beyond",
+    "points_beyond",
+    "within_width",
+    "trimmed",
+    "capped",
+    "MAX_WIDTH_SHRINK",
+    "WIDTH_SHRINK_STEPS",
+]
 
 
-def _inset(side: float, arc: float, floor: float = 0.0) -> float:
+def inset(side: float, arc: float, floor: float = 0.0) -> float:
     """How far each end of a side moves inwards.
 
     A relative :data:`~icropt.tolerances.INSET_RTOL` of the side, at least
     four ulps of the arc lengths ``arc`` where it ends (so that its ends,
     rounded to arc lengths, still lie strictly inside the exact optimum) and
-    at least ``floor`` (:func:`_coordinate_floor`); at most an eighth of the
+    at least ``floor`` (:func:`coordinate_floor`); at most an eighth of the
     side.
     """
     ulps = 4.0 * float(np.spacing(max(abs(arc), 1e-300)))
     return float(min(max(INSET_RTOL * side, ulps, floor), side / 8.0))
 
 
-def _coordinate_floor(obj: GraspObject, alpha: float) -> float:
+def coordinate_floor(obj: GraspObject, alpha: float) -> float:
     """The least inset that survives rounding the regions' points to local coordinates.
 
     A point's coordinates are rounded by up to half an ulp of the object's
@@ -54,7 +69,7 @@ def _coordinate_floor(obj: GraspObject, alpha: float) -> float:
     return 4.0 * float(np.spacing(far)) / max(float(np.cos(alpha)), 1e-3)
 
 
-def _region(obj: GraspObject, ring_index: int, col: int, s0: float, col_end: int, s1: float,
+def contact_region(obj: GraspObject, ring_index: int, col: int, s0: float, col_end: int, s1: float,
             span: float, pad: float) -> ContactRegion:  # fmt: skip
     """The region from offset ``s0`` in extended column ``col`` to ``s1`` in ``col_end``."""
     ring = obj.rings[ring_index]
@@ -70,19 +85,15 @@ def _region(obj: GraspObject, ring_index: int, col: int, s0: float, col_end: int
     )
 
 
-def _widest(reg1: ContactRegion, reg2: ContactRegion) -> float:
+def widest(reg1: ContactRegion, reg2: ContactRegion) -> float:
     """Largest distance between a contact of one region and one of the other."""
     d = reg1.points[:, None, :] - reg2.points[None, :, :]
     return float(np.hypot(d[..., 0], d[..., 1]).max())
 
 
-#: The regions' contact pairs may exceed the opening by this many ulps of their
-#: coordinates: the rounding of the points themselves, which lie on the object's
-#: edges only to an ulp (docs/algorithms.md, "From the rectangle to the regions").
-WIDTH_ULPS = 4.0
-
-
-def _beyond(obj: GraspObject, reg1: ContactRegion, reg2: ContactRegion, width: float) -> bool:
+def regions_beyond(
+    obj: GraspObject, reg1: ContactRegion, reg2: ContactRegion, width: float
+) -> bool:
     """Whether some contact pair of the two regions is more than ``width`` apart.
 
     Decided in the solver's local coordinates on the regions' path points (the
@@ -96,10 +107,10 @@ def _beyond(obj: GraspObject, reg1: ContactRegion, reg2: ContactRegion, width: f
     """
     p = obj.rings[reg1.ring].path(reg1.start, reg1.length)
     q = obj.rings[reg2.ring].path(reg2.start, reg2.length)
-    return _points_beyond(p, q, width)
+    return points_beyond(p, q, width)
 
 
-def _points_beyond(p: np.ndarray, q: np.ndarray, width: float) -> bool:
+def points_beyond(p: np.ndarray, q: np.ndarray, width: float) -> bool:
     """Whether some point of ``p`` (k, 2) is more than ``width`` (and
     :data:`WIDTH_ULPS` ulps of the coordinates) from some point of ``q`` (m, 2)."""
     from .width import beyond_width
@@ -116,12 +127,12 @@ MAX_WIDTH_SHRINK = 0.25
 WIDTH_SHRINK_STEPS = 60
 
 
-def _within_width(max_width: float, regions_at, beyond=None):
+def within_width(max_width: float, regions_at, beyond=None):
     """The regions ``regions_at(e)`` for the least shrink ``e`` that keeps every
     contact pair within ``max_width``, by bisection (the regions are nested, so
     their widest pair shrinks with ``e``). ``beyond(reg1, reg2)`` says whether
     a pair is beyond the limit; by default on the regions' own points
-    (:func:`_points_beyond`).
+    (:func:`points_beyond`).
 
     Raises
     ------
@@ -132,14 +143,14 @@ def _within_width(max_width: float, regions_at, beyond=None):
     if beyond is None:
 
         def beyond(reg1, reg2):
-            return _points_beyond(reg1.points, reg2.points, max_width)
+            return points_beyond(reg1.points, reg2.points, max_width)
 
     lo, hi = 0.0, MAX_WIDTH_SHRINK
     best = regions_at(hi)
     if beyond(*best):
         raise SolverError(
             "the width programs (Clarabel) left the regions of the width-limited optimum "
-            f"{_widest(*best) - max_width:.3g} beyond max_width={max_width:g} even when "
+            f"{widest(*best) - max_width:.3g} beyond max_width={max_width:g} even when "
             "shrunk by half; try a slightly smaller max_width, or report the object"
         )
     for _ in range(WIDTH_SHRINK_STEPS):
@@ -154,7 +165,7 @@ def _within_width(max_width: float, regions_at, beyond=None):
     return best
 
 
-def _trimmed(obj: GraspObject, reg: ContactRegion, delta: float) -> ContactRegion:
+def trimmed(obj: GraspObject, reg: ContactRegion, delta: float) -> ContactRegion:
     """``reg`` shortened by ``delta`` at each end (``delta`` at least an ulp of its end)."""
     ring = obj.rings[reg.ring]
     start = reg.start + delta
@@ -166,16 +177,18 @@ def _trimmed(obj: GraspObject, reg: ContactRegion, delta: float) -> ContactRegio
     )  # fmt: skip
 
 
-def _value(criterion: str, reg1: ContactRegion, reg2: ContactRegion) -> float:
+def regions_value(criterion: str, reg1: ContactRegion, reg2: ContactRegion) -> float:
+    """The criterion's value of two regions: the product of their lengths (area) or the
+    shorter length (square)."""
     la, lb = reg1.length, reg2.length
     return la * lb if criterion == "area" else min(la, lb)
 
 
-def _capped(obj: GraspObject, criterion: str, reg1, reg2, cap: float):
+def capped(obj: GraspObject, criterion: str, reg1, reg2, cap: float):
     """The regions shortened, both by the same least amount, until their value is at
     most ``cap`` (:func:`icropt.top_icrs`: an alternative whose exact value equals an
     earlier one's may come out a few ulps above it)."""
-    value = _value(criterion, reg1, reg2)
+    value = regions_value(criterion, reg1, reg2)
     excess = value - cap
     total = reg1.length + reg2.length if criterion == "area" else 1.0
     delta = max(
@@ -183,7 +196,7 @@ def _capped(obj: GraspObject, criterion: str, reg1, reg2, cap: float):
         float(np.spacing(max(abs(reg1.start) + reg1.length, abs(reg2.start) + reg2.length))),
     )
     while True:
-        r1, r2 = _trimmed(obj, reg1, delta), _trimmed(obj, reg2, delta)
-        if _value(criterion, r1, r2) <= cap:
+        r1, r2 = trimmed(obj, reg1, delta), trimmed(obj, reg2, delta)
+        if regions_value(criterion, r1, r2) <= cap:
             return r1, r2
         delta *= 2.0

@@ -64,3 +64,19 @@ of lengths underflow into subnormal numbers."""
 MAX_EXTENT = 1e100
 """Largest supported coordinate magnitude: beyond it, areas of configuration
 space overflow."""
+
+ISOLATED_MARGIN_RTOL = 1e-9
+"""Relative margin (of a cell's size) on the extents of a piece in the bounds of
+isolated cells (:func:`icropt.two_finger.bounds.isolated_bound` and
+:func:`~icropt.two_finger.bounds.candidate_bound`), added to eight times the
+pieces' length tolerance: the optimiser accepts points that close to a piece's lines."""
+
+WIDTH_ULPS = 4.0
+"""The returned regions' contact pairs may exceed a gripper's opening by this
+many ulps of their coordinates: the rounding of the points themselves, which lie
+on the object's edges only to an ulp (:func:`icropt.regions.regions_beyond`;
+``docs/algorithms.md``, "From the rectangle to the regions")."""
+
+MIN_SITE_RTOL = 1e-9
+""":func:`icropt.top_icrs` stops before a site whose regions are shorter than this
+fraction of the object's size: slivers, not places for a fingertip."""

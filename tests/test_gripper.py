@@ -282,7 +282,7 @@ def test_top_one_is_the_optimum(name):
 def test_top_keeps_a_first_site_smaller_than_the_sliver_limit(criterion):
     """At a tiny friction the optimum itself is shorter than MIN_SITE_RTOL of the
     object: it is still the first site (as optimal_icr), only later slivers stop."""
-    from icropt.pipeline import MIN_SITE_RTOL
+    from icropt.tolerances import MIN_SITE_RTOL
 
     best = icropt.optimal_icr(RECT_2x1, 1e-8, criterion=criterion, certify=False)
     assert best.found

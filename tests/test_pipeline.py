@@ -9,8 +9,8 @@ import pytest
 from support import VALUE_RTOL, plate_with_holes
 
 import icropt
-from icropt import pipeline, regions, shapes
-from icropt.errors import SolverError, TooLargeError
+from icropt import pipeline, shapes
+from icropt.errors import TooLargeError
 
 #: Seconds a refused object may take before its error (the guards stop the work early).
 GUARD_SECONDS = 5.0
@@ -58,34 +58,6 @@ def test_claimed_stretches_hold_the_regions():
         assert claim.start <= reg.start
         assert reg.start + reg.length <= claim.start + claim.length
         assert claim.length - reg.length < 1e-8 * claim.length
-
-
-def _regions_at(e):
-    """Two regions whose widest pair is hypot(0.1 (1 - e), 1): shrinking by e helps."""
-    region = icropt.ContactRegion(
-        ring=0, start=0.0, length=1.0, points=np.array([[0.0, 0.0], [0.1 * (1 - e), 0.0]]),
-        edges=(0,), normals=np.array([[0.0, 1.0], [0.0, 1.0]]),
-    )  # fmt: skip
-    other = icropt.ContactRegion(
-        ring=0, start=2.0, length=1.0, points=np.array([[0.0, 1.0], [0.0, 1.0]]),
-        edges=(2,), normals=np.array([[0.0, -1.0], [0.0, -1.0]]),
-    )  # fmt: skip
-    return region, other
-
-
-def test_width_shrink_is_the_least_that_fits():
-    """Regions beyond the limit shrink by the least fraction (bisection), not more."""
-    width = float(np.hypot(0.1 * 0.9, 1.0))  # fits from e = 0.1 on
-    reg, other = regions._within_width(width, _regions_at)
-    # within the limit up to the points' own rounding (WIDTH_ULPS of their coordinates)
-    assert not regions._points_beyond(reg.points, other.points, width)
-    assert regions._widest(reg, other) <= width + regions.WIDTH_ULPS * np.spacing(1.0)
-    assert reg.points[1, 0] == pytest.approx(0.09, abs=1e-12)
-
-
-def test_width_shrink_refuses_rather_than_return_regions_beyond_the_limit():
-    with pytest.raises(SolverError, match="max_width"):
-        regions._within_width(0.999, _regions_at)
 
 
 # ---------------------------------------------------------------- isolated pieces

@@ -12,8 +12,8 @@ from ..errors import ParameterError
 from ..force_closure import friction_half_angle, real_number, short
 from ..geometry import GraspObject, grasp_object, rotation_period
 from ..options import Options
-from ..pipeline import _rings_info, prepare
-from ..regions import _coordinate_floor
+from ..pipeline import prepare, rings_info
+from ..regions import coordinate_floor
 from ..results import BoundaryInterval, ContactRegion
 from ..tolerances import INSET_RTOL, SYMMETRY_RTOL
 from ._certify import BoxCertificate, certify_box, context, replay
@@ -300,7 +300,7 @@ def three_finger_icr(
         finger_radius=radius,
         unreachable=prep.unreachable,
         geometry=obj.geometry,
-        rings=_rings_info(obj),
+        rings=rings_info(obj),
     )
     if alpha == 0.0 or all(r.blocked.all() for r in solver_obj.rings):
         # three frictionless contacts give three wrenches, and R^3 needs four;
@@ -314,7 +314,7 @@ def three_finger_icr(
     inc = _incumbent(obj, alpha, sep, radius)
     timings["two_finger"] = time.perf_counter() - t1
     ctx = context(solver_obj, alpha)
-    floor = _coordinate_floor(obj, alpha)
+    floor = coordinate_floor(obj, alpha)
     best = None  # (rings, starts, t, certificate)
     if inc is not None:
         rings, starts, t = inc

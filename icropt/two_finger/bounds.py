@@ -23,7 +23,7 @@ import numpy as np
 from ..cells import CellSet, candidate_area, candidate_pairs, local_polygons
 from ..cspace import ConfigurationSpace
 from ..geometry import GraspObject
-from ..tolerances import CORNER_RTOL
+from ..tolerances import CORNER_RTOL, ISOLATED_MARGIN_RTOL
 
 __all__ = [
     "box_bound",
@@ -34,7 +34,6 @@ __all__ = [
     "candidate_bound",
     "isolated_bound",
     "CANDIDATE_BOUND_PAIRS",
-    "ISOLATED_MARGIN_RTOL",
 ]
 
 
@@ -136,11 +135,6 @@ def pair_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float:
     if criterion == "area":
         return min(r1.length * r2.length, area)
     return min(r1.length, r2.length, float(np.sqrt(area)))
-
-
-#: Relative margin (of a cell's size) on the extents of a piece in
-#: :func:`isolated_bound`, added to eight times the pieces' length tolerance.
-ISOLATED_MARGIN_RTOL = 1e-9
 
 
 def _isolated_margin(l1: np.ndarray, l2: np.ndarray, tol: float) -> np.ndarray:
