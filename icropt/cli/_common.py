@@ -621,8 +621,8 @@ def offscreen_figure():
 
 def new_figure(widths: Sequence[float] = (1.0,)):
     """An off-screen matplotlib Figure (no pyplot, no GUI) with panels of relative ``widths``
-    (each clamped, sized as :func:`icropt.plot_result`'s, ``icropt/plotting/_style.py``)."""
-    from ..plotting._style import clamped_width, figure_size
+    (each clamped, sized as :func:`icropt.plot_result`'s, ``icropt/plotting/style.py``)."""
+    from ..plotting.style import clamped_width, figure_size
 
     widths = [clamped_width(float(w)) for w in widths]
     fig = offscreen_figure()

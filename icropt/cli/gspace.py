@@ -172,7 +172,7 @@ def run(args: argparse.Namespace) -> int:
     curve = None if args.max_width is None else width_limit_curve(obj, rings, args.max_width)
     if args.plot is not None:
         from ..plotting import plot_configuration_space
-        from ..plotting._style import domain_width
+        from ..plotting.style import domain_width
 
         fig, (ax,) = new_figure((domain_width(L1, L2),))
         drawn = plot_configuration_space(

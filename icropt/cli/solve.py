@@ -297,7 +297,7 @@ def _run_three_finger(args: argparse.Namespace, half_angle, mu, fmt) -> int:
     res = three_finger_icr(geom, half_angle, mu=mu, **three_finger_keywords(args))
     if args.plot is not None:
         from ..plotting import plot_three_finger
-        from ..plotting._style import figure_size, panel_width
+        from ..plotting.style import figure_size, panel_width
 
         fig = offscreen_figure()
         minx, miny, maxx, maxy = res.geometry.bounds

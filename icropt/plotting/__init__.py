@@ -44,7 +44,8 @@ from ._draw import ICRPlot
 from ._labels import LABEL_GAP_PX, LABEL_RINGS, UNKNOWN_UNIT, check_unit, length_label
 from ._outline import AlternativesPlot, plot_alternatives, plot_icr
 from ._result import ResultPlot, plot_result
-from ._style import (
+from ._three_finger import plot_three_finger
+from .style import (
     ALTERNATIVE_COLOURS,
     CONE_SIZE,
     FINGER_COLOURS,
@@ -63,7 +64,6 @@ from ._style import (
     UNREACHABLE_COLOUR,
     WIDTH_COLOUR,
 )
-from ._three_finger import plot_three_finger
 
 __all__ = [
     "plot_icr",

@@ -18,7 +18,7 @@ from ..errors import ParameterError
 from ..width import width_limit_curve
 from ._draw import _check_results, _fill_polygons, _legend_below, _new_axes
 from ._labels import _separate_labels, _with_unit, check_unit, length_label
-from ._style import (
+from .style import (
     _INSET_CORNERS,
     ALTERNATIVE_COLOURS,
     GRID_MIN_CELL_POINTS,

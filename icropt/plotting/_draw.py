@@ -15,7 +15,7 @@ from shapely.geometry.polygon import orient
 from ..errors import ParameterError
 from ..geometry import polygon_parts
 from ._labels import _with_unit
-from ._style import CONE_SIZE
+from .style import CONE_SIZE
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes

@@ -25,7 +25,8 @@ from ._draw import (
     _power,
 )
 from ._labels import _separate_labels, _with_unit, check_unit, length_label
-from ._style import (
+from ._three_finger import plot_three_finger
+from .style import (
     ALTERNATIVE_COLOURS,
     CONE_SIZE,
     LABEL_OFFSET,
@@ -33,7 +34,6 @@ from ._style import (
     _label_style,
     _outline_styles,
 )
-from ._three_finger import plot_three_finger
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes

@@ -15,7 +15,7 @@ from ._cspace import ConfigurationSpacePlot, plot_configuration_space
 from ._draw import ICRPlot, _check_results
 from ._labels import _separate_labels, check_unit
 from ._outline import AlternativesPlot, plot_alternatives, plot_icr
-from ._style import domain_width, figure_size, panel_width
+from .style import domain_width, figure_size, panel_width
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure

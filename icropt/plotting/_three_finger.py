@@ -19,7 +19,7 @@ from ._draw import (
     _new_axes,
 )
 from ._labels import _with_unit, check_unit, length_label
-from ._style import THREE_FINGER_COLOURS, _check_colours, _outline_styles
+from .style import THREE_FINGER_COLOURS, _check_colours, _outline_styles
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
