@@ -5,13 +5,9 @@ default matplotlib properties of the outline plots, the two-panel figure's width
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from ..errors import ParameterError
-
-if TYPE_CHECKING:  # pragma: no cover
-    pass
-
 
 #: Colours of finger 1's and finger 2's regions (and cones).
 FINGER_COLOURS = ("#d62728", "#1f77b4")
