@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._messages import short
 from .errors import ParameterError
 
 __all__ = [
@@ -67,12 +68,6 @@ def friction_half_angle(half_angle_deg: float | None = None, mu: float | None = 
     if not np.isfinite(deg) or not (0 <= deg < 90):
         raise ParameterError(f"half_angle_deg must lie in [0, 90), got {short(half_angle_deg)}")
     return float(np.deg2rad(deg))
-
-
-def short(value, limit: int = 40) -> str:
-    """A one-line ``repr`` of ``value``, cut to ``limit`` characters."""
-    text = " ".join(repr(value).split())
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def real_number(name: str, value) -> float:

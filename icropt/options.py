@@ -9,8 +9,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._messages import short
 from .errors import ParameterError
-from .force_closure import friction_half_angle, real_number, short
+from .force_closure import friction_half_angle, real_number
 
 __all__ = ["CRITERIA", "MODES", "Options", "check_gripper", "check_options"]
 

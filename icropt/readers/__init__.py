@@ -54,6 +54,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
+from .._messages import clip, excerpt
 from .._typing import ReaderFormat
 from ..errors import (
     ICRError,
@@ -66,7 +67,7 @@ from ..errors import (
 )
 from . import geojson, registry, text
 from ._raw import Raw
-from ._util import clip, excerpt, label, ring
+from ._util import label, ring
 from .source import MAX_INPUT_BYTES, Source, open_source
 from .validate import (
     MAX_VERTICES,

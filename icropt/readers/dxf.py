@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from .._messages import clip, excerpt
 from ..errors import (
     GeometryError,
     ICRError,
@@ -49,7 +50,7 @@ from ..errors import (
 from ..tolerances import MAX_EXTENT
 from ._curves import MIN_FLATTEN_RTOL, Curve, Element, arc, bounds, flatten, tolerance
 from ._raw import Raw
-from ._util import clip, excerpt, missing_extra, plural, positive
+from ._util import missing_extra, plural, positive
 from .nesting import nest
 from .registry import Format, register
 from .validate import MAX_VERTICES, from_shapely

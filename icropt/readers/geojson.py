@@ -18,8 +18,9 @@ from typing import Any
 
 import numpy as np
 
+from .._messages import excerpt
 from ..errors import InputError, NotPolygonalError, ParameterError, ParseError
-from ._util import Parts, RingCounter, excerpt, is_number, label, ring, type_name
+from ._util import Parts, RingCounter, is_number, label, ring, type_name
 
 __all__ = ["read_mapping", "features", "feature_name", "pick_feature"]
 

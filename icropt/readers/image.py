@@ -77,9 +77,10 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
+from .._messages import excerpt
 from ..errors import GeometryError, NotPolygonalError, ParameterError, ParseError, TooLargeError
 from ._raw import Raw
-from ._util import excerpt, is_number, missing_extra, plural, positive
+from ._util import is_number, missing_extra, plural, positive
 from .registry import Format, register
 from .validate import MAX_VERTICES, from_shapely, validate
 

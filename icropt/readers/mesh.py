@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from .._messages import excerpt
 from ..errors import (
     GeometryError,
     NonFiniteError,
@@ -50,7 +51,7 @@ from ..errors import (
 )
 from ..tolerances import MAX_EXTENT
 from ._raw import Raw
-from ._util import excerpt, is_number, missing_extra, plural, xy
+from ._util import is_number, missing_extra, plural, xy
 from .nesting import nest
 from .registry import Format, register
 from .validate import MAX_VERTICES, from_shapely

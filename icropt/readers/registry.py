@@ -21,9 +21,9 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
+from .._messages import excerpt
 from ..errors import InputError, ParameterError
 from ._raw import Raw
-from ._util import excerpt
 
 __all__ = ["Format", "register", "formats", "get", "by_extension", "sniff", "extensions"]
 

@@ -14,8 +14,8 @@ import stat
 import sys
 from typing import BinaryIO
 
+from .._messages import clip, excerpt, path_label
 from ..errors import MissingFileError, ParseError
-from ._util import clip, excerpt, path_label
 from .text import HEAD_BYTES
 
 __all__ = ["MAX_INPUT_BYTES", "Source", "open_source"]

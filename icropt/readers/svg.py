@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from .._messages import excerpt
 from ..errors import (
     GeometryError,
     NonFiniteError,
@@ -56,7 +57,7 @@ from ..errors import (
 )
 from ._curves import MIN_FLATTEN_RTOL, Curve, Element, arc, bounds, flatten, tolerance
 from ._raw import Raw
-from ._util import excerpt, missing_extra, plural, positive
+from ._util import missing_extra, plural, positive
 from .nesting import nest
 from .registry import Format, register
 from .validate import MAX_VERTICES, from_shapely

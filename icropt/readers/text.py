@@ -28,10 +28,11 @@ from typing import Any
 
 import numpy as np
 
+from .._messages import excerpt
 from ..errors import InputError, ParameterError, ParseError, TooLargeError
 from . import geojson
 from ._raw import Raw
-from ._util import HugeInteger, Parts, excerpt, label, max_depth, ring
+from ._util import HugeInteger, Parts, label, max_depth, ring
 from .registry import Format, register
 from .validate import check_vertex_count
 from .wkt import parse_wkt

@@ -32,6 +32,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
+from .._messages import clip
 from ..errors import (
     GeometryError,
     HoleOutsideShellError,
@@ -43,7 +44,7 @@ from ..errors import (
     TooLargeError,
 )
 from ..tolerances import DUPLICATE_VERTEX_RTOL, MAX_EXTENT, MIN_RESOLUTION, MIN_SIZE
-from ._util import Parts, clip, label, place, xy
+from ._util import Parts, label, place, xy
 
 __all__ = ["MAX_VERTICES", "validate", "from_shapely", "n_vertices", "check_vertex_count"]
 

@@ -29,8 +29,9 @@ import re
 
 import numpy as np
 
+from .._messages import excerpt
 from ..errors import NonFiniteError, NotPolygonalError, ParseError
-from ._util import Parts, RingCounter, excerpt, max_depth
+from ._util import Parts, RingCounter, max_depth
 
 __all__ = ["MAX_WKT_DEPTH", "parse_wkt"]
 

@@ -7,9 +7,10 @@ import time
 
 import numpy as np
 
+from .._messages import short
 from .._typing import ThreeFingerCriterion
 from ..errors import ParameterError
-from ..force_closure import friction_half_angle, real_number, short
+from ..force_closure import friction_half_angle, real_number
 from ..geometry import GraspObject, grasp_object, rotation_period
 from ..options import Options
 from ..pipeline import _coordinate_floor, _rings_info, prepare
