@@ -1,11 +1,17 @@
 """The text helpers of messages: one line, cut to a length, values quoted briefly.
 
-Every error, warning and note of the package goes through these, so that a
-message's length limits and the way it quotes a value are written once:
-:func:`clip` (a message on one line, at most :data:`MESSAGE_CHARS` long),
-:func:`excerpt` (a short, printable description of any value, however large or
-binary), :func:`short` (a one-line ``repr``) and :func:`path_label` (a file name,
-its start cut).
+Every error, warning and note of the package is made one line and cut by
+these, so that the length limits and the way a message quotes a value are
+written once:
+
+* :func:`one_line` -- a message on one line (every run of whitespace one
+  space), cut to a limit when given: :data:`MESSAGE_CHARS` for a reader's
+  message, :data:`CLI_LINE_CHARS` for a line the command line prints;
+* :func:`cut` -- a text cut to a limit, ``...`` at its end;
+* :func:`excerpt` -- a short, printable description of any value, however
+  large, deep or binary (what the readers quote of their input);
+* :func:`short_repr` -- a one-line ``repr`` of an option's value;
+* :func:`path_label` -- a file name, printable, its start cut.
 """
 
 from __future__ import annotations
@@ -18,6 +24,38 @@ import numpy as np
 EXCERPT_CHARS = 32
 #: Longest message a reader raises (a path or excerpt never makes it longer).
 MESSAGE_CHARS = 300
+#: Longest error or warning line the command line prints (longer messages are cut).
+CLI_LINE_CHARS = 500
+
+
+def cut(text: str, limit: int) -> str:
+    """``text`` if it is at most ``limit`` characters long, else its start and ``...``,
+    ``limit`` characters in all.
+
+    Examples
+    --------
+    >>> cut("abcdefgh", 8), cut("abcdefgh", 7)
+    ('abcdefgh', 'abcd...')
+    """
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def one_line(text: Any, limit: int | None = None) -> str:
+    """``str(text)`` on one line: every run of whitespace (newlines too) one space; cut
+    to ``limit`` characters (:func:`cut`) when given.
+
+    Examples
+    --------
+    >>> one_line("Clarabel failed\\n  on the LP"), one_line("a  b c d e f", 8)
+    ('Clarabel failed on the LP', 'a b c...')
+    """
+    line = " ".join(str(text).split())
+    return line if limit is None else cut(line, limit)
+
+
+def _printable(text: str) -> str:
+    """``text`` with each control character escaped (``\\n``, ``\\x00``)."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def excerpt(value: Any, limit: int = EXCERPT_CHARS) -> str:
@@ -27,10 +65,7 @@ def excerpt(value: Any, limit: int = EXCERPT_CHARS) -> str:
     text (Python refuses beyond 4300 digits) and escapes control characters,
     so that it is safe on any input, however large, deep or binary.
     """
-    text = _describe(value, 2)
-    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
-    text = " ".join(text.split())
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+    return one_line(_printable(_describe(value, 2)), limit)
 
 
 def _describe(value: Any, depth: int) -> str:
@@ -65,21 +100,14 @@ def _describe(value: Any, depth: int) -> str:
     return f"<{type(value).__name__}>"
 
 
-def clip(message: str, limit: int = MESSAGE_CHARS) -> str:
-    """Return ``message`` on one line, at most ``limit`` characters long."""
-    text = " ".join(str(message).split())
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+def short_repr(value: Any, limit: int = 40) -> str:
+    """A one-line ``repr`` of ``value``, cut to ``limit`` characters."""
+    return one_line(repr(value), limit)
 
 
 def path_label(name: str, limit: int = 120) -> str:
     """Return ``repr(name)`` with control characters escaped, its start cut past ``limit``."""
-    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in name)
+    text = _printable(name)
     if len(text) > limit - 2:
         text = "..." + text[-(limit - 5) :]
     return repr(text)
-
-
-def short(value, limit: int = 40) -> str:
-    """A one-line ``repr`` of ``value``, cut to ``limit`` characters."""
-    text = " ".join(repr(value).split())
-    return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._messages import short
+from ._messages import short_repr
 from ._typing import Criterion, Mode
 from .cells import CellSet, count_candidate_pairs, graspable_cells
 from .cspace import configuration_space, graspable_set_geometry
@@ -256,7 +256,9 @@ def check_separation(separation) -> float:
     """
     d = real_number("separation", separation)
     if not np.isfinite(d) or d < 0:
-        raise ParameterError(f"separation must be a finite length >= 0; got {short(separation)}")
+        raise ParameterError(
+            f"separation must be a finite length >= 0; got {short_repr(separation)}"
+        )
     return d
 
 

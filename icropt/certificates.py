@@ -21,16 +21,11 @@ import warnings
 
 import numpy as np
 
+from ._messages import one_line
 from .cspace import ConfigurationSpace
 from .errors import CertificateError, SolverError
 from .results import Certificate
 from .tolerances import CERTIFICATE_RTOL
-
-
-def one_line(text) -> str:
-    """``text`` on one line."""
-    return " ".join(str(text).split())
-
 
 # (three of them found by __getattr__ below)
 __all__ = ["range_constraints", "solve_range_program", "certify", "exhaustive_convex_optimum"]  # noqa: F822

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._messages import short
+from ._messages import short_repr
 from .errors import ParameterError
 
 __all__ = [
@@ -60,13 +60,15 @@ def friction_half_angle(half_angle_deg: float | None = None, mu: float | None = 
     if mu is not None:
         m = real_number("mu", mu)
         if not np.isfinite(m) or m < 0:
-            raise ParameterError(f"mu must be finite and >= 0, got {short(mu)}")
+            raise ParameterError(f"mu must be finite and >= 0, got {short_repr(mu)}")
         return float(np.arctan(m))
     if half_angle_deg is None:
         half_angle_deg = 20.0
     deg = real_number("half_angle_deg", half_angle_deg)
     if not np.isfinite(deg) or not (0 <= deg < 90):
-        raise ParameterError(f"half_angle_deg must lie in [0, 90), got {short(half_angle_deg)}")
+        raise ParameterError(
+            f"half_angle_deg must lie in [0, 90), got {short_repr(half_angle_deg)}"
+        )
     return float(np.deg2rad(deg))
 
 
@@ -79,7 +81,7 @@ def real_number(name: str, value) -> float:
     if isinstance(value, (bool, np.bool_)) or not isinstance(
         value, (int, float, np.floating, np.integer)
     ):
-        raise ParameterError(f"{name} must be a number, got {short(value)}")
+        raise ParameterError(f"{name} must be a number, got {short_repr(value)}")
     try:
         return float(value)
     except OverflowError:

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._messages import short
+from ._messages import short_repr
 from .errors import ParameterError
 from .force_closure import friction_half_angle, real_number
 
@@ -52,7 +52,9 @@ def _check_length(name: str, value) -> float | None:
         return None
     v = real_number(name, value)
     if not np.isfinite(v) or v < 0:
-        raise ParameterError(f"{name} must be a finite length >= 0 or None; got {short(value)}")
+        raise ParameterError(
+            f"{name} must be a finite length >= 0 or None; got {short_repr(value)}"
+        )
     return v
 
 

@@ -14,8 +14,8 @@ import sys
 import threading
 import time
 
+from .._messages import one_line
 from ..errors import MissingExtraError, ParameterError
-from ._rows import _one_line
 from ._watchdog import _check_seconds
 
 #: Times a task may lose its worker (killed, out of memory) before it is given up
@@ -311,7 +311,7 @@ def _local_client(stack: contextlib.ExitStack, distributed, workers, dashboard):
         except (OSError, RuntimeError) as e:  # e.g. no listening on the dashboard's address
             where = f" (dashboard {http})" if http is not None else ""
             raise ParameterError(
-                f"the local Dask cluster did not start{where}: {_one_line(e)}"
+                f"the local Dask cluster did not start{where}: {one_line(e)}"
             ) from None
     stack.enter_context(cluster)
     c = stack.enter_context(distributed.Client(cluster, security=security, set_as_default=False))
@@ -347,7 +347,7 @@ def _scheduler_address(spec: str) -> str:
             raw = fh.read(_MAX_SCHEDULER_FILE + 1)
     except OSError as e:
         raise ParameterError(
-            f"cannot read the scheduler file {spec!r}: {_one_line(e.strerror or e)}"
+            f"cannot read the scheduler file {spec!r}: {one_line(e.strerror or e)}"
         ) from None
     what = "a Dask scheduler file (as dask scheduler --scheduler-file writes)"
     try:
@@ -392,7 +392,7 @@ def _remote_client(distributed, spec: str, security, timeout: float):
     try:
         return distributed.Client(url, security=security, timeout=timeout, set_as_default=False)
     except Exception as e:  # distributed raises many kinds; say which, on one line
-        raise _cannot(spec, _one_line(f"{type(e).__name__}: {e}")) from None
+        raise _cannot(spec, one_line(f"{type(e).__name__}: {e}")) from None
 
 
 def _read_some(sock, n: int, deadline: float) -> tuple[bytes, str]:
@@ -430,7 +430,7 @@ def _tls_failure(e: BaseException) -> str:
         return "it refused this client's TLS certificate (one not signed by the cluster's CA?)"
     if any(w in text for w in ("WRONG_VERSION_NUMBER", "RECORD_LAYER", "PACKET_LENGTH", "HTTP")):
         return "it does not speak TLS (a tcp:// scheduler? then give tcp:// and no TLS settings)"
-    return f"TLS failed: {_one_line(e)}"
+    return f"TLS failed: {one_line(e)}"
 
 
 def _printable(data: bytes) -> str:
@@ -470,7 +470,7 @@ def _probe_scheduler(spec: str, scheme: str, host: str, port: int, security, tim
         try:
             ctx = security.get_connection_args("client")["ssl_context"]
         except (OSError, ValueError) as e:  # ssl.SSLError is an OSError
-            raise _cannot(spec, f"cannot load the TLS settings: {_one_line(e)}") from None
+            raise _cannot(spec, f"cannot load the TLS settings: {one_line(e)}") from None
         if ctx is None:
             raise _cannot(
                 spec,
@@ -489,7 +489,7 @@ def _probe_scheduler(spec: str, scheme: str, host: str, port: int, security, tim
     except TimeoutError:
         raise _cannot(spec, f"no answer within {timeout:g} s (connect_timeout)") from None
     except OSError as e:
-        raise _cannot(spec, _one_line(e.strerror or e)) from None
+        raise _cannot(spec, one_line(e.strerror or e)) from None
     with contextlib.ExitStack() as stack:
         stack.callback(sock.close)
         try:
@@ -513,7 +513,7 @@ def _probe_scheduler(spec: str, scheme: str, host: str, port: int, security, tim
         except TimeoutError:
             raise _cannot(spec, f"no TLS answer within {timeout:g} s (connect_timeout)") from None
         except OSError as e:
-            raise _cannot(spec, f"the connection failed: {_one_line(e.strerror or e)}") from None
+            raise _cannot(spec, f"the connection failed: {one_line(e.strerror or e)}") from None
         if why != "timeout":
             if data and b"\n" not in data:  # show the greeting's whole first line
                 more, _ = _read_some(sock, 72, time.monotonic() + 0.2)

@@ -13,11 +13,12 @@ from typing import Any
 
 import numpy as np
 
+from .._messages import one_line
 from .._typing import Criterion, Mode, ThreeFingerCriterion
 from ..errors import ParameterError
 from ._cluster import _import_distributed, _worker_count, dask_client
 from ._inputs import _items_from_objects
-from ._rows import GRIPPER_FIELDS, BatchItem, BatchRecord, _one_line, record_key
+from ._rows import GRIPPER_FIELDS, BatchItem, BatchRecord, record_key
 from ._task import _solve_task
 from ._watchdog import MAX_TASK_TIMEOUT, _check_seconds
 
@@ -441,7 +442,7 @@ def _run(plan, client, workers, window, opts: _BatchOptions):
                     results = fut.result()
                 except Exception as e:  # lost workers, errors past the retries
                     kind = type(e).__name__
-                    msg = _one_line(f"{kind}: {e}")
+                    msg = one_line(f"{kind}: {e}")
                     results = [
                         [([(c, None, kind, msg) for c in cr], None) for _, _, cr in js]
                         for _, js in t.parts

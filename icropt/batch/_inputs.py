@@ -11,8 +11,9 @@ import warnings
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from typing import Any
 
+from .._messages import one_line
 from ..errors import ICRError, InputWarning, ParameterError, ParseError
-from ._rows import BatchItem, _one_line
+from ._rows import BatchItem
 
 
 def _listed(paths: list[str], limit: int = 5) -> str:
@@ -100,7 +101,7 @@ def _error_item(source, feature, fid, e: BaseException, t0: float) -> BatchItem:
         source=source,
         feature=feature,
         id=fid,
-        error=_one_line(e),
+        error=one_line(e),
         error_type=type(e).__name__,
         read_seconds=time.perf_counter() - t0,
     )

@@ -9,9 +9,10 @@ import json
 import os
 from dataclasses import dataclass
 
+from .._messages import one_line
 from ..errors import ParseError
 from ..results import SCHEMA_VERSION
-from ._rows import _one_line, record_key
+from ._rows import record_key
 
 #: Longest line :func:`scan_output` reads as a row, in bytes (rows are far
 #: shorter; a longer line is not one).
@@ -71,7 +72,7 @@ def scan_output(path: str | os.PathLike) -> OutputScan:
     try:
         fh = open(name, "rb")
     except OSError as e:
-        raise ParseError(f"cannot read {name!r}: {_one_line(e.strerror or e)}") from None
+        raise ParseError(f"cannot read {name!r}: {one_line(e.strerror or e)}") from None
     with fh:
         return _scan_lines(fh, name)
 
@@ -102,7 +103,7 @@ def _scan_lines(fh, name: str) -> OutputScan:
                 raise ValueError(f"schema_version {version!r}, expected {major}.x")
             key = record_key(row)
         except (ValueError, TypeError, KeyError) as e:
-            what = f"no {e}" if isinstance(e, KeyError) else _one_line(e)
+            what = f"no {e}" if isinstance(e, KeyError) else one_line(e)
             raise ParseError(
                 f"{name!r} line {n} is not a row of icropt batch ({what}); "
                 "use another --output or remove the file"

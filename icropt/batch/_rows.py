@@ -27,10 +27,6 @@ THREE_FINGER_FIELDS = ("gap_tol", "time_limit", "min_separation")
 THREE_FINGER_BOUNDS = ("lower", "upper", "gap", "rel_gap", "status")
 
 
-def _one_line(text: Any) -> str:
-    return " ".join(str(text).split())
-
-
 @dataclass(frozen=True)
 class BatchItem:
     """One object of a batch, read and validated (or the reason it could not be).

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import time
 
+from .._messages import one_line
 from ..errors import ICRError
-from ._rows import _one_line
 from ._watchdog import TaskTimeout, time_limit
 
 
@@ -45,7 +45,7 @@ def _solve_one(obj, half, mu, criteria, mode, certify, timeout, gripper=None, th
             try:
                 obj = grasp_object(obj)
             except ICRError as e:
-                add([(c, None, type(e).__name__, _one_line(e)) for c in criteria])
+                add([(c, None, type(e).__name__, one_line(e)) for c in criteria])
             else:
                 for c in criteria:
                     try:
@@ -69,7 +69,7 @@ def _solve_one(obj, half, mu, criteria, mode, certify, timeout, gripper=None, th
                             )
                         add([(c, res, None, None)])
                     except ICRError as e:
-                        add([(c, None, type(e).__name__, _one_line(e))])
+                        add([(c, None, type(e).__name__, one_line(e))])
     except TaskTimeout:
         pass
     seconds = time.perf_counter() - t0

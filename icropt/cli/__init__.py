@@ -36,10 +36,11 @@ import warnings
 from collections.abc import Sequence
 from typing import Any
 
+from .._messages import CLI_LINE_CHARS, one_line
 from .._version import __version__
 from ..errors import CertificateError, ICRError, ICRWarning, ParameterError, SolverError
 from . import batch, gspace, solve, sweep
-from ._common import EXIT_CERTIFICATE, PROG, Parser, UsageError, one_line, write_stderr
+from ._common import EXIT_CERTIFICATE, PROG, Parser, UsageError, write_stderr
 from ._gripper import with_option_names
 
 __all__ = ["main", "build_parser", "UsageError", "EXIT_STATUS"]
@@ -84,7 +85,7 @@ def build_parser() -> Parser:
 
 
 def _error(message: Any, kind: str = "error") -> None:
-    write_stderr(f"{PROG}: {kind}: {one_line(message)}")
+    write_stderr(f"{PROG}: {kind}: {one_line(message, CLI_LINE_CHARS)}")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:

@@ -19,6 +19,7 @@ from typing import Any, NamedTuple, NoReturn
 import numpy as np
 
 from .. import _interrupt
+from .._messages import CLI_LINE_CHARS, one_line
 from .._text import edge_ranges, fmt_angle, fmt_g, fmt_xy  # noqa: F401 (used by the subcommands)
 from ..errors import ICRError, ICRWarning, ParameterError, TooLargeError
 from ..options import MODES
@@ -48,8 +49,6 @@ PLOT_HELP = f"({', '.join(PLOT_FORMATS_SHOWN)} or any other format matplotlib wr
 SVG_HASHSALT = "icropt"
 #: Most half-angles one sweep may hold.
 MAX_SWEEP_ANGLES = 10_000
-#: Longest error or warning line printed (longer messages are cut).
-MAX_MESSAGE_CHARS = 500
 #: With ``--simplify``, inputs may have this many times more vertices than
 #: :data:`icropt.readers.MAX_VERTICES` (they are simplified before solving).
 SIMPLIFY_VERTEX_FACTOR = 10
@@ -438,12 +437,6 @@ def add_quiet(p: argparse.ArgumentParser) -> None:
 # ---------------------------------------------------------------- helpers
 
 
-def one_line(text: Any, limit: int = MAX_MESSAGE_CHARS) -> str:
-    """``text`` on one line, cut to ``limit`` characters."""
-    line = " ".join(str(text).split())
-    return line if len(line) <= limit else line[: limit - 3] + "..."
-
-
 class _NoProgress:
     """Stands in for a progress bar that is off."""
 
@@ -538,7 +531,9 @@ def write_stdout(text: str) -> None:
     except (OSError, ValueError) as e:  # ValueError: "I/O operation on closed file"
         _quiet_stdout()
         reason = e.strerror if isinstance(e, OSError) and e.strerror else e
-        raise UsageError(f"cannot write to standard output: {one_line(reason)}") from None
+        raise UsageError(
+            f"cannot write to standard output: {one_line(reason, CLI_LINE_CHARS)}"
+        ) from None
 
 
 def write_stderr(text: str) -> None:
@@ -678,12 +673,16 @@ def save_figure(fig, path: str, fmt: str) -> None:
             else:
                 fig.savefig(path, format=fmt, **kw)
     except OSError as e:
-        raise UsageError(f"cannot write picture {path!r}: {one_line(e.strerror or e)}") from None
+        raise UsageError(
+            f"cannot write picture {path!r}: {one_line(e.strerror or e, CLI_LINE_CHARS)}"
+        ) from None
     except (RuntimeError, ValueError, ImportError) as e:
         if fmt in ("png", "svg", "pdf"):
             raise
         # a backend of matplotlib's that needs what is not installed (TeX, a Pillow plugin)
-        raise UsageError(f"cannot write picture {path!r} as {fmt}: {one_line(e)}") from None
+        raise UsageError(
+            f"cannot write picture {path!r} as {fmt}: {one_line(e, CLI_LINE_CHARS)}"
+        ) from None
     finally:
         ps_log.removeFilter(opaque)
     if opaque.seen:

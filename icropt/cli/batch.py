@@ -13,6 +13,7 @@ import sys
 import threading
 import time
 
+from .._messages import CLI_LINE_CHARS, cut, one_line
 from ..batch import (
     CONNECT_TIMEOUT,
     DASHBOARD_ADDRESS,
@@ -34,7 +35,6 @@ from ._common import (
     jsonable,
     mu_spec,
     number,
-    one_line,
     progress_bar,
     reader_options,
 )
@@ -258,7 +258,7 @@ def _command_of(pid: int) -> str:
     if args:
         args[0] = os.path.basename(args[0])
     text = " ".join(args)
-    return f": {text[:77] + '...' if len(text) > 80 else text}" if text else ""
+    return f": {cut(text, 80)}" if text else ""
 
 
 def _open_output(stack: contextlib.ExitStack, path: str):
@@ -537,7 +537,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             print(f"{PROG}: batch: {summary}; rows in {where}", file=sys.stderr)
             for e in errors:
-                print(f"{PROG}: failed row: {one_line(e)}", file=sys.stderr)
+                print(f"{PROG}: failed row: {one_line(e, CLI_LINE_CHARS)}", file=sys.stderr)
             if failed > len(errors):
                 print(
                     f"{PROG}: {failed} failed rows in all (their 'error' is not null)",

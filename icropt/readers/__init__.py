@@ -54,7 +54,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from .._messages import clip, excerpt
+from .._messages import MESSAGE_CHARS, excerpt, one_line
 from .._typing import ReaderFormat
 from ..errors import (
     ICRError,
@@ -377,7 +377,7 @@ def _labelled(e: Exception, name: str, names: Mapping[str, str] | None = None) -
         out = f"cannot read {name}: {message}"
     else:
         out = f"{name}: {message}"
-    return type(e)(clip(out))
+    return type(e)(one_line(out, MESSAGE_CHARS))
 
 
 def _warn(label_: str, found: list[str], names: Mapping[str, str] | None) -> None:
@@ -667,7 +667,13 @@ def read_features(
             yield Feature(index, fname, geom, None, fmt.name)
         else:
             message = str(raw).removeprefix(f"feature {index}: ")
-            yield Feature(index, fname, None, type(raw)(clip(f"{where}: {message}")), fmt.name)
+            yield Feature(
+                index,
+                fname,
+                None,
+                type(raw)(one_line(f"{where}: {message}", MESSAGE_CHARS)),
+                fmt.name,
+            )
 
 
 def iter_features(
@@ -752,7 +758,7 @@ def iter_features(
                 item = _validate(*item, max_vertices=max_vertices)
             except (InputError, TooLargeError) as e:
                 ctx = f"feature {i}: " if geojson.is_collection(data) else ""
-                item = type(e)(clip(f"{ctx}{e}"))
+                item = type(e)(one_line(f"{ctx}{e}", MESSAGE_CHARS))
         if isinstance(item, (InputError, TooLargeError)) and errors == "raise":
             raise item
         yield i, name, item

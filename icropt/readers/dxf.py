@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from .._messages import clip, excerpt
+from .._messages import excerpt, one_line
 from ..errors import (
     GeometryError,
     ICRError,
@@ -677,7 +677,7 @@ def read_dxf(
             f"not a DXF file ezdxf can read ({type(e).__name__}: {excerpt(str(e), 60)})"
         ) from None
     if auditor.has_errors:
-        message = clip(str(auditor.errors[0].message), 120)
+        message = one_line(str(auditor.errors[0].message), 120)
         raise ParseError(f"not a valid DXF file (ezdxf's audit: {message})")
     drawing = _Drawing(doc)
     counts, ignored = _expand_counts(drawing.graph, max_vertices)

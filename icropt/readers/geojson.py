@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .._messages import excerpt
+from .._messages import cut, excerpt
 from ..errors import InputError, NotPolygonalError, ParameterError, ParseError
 from ._util import Parts, RingCounter, is_number, label, ring, type_name
 
@@ -247,7 +247,7 @@ def read_mapping(d: Mapping) -> tuple[Parts, bool]:
     keys = ", ".join(sorted(excerpt(k, 20) for k in list(d)[:10])) or "none"
     raise ParseError(
         "JSON object has neither 'exterior' (icropt JSON form) nor 'type' (GeoJSON); "
-        f"keys: {keys if len(keys) <= 60 else keys[:57] + '...'}"
+        f"keys: {cut(keys, 60)}"
     )
 
 

@@ -14,7 +14,7 @@ import stat
 import sys
 from typing import BinaryIO
 
-from .._messages import clip, excerpt, path_label
+from .._messages import excerpt, one_line, path_label
 from ..errors import MissingFileError, ParseError
 from .text import HEAD_BYTES
 
@@ -51,7 +51,7 @@ class Source:
             rest = self._stream.read(MAX_INPUT_BYTES + 1 - len(self.head))
         except OSError as e:
             raise ParseError(
-                f"cannot read {self.label}: {clip(e.strerror or e, 80).lower()}"
+                f"cannot read {self.label}: {one_line(e.strerror or e, 80).lower()}"
             ) from None
         finally:
             self.close()
@@ -92,7 +92,7 @@ def open_source(path: str | bytes | os.PathLike) -> Source:
     except PermissionError:
         raise ParseError(f"cannot read {label}: permission denied") from None
     except OSError as e:
-        raise ParseError(f"cannot read {label}: {clip(e.strerror or e, 80).lower()}") from None
+        raise ParseError(f"cannot read {label}: {one_line(e.strerror or e, 80).lower()}") from None
     try:
         st = os.fstat(f.fileno())
         if stat.S_ISDIR(st.st_mode):
@@ -102,7 +102,7 @@ def open_source(path: str | bytes | os.PathLike) -> Source:
         head = f.read(HEAD_BYTES)
     except OSError as e:
         f.close()
-        raise ParseError(f"cannot read {label}: {clip(e.strerror or e, 80).lower()}") from None
+        raise ParseError(f"cannot read {label}: {one_line(e.strerror or e, 80).lower()}") from None
     except BaseException:
         f.close()
         raise
@@ -123,7 +123,7 @@ def _open_stdin() -> Source:
     except UnicodeDecodeError as e:
         raise ParseError(f"cannot read standard input: not UTF-8 text (offset {e.start})") from None
     except OSError as e:
-        raise ParseError(f"cannot read standard input: {clip(e.strerror or e, 80)}") from None
+        raise ParseError(f"cannot read standard input: {one_line(e.strerror or e, 80)}") from None
     if not isinstance(text, str):
         raise ParseError(f"cannot read standard input: got {type(text).__name__}, not text")
     data = text.encode("utf-8", "surrogatepass")

@@ -32,7 +32,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from .._messages import clip
+from .._messages import one_line
 from ..errors import (
     GeometryError,
     HoleOutsideShellError,
@@ -454,7 +454,7 @@ def validate(
     geom = shapely.multipolygons(polys) if multi else polys[0]
     # 6. safety net; a lone ring's validity is exactly what was checked above
     if len(flat) > 1 and not shapely.is_valid(geom):
-        raise GeometryError(f"invalid geometry: {clip(shapely.is_valid_reason(geom), 100)}")
+        raise GeometryError(f"invalid geometry: {one_line(shapely.is_valid_reason(geom), 100)}")
     remember(geom)
     return geom
 

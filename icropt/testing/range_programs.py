@@ -14,7 +14,8 @@ import warnings
 
 import numpy as np
 
-from ..certificates import _MAX_ROWS, SOLVER, _presolve, one_line
+from .._messages import one_line
+from ..certificates import _MAX_ROWS, SOLVER, _presolve
 from ..cspace import ConfigurationSpace
 from ..errors import ParameterError, SolverError
 

@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from .._messages import short
+from .._messages import short_repr
 from .._typing import ThreeFingerCriterion
 from ..errors import ParameterError
 from ..force_closure import friction_half_angle, real_number
@@ -56,23 +56,24 @@ def _check(gap_tol, time_limit, min_separation, finger_radius, criterion):
         )
     g = real_number("gap_tol", gap_tol)
     if not (math.isfinite(g) and 0.0 < g < 1.0):
-        raise ParameterError(f"gap_tol must lie in (0, 1); got {short(gap_tol)}")
+        raise ParameterError(f"gap_tol must lie in (0, 1); got {short_repr(gap_tol)}")
     tl = None
     if time_limit is not None:
         tl = real_number("time_limit", time_limit)
         if not (math.isfinite(tl) and tl > 0):
             raise ParameterError(
-                f"time_limit must be a number of seconds > 0 or None; got {short(time_limit)}"
+                f"time_limit must be a number of seconds > 0 or None; got {short_repr(time_limit)}"
             )
     sep = real_number("min_separation", min_separation)
     if not (math.isfinite(sep) and sep >= 0):
-        raise ParameterError(f"min_separation must be a finite length >= 0; got {short(sep)}")
+        raise ParameterError(f"min_separation must be a finite length >= 0; got {short_repr(sep)}")
     radius = None
     if finger_radius is not None:
         radius = real_number("finger_radius", finger_radius)
         if not (math.isfinite(radius) and radius >= 0):
             raise ParameterError(
-                f"finger_radius must be a finite length >= 0 or None; got {short(finger_radius)}"
+                "finger_radius must be a finite length >= 0 or None; "
+                f"got {short_repr(finger_radius)}"
             )
     return g, tl, sep, (radius or None)
 
