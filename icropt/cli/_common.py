@@ -23,6 +23,7 @@ from .._messages import CLI_LINE_CHARS, one_line
 from .._text import edge_ranges, fmt_angle, fmt_g, fmt_xy  # noqa: F401 (used by the subcommands)
 from ..errors import ICRError, ICRWarning, ParameterError, TooLargeError
 from ..options import MODES
+from ._options import OPTION_NAMES, READER_FLAGS
 
 PROG = "icropt"
 #: The picture formats named in ``--plot``'s help; it writes every format
@@ -53,23 +54,6 @@ MAX_SWEEP_ANGLES = 10_000
 #: :data:`icropt.readers.MAX_VERTICES` (they are simplified before solving).
 SIMPLIFY_VERTEX_FACTOR = 10
 
-#: Reader options: command-line flag -> keyword of :func:`icropt.readers.read_outline`.
-READER_FLAGS = {
-    "--feature": "feature",
-    "--pixel-size": "pixel_size",
-    "--threshold": "threshold",
-    "--invert": "invert",
-    "--simplify-px": "simplify_px",
-    "--min-feature-px": "min_feature_px",
-    "--flatten-tolerance": "flatten_tolerance",
-    "--slice-z": "slice_z",
-    "--plane-origin": "plane_origin",
-    "--plane-normal": "plane_normal",
-}
-#: How messages name each reader option on the command line (keyword -> flag).
-OPTION_NAMES = {key: flag for flag, key in READER_FLAGS.items()}
-#: ``--pixel-size 0.2mm`` gives the image reader its ``pixel_unit`` too.
-OPTION_NAMES["pixel_unit"] = "--pixel-size"
 #: What a length unit is called when the input does not say it (pictures say so).
 UNKNOWN_UNIT = "units of the input"
 #: Reader units that name no length (the drawing gives no size): shown as unknown.

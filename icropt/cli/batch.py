@@ -25,7 +25,6 @@ from ..options import CRITERIA
 from ._common import (
     EXIT_CERTIFICATE,
     EXIT_INTERRUPTED,
-    OPTION_NAMES,
     PROG,
     UsageError,
     add_mode,
@@ -40,6 +39,7 @@ from ._common import (
 )
 from ._fingers import THREE_FINGER_CRITERIA, THREE_FINGER_FLAGS, add_fingers, check_fingers
 from ._gripper import add_gripper, gripper_keywords
+from ._options import OPTION_NAMES
 
 #: Exit status when the output is complete but some of its rows are errors.
 EXIT_ROW_ERRORS = 4
