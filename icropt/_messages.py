@@ -11,11 +11,16 @@ written once:
 * :func:`excerpt` -- a short, printable description of any value, however
   large, deep or binary (what the readers quote of their input);
 * :func:`short_repr` -- a one-line ``repr`` of an option's value;
-* :func:`path_label` -- a file name, printable, its start cut.
+* :func:`path_label` -- a file name, printable, its start cut;
+* :func:`rename_keywords` -- a library message that names a keyword
+  (``max_width``) with another name for it (the command line's
+  ``--max-width``, from the table :data:`icropt.cli._options.OPTION_NAMES`).
 """
 
 from __future__ import annotations
 
+import re
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -111,3 +116,39 @@ def path_label(name: str, limit: int = 120) -> str:
     if len(text) > limit - 2:
         text = "..." + text[-(limit - 5) :]
     return repr(text)
+
+
+def rename_keywords(message: str, names: Mapping[str, str] | None) -> str:
+    """``message`` with each keyword of ``names`` that it names replaced by its name there.
+
+    A message names a keyword in one of three ways, and only those are replaced:
+
+    * ``option KEY`` (how a reader names its options when no names are given);
+    * ``KEY`` where it cannot be a word of a sentence: it holds ``_`` or ``=``
+      (``pixel_size``, ``certify=False``), not part of a longer name;
+    * a plain word ``KEY`` followed by ``must``, ``is``, a quoted value or ``)``
+      (``workers must be ...``, ``dashboard 'x' is not HOST:PORT``); elsewhere
+      it stays a word (``the local cluster's workers``).
+
+    Parameters
+    ----------
+    message : str
+    names : mapping or None
+        Keyword -> its name in ``message``'s place; None changes nothing.
+
+    Examples
+    --------
+    >>> names = {"k": "--top", "pixel_size": "--pixel-size", "certify=False": "--no-certify"}
+    >>> rename_keywords("k must be >= 1; got 0 (k is the number of sites)", names)
+    '--top must be >= 1; got 0 (--top is the number of sites)'
+    >>> rename_keywords("option pixel_size: retry with certify=False", names)
+    '--pixel-size: retry with --no-certify'
+    >>> rename_keywords("the k sites", names)
+    'the k sites'
+    """
+    for key, name in (names or {}).items():
+        k = re.escape(key)
+        after = "" if re.search(r"[_=]", key) else r"(?=\)| must| is | ')"
+        pattern = rf"\boption {k}\b|(?<![\w-]){k}(?![\w-]){after}"
+        message = re.sub(pattern, lambda _, name=name: name, message)
+    return message

@@ -41,7 +41,7 @@ from .._version import __version__
 from ..errors import CertificateError, ICRError, ICRWarning, ParameterError, SolverError
 from . import batch, gspace, solve, sweep
 from ._common import EXIT_CERTIFICATE, PROG, Parser, UsageError, write_stderr
-from ._gripper import with_option_names
+from ._options import with_option_names
 
 __all__ = ["main", "build_parser", "UsageError", "EXIT_STATUS"]
 
@@ -124,11 +124,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         _error(e)
         return EXIT_USAGE
     except CertificateError as e:
-        _error(str(e).replace("certify=False", "--no-certify"), kind="certificate error")
+        _error(with_option_names(str(e)), kind="certificate error")
         return EXIT_CERTIFICATE
     except SolverError as e:
-        # the library names its keyword; here the option is what a user can change
-        _error(str(e).replace("certify=False", "--no-certify"), kind="solver error")
+        # the library names its keywords; here the options are what a user can change
+        _error(with_option_names(str(e)), kind="solver error")
         return EXIT_SOLVER
     except ParameterError as e:
         # the library names its keywords; here the options are what a user can change

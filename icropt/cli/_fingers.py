@@ -7,17 +7,12 @@ import argparse
 from typing import Any
 
 from ._common import UsageError, number
+from ._options import THREE_FINGER_FLAGS
 
 #: Finger counts ``--fingers`` takes.
 FINGERS = (2, 3)
 #: The criterion of three-finger regions (:data:`icropt.three_finger._api.CRITERIA`).
 THREE_FINGER_CRITERIA = ("cube",)
-#: The three-finger options: flag -> keyword of :func:`icropt.three_finger_icr`.
-THREE_FINGER_FLAGS = {
-    "--gap-tol": "gap_tol",
-    "--time-limit": "time_limit",
-    "--min-separation": "min_separation",
-}
 
 
 def finger_count(text: str) -> int:

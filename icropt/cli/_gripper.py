@@ -3,21 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import re
 from typing import Any
 
 from ._common import number
 
 #: Most alternatives ``solve --top`` computes (each is one more solve).
 MAX_TOP = 100
-
-#: Library keyword -> command-line option, for error messages.
-OPTION_NAMES = {
-    "max_width": "--max-width",
-    "finger_radius": "--finger-radius",
-    "k": "--top",
-    "separation": "--separation",
-}
 
 
 def opening(text: str) -> float:
@@ -116,10 +107,3 @@ def top_keywords(args: argparse.Namespace) -> dict[str, Any]:
 
         raise UsageError("--separation applies to --top only (the distance between sites)")
     return {"separation": args.separation}
-
-
-def with_option_names(message: str) -> str:
-    """``message`` with the library's keywords replaced by the command-line options."""
-    for key, flag in OPTION_NAMES.items():
-        message = re.sub(rf"\b{key}\b(?= must)", flag, message)
-    return message

@@ -37,9 +37,9 @@ from ._common import (
     progress_bar,
     reader_options,
 )
-from ._fingers import THREE_FINGER_CRITERIA, THREE_FINGER_FLAGS, add_fingers, check_fingers
+from ._fingers import THREE_FINGER_CRITERIA, add_fingers, check_fingers
 from ._gripper import add_gripper, gripper_keywords
-from ._options import OPTION_NAMES
+from ._options import OPTION_NAMES, THREE_FINGER_FLAGS, with_option_names
 
 #: Exit status when the output is complete but some of its rows are errors.
 EXIT_ROW_ERRORS = 4
@@ -335,7 +335,7 @@ def _check_cluster_options(args: argparse.Namespace) -> None:
             _dashboard_address(args.dashboard)
         except ParameterError as e:
             raise UsageError(
-                f"{_with_options(str(e))} (--dashboard takes the argument after it as its "
+                f"{with_option_names(str(e))} (--dashboard takes the argument after it as its "
                 "ADDRESS: put it after the inputs, or write --dashboard=HOST:PORT)"
             ) from None
     if args.scheduler is None:
@@ -378,24 +378,6 @@ def _security(args: argparse.Namespace):
 
 
 #: The library's keywords in its messages, and the options that set them here.
-_OPTION_OF = {"workers": "--workers", "connect_timeout": "--connect-timeout"}
-_OPTION_OF["dashboard"] = "--dashboard"
-_TLS_KEYWORDS = (
-    "tls_ca_file, tls_client_cert, tls_client_key",
-    "--tls-ca-file, --tls-cert, --tls-key",
-)
-
-
-def _with_options(message: str) -> str:
-    """A library message with its keywords replaced by these options."""
-    message = message.replace(*_TLS_KEYWORDS)
-    return re.sub(
-        r"(?<![\w-])(workers|connect_timeout|dashboard)(?=\)| must| is | ')",
-        lambda m: _OPTION_OF[m[1]],
-        message,
-    )
-
-
 class _Interrupts:
     """Ctrl-C raises KeyboardInterrupt, except while a row is being written: then
     it is held until the row is whole."""
@@ -483,7 +465,7 @@ def run(args: argparse.Namespace) -> int:
                     )
                 )
             except ParameterError as e:
-                raise UsageError(_with_options(str(e))) from None
+                raise UsageError(with_option_names(str(e))) from None
             if args.dashboard is not None:
                 print(f"{PROG}: dashboard at {client.dashboard_link}", file=sys.stderr)
             rows = batch.solve_many(

@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import importlib
 import os
-import re
 import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -54,7 +53,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from .._messages import MESSAGE_CHARS, excerpt, one_line
+from .._messages import MESSAGE_CHARS, excerpt, one_line, rename_keywords
 from .._typing import ReaderFormat
 from ..errors import (
     ICRError,
@@ -356,19 +355,10 @@ def _check_options(
     return given
 
 
-def _renamed(message: str, names: Mapping[str, str] | None) -> str:
-    """``message`` with each option named as in ``names``: ``option KEY``, and a KEY that
-    cannot be a plain word (``pixel_size``)."""
-    for key, name in (names or {}).items():
-        pattern = rf"\boption {key}\b" + (rf"|\b{key}\b" if "_" in key else "")
-        message = re.sub(pattern, name, message)
-    return message
-
-
 def _labelled(e: Exception, name: str, names: Mapping[str, str] | None = None) -> Exception:
     """The error ``e`` of reading the input ``name``, its message naming it (and the options
     by their ``names``)."""
-    message = _renamed(str(e), names)
+    message = rename_keywords(str(e), names)
     if message.startswith((name, f"cannot read {name}")):
         out = message
     elif message == "is empty":
@@ -382,7 +372,7 @@ def _labelled(e: Exception, name: str, names: Mapping[str, str] | None = None) -
 
 def _warn(label_: str, found: list[str], names: Mapping[str, str] | None) -> None:
     for line in found:
-        warnings.warn(f"{label_}: {_renamed(line, names)}", InputWarning, stacklevel=4)
+        warnings.warn(f"{label_}: {rename_keywords(line, names)}", InputWarning, stacklevel=4)
 
 
 def _spec(path: Any) -> str | None:
@@ -474,8 +464,9 @@ def read_outline(
         simplification, for images).
     option_names : mapping, optional
         How messages and warnings name each option (the command line passes
-        its flags, ``{"pixel_size": "--pixel-size", ...}``); default
-        ``option pixel_size``.
+        its table, :data:`icropt.cli._options.OPTION_NAMES`:
+        ``{"pixel_size": "--pixel-size", ...}``), applied by
+        :func:`icropt._messages.rename_keywords`; default ``option pixel_size``.
     **options
         The reader's options (None values count as not given):
 
