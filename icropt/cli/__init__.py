@@ -36,11 +36,12 @@ import warnings
 from collections.abc import Sequence
 from typing import Any
 
+from .._messages import CLI_LINE_CHARS, one_line
 from .._version import __version__
 from ..errors import CertificateError, ICRError, ICRWarning, ParameterError, SolverError
 from . import batch, gspace, solve, sweep
-from ._common import EXIT_CERTIFICATE, PROG, Parser, UsageError, one_line, write_stderr
-from ._gripper import with_option_names
+from ._common import EXIT_CERTIFICATE, PROG, Parser, UsageError, write_stderr
+from ._options import with_option_names
 
 __all__ = ["main", "build_parser", "UsageError", "EXIT_STATUS"]
 
@@ -84,7 +85,7 @@ def build_parser() -> Parser:
 
 
 def _error(message: Any, kind: str = "error") -> None:
-    write_stderr(f"{PROG}: {kind}: {one_line(message)}")
+    write_stderr(f"{PROG}: {kind}: {one_line(message, CLI_LINE_CHARS)}")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
@@ -123,11 +124,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         _error(e)
         return EXIT_USAGE
     except CertificateError as e:
-        _error(str(e).replace("certify=False", "--no-certify"), kind="certificate error")
+        _error(with_option_names(str(e)), kind="certificate error")
         return EXIT_CERTIFICATE
     except SolverError as e:
-        # the library names its keyword; here the option is what a user can change
-        _error(str(e).replace("certify=False", "--no-certify"), kind="solver error")
+        # the library names its keywords; here the options are what a user can change
+        _error(with_option_names(str(e)), kind="solver error")
         return EXIT_SOLVER
     except ParameterError as e:
         # the library names its keywords; here the options are what a user can change

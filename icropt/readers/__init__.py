@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import importlib
 import os
-import re
 import warnings
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -54,6 +53,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
+from .._messages import MESSAGE_CHARS, excerpt, one_line, rename_keywords
 from .._typing import ReaderFormat
 from ..errors import (
     ICRError,
@@ -66,7 +66,7 @@ from ..errors import (
 )
 from . import geojson, registry, text
 from ._raw import Raw
-from ._util import clip, excerpt, label, ring
+from ._util import label, ring
 from .source import MAX_INPUT_BYTES, Source, open_source
 from .validate import (
     MAX_VERTICES,
@@ -355,19 +355,10 @@ def _check_options(
     return given
 
 
-def _renamed(message: str, names: Mapping[str, str] | None) -> str:
-    """``message`` with each option named as in ``names``: ``option KEY``, and a KEY that
-    cannot be a plain word (``pixel_size``)."""
-    for key, name in (names or {}).items():
-        pattern = rf"\boption {key}\b" + (rf"|\b{key}\b" if "_" in key else "")
-        message = re.sub(pattern, name, message)
-    return message
-
-
 def _labelled(e: Exception, name: str, names: Mapping[str, str] | None = None) -> Exception:
     """The error ``e`` of reading the input ``name``, its message naming it (and the options
     by their ``names``)."""
-    message = _renamed(str(e), names)
+    message = rename_keywords(str(e), names)
     if message.startswith((name, f"cannot read {name}")):
         out = message
     elif message == "is empty":
@@ -376,12 +367,12 @@ def _labelled(e: Exception, name: str, names: Mapping[str, str] | None = None) -
         out = f"cannot read {name}: {message}"
     else:
         out = f"{name}: {message}"
-    return type(e)(clip(out))
+    return type(e)(one_line(out, MESSAGE_CHARS))
 
 
 def _warn(label_: str, found: list[str], names: Mapping[str, str] | None) -> None:
     for line in found:
-        warnings.warn(f"{label_}: {_renamed(line, names)}", InputWarning, stacklevel=4)
+        warnings.warn(f"{label_}: {rename_keywords(line, names)}", InputWarning, stacklevel=4)
 
 
 def _spec(path: Any) -> str | None:
@@ -473,8 +464,9 @@ def read_outline(
         simplification, for images).
     option_names : mapping, optional
         How messages and warnings name each option (the command line passes
-        its flags, ``{"pixel_size": "--pixel-size", ...}``); default
-        ``option pixel_size``.
+        its table, :data:`icropt.cli._options.OPTION_NAMES`:
+        ``{"pixel_size": "--pixel-size", ...}``), applied by
+        :func:`icropt._messages.rename_keywords`; default ``option pixel_size``.
     **options
         The reader's options (None values count as not given):
 
@@ -666,7 +658,13 @@ def read_features(
             yield Feature(index, fname, geom, None, fmt.name)
         else:
             message = str(raw).removeprefix(f"feature {index}: ")
-            yield Feature(index, fname, None, type(raw)(clip(f"{where}: {message}")), fmt.name)
+            yield Feature(
+                index,
+                fname,
+                None,
+                type(raw)(one_line(f"{where}: {message}", MESSAGE_CHARS)),
+                fmt.name,
+            )
 
 
 def iter_features(
@@ -751,7 +749,7 @@ def iter_features(
                 item = _validate(*item, max_vertices=max_vertices)
             except (InputError, TooLargeError) as e:
                 ctx = f"feature {i}: " if geojson.is_collection(data) else ""
-                item = type(e)(clip(f"{ctx}{e}"))
+                item = type(e)(one_line(f"{ctx}{e}", MESSAGE_CHARS))
         if isinstance(item, (InputError, TooLargeError)) and errors == "raise":
             raise item
         yield i, name, item

@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from .._messages import excerpt, one_line
 from ..errors import (
     GeometryError,
     ICRError,
@@ -49,7 +50,7 @@ from ..errors import (
 from ..tolerances import MAX_EXTENT
 from ._curves import MIN_FLATTEN_RTOL, Curve, Element, arc, bounds, flatten, tolerance
 from ._raw import Raw
-from ._util import clip, excerpt, missing_extra, plural, positive
+from ._util import missing_extra, plural, positive
 from .nesting import nest
 from .registry import Format, register
 from .validate import MAX_VERTICES, from_shapely
@@ -676,7 +677,7 @@ def read_dxf(
             f"not a DXF file ezdxf can read ({type(e).__name__}: {excerpt(str(e), 60)})"
         ) from None
     if auditor.has_errors:
-        message = clip(str(auditor.errors[0].message), 120)
+        message = one_line(str(auditor.errors[0].message), 120)
         raise ParseError(f"not a valid DXF file (ezdxf's audit: {message})")
     drawing = _Drawing(doc)
     counts, ignored = _expand_counts(drawing.graph, max_vertices)

@@ -32,6 +32,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
+from .._messages import one_line
 from ..errors import (
     GeometryError,
     HoleOutsideShellError,
@@ -43,7 +44,7 @@ from ..errors import (
     TooLargeError,
 )
 from ..tolerances import DUPLICATE_VERTEX_RTOL, MAX_EXTENT, MIN_RESOLUTION, MIN_SIZE
-from ._util import Parts, clip, label, place, xy
+from ._util import Parts, label, place, xy
 
 __all__ = ["MAX_VERTICES", "validate", "from_shapely", "n_vertices", "check_vertex_count"]
 
@@ -453,7 +454,7 @@ def validate(
     geom = shapely.multipolygons(polys) if multi else polys[0]
     # 6. safety net; a lone ring's validity is exactly what was checked above
     if len(flat) > 1 and not shapely.is_valid(geom):
-        raise GeometryError(f"invalid geometry: {clip(shapely.is_valid_reason(geom), 100)}")
+        raise GeometryError(f"invalid geometry: {one_line(shapely.is_valid_reason(geom), 100)}")
     remember(geom)
     return geom
 
