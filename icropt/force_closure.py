@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import real_number
 from ._messages import short_repr
 from .errors import ParameterError
 
@@ -70,22 +71,6 @@ def friction_half_angle(half_angle_deg: float | None = None, mu: float | None = 
             f"half_angle_deg must lie in [0, 90), got {short_repr(half_angle_deg)}"
         )
     return float(np.deg2rad(deg))
-
-
-def real_number(name: str, value) -> float:
-    """``value`` as a float, or a :class:`ParameterError` naming ``name``.
-
-    Accepts Python and numpy real numbers (not bools); an integer too large
-    for a float gives inf (then refused by the caller's range check).
-    """
-    if isinstance(value, (bool, np.bool_)) or not isinstance(
-        value, (int, float, np.floating, np.integer)
-    ):
-        raise ParameterError(f"{name} must be a number, got {short_repr(value)}")
-    try:
-        return float(value)
-    except OverflowError:
-        return float("inf") if value > 0 else float("-inf")
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -9,9 +9,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._messages import short_repr
+from ._checks import _check_choice, _check_length
 from .errors import ParameterError
-from .force_closure import friction_half_angle, real_number
+from .force_closure import friction_half_angle
 
 __all__ = ["CRITERIA", "MODES", "Options", "check_gripper", "check_options"]
 
@@ -40,22 +40,6 @@ class Options:
     def mu(self) -> float:
         """Friction coefficient."""
         return float(np.tan(self.alpha))
-
-
-def _check_choice(name: str, value, choices) -> None:
-    if not isinstance(value, str) or value not in choices:
-        raise ParameterError(f"{name} must be one of {', '.join(choices)}; got {value!r}")
-
-
-def _check_length(name: str, value) -> float | None:
-    if value is None:
-        return None
-    v = real_number(name, value)
-    if not np.isfinite(v) or v < 0:
-        raise ParameterError(
-            f"{name} must be a finite length >= 0 or None; got {short_repr(value)}"
-        )
-    return v
 
 
 def check_gripper(finger_radius=None, max_width=None) -> tuple[float | None, float | None]:

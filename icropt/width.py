@@ -429,7 +429,7 @@ def width_limit_curve(geometry, rings: Sequence[int] = (0, 0), max_width: float 
     >>> curve.is_empty, curve.bounds[2] <= 6.0
     (False, True)
     """
-    from .force_closure import real_number
+    from ._checks import real_number
     from .geometry import GraspObject, grasp_object
 
     W = real_number("max_width", max_width)

@@ -7,10 +7,11 @@ import time
 
 import numpy as np
 
+from .._checks import real_number
 from .._messages import short_repr
 from .._typing import ThreeFingerCriterion
 from ..errors import ParameterError
-from ..force_closure import friction_half_angle, real_number
+from ..force_closure import friction_half_angle
 from ..geometry import GraspObject, grasp_object, rotation_period
 from ..options import Options
 from ..pipeline import prepare, rings_info
