@@ -9,6 +9,8 @@ import numpy as np
 from ._messages import short_repr
 from .errors import ParameterError
 
+__all__ = ["real_number", "check_choice", "check_length"]
+
 
 def real_number(name: str, value) -> float:
     """``value`` as a float, or a :class:`ParameterError` naming ``name``.
@@ -26,12 +28,14 @@ def real_number(name: str, value) -> float:
         return float("inf") if value > 0 else float("-inf")
 
 
-def _check_choice(name: str, value, choices) -> None:
+def check_choice(name: str, value, choices) -> None:
+    """Refuse ``value`` unless it is one of the strings ``choices``, naming ``name``."""
     if not isinstance(value, str) or value not in choices:
         raise ParameterError(f"{name} must be one of {', '.join(choices)}; got {value!r}")
 
 
-def _check_length(name: str, value) -> float | None:
+def check_length(name: str, value) -> float | None:
+    """``value`` as a finite length >= 0 (None stays None), or an error naming ``name``."""
     if value is None:
         return None
     v = real_number(name, value)

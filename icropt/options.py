@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import _check_choice, _check_length
+from ._checks import check_choice, check_length
 from .errors import ParameterError
 from .force_closure import friction_half_angle
 
@@ -50,8 +50,8 @@ def check_gripper(finger_radius=None, max_width=None) -> tuple[float | None, flo
     icropt.errors.ParameterError
         For a radius or width that is not a finite length >= 0 (a width of 0 too).
     """
-    radius = _check_length("finger_radius", finger_radius)
-    width = _check_length("max_width", max_width)
+    radius = check_length("finger_radius", finger_radius)
+    width = check_length("max_width", max_width)
     if width == 0.0:
         raise ParameterError("max_width must be > 0 (None: no limit); got 0")
     return (radius if radius else None), width
@@ -76,8 +76,8 @@ def check_options(
         Naming the first option out of range or of the wrong kind.
     """
     alpha = friction_half_angle(half_angle_deg, mu)
-    _check_choice("criterion", criterion, CRITERIA)
-    _check_choice("mode", mode, MODES)
+    check_choice("criterion", criterion, CRITERIA)
+    check_choice("mode", mode, MODES)
     if not isinstance(certify, (bool, np.bool_)):
         raise ParameterError(f"certify must be True or False; got {certify!r}")
     pair = None

@@ -29,9 +29,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import check_choice
 from ..cells import transposed
 from ..cspace import ConfigurationSpace, configuration_space
-from ..errors import ParameterError, TooLargeError
+from ..errors import TooLargeError
 from ..interval_sets import unique
 from ..options import CRITERIA
 from .bounds import box_bound, sides_bound, trim_bound
@@ -572,8 +573,7 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
     evaluated, with their trims, best first. The one-column sweep costs a few
     operations per segment step while its bound beats the best value.
     """
-    if criterion not in CRITERIA:
-        raise ParameterError(f"criterion must be one of {', '.join(CRITERIA)}; got {criterion!r}")
+    check_choice("criterion", criterion, CRITERIA)
     if sp.n_laid == 0:
         return Optimum(0.0, None, None, 0)
     thr = Thresholds(sp)
