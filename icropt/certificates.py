@@ -9,9 +9,11 @@ likewise for the upper-right one, so every constraint is affine in the four
 unknowns (or a constant that must hold). Maximising ``min(a, b)`` over them is
 an LP; maximising ``a * b`` is concave as a geometric mean (second-order cone)
 or as a sum of logs (exponential cone). :func:`certify` solves these programs
-for the optimum's range, in a window around it; the same programs solved from
-scratch for every feasible range of a small configuration space, the ground
-truth of the tests, are in :mod:`icropt.testing.range_programs`.
+for the optimum's range, in a window around it. Everything here serves
+:func:`certify`; the same programs solved from scratch for every feasible range
+of a small configuration space, the ground truth of the tests, are in
+:mod:`icropt.testing.range_programs`, which takes :func:`presolve`,
+:data:`MAX_ROWS` and :data:`SOLVER` from here.
 """
 
 from __future__ import annotations
@@ -32,33 +34,46 @@ def one_line(text) -> str:
     return " ".join(str(text).split())
 
 
-# (three of them found by __getattr__ below)
-__all__ = ["range_constraints", "solve_range_program", "certify", "exhaustive_convex_optimum"]  # noqa: F822
+__all__ = [
+    "MAX_ROWS",
+    "SOLVER",
+    "WINDOW",
+    "certificate_ok",
+    "certify",
+    "presolve",
+    "windowed_constraints",
+]
 
-#: The convex programs of every cell range, test oracles, are in
-#: :mod:`icropt.testing.range_programs`; still importable from here.
-_MOVED = ("range_constraints", "solve_range_program", "exhaustive_convex_optimum")
-
-
-def __getattr__(name: str):
-    if name in _MOVED:
-        from .testing import range_programs
-
-        return getattr(range_programs, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
+#: The convex solver cvxpy is asked for (the certificates and the range programs of
+#: :mod:`icropt.testing.range_programs`); a certificate records it.
 SOLVER = "CLARABEL"
 
 
-def _presolve(G: np.ndarray, h: np.ndarray, box: np.ndarray):
+def presolve(G: np.ndarray, h: np.ndarray, box: np.ndarray):
     """Fold rows with one unknown into the bounds; keep the others.
 
     Most rows of a range constrain one corner coordinate alone (a threshold of
     the first or last column or row); only the corner cells' lines involve two
     unknowns. Folding is exact and leaves a program of four unknowns, eight
-    bounds and a few rows, which Clarabel solves accurately at any size.
-    Returns ``(G, h, box)`` with ``box`` as ``(lo0, hi0, lo1, hi1, ...)``.
+    bounds and at most :data:`MAX_ROWS` rows, which Clarabel solves accurately
+    at any size. The certificate's programs (:func:`windowed_constraints`) and
+    the tests' range programs (:mod:`icropt.testing.range_programs`) both use it.
+
+    Parameters
+    ----------
+    G : (k, 4) ndarray
+    h : (k,) ndarray
+        The rows ``G z + h >= 0``.
+    box : (8,) ndarray
+        Bounds ``(lo0, hi0, lo1, hi1, ...)`` of the four unknowns (not changed).
+
+    Returns
+    -------
+    G, h : ndarray
+        The rows with two or more unknowns.
+    box : (8,) ndarray
+        The bounds tightened by the rows with one; a lower bound above its upper
+        one means the program is infeasible.
     """
     box = box.copy()
     nnz = np.count_nonzero(G, axis=1)
@@ -77,9 +92,10 @@ def _presolve(G: np.ndarray, h: np.ndarray, box: np.ndarray):
     return G[keep], h[keep], box
 
 
-#: Rows with two unknowns left after :func:`_presolve`: only the lines of the
-#: range's corner cells (lower-left and upper-right) have two.
-_MAX_ROWS = 4
+#: Rows with two unknowns left after :func:`presolve` at most: only the lines of
+#: the range's corner cells (lower-left and upper-right) have two; the
+#: parametrised programs are compiled once with this many rows.
+MAX_ROWS = 4
 
 
 #: Half-width of the window around the combinatorial optimum, in units of its sides.
@@ -99,7 +115,7 @@ def _build_windowed(program: str):
 
     z = cp.Variable(4)
     lo, hi = cp.Parameter(4), cp.Parameter(4)
-    Gp, hp = cp.Parameter((_MAX_ROWS, 4)), cp.Parameter(_MAX_ROWS)
+    Gp, hp = cp.Parameter((MAX_ROWS, 4)), cp.Parameter(MAX_ROWS)
     wdt, hgt = 1 + z[2] - z[0], 1 + z[3] - z[1]
     cons = [z >= lo, z <= hi, Gp @ z + hp >= 0]
     if program == "lp":
@@ -248,7 +264,7 @@ def _solve_unscaled(prob, program: str, sides, cell_range) -> tuple[float, str]:
 
 
 def _solve_windowed(program: str, box, G, h, sides, cell_range) -> tuple[float, str]:
-    if G.shape[0] > _MAX_ROWS:  # cannot happen after _presolve: only corner cells have two
+    if G.shape[0] > MAX_ROWS:  # cannot happen after presolve: only corner cells have two
         raise SolverError(
             f"the {program} certificate of cell range {cell_range} has {G.shape[0]} rows "
             "with two unknowns; retry with certify=False and report the input"
@@ -258,8 +274,8 @@ def _solve_windowed(program: str, box, G, h, sides, cell_range) -> tuple[float, 
     prob, params = _WINDOWED[program]
     lo, hi, Gp, hp = params[:4]
     lo.value, hi.value = box[0::2].copy(), box[1::2].copy()
-    Gfull = np.zeros((_MAX_ROWS, 4))
-    hfull = np.ones(_MAX_ROWS)  # padding rows read 1 >= 0
+    Gfull = np.zeros((MAX_ROWS, 4))
+    hfull = np.ones(MAX_ROWS)  # padding rows read 1 >= 0
     Gfull[: G.shape[0]], hfull[: G.shape[0]] = G, h
     Gp.value, hp.value = Gfull, hfull
     W, H = sides
@@ -460,7 +476,7 @@ def certify(
     else:
         G, h, box, sides = built
         n_cons = int(G.shape[0])
-        G, h, box = _presolve(G, h, box)
+        G, h, box = presolve(G, h, box)
         for prog in programs:
             if np.any(box[0::2] > box[1::2]):
                 values[prog], status[prog] = 0.0, "infeasible range"

@@ -5,7 +5,9 @@
 :func:`range_constraints` as its constraints, and
 :func:`exhaustive_convex_optimum` solves it for every feasible range of a small
 configuration space, sharing no code with the optimiser. The certificate of a
-result is :func:`icropt.certificates.certify`, which uses none of this.
+result is :func:`icropt.certificates.certify`, which uses none of this; the rows
+with one unknown are folded into bounds by the certificate's
+:func:`~icropt.certificates.presolve`.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import warnings
 
 import numpy as np
 
-from ..certificates import _MAX_ROWS, SOLVER, _presolve, one_line
+from ..certificates import MAX_ROWS, SOLVER, one_line, presolve
 from ..cspace import ConfigurationSpace
 from ..errors import ParameterError, SolverError
 
@@ -147,14 +149,14 @@ def _build(program: str, rows: int):
 def _program(program: str, box: np.ndarray, G: np.ndarray, h: np.ndarray):
     """The program with its data set; compiled once per kind and reused (DPP)."""
     rows = G.shape[0]
-    if rows > _MAX_ROWS:  # cannot happen after _presolve; stay correct anyway
+    if rows > MAX_ROWS:  # cannot happen after presolve; stay correct anyway
         prob, params = _build(program, rows)
         width = rows
     else:
         if program not in _PROGRAMS:
-            _PROGRAMS[program] = _build(program, _MAX_ROWS)
+            _PROGRAMS[program] = _build(program, MAX_ROWS)
         prob, params = _PROGRAMS[program]
-        width = _MAX_ROWS
+        width = MAX_ROWS
     lo, hi, Gp, hp = params
     lo.value, hi.value = box[0::2].copy(), box[1::2].copy()
     Gfull = np.zeros((width, 4))
@@ -206,7 +208,7 @@ def solve_range_program(
         return 0.0, "infeasible range", 0
     G, h, _, box, scale = built
     n_rows = int(G.shape[0])
-    G, h, box = _presolve(G, h, box)
+    G, h, box = presolve(G, h, box)
     if np.any(box[0::2] > box[1::2]):
         return 0.0, "infeasible range", 0
     import cvxpy as cp
