@@ -12,7 +12,7 @@ import numpy as np
 from .errors import ParameterError
 from .force_closure import friction_half_angle, real_number, short
 
-__all__ = ["CRITERIA", "MODES", "Options", "check_gripper", "check_options"]
+__all__ = ["CRITERIA", "MODES", "Options", "check_gripper", "check_options", "check_rings"]
 
 CRITERIA = ("area", "square")
 MODES = ("both", "squeeze", "stretch")
@@ -70,6 +70,34 @@ def check_gripper(finger_radius=None, max_width=None) -> tuple[float | None, flo
     return (radius if radius else None), width
 
 
+def check_rings(rings) -> tuple[int, int]:
+    """Check a ring pair: two ring numbers, integers >= 0 (not bools, not floats).
+
+    Parameters
+    ----------
+    rings : (int, int)
+        Finger 1's ring and finger 2's ring; numpy integers are accepted.
+
+    Returns
+    -------
+    (int, int)
+
+    Raises
+    ------
+    icropt.errors.ParameterError
+        Naming ``rings``, for anything but a pair of integers >= 0. Whether the
+        object has those rings is for the caller to check.
+    """
+    try:
+        r1, r2 = rings
+    except (TypeError, ValueError):
+        raise ParameterError(f"rings must be a pair of ring numbers; got {rings!r}") from None
+    for r in (r1, r2):
+        if isinstance(r, bool) or not isinstance(r, (int, np.integer)) or r < 0:
+            raise ParameterError(f"rings must hold ring numbers >= 0; got {rings!r}")
+    return int(r1), int(r2)
+
+
 def check_options(
     half_angle_deg=None,
     mu=None,
@@ -93,16 +121,7 @@ def check_options(
     _check_choice("mode", mode, MODES)
     if not isinstance(certify, (bool, np.bool_)):
         raise ParameterError(f"certify must be True or False; got {certify!r}")
-    pair = None
-    if rings is not None:
-        try:
-            r1, r2 = rings
-        except (TypeError, ValueError):
-            raise ParameterError(f"rings must be a pair of ring numbers; got {rings!r}") from None
-        for r in (r1, r2):
-            if isinstance(r, bool) or not isinstance(r, (int, np.integer)) or r < 0:
-                raise ParameterError(f"rings must hold ring numbers >= 0; got {rings!r}")
-        pair = (int(r1), int(r2))
+    pair = None if rings is None else check_rings(rings)
     radius, width = check_gripper(finger_radius, max_width)
     return Options(
         alpha=alpha,

@@ -431,15 +431,13 @@ def width_limit_curve(geometry, rings: Sequence[int] = (0, 0), max_width: float 
     """
     from .force_closure import real_number
     from .geometry import GraspObject, grasp_object
+    from .options import check_rings
 
     W = real_number("max_width", max_width)
     if not np.isfinite(W) or W <= 0:
         raise ParameterError(f"max_width must be a finite length > 0; got {max_width!r}")
     obj = geometry if isinstance(geometry, GraspObject) else grasp_object(geometry)
-    try:
-        r1, r2 = (int(r) for r in rings)
-    except (TypeError, ValueError):
-        raise ParameterError(f"rings must be a pair of ring numbers; got {rings!r}") from None
+    r1, r2 = check_rings(rings)
     if not (0 <= r1 < len(obj.rings) and 0 <= r2 < len(obj.rings)):
         raise ParameterError(
             f"rings must hold ring numbers in 0..{len(obj.rings) - 1}; got {rings!r}"

@@ -12,6 +12,7 @@ from support import EXACT_RTOL, L_SHAPE, VALUE_RTOL, RECT_2x1, contacts_on_edges
 import icropt
 from icropt import width
 from icropt.errors import ParameterError
+from icropt.options import check_options
 
 #: Samples per side of a cell in the brute-force minima.
 GRID = 201
@@ -189,3 +190,28 @@ def test_width_limit_curve_is_empty_beyond_the_diameter():
 def test_width_limit_curve_bad_parameters(kw, word):
     with pytest.raises(ParameterError, match=word):
         width.width_limit_curve(RECT_2x1, **{"rings": (0, 0), "max_width": 1.5, **kw})
+
+
+#: A square with a square hole: two rings, so a ring number of 1 is in range.
+FRAME = "POLYGON ((0 0, 4 0, 4 4, 0 4, 0 0), (1 1, 1 3, 3 3, 3 1, 1 1))"
+
+
+@pytest.mark.parametrize(
+    "rings",
+    [(0, 1.0), (0, 1.5), (True, 0), (0, False), (0, -1), ("0", "1"), "01", (0, 1, 0), 1.5],
+)
+def test_width_limit_curve_checks_rings_as_check_options_does(rings):
+    # the same check and message as every solve's options: int(r) used to let
+    # 1.0, 1.5, True and "1" through as ring numbers
+    with pytest.raises(ParameterError) as expected:
+        check_options(20.0, rings=rings)
+    with pytest.raises(ParameterError, match="^rings ") as got:
+        width.width_limit_curve(FRAME, rings, 1.5)
+    assert str(got.value) == str(expected.value)
+
+
+def test_width_limit_curve_takes_numpy_ring_numbers():
+    curve = width.width_limit_curve(FRAME, np.array([0, 1]), 1.5)
+    assert curve.equals(width.width_limit_curve(FRAME, (0, 1), 1.5))
+    with pytest.raises(ParameterError, match=r"rings must hold ring numbers in 0\.\.1"):
+        width.width_limit_curve(FRAME, (0, 2), 1.5)
