@@ -22,8 +22,14 @@ BOUNDARY_RTOL = 1e-9
 
 # ---------------------------------------------------------------- shapes
 RECT_2x1 = "POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))"
-RECT_AREA_20 = 0.5298973  # (2 tan 20 deg)^2: the 2 x 1 rectangle at 20 degrees
-RECT_SQUARE_20 = 0.7279405  # 2 tan 20 deg
+#: The 2 x 1 rectangle's optima at 20 degrees as optimal_icr returns them: (2 tan 20 deg)^2
+#: for the area and 2 tan 20 deg for the square, each side a relative 2e-10 shorter (the
+#: inset at both ends).
+RECT_AREA_20 = 0.5298973255152184
+RECT_SQUARE_20 = 0.7279404683868166
+#: The 2 x 1 rectangle, its first vertex half-way up the left edge: the region on
+#: that edge runs past the ring's start (edges 4 and then 0), so its rectangle wraps past L.
+RECT_WRAPPED = "POLYGON ((0 0.5, 0 0, 2 0, 2 1, 0 1, 0 0.5))"
 #: A U: 3 wide, 2 high, a slot 1 wide and 1 deep; its arms, the base under the
 #: slot and the slot's walls are four pairs of facing sides 1 apart.
 U_SHAPE = "POLYGON ((0 0, 3 0, 3 2, 2 2, 2 1, 1 1, 1 2, 0 2, 0 0))"

@@ -24,6 +24,17 @@ from support import input_rings
 import icropt
 from icropt.force_closure import SQUEEZE, STRETCH, geometric_force_closure, wrench_force_closure
 
+# ---------------------------------------------------------------- shapes
+#: A comb: a 5 x 1 base with three 1 x 2 teeth and two slots 1 wide, 2 deep.
+#: Arc lengths from (0, 0): bottom 0-5, right face 5-8, tops of the teeth 8-9,
+#: 14-15 and 20-21, slot walls and bottoms 9-14 and 15-20, left face 21-24.
+COMB = "POLYGON ((0 0, 5 0, 5 3, 4 3, 4 1, 3 1, 3 3, 2 3, 2 1, 1 1, 1 3, 0 3, 0 0))"
+COMB_SLOTS = ((9.0, 14.0), (15.0, 20.0))
+COMB_OUTER = ((0.0, 9.0), (14.0, 15.0), (20.0, 24.0))
+#: A fingertip wider than the slots (2 R > 1).
+COMB_RADIUS = 0.6
+
+# ---------------------------------------------------------------- tolerances
 #: Computed distances may exceed ``max_width`` by this fraction of it (rounding of
 #: the test's own arithmetic; the solver promises no excess at all).
 WIDTH_SLACK_RTOL = 1e-12

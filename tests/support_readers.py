@@ -1,4 +1,8 @@
-"""Shared shapes and file writers for the readers' tests (icropt.readers)."""
+"""Shared shapes and file writers for the readers' tests (icropt.readers).
+
+The 2 x 1 rectangle as WKT and its value are ``support.RECT_2x1`` and
+``support.RECT_AREA_20``; ``RECT`` here is its vertex list.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +13,6 @@ import shapely
 from shapely.geometry import Polygon
 
 RECT = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]
-RECT_WKT = "POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))"
 SHELL = [[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]]
 HOLE = [[1.0, 1.0], [1.0, 2.0], [2.0, 2.0], [2.0, 1.0]]
 TWO_PARTS_WKT = "MULTIPOLYGON (((0 0, 1 0, 1 1, 0 0)), ((2 0, 3 0, 3 1, 2 0)))"
@@ -23,9 +26,6 @@ GEOJSON_COLLECTION = {"type": "FeatureCollection", "features": [GEOJSON_FEATURE]
 TRIANGLE = [(0, 0), (1, 0), (1, 1)]
 BELOW = [(1, 0), (2, 0), (2, -1)]  # touches TRIANGLE at (1, 0)
 LAKE = Polygon(shapely.box(0, 0, 10, 10).exterior, [shapely.box(2, 2, 8, 8).exterior])
-
-#: icropt's exact optimum of the 2 x 1 rectangle at 20 degrees, (2 tan 20 deg)^2.
-RECT_VALUE_20 = 0.5298973255152184
 
 
 def coords(ring) -> list[list[float]]:

@@ -18,7 +18,7 @@ import pytest
 import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
-from support import CERT_RTOL, RECT_2x1
+from support import CERT_RTOL, RECT_AREA_20, RECT_SQUARE_20, RECT_WRAPPED, RECT_2x1
 from support_cli import run_cli
 from support_schema import assert_valid
 
@@ -31,16 +31,12 @@ EXAMPLES = ROOT / "examples"
 RECT = str(EXAMPLES / "rectangle.wkt")
 LETTER_A = str(EXAMPLES / "letter-a.wkt")
 
-#: The 2 x 1 rectangle at 20 degrees ((2 tan 20°)^2, 2 tan 20°), to 7 digits, and the tolerance.
-AREA_20, SQUARE_20, SIDE_20 = 0.5298973, 0.7279405, 0.7279405
+#: Printed values against the 2 x 1 rectangle's (support.RECT_AREA_20, RECT_SQUARE_20).
 VALUE_ATOL = 1e-6
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 #: How each picture format starts.
 MAGIC = {".png": PNG_MAGIC, ".pdf": b"%PDF-"}
-#: The rectangle with its first vertex half-way up the left edge: the square
-#: criterion's region there runs along edges 4 and then 0.
-RECT_WRAPPED = "POLYGON ((0 0.5, 0 0, 2 0, 2 1, 0 1, 0 0.5))"
 
 
 run = run_cli
@@ -68,7 +64,7 @@ def test_solve_text_rectangle(capsys):
     assert err == ""
     value = [ln for ln in out.splitlines() if ln.startswith("value: ")]
     assert len(value) == 1
-    assert float(value[0].split()[1]) == pytest.approx(AREA_20, abs=VALUE_ATOL)
+    assert float(value[0].split()[1]) == pytest.approx(RECT_AREA_20, abs=VALUE_ATOL)
     assert "criterion: area, half-angle 20 deg" in out
     assert "mode both" in out
     fingers = [ln for ln in out.splitlines() if ln.startswith("finger ")]
@@ -85,14 +81,14 @@ def test_solve_text_certificate(capsys):
     code, out, err = run(capsys, "solve", RECT, "--criterion", "square")
     assert code == 0, err
     (value,) = [ln for ln in out.splitlines() if ln.startswith("value: ")]
-    assert float(value.split()[1]) == pytest.approx(SQUARE_20, abs=VALUE_ATOL)
+    assert float(value.split()[1]) == pytest.approx(RECT_SQUARE_20, abs=VALUE_ATOL)
     (cert,) = [ln for ln in out.splitlines() if ln.startswith("certificate: ")]
     assert "lp " in cert and "optimal" in cert and "solver " in cert
 
 
 @pytest.mark.parametrize(
     "criterion, value",
-    [("area", AREA_20), ("square", SQUARE_20)],
+    [("area", RECT_AREA_20), ("square", RECT_SQUARE_20)],
 )
 def test_solve_json_rectangle(capsys, criterion, value):
     code, out, err = run(capsys, "solve", RECT, "--criterion", criterion, "--format", "json")
@@ -112,7 +108,7 @@ def test_solve_json_rectangle(capsys, criterion, value):
     assert len(d["regions"]) == 2
     for reg in d["regions"]:
         assert reg["ring"] == 0
-        assert reg["length"] == pytest.approx(SIDE_20, abs=VALUE_ATOL)
+        assert reg["length"] == pytest.approx(RECT_SQUARE_20, abs=VALUE_ATOL)
         assert len(reg["points"]) >= 2 and all(len(p) == 2 for p in reg["points"])
         assert 0 <= reg["start"] < 6.0
     assert d["rings"] == [{"ring": 0, "polygon": 0, "kind": "exterior", "length": 6.0}]
@@ -139,7 +135,7 @@ def test_solve_mu_and_mode(capsys):
     assert code == 0, err
     d = json.loads(out)
     assert d["half_angle_deg"] == pytest.approx(20.0)
-    assert d["value"] == pytest.approx(AREA_20, abs=VALUE_ATOL)
+    assert d["value"] == pytest.approx(RECT_AREA_20, abs=VALUE_ATOL)
     # a convex object has no stretching grasp
     code, out, _ = run(capsys, "solve", RECT, "--mode", "stretch", "--format", "json")
     assert code == 0
@@ -166,7 +162,7 @@ def test_solve_stdin(capsys, monkeypatch):
     code, out, err = run(capsys, "solve", "-", "--format", "json", "--no-certify")
     assert code == 0, err
     d = json.loads(out)
-    assert d["value"] == pytest.approx(AREA_20, abs=VALUE_ATOL)
+    assert d["value"] == pytest.approx(RECT_AREA_20, abs=VALUE_ATOL)
     assert d["input"] == "-"
 
 
@@ -201,7 +197,7 @@ def test_solve_simplify(capsys):
 def test_solve_simplify_tiny_is_identity(capsys):
     code, out, _ = run(capsys, "solve", RECT, "--simplify", "1e-9", "--format", "json")
     assert code == 0
-    assert json.loads(out)["value"] == pytest.approx(AREA_20, abs=VALUE_ATOL)
+    assert json.loads(out)["value"] == pytest.approx(RECT_AREA_20, abs=VALUE_ATOL)
 
 
 def test_solve_simplify_destroying_polygon(capsys, monkeypatch):
@@ -967,7 +963,7 @@ def test_only_the_command_line_handles_ctrl_c_during_imports(monkeypatch):
 def test_subprocess_solve_and_error(tmp_path):
     ok = _python_m("solve", "examples/rectangle.wkt", "--format", "json", "--no-certify")
     assert ok.returncode == 0, ok.stderr
-    assert json.loads(ok.stdout)["value"] == pytest.approx(AREA_20, abs=VALUE_ATOL)
+    assert json.loads(ok.stdout)["value"] == pytest.approx(RECT_AREA_20, abs=VALUE_ATOL)
     assert ok.stderr == ""
     bad = tmp_path / "bow.wkt"
     bad.write_text("POLYGON ((0 0, 1 1, 1 0, 0 1, 0 0))")

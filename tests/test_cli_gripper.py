@@ -12,16 +12,14 @@ matplotlib.use("Agg")
 
 import pytest
 import shapely
+from support import RECT_2x1
 from support_cli import run_cli
-from support_gripper import assert_gripper_sound
+from support_gripper import COMB, assert_gripper_sound
 from support_schema import assert_valid
 
 import icropt
 from icropt.cli._gripper import MAX_TOP
 
-#: The comb of tests/test_gripper.py: slots 1 wide, 2 deep, 10 of its 24 length units.
-COMB = "POLYGON ((0 0, 5 0, 5 3, 4 3, 4 1, 3 1, 3 3, 2 3, 2 1, 1 1, 1 3, 0 3, 0 0))"
-RECT = "POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))"
 TAN = math.tan(math.radians(20.0))
 VALUE_RTOL = 1e-7
 
@@ -36,7 +34,7 @@ def comb(tmp_path):
 @pytest.fixture
 def rect(tmp_path):
     path = tmp_path / "rect.wkt"
-    path.write_text(RECT, encoding="utf-8")
+    path.write_text(RECT_2x1, encoding="utf-8")
     return str(path)
 
 
@@ -104,7 +102,7 @@ def test_solve_text_top_says_when_fewer_were_found():
     # the text of two alternatives found where three were asked for
     from icropt.cli.solve import _top_text
 
-    sites = icropt.top_icrs(RECT, 2, 20, certify=False)
+    sites = icropt.top_icrs(RECT_2x1, 2, 20, certify=False)
     text = _top_text(sites, 3, None, "rect.wkt", None)
     assert "alternatives: 2 found (asked for 3; no further force-closure grasp" in text
     assert text.count("\nalternative ") == 2
@@ -331,9 +329,9 @@ def test_solve_top_separation_text_json_geojson(capsys, rect):
     code, out, err = run(capsys, "solve", rect, "--top", "3", "--separation", "0.5", "--no-certify")
     assert code == 0, err
     assert "gripper: sites at least 0.5 apart along the boundary" in out.splitlines()
-    sites = icropt.top_icrs(RECT, 3, 20.0, certify=False, separation=0.5)
+    sites = icropt.top_icrs(RECT_2x1, 3, 20.0, certify=False, separation=0.5)
     assert values(out) == [pytest.approx(s.value, rel=1e-9) for s in sites]
-    plain = icropt.top_icrs(RECT, 3, 20.0, certify=False)
+    plain = icropt.top_icrs(RECT_2x1, 3, 20.0, certify=False)
     assert sites[2].value < plain[2].value  # the separation is what changed the third
     code, out, err = run(
         capsys, "solve", rect, "--top", "3", "--separation", "0.5", "--format", "json"
@@ -373,7 +371,7 @@ def test_sweep_top_separation_rows(capsys, rect):
     assert code == 0, err
     row = json.loads(out)
     assert row["separation"] == 0.5
-    sites = icropt.top_icrs(RECT, 3, 20.0, certify=False, separation=0.5)
+    sites = icropt.top_icrs(RECT_2x1, 3, 20.0, certify=False, separation=0.5)
     assert row["area_sites"] == [pytest.approx(s.value, rel=1e-9) for s in sites]
 
 

@@ -9,9 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import RECT_AREA_20, RECT_2x1
 from support_cli import run_cli
 from support_images import checkerboard
-from support_readers import RECT_VALUE_20, svg_path_data, write_png, write_svg
+from support_readers import svg_path_data, write_png, write_svg
 
 import icropt
 
@@ -51,7 +52,7 @@ def test_example_never_reads_a_file(capsys, tmp_path, monkeypatch):
     (tmp_path / "example:star").write_text("POINT (1 2)", encoding="utf-8")
     code, out, err = run(capsys, "solve", "example:rectangle", "--format", "json", "--no-certify")
     assert code == 0, err
-    assert json.loads(out)["value"] == pytest.approx(RECT_VALUE_20)
+    assert json.loads(out)["value"] == pytest.approx(RECT_AREA_20)
     assert "SECRET" not in out + err
     code, out, err = run(capsys, "solve", "example:star", "--no-certify")
     assert code == 0 and "input: example:star (62 vertices" in out
@@ -104,7 +105,7 @@ def test_image_input_prints_the_readers_note(capsys, tmp_path):
         "moved <= 0 px; features under 3 px dropped)"
     )
     value = float(next(ln for ln in lines if ln.startswith("value: ")).split()[1])
-    assert value == pytest.approx(RECT_VALUE_20, rel=1e-9)
+    assert value == pytest.approx(RECT_AREA_20, rel=1e-9)
     code, out, err = run(capsys, "solve", str(rect_png(tmp_path)), "--format", "json")
     source = json.loads(out)["source"]
     assert source["format"] == "image" and source["note"].startswith("image: 1 part")
@@ -172,7 +173,7 @@ def test_feature_of_a_collection(capsys, tmp_path):
         assert code == 0, err
         assert out.splitlines()[1] == "GeoJSON: feature 1 ('rect') of 2"
         value = float(next(ln for ln in out.splitlines() if ln.startswith("value: ")).split()[1])
-        assert value == pytest.approx(RECT_VALUE_20, rel=1e-9)
+        assert value == pytest.approx(RECT_AREA_20, rel=1e-9)
     code, out, err = run(capsys, "sweep", str(path), "--feature", "sq", "--half-angle", "20:20:5")
     assert code == 0 and "feature 0 ('sq') of 2" in out
     line = one_error(*run(capsys, "gspace", str(path), "--feature", "7", "--rings", "0", "0"))
@@ -284,19 +285,18 @@ def test_binary_stdin_is_refused(capsys, monkeypatch):
 
 # ---------------------------------------------------------------- hostile text files
 
-POLY = "POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))"
 GEOJSON = '{"type": "Polygon", "coordinates": [[[0, 0], [2, 0], [2, 1], [0, 1], [0, 0]]]}'
 
 
 @pytest.mark.parametrize(
     "name, content, words",
     [
-        ("nested.wkt", "GEOMETRYCOLLECTION (" * 30_000 + POLY + ")" * 30_000, ["nest"]),
+        ("nested.wkt", "GEOMETRYCOLLECTION (" * 30_000 + RECT_2x1 + ")" * 30_000, ["nest"]),
         ("nested.json", "[" * 30_000 + "]" * 30_000, ["nest"]),
-        ("nul.wkt", POLY + "\0junk", ["NUL"]),
+        ("nul.wkt", RECT_2x1 + "\0junk", ["NUL"]),
         ("dup.json", GEOJSON[:-1] + ', "type": "Point"}', ["duplicate", "type"]),
         ("typelist.json", GEOJSON.replace('"Polygon"', '["Polygon"]'), ["type"]),
-        ("digits.wkt", POLY.replace("2 0", "2" + "0" * 5000 + " 0"), ["digits"]),
+        ("digits.wkt", RECT_2x1.replace("2 0", "2" + "0" * 5000 + " 0"), ["digits"]),
     ],
 )
 def test_hostile_files_give_one_line_in_every_command(capsys, tmp_path, name, content, words):

@@ -15,6 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 import pytest
+from support import RECT_AREA_20, RECT_SQUARE_20
 from support_cli import run_cli, run_in_terminal
 from support_schema import assert_valid
 
@@ -29,8 +30,7 @@ RECT = str(EXAMPLES / "rectangle.wkt")
 RECT_WKT = Path(RECT).read_text()
 COMB = str(EXAMPLES / "comb.wkt")
 
-#: The 2 x 1 rectangle at 20 degrees, to 7 digits, and the test tolerance.
-AREA_20, SQUARE_20 = 0.5298973, 0.7279405
+#: Printed values against the 2 x 1 rectangle's (support.RECT_AREA_20, RECT_SQUARE_20).
 VALUE_ATOL = 1e-6
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -44,8 +44,8 @@ def test_sweep_text(capsys):
     assert code == 0, err
     rows = [ln.split() for ln in out.splitlines()[2:]]
     assert [float(r[0]) for r in rows] == [10.0, 20.0, 30.0]
-    assert float(rows[1][2]) == pytest.approx(AREA_20, abs=VALUE_ATOL)
-    assert float(rows[1][3]) == pytest.approx(SQUARE_20, abs=VALUE_ATOL)
+    assert float(rows[1][2]) == pytest.approx(RECT_AREA_20, abs=VALUE_ATOL)
+    assert float(rows[1][3]) == pytest.approx(RECT_SQUARE_20, abs=VALUE_ATOL)
     # at 30 degrees the short edges saturate (2 tan 30 > 1): both values are 1
     assert float(rows[2][2]) == pytest.approx(1.0, abs=VALUE_ATOL)
     assert float(rows[2][3]) == pytest.approx(1.0, abs=VALUE_ATOL)
@@ -59,8 +59,8 @@ def test_sweep_csv(capsys):
     body = [[float(x) for x in r] for r in rows[1:]]
     assert [r[0] for r in body] == [5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0]
     assert body[3][1] == pytest.approx(0.36397023426620234)
-    assert body[3][2] == pytest.approx(AREA_20, abs=VALUE_ATOL)
-    assert body[3][3] == pytest.approx(SQUARE_20, abs=VALUE_ATOL)
+    assert body[3][2] == pytest.approx(RECT_AREA_20, abs=VALUE_ATOL)
+    assert body[3][3] == pytest.approx(RECT_SQUARE_20, abs=VALUE_ATOL)
     areas = [r[2] for r in body]
     assert areas == sorted(areas)  # more friction never hurts
 
@@ -83,7 +83,7 @@ def test_sweep_json_certified(capsys):
     }
     assert row["schema_version"] == SCHEMA_VERSION and row["icropt_version"] == icropt.__version__
     assert row["half_angle_deg"] == 20.0
-    assert row["area"] == pytest.approx(AREA_20, abs=VALUE_ATOL)
+    assert row["area"] == pytest.approx(RECT_AREA_20, abs=VALUE_ATOL)
 
 
 def test_sweep_fractional_step(capsys):
@@ -127,7 +127,7 @@ def test_rows_are_printed_as_they_are_computed(capsys, monkeypatch, fmt, head):
     if fmt == "jsonl":
         rows = [json.loads(line) for line in lines]
         assert [r["half_angle_deg"] for r in rows] == [10.0, 20.0, 30.0, 40.0]
-        assert rows[1]["area"] == pytest.approx(AREA_20, abs=VALUE_ATOL)
+        assert rows[1]["area"] == pytest.approx(RECT_AREA_20, abs=VALUE_ATOL)
 
 
 def interrupt_after(monkeypatch, angles: int) -> None:
@@ -257,7 +257,7 @@ def test_gripper_line_in_the_text_header(capsys):
     assert code == 0, err
     assert "gripper: finger radius 0.1" in out.splitlines()[1]
     # a convex outline: a fingertip reaches all of it, the value is the plain one
-    assert float(out.splitlines()[-1].split()[2]) == pytest.approx(AREA_20, abs=VALUE_ATOL)
+    assert float(out.splitlines()[-1].split()[2]) == pytest.approx(RECT_AREA_20, abs=VALUE_ATOL)
 
 
 @pytest.mark.parametrize(

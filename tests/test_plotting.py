@@ -16,7 +16,8 @@ from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.patches import PathPatch, Rectangle, Wedge
 from matplotlib.path import Path
-from support import RECT_2x1, two_part_object
+from support import RECT_WRAPPED, RECT_2x1, two_part_object
+from support_gripper import COMB, COMB_RADIUS
 
 import icropt
 from icropt import shapes
@@ -38,10 +39,6 @@ from icropt.plotting import (
     plot_three_finger,
     width_limit_curve,
 )
-
-#: The 2x1 rectangle, its first vertex half-way up the left edge: the region on
-#: that edge runs past the ring's start, so its rectangle wraps past L.
-RECT_WRAPPED = "POLYGON ((0 0.5, 0 0, 2 0, 2 1, 0 1, 0 0.5))"
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -738,10 +735,6 @@ def test_savefig(tmp_path, rect_result, ext):
 
 # ---------------------------------------------------------------- the gripper
 
-#: A comb (slots 1 wide at arc lengths 9-14 and 15-20 of 24) and a fingertip that
-#: does not fit its slots.
-COMB = "POLYGON ((0 0, 5 0, 5 3, 4 3, 4 1, 3 1, 3 3, 2 3, 2 1, 1 1, 1 3, 0 3, 0 0))"
-COMB_RADIUS = 0.6
 #: Points of the width limit's curve lie this close to |p(u) - p'(u')| = W (times W).
 CURVE_RTOL = 1e-12
 

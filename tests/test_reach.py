@@ -22,7 +22,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon
-from support import random_polygon_with_holes
+from support import U_SHAPE, random_polygon_with_holes
 
 import icropt
 from icropt import reach, shapes
@@ -43,8 +43,6 @@ JUDGE_TOUCH_RTOL = 1e-13
 JUDGE_BLOCK_RTOL = 1e-9
 #: Disc test: fraction of samples that must be judged.
 JUDGED_FRACTION = 0.9
-
-NOTCH = "POLYGON ((0 0, 3 0, 3 2, 2 2, 2 1, 1 1, 1 2, 0 2, 0 0))"  # slot [1, 2] x [1, 2]
 
 
 # ---------------------------------------------------------------- shapes
@@ -213,7 +211,7 @@ def test_radius_zero_gives_whole_rings(name):
 
 
 def test_radius_below_tolerance_is_a_point_finger():
-    obj = icropt.grasp_object(NOTCH)
+    obj = icropt.grasp_object(U_SHAPE)
     tiny = 0.5 * reach.REACH_RTOL * obj.scale
     np.testing.assert_array_equal(reachable_intervals(obj, tiny)[0], [[0.0, 12.0]])
 
@@ -237,8 +235,8 @@ def test_collinear_vertices_lose_nothing():
 
 
 def test_accepts_any_object_input():
-    wkt = reachable_intervals(NOTCH, 0.25)
-    obj = reachable_intervals(icropt.grasp_object(NOTCH), 0.25)
+    wkt = reachable_intervals(U_SHAPE, 0.25)
+    obj = reachable_intervals(icropt.grasp_object(U_SHAPE), 0.25)
     np.testing.assert_array_equal(wkt[0], obj[0])
 
 
@@ -247,16 +245,16 @@ def test_accepts_any_object_input():
 def test_notch_loses_radius_on_each_side_of_its_reflex_corners(radius):
     # slot walls at arc [6, 7] and [8, 9], bottom [7, 8]; reflex corners at 7 and 8
     expected = [[7 - radius, 7 + radius], [8 - radius, 8 + radius]]
-    (u,) = unreachable_intervals(NOTCH, radius)
-    assert_ends(u, expected, NOTCH)
-    (r,) = reachable_intervals(NOTCH, radius)
-    assert_ends(r, [[0, 7 - radius], [7 + radius, 8 - radius], [8 + radius, 12]], NOTCH)
+    (u,) = unreachable_intervals(U_SHAPE, radius)
+    assert_ends(u, expected, U_SHAPE)
+    (r,) = reachable_intervals(U_SHAPE, radius)
+    assert_ends(r, [[0, 7 - radius], [7 + radius, 8 - radius], [8 + radius, 12]], U_SHAPE)
 
 
 @pytest.mark.parametrize("radius", [0.51, 0.9, 3.0, 1e3])
 def test_notch_narrower_than_the_disc_is_lost(radius):
-    (u,) = unreachable_intervals(NOTCH, radius)
-    assert_ends(u, [[6.0, 9.0]], NOTCH)
+    (u,) = unreachable_intervals(U_SHAPE, radius)
+    assert_ends(u, [[6.0, 9.0]], U_SHAPE)
 
 
 def comb_slots(poly: Polygon) -> np.ndarray:
@@ -502,14 +500,14 @@ def test_a_larger_disc_reaches_less(name):
 )
 def test_bad_radius_is_a_parameter_error_naming_finger_radius(bad):
     with pytest.raises(ParameterError, match="finger_radius"):
-        reachable_intervals(NOTCH, bad)
+        reachable_intervals(U_SHAPE, bad)
     with pytest.raises(ParameterError, match="finger_radius"):
-        unreachable_intervals(NOTCH, bad)
+        unreachable_intervals(U_SHAPE, bad)
 
 
 @pytest.mark.parametrize("good", [0, 1, np.float32(0.25), np.int64(2), 0.25])
 def test_radius_may_be_any_real_number(good):
-    (r,) = reachable_intervals(NOTCH, good)
+    (r,) = reachable_intervals(U_SHAPE, good)
     assert r[0, 0] == 0.0 and r[-1, 1] == 12.0
 
 

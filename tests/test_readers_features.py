@@ -7,7 +7,8 @@ import json
 import pytest
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
-from support_readers import GEOJSON_FEATURE, GEOJSON_POLYGON, RECT, RECT_WKT, assert_rect
+from support import RECT_2x1
+from support_readers import GEOJSON_FEATURE, GEOJSON_POLYGON, RECT, assert_rect
 
 from icropt.errors import (
     NotPolygonalError,
@@ -91,7 +92,7 @@ def test_a_file_of_features(tmp_path):
 
 @pytest.mark.parametrize(
     "source",
-    [GEOJSON_FEATURE, GEOJSON_POLYGON, {"exterior": RECT}, RECT_WKT.encode(), Polygon(RECT)],
+    [GEOJSON_FEATURE, GEOJSON_POLYGON, {"exterior": RECT}, RECT_2x1.encode(), Polygon(RECT)],
     ids=["feature", "geometry", "json-form", "wkt-bytes", "shapely"],
 )
 def test_a_single_object_is_one_feature(source):
@@ -103,7 +104,7 @@ def test_a_single_object_is_one_feature(source):
 
 def test_single_object_files(tmp_path):
     wkt = tmp_path / "rect.wkt"
-    wkt.write_text(RECT_WKT, encoding="utf-8")
+    wkt.write_text(RECT_2x1, encoding="utf-8")
     ((_, _, geom),) = list(iter_features(wkt))
     assert_rect(geom)
     with pytest.raises(ParameterError, match="pixel_size does not apply"):

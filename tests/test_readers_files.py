@@ -11,14 +11,8 @@ import sys
 
 import numpy as np
 import pytest
-from support_readers import (
-    GEOJSON_COLLECTION,
-    GEOJSON_FEATURE,
-    HOLE,
-    RECT_WKT,
-    SHELL,
-    assert_rect,
-)
+from support import RECT_2x1
+from support_readers import GEOJSON_COLLECTION, GEOJSON_FEATURE, HOLE, SHELL, assert_rect
 
 import icropt
 from icropt.errors import (
@@ -35,7 +29,7 @@ from icropt.readers import source as readers_source
 
 def test_read_files(tmp_path):
     wkt = tmp_path / "rect.wkt"
-    wkt.write_text(RECT_WKT + "\n", encoding="utf-8")
+    wkt.write_text(RECT_2x1 + "\n", encoding="utf-8")
     assert_rect(read_geometry_file(wkt))
     assert_rect(read_geometry_file(str(wkt)))
     geojson = tmp_path / "rect.geojson"
@@ -48,7 +42,7 @@ def test_read_files(tmp_path):
 
 def test_read_file_with_bom_and_crlf(tmp_path):
     path = tmp_path / "rect.wkt"
-    path.write_bytes(b"\xef\xbb\xbf" + RECT_WKT.encode() + b"\r\n")
+    path.write_bytes(b"\xef\xbb\xbf" + RECT_2x1.encode() + b"\r\n")
     assert_rect(read_geometry_file(path))
 
 
@@ -91,7 +85,7 @@ def test_directory(tmp_path):
 )
 def test_unreadable_file(tmp_path):
     path = tmp_path / "secret.wkt"
-    path.write_text(RECT_WKT, encoding="utf-8")
+    path.write_text(RECT_2x1, encoding="utf-8")
     path.chmod(0)
     try:
         with pytest.raises(
@@ -105,7 +99,7 @@ def test_unreadable_file(tmp_path):
 
 def test_unreadable_file_simulated(tmp_path, monkeypatch):
     path = tmp_path / "secret.wkt"
-    path.write_text(RECT_WKT, encoding="utf-8")
+    path.write_text(RECT_2x1, encoding="utf-8")
 
     def refuse(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
@@ -155,7 +149,7 @@ def test_bad_path_type():
 
 
 def test_stdin(monkeypatch):
-    monkeypatch.setattr(sys, "stdin", io.StringIO("\n" + RECT_WKT + "\n"))
+    monkeypatch.setattr(sys, "stdin", io.StringIO("\n" + RECT_2x1 + "\n"))
     assert_rect(read_geometry_file("-"))
 
 
@@ -165,7 +159,7 @@ def test_stdin_json(monkeypatch):
 
 
 def test_stdin_bytes(monkeypatch):
-    stream = io.TextIOWrapper(io.BytesIO(RECT_WKT.encode()), encoding="utf-8")
+    stream = io.TextIOWrapper(io.BytesIO(RECT_2x1.encode()), encoding="utf-8")
     monkeypatch.setattr(sys, "stdin", stream)
     assert_rect(read_geometry_file("-"))
 
@@ -238,7 +232,7 @@ def test_text_stdin_stops_at_the_cap(monkeypatch):
 def test_large_file_is_refused_from_its_size(tmp_path, monkeypatch):
     monkeypatch.setattr(readers_source, "MAX_INPUT_BYTES", 1000)
     path = tmp_path / "big.wkt"
-    path.write_text(RECT_WKT + " " * 2000, encoding="utf-8")
+    path.write_text(RECT_2x1 + " " * 2000, encoding="utf-8")
     with pytest.raises(ParseError, match=r"big\.wkt': it is 2035 bytes, more than icropt reads"):
         read_geometry_file(path)
 
@@ -288,13 +282,13 @@ def test_binary_file_names_what_it_looks_like(tmp_path):
 @pytest.mark.parametrize("codec", ["utf-16", "utf-16-le", "utf-32"])
 def test_utf16_file(tmp_path, codec):
     path = tmp_path / "rect.wkt"
-    path.write_bytes(RECT_WKT.encode(codec))
+    path.write_bytes(RECT_2x1.encode(codec))
     assert_rect(read_geometry_file(path))
 
 
 def test_nul_byte_in_a_file(tmp_path):
     path = tmp_path / "junk.wkt"
-    path.write_bytes(RECT_WKT.encode() + b"\0junk")
+    path.write_bytes(RECT_2x1.encode() + b"\0junk")
     with pytest.raises(ParseError, match=r"not a text file \(NUL byte at offset 35\)"):
         read_geometry_file(path)
 
@@ -328,7 +322,7 @@ def test_format_by_content_on_standard_input(monkeypatch, tmp_path):
 
 def test_options_must_fit_the_format(tmp_path):
     path = tmp_path / "rect.wkt"
-    path.write_text(RECT_WKT, encoding="utf-8")
+    path.write_text(RECT_2x1, encoding="utf-8")
     with pytest.raises(ParameterError, match="option pixel_size does not apply to .*rect.wkt"):
         read_geometry_file(path, pixel_size=2.0)
     with pytest.raises(ParameterError, match="unknown reader option 'colour'"):
@@ -340,7 +334,7 @@ def test_options_must_fit_the_format(tmp_path):
 
 def test_outline_of_text_has_no_note(tmp_path):
     path = tmp_path / "rect.wkt"
-    path.write_text(RECT_WKT, encoding="utf-8")
+    path.write_text(RECT_2x1, encoding="utf-8")
     out = read_outline(path)
     assert out.format == "text" and out.note is None and dict(out.details) == {}
     assert_rect(out.geometry)

@@ -8,6 +8,7 @@ import pytest
 import shapely
 from PIL import Image
 from shapely.geometry import MultiPolygon, Polygon
+from support import RECT_AREA_20
 from support_images import (
     BACKGROUND,
     Speck,
@@ -21,7 +22,7 @@ from support_images import (
     speck_plate,
     write_photo,
 )
-from support_readers import RECT_VALUE_20, write_png
+from support_readers import write_png
 
 import icropt
 from icropt.errors import InputWarning, NotPolygonalError, ParameterError, ParseError, TooLargeError
@@ -82,9 +83,9 @@ def test_rectangle_at_100_px_per_unit_comes_out_exact(tmp_path):
     out = read_outline(path, pixel_size=0.01)
     assert out.details["n_vertices"] == 4 and out.details["corners_restored"]
     assert out.geometry.bounds == pytest.approx((0.14, 0.07, 2.14, 1.07), abs=1e-12)
-    assert solve(out.geometry).value == pytest.approx(RECT_VALUE_20, rel=1e-9)
+    assert solve(out.geometry).value == pytest.approx(RECT_AREA_20, rel=1e-9)
     raw = read_geometry_file(path, pixel_size=0.01, **RAW)
-    assert solve(raw).value == pytest.approx(RECT_VALUE_20, rel=1e-9)  # the cut corners are far
+    assert solve(raw).value == pytest.approx(RECT_AREA_20, rel=1e-9)  # the cut corners are far
 
 
 def test_frame_is_y_up_from_the_bottom_left_corner(tmp_path):
@@ -366,9 +367,9 @@ def test_a_sharp_notch_is_filled(tmp_path):
     path = write_png(tmp_path / "notch.png", m)
     with pytest.warns(InputWarning, match=r"1 edge notch \(4 pixels\) filled"):
         out = read_outline(path, pixel_size=1 / 90)
-    assert solve(out.geometry).value == pytest.approx(RECT_VALUE_20, rel=1e-9)
+    assert solve(out.geometry).value == pytest.approx(RECT_AREA_20, rel=1e-9)
     kept = solve(read_geometry_file(path, pixel_size=1 / 90, min_feature_px=0))
-    assert kept.value < 0.9 * RECT_VALUE_20
+    assert kept.value < 0.9 * RECT_AREA_20
 
 
 def test_dusty_bracket_reads_as_one_part(tmp_path):

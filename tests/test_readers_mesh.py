@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 import pytest
-from support_readers import RECT_VALUE_20
+from support import RECT_AREA_20
 
 import icropt
 from icropt.errors import (
@@ -43,7 +43,7 @@ def test_box_sliced_at_mid_height_is_its_rectangle(tmp_path, ext):
     assert out.note == "mesh: 12 triangles cut by z = 1.5: 1 loop, 1 part, 0 holes"
     assert out.geometry.bounds == (4.0, 4.5, 6.0, 5.5)  # world x and y
     res = icropt.optimal_icr(out.geometry, 20)
-    assert res.value == pytest.approx(RECT_VALUE_20, rel=VALUE_RTOL)
+    assert res.value == pytest.approx(RECT_AREA_20, rel=VALUE_RTOL)
 
 
 def test_slice_z_and_a_hole(tmp_path):

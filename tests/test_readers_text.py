@@ -12,6 +12,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import MultiPolygon, Point, Polygon
+from support import RECT_2x1
 from support_readers import (
     GEOJSON_COLLECTION,
     GEOJSON_FEATURE,
@@ -19,7 +20,6 @@ from support_readers import (
     HOLE,
     LAKE,
     RECT,
-    RECT_WKT,
     SHELL,
     TWO_PARTS_WKT,
     assert_rect,
@@ -53,10 +53,10 @@ def test_shapely_polygon_and_multipolygon():
 @pytest.mark.parametrize(
     "text",
     [
-        RECT_WKT,
-        "  \n\t" + RECT_WKT + "\r\n",
-        "\ufeff" + RECT_WKT,
-        "\ufeff\n  " + RECT_WKT.lower() + "\n",
+        RECT_2x1,
+        "  \n\t" + RECT_2x1 + "\r\n",
+        "\ufeff" + RECT_2x1,
+        "\ufeff\n  " + RECT_2x1.lower() + "\n",
         "POLYGON Z ((0 0 5, 2 0 5, 2 1 5, 0 1 5, 0 0 5))",
     ],
 )
@@ -72,7 +72,7 @@ def test_wkt_multipolygon():
 
 
 def test_bytes_input():
-    assert_rect(load_geometry(RECT_WKT.encode()))
+    assert_rect(load_geometry(RECT_2x1.encode()))
 
 
 @pytest.mark.parametrize("obj", [GEOJSON_POLYGON, GEOJSON_FEATURE, GEOJSON_COLLECTION])
@@ -381,9 +381,9 @@ EXCERPT_CHARS = 32
 def test_nul_character_in_text_is_refused_naming_its_offset():
     # text after a NUL byte used to be ignored (the polygon was solved)
     with pytest.raises(ParseError, match="NUL character at offset 35"):
-        load_geometry(RECT_WKT + "\0junk")
+        load_geometry(RECT_2x1 + "\0junk")
     with pytest.raises(ParseError, match=r"not a text file \(NUL byte at offset 35\)"):
-        load_geometry((RECT_WKT + "\0junk").encode())
+        load_geometry((RECT_2x1 + "\0junk").encode())
 
 
 @pytest.mark.parametrize(
@@ -518,7 +518,7 @@ def test_unclosed_hole_in_wkt():
 )
 def test_utf16_and_utf32_text_is_decoded(codec):
     # UTF-16 without a byte-order mark used to be "Unknown type: 'P'"
-    data = RECT_WKT.encode(codec)
+    data = RECT_2x1.encode(codec)
     assert_rect(load_geometry(data))
     assert_rect(load_geometry(json.dumps(GEOJSON_FEATURE).encode(codec)))
 

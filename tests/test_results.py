@@ -12,7 +12,7 @@ import pytest
 import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from support import RECT_2x1, random_polygon_with_holes, two_part_object
+from support import RECT_WRAPPED, RECT_2x1, random_polygon_with_holes, two_part_object
 from support_schema import DIALECT, assert_valid, errors, load_schema, schema_names
 
 import icropt
@@ -27,8 +27,6 @@ ON_BOUNDARY_RTOL = 1e-9
 #: Relative tolerance of a region path's length against the region's length.
 LENGTH_RTOL = 1e-9
 
-#: The first vertex half-way up the left edge: a region runs past the ring's start.
-RECT_WRAPPED = "POLYGON ((0 0.5, 0 0, 2 0, 2 1, 0 1, 0 0.5))"
 
 #: (name, object, keywords of optimal_icr): grasps and none, certified and not,
 #: holes, several parts, stretching in a hole, a region wrapping past a ring's start.
