@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from shapely import affinity
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon
@@ -22,6 +24,10 @@ BOUNDARY_RTOL = 1e-9
 
 # ---------------------------------------------------------------- shapes
 RECT_2x1 = "POLYGON ((0 0, 2 0, 2 1, 0 1, 0 0))"
+#: The repository's examples; RECT_FILE holds RECT_2x1, the file the command-line
+#: tests solve.
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+RECT_FILE = str(EXAMPLES / "rectangle.wkt")
 #: The 2 x 1 rectangle's optima at 20 degrees as optimal_icr returns them: (2 tan 20 deg)^2
 #: for the area and 2 tan 20 deg for the square, each side a relative 2e-10 shorter (the
 #: inset at both ends).

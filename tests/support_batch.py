@@ -19,6 +19,9 @@ import icropt
 from icropt import shapes
 from icropt.results import SCHEMA_VERSION
 
+#: Seconds a stopped task (or a block stopped by the watchdog) may overrun its
+#: time limit.
+STOP_SLACK = 0.5
 #: Values from a batch versus icropt.optimal_icr on the same object.
 BATCH_RTOL = 1e-12
 

@@ -20,6 +20,11 @@ from support_schema import assert_valid
 
 from icropt.cli import main
 
+#: Values the command line prints or writes against known ones (absolute: the
+#: 2 x 1 rectangle's support.RECT_AREA_20 and RECT_SQUARE_20 and other unit-sized
+#: answers).
+VALUE_ATOL = 1e-6
+
 
 def _option(argv: list[str], name: str) -> str | None:
     """The value of the last ``name`` option in ``argv`` (argparse keeps the last)."""

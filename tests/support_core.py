@@ -15,6 +15,11 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
+#: Area of a symmetric difference of two graspable sets, times the domain's area.
+G_AREA_RTOL = 1e-12
+#: Unit normals of the same line computed two ways (other ring order, other
+#: size), and extremes of pieces (times size).
+LINE_ATOL = 1e-9
 #: Reference piece areas above this (times the object's size times the cell's
 #: diagonal) are pieces icropt must find: a piece no deeper than
 #: ``CORNER_RTOL * scale`` is a sliver of about that width.

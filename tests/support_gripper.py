@@ -35,6 +35,11 @@ COMB_OUTER = ((0.0, 9.0), (14.0, 15.0), (20.0, 24.0))
 COMB_RADIUS = 0.6
 
 # ---------------------------------------------------------------- tolerances
+#: The exact width-limited optimisers and the exhaustive convex reference
+#: (icropt.testing.reference.exhaustive_width_optimum, cvxpy) agree to this
+#: (relative): the reference's own solver tolerance; the returned regions are
+#: moved inwards by a relative 1e-10 per side besides.
+WIDTH_REFERENCE_RTOL = 1e-7
 #: Computed distances may exceed ``max_width`` by this fraction of it (rounding of
 #: the test's own arithmetic; the solver promises no excess at all).
 WIDTH_SLACK_RTOL = 1e-12

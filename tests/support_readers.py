@@ -12,6 +12,13 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+#: Values of the same object read through two formats, or against the outline
+#: it was written from (relative).
+FORMAT_VALUE_RTOL = 1e-9
+#: A vertex read from a curve or a transformed shape against its exact position
+#: (absolute; unit-sized shapes).
+VERTEX_ATOL = 1e-9
+
 RECT = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]
 SHELL = [[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]]
 HOLE = [[1.0, 1.0], [1.0, 2.0], [2.0, 2.0], [2.0, 1.0]]

@@ -17,6 +17,7 @@ import pytest
 from support_batch import (
     BATCH_RTOL,
     BOWTIE,
+    STOP_SLACK,
     answers_http,
     check_row,
     ellipse,
@@ -47,8 +48,6 @@ from icropt.errors import InputWarning, ParseError
 
 distributed = pytest.importorskip("distributed")
 
-#: Seconds a stopped task may overrun its time limit.
-STOP_SLACK = 0.5
 #: Seconds a failed connection may take beyond its timeout and the HTTP probe's.
 CONNECT_SLACK = 5.0
 

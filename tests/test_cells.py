@@ -37,7 +37,15 @@ from support import (
     shoelace_area,
     snap_to_grid,
 )
-from support_core import HALF_PLANE_RTOL, pixel_disc, reference_pieces, rotate_start, subdivided
+from support_core import (
+    G_AREA_RTOL,
+    HALF_PLANE_RTOL,
+    LINE_ATOL,
+    pixel_disc,
+    reference_pieces,
+    rotate_start,
+    subdivided,
+)
 
 import icropt
 from icropt import shapes
@@ -61,12 +69,8 @@ N_UNIFORM = 2000
 #: Samples per candidate cell (empty or not) and per piece.
 N_PER_CELL = 4
 N_PER_PIECE = 6
-#: Area of a symmetric difference of two graspable sets, times the domain's area.
-G_AREA_RTOL = 1e-12
 #: Areas of pieces computed two ways (shoelace of clipped polygons, cell sizes).
 AREA_RTOL = 1e-9
-#: Unit normals of the same line computed two ways (other ring order, other size).
-LINE_ATOL = 1e-9
 #: Angles (radians) within which a normal pair may or may not count as a candidate.
 ANGLE_ATOL = 1e-7
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from support import (
     CERT_RTOL,
+    EXACT_RTOL,
     VALUE_RTOL,
     RECT_2x1,
     config_space,
@@ -28,6 +29,11 @@ from icropt.two_finger.closed_form import Thresholds, range_bounds, solve_ranges
 from icropt.two_finger.optimum import optimise
 
 PROGRAMS = {"square": ("lp",), "area": ("geo_mean", "log")}
+#: A value this far below its range's optimum (relative; ten times the
+#: certificate's tolerance) is refused.
+WORSE_RTOL = 1e-5
+#: The optimiser's rectangle satisfies its range's rows (unit-scaled) to this.
+ROW_ATOL = 1e-9
 
 CERT_OBJECTS = {
     "rectangle": shapes.rectangle(),
@@ -126,7 +132,7 @@ def test_certificate_detects_a_wrong_value(criterion):
     x0, y0, x1, y1 = opt.rect
     a, b = (x1 - x0) * 0.9, y1 - y0
     v = a * b if criterion == "area" else min(a, b)
-    if v < opt.value * (1 - 1e-5):
+    if v < opt.value * (1 - WORSE_RTOL):
         with pytest.raises(CertificateError):
             certify(sp, opt.cell_range, v, criterion, worse)
 
@@ -139,9 +145,9 @@ def test_optimum_satisfies_range_constraints():
             G, h, origin, box, scale = range_constraints(sp, opt.cell_range)
             x0, y0, x1, y1 = opt.rect
             z = np.array([x0 - origin[0], y0 - origin[1], x1 - origin[0], y1 - origin[1]]) / scale
-            assert np.all(G @ z + h >= -1e-9)
+            assert np.all(G @ z + h >= -ROW_ATOL)
             lo, hi = box[0::2], box[1::2]
-            assert np.all(z >= lo - 1e-12) and np.all(z <= hi + 1e-12)
+            assert np.all(z >= lo - EXACT_RTOL) and np.all(z <= hi + EXACT_RTOL)
 
 
 def test_range_with_empty_cell_returns_zero():

@@ -19,7 +19,8 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 from support import CERT_RTOL, RECT_AREA_20, RECT_SQUARE_20, RECT_WRAPPED, RECT_2x1
-from support_cli import run_cli
+from support import RECT_FILE as RECT
+from support_cli import VALUE_ATOL, run_cli
 from support_schema import assert_valid
 
 import icropt
@@ -28,11 +29,8 @@ from icropt.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
-RECT = str(EXAMPLES / "rectangle.wkt")
 LETTER_A = str(EXAMPLES / "letter-a.wkt")
 
-#: Printed values against the 2 x 1 rectangle's (support.RECT_AREA_20, RECT_SQUARE_20).
-VALUE_ATOL = 1e-6
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 #: How each picture format starts.

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import re
 
 import matplotlib
@@ -19,9 +18,6 @@ from support_schema import assert_valid
 
 import icropt
 from icropt.cli._gripper import MAX_TOP
-
-TAN = math.tan(math.radians(20.0))
-VALUE_RTOL = 1e-7
 
 
 @pytest.fixture

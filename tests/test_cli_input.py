@@ -10,14 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 from support import RECT_AREA_20, RECT_2x1
+from support import RECT_FILE as RECT
 from support_cli import run_cli
 from support_images import checkerboard
 from support_readers import svg_path_data, write_png, write_svg
 
 import icropt
 
-ROOT = Path(__file__).resolve().parents[1]
-RECT = str(ROOT / "examples" / "rectangle.wkt")
 #: Longest error line the command line prints.
 MAX_LINE = 500
 

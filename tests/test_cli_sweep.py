@@ -16,7 +16,8 @@ matplotlib.use("Agg")
 
 import pytest
 from support import RECT_AREA_20, RECT_SQUARE_20
-from support_cli import run_cli, run_in_terminal
+from support import RECT_FILE as RECT
+from support_cli import VALUE_ATOL, run_cli, run_in_terminal
 from support_schema import assert_valid
 
 import icropt
@@ -26,12 +27,9 @@ from icropt.results import SCHEMA_VERSION
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
-RECT = str(EXAMPLES / "rectangle.wkt")
 RECT_WKT = Path(RECT).read_text()
 COMB = str(EXAMPLES / "comb.wkt")
 
-#: Printed values against the 2 x 1 rectangle's (support.RECT_AREA_20, RECT_SQUARE_20).
-VALUE_ATOL = 1e-6
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 

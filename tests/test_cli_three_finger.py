@@ -19,6 +19,7 @@ matplotlib.use("Agg")
 
 import numpy as np
 import pytest
+from support import RECT_FILE as RECT
 from support_cli import run_cli, validate_output
 from support_schema import assert_valid, errors
 from support_three_finger import lp_force_closure, plane_force_closure, triples
@@ -28,7 +29,6 @@ from icropt.cli import main
 from icropt.three_finger import STATUSES, ThreeFingerICR, check_certificate
 
 ROOT = Path(__file__).resolve().parents[1]
-RECT = str(ROOT / "examples" / "rectangle.wkt")
 #: The search's options in these tests: a gap the 2 x 1 rectangle reaches in about half
 #: a second at 20 degrees, and a time limit that only guards a loaded machine.
 SEARCH = ["--gap-tol", "0.1", "--time-limit", "5"]

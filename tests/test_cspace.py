@@ -25,7 +25,7 @@ from support import (
     random_polygon_with_holes,
     shoelace_area,
 )
-from support_core import laid_cells, pixel_disc, rotate_start
+from support_core import G_AREA_RTOL, LINE_ATOL, laid_cells, pixel_disc, rotate_start
 
 import icropt
 from icropt import shapes
@@ -38,12 +38,10 @@ AGREEMENT = 0.999
 #: Uniform samples per ring pair for graspable_set, and extra ones inside each piece.
 N_UNIFORM = 10_000
 N_PER_PIECE = 10
-#: Areas of graspable sets and their differences: times the domain's area (absolute
-#: part) and times the set's area (relative part, shapely's overlay rounding).
-G_AREA_RTOL = 1e-12
+#: Areas of graspable sets and their differences: support_core.G_AREA_RTOL times the
+#: domain's area (absolute part) and this times the set's area (relative part,
+#: shapely's overlay rounding).
 G_OVERLAY_RTOL = 1e-9
-#: Unit normals of the same line computed two ways, and extremes of pieces (times size).
-LINE_ATOL = 1e-9
 
 OBJECTS = {
     **objects_with_holes(),

@@ -31,6 +31,8 @@ from support_gripper import (
     COMB_OUTER,
     COMB_RADIUS,
     COMB_SLOTS,
+    OVERLAP_RTOL,
+    WIDTH_REFERENCE_RTOL,
     assert_avoids,
     assert_gripper_sound,
     circular_overlap,
@@ -51,9 +53,6 @@ from icropt.errors import ParameterError
 from icropt.results import BoundaryInterval
 from icropt.testing.reference import exhaustive_width_optimum
 
-#: The exact optimisers and the convex reference agree to this (relative);
-#: the returned regions are moved inwards by a relative 1e-10 per side.
-REFERENCE_RTOL = 1e-7
 #: How much longer than a region the stretch excluded for it may be (its inset at both ends).
 EXCLUDED_SLACK_RTOL = 1e-8
 #: Closed-form values of the rectangle and the comb, relative.
@@ -61,6 +60,25 @@ ANALYTIC_RTOL = 1e-7
 #: Where the opening limit binds, the regions are shrunk in steps until every pair
 #: is within it, which costs up to this much of the value (relative; never more).
 WIDTH_BINDING_RTOL = 1e-6
+#: At a limit of exactly the diameter, which touches one pair, the value is the one
+#: without a limit to this (relative: rounding).
+DIAMETER_RTOL = 1e-10
+#: A value may exceed its closed form by this (relative): the closed form's rounding.
+ABOVE_EXACT_RTOL = 1e-12
+#: The combinatorial value (before the inset) against a closed form (relative).
+COMBINATORIAL_RTOL = 1e-11
+#: The exhaustive convex reference against the closed form of two facing sides
+#: (relative; tighter than WIDTH_REFERENCE_RTOL on these shapes).
+CLOSED_FORM_REFERENCE_RTOL = 1e-8
+#: Arc lengths and boundary points computed two ways (absolute, on objects of unit size).
+ARC_ATOL = 1e-9
+#: Lengths against their closed forms (relative).
+LENGTH_RTOL = 1e-9
+#: The alternatives of top_icrs are worth more than this (times the object's
+#: size squared): the slivers the regions' insets used to leave were far below.
+SLIVER_VALUE = 1e-6
+#: Sites of top_icrs closer than this (arc length, on the wrench) touch.
+TOUCH_ATOL = 1e-6
 #: Values below this (times the object's size squared) count as zero.
 ZERO_ATOL = 1e-9
 #: Free boundary shorter than this is ignored by the rectangle's reference (the
@@ -202,7 +220,7 @@ def test_width_limited_optimum_equals_the_exhaustive_convex_reference(name, widt
     for pair in obj.ring_pairs():
         ref = exhaustive_width_optimum(obj, pair, ALPHA, criterion, W)
         res = icropt.optimal_icr(geom, HALF_ANGLE, criterion=criterion, max_width=W, rings=pair)
-        assert res.value == pytest.approx(ref, rel=REFERENCE_RTOL, abs=ZERO_ATOL), pair
+        assert res.value == pytest.approx(ref, rel=WIDTH_REFERENCE_RTOL, abs=ZERO_ATOL), pair
         if res.found:
             assert_gripper_sound(res)
 
@@ -230,7 +248,7 @@ def test_fingertip_and_opening_together_equal_the_exhaustive_convex_reference(
     allowed = reachable_intervals(obj, R)
     restricted = obj.restricted(allowed)
     assert any(  # the fingertip does cut something here
-        sum(hi - lo for lo, hi in a) < ring.length * (1 - 1e-9)
+        sum(hi - lo for lo, hi in a) < ring.length * (1 - LENGTH_RTOL)
         for a, ring in zip(allowed, obj.rings, strict=True)
     )
     for pair in obj.ring_pairs():
@@ -238,7 +256,7 @@ def test_fingertip_and_opening_together_equal_the_exhaustive_convex_reference(
         res = icropt.optimal_icr(
             geom, HALF_ANGLE, criterion=criterion, max_width=W, finger_radius=R, rings=pair
         )
-        assert res.value == pytest.approx(ref, rel=REFERENCE_RTOL, abs=ZERO_ATOL), pair
+        assert res.value == pytest.approx(ref, rel=WIDTH_REFERENCE_RTOL, abs=ZERO_ATOL), pair
         if res.found:
             assert_gripper_sound(res)
 
@@ -254,7 +272,7 @@ def test_no_limit_and_point_fingers_give_the_plain_answer(name, criterion):
         assert res.value == plain.value and res.regions == plain.regions, W
     # at exactly the diameter the limit touches one pair: the same to rounding
     res = icropt.optimal_icr(geom, HALF_ANGLE, criterion=criterion, max_width=D, certify=False)
-    assert res.value == pytest.approx(plain.value, rel=1e-10)
+    assert res.value == pytest.approx(plain.value, rel=DIAMETER_RTOL)
     for R in (0, 0.0, None):
         res = icropt.optimal_icr(
             geom, HALF_ANGLE, criterion=criterion, finger_radius=R, certify=False
@@ -300,7 +318,7 @@ def assert_alternatives_consistent(sites) -> None:
                 for e in site.excluded
                 if e.ring == reg.ring
                 and (reg.start - e.start) % L <= e.length - reg.length
-                and e.length - reg.length <= EXCLUDED_SLACK_RTOL * reg.length + 1e-12 * L
+                and e.length - reg.length <= EXCLUDED_SLACK_RTOL * reg.length + OVERLAP_RTOL * L
             ]
             assert holders, (reg, site.excluded)
         if k:  # exactly, not to a tolerance (docs/gripper.md)
@@ -312,7 +330,7 @@ def assert_alternatives_consistent(sites) -> None:
                     overlap = circular_overlap(
                         reg.start, reg.length, old.start, old.length, lengths[reg.ring]
                     )
-                    assert overlap <= 1e-12 * lengths[reg.ring]
+                    assert overlap <= OVERLAP_RTOL * lengths[reg.ring]
 
 
 # the 2 x 1 rectangle: every force-closure grasp squeezes across two opposite sides
@@ -440,14 +458,14 @@ def test_alternatives_are_never_beaten_by_a_brute_force_raster(name, kw):
             v, arc = ring_parametrisation(geom, reg.ring)
             k = np.searchsorted(arc, reg.start, side="right") - 1
             t = (v[(k + 1) % len(v)] - v[k]) / (arc[k + 1] - arc[k])
-            assert np.allclose(v[k] + (reg.start - arc[k]) * t, reg.points[0], atol=1e-9)
+            assert np.allclose(v[k] + (reg.start - arc[k]) * t, reg.points[0], atol=ARC_ATOL)
         lb = max(
             raster_lower_bound(
                 geom, pair, ALPHA, blocked=site.excluded, max_width=kw.get("max_width"), n=60
             )[kw["criterion"]]
             for pair in obj.ring_pairs()
         )
-        assert lb <= site.value * (1 + 1e-9)
+        assert lb <= site.value * (1 + VALUE_RTOL)
         assert lb >= 0.25 * site.value  # the raster is fine enough to mean something
 
 
@@ -461,7 +479,7 @@ def test_rectangle_narrow_opening_leaves_the_long_sides(max_width):
         assert res.value == pytest.approx(want, rel=ANALYTIC_RTOL)
         assert sorted(res.regions[k].edges for k in (0, 1)) == [(0,), (2,)]
         assert_gripper_sound(res)
-        assert res.certificate.max_gap <= 1e-6
+        assert res.certificate.max_gap <= CERT_RTOL
 
 
 @pytest.mark.parametrize("max_width", [1.03, 1.05])
@@ -486,14 +504,14 @@ def test_rectangle_narrower_than_its_width_holds_nothing():
 def in_intervals(reg, intervals, L: float) -> bool:
     """Whether the region lies inside one of the arc-length intervals."""
     s = reg.start % L
-    return any(a - 1e-9 <= s and s + reg.length <= b + 1e-9 for a, b in intervals)
+    return any(a - ARC_ATOL <= s and s + reg.length <= b + ARC_ATOL for a, b in intervals)
 
 
 def test_comb_slots_are_unreachable_for_a_wide_fingertip():
     res = icropt.optimal_icr(COMB, HALF_ANGLE, finger_radius=COMB_RADIUS)
     assert [u.ring for u in res.unreachable] == [0, 0]
     got = [x for u in res.unreachable for x in (u.start, u.end)]
-    assert got == pytest.approx([x for slot in COMB_SLOTS for x in slot], abs=1e-9)
+    assert got == pytest.approx([x for slot in COMB_SLOTS for x in slot], abs=ARC_ATOL)
     # the answer: the outer faces x = 0 and x = 5, 5 apart: |y - y'| <= 5 tan(alpha)
     assert res.value == pytest.approx((5 * TAN) ** 2, rel=ANALYTIC_RTOL)
     for reg in res.regions:
@@ -501,7 +519,7 @@ def test_comb_slots_are_unreachable_for_a_wide_fingertip():
     assert_gripper_sound(res)
     # a fingertip that fits (2 R < 1) loses only the slots' inner corners
     thin = icropt.optimal_icr(COMB, HALF_ANGLE, finger_radius=0.2, certify=False)
-    assert sum(u.length for u in thin.unreachable) == pytest.approx(4 * 2 * 0.2, rel=1e-9)
+    assert sum(u.length for u in thin.unreachable) == pytest.approx(4 * 2 * 0.2, rel=LENGTH_RTOL)
 
 
 def test_comb_alternatives_use_the_outer_faces_only():
@@ -561,7 +579,7 @@ def test_the_closed_forms_equal_the_exhaustive_convex_reference(name, width, cri
     want = facing_sides_value(d, W, criterion)
     assert orthogonal_optimum(obj.geometry, HALF_ANGLE, criterion, W) == pytest.approx(want)
     ref = max(exhaustive_width_optimum(obj, p, ALPHA, criterion, W) for p in obj.ring_pairs())
-    assert ref == pytest.approx(want, rel=1e-8)
+    assert ref == pytest.approx(want, rel=CLOSED_FORM_REFERENCE_RTOL)
 
 
 @pytest.mark.parametrize("name", ["U", "L"])
@@ -577,7 +595,7 @@ def test_the_closed_forms_are_not_beaten_by_a_raster(name, criterion):
         raster_lower_bound(obj.geometry, p, ALPHA, max_width=W, n=120)[criterion]
         for p in obj.ring_pairs()
     )
-    assert 0.5 * want <= lb <= want * (1 + 1e-12)
+    assert 0.5 * want <= lb <= want * (1 + ABOVE_EXACT_RTOL)
 
 
 @pytest.mark.parametrize("name", sorted(TANGENCY_SHAPES))
@@ -595,11 +613,15 @@ def test_an_opening_just_above_a_face_distance_is_exact_and_certified(name, k, c
         res = icropt.optimal_icr(
             geom, HALF_ANGLE, criterion=criterion, max_width=W, certify=certify
         )
-        assert want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + 1e-12)
+        assert (
+            want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + ABOVE_EXACT_RTOL)
+        )
         assert_gripper_sound(res)
         if certify:
             assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps
-            assert res.certificate.values["combinatorial"] == pytest.approx(want, rel=1e-11)
+            assert res.certificate.values["combinatorial"] == pytest.approx(
+                want, rel=COMBINATORIAL_RTOL
+            )
 
 
 def test_regions_shortened_to_fit_the_opening_are_a_certificate_error(monkeypatch):
@@ -621,7 +643,7 @@ def test_regions_shortened_to_fit_the_opening_are_a_certificate_error(monkeypatc
         icropt.optimal_icr(RECT_2x1, HALF_ANGLE, max_width=1.05)
     res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, max_width=1.05, certify=False)
     assert_gripper_sound(res)  # shortened, still within the opening
-    assert res.value < facing_sides_value(1.0, 1.05, "area") * (1 - 1e-6)
+    assert res.value < facing_sides_value(1.0, 1.05, "area") * (1 - WIDTH_BINDING_RTOL)
 
 
 #: Rotations ``(a, b)`` with ``a^2 + b^2 = c^2`` (Pythagorean triples): the map
@@ -664,6 +686,8 @@ def orthogonal_polygons(draw):
     return Polygon(turned), Polygon(pts), math.hypot(ta, tb)
 
 
+# Its literal tolerances stay as written: derandomize=True seeds hypothesis from
+# the test's source, so naming them would change the examples it runs.
 @settings(
     max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
 )
@@ -709,7 +733,7 @@ def test_facing_sides_not_along_the_axes_are_exact_too(turn, k, criterion):
     W = c * (1 + 10.0**-k)
     want = facing_sides_value(c, W, criterion)
     res = icropt.optimal_icr(geom, HALF_ANGLE, criterion=criterion, max_width=W)
-    assert want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + 1e-12)
+    assert want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + ABOVE_EXACT_RTOL)
     assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps
     assert_gripper_sound(res)
 
@@ -735,6 +759,8 @@ def gripper_problems(draw):
     )
 
 
+# Its literal tolerances stay as written: derandomize=True seeds hypothesis from
+# the test's source, so naming them would change the examples it runs.
 @settings(
     max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
 )
@@ -807,12 +833,12 @@ def test_regression_width_shrink_costs_more_than_the_tolerance(criterion):
     half = math.sqrt(W * W - 1.0)
     exact = half if criterion == "square" else half * half
     res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, criterion=criterion, max_width=W, certify=False)
-    assert res.value == pytest.approx(exact, rel=REFERENCE_RTOL)
+    assert res.value == pytest.approx(exact, rel=ANALYTIC_RTOL)
 
 
 def test_regression_certificate_of_a_narrow_opening():
     res = icropt.optimal_icr(RECT_2x1, HALF_ANGLE, max_width=1.0001)
-    assert res.value == pytest.approx(1.0001**2 - 1, rel=1e-6)
+    assert res.value == pytest.approx(1.0001**2 - 1, rel=WIDTH_BINDING_RTOL)
 
 
 def test_regression_top_icrs_returns_sliver_alternatives():
@@ -820,13 +846,13 @@ def test_regression_top_icrs_returns_sliver_alternatives():
     # alternate ones), then only the slivers the insets used to leave
     sites = icropt.top_icrs(shapes.regular_polygon(6), 12, HALF_ANGLE, certify=False)
     assert len(sites) == 6
-    assert all(s.value > 1e-6 for s in sites), [s.value for s in sites]
+    assert all(s.value > SLIVER_VALUE for s in sites), [s.value for s in sites]
 
 
 def test_regression_top_icrs_certificate_of_a_sliver():
     sites = icropt.top_icrs(RECT_2x1, 9, HALF_ANGLE, max_width=1.5)
     assert 1 < len(sites) < 9
-    assert all(s.value > 1e-6 and s.certificate is not None for s in sites)
+    assert all(s.value > SLIVER_VALUE and s.certificate is not None for s in sites)
 
 
 def test_regression_negative_region_length_from_the_width_shrink_loop():
@@ -972,7 +998,7 @@ def test_separated_alternatives_are_never_beaten_by_a_brute_force_raster():
             raster_lower_bound(geom, pair, ALPHA, blocked=site.excluded, n=60)["area"]
             for pair in obj.ring_pairs()
         )
-        assert lb <= site.value * (1 + 1e-9)
+        assert lb <= site.value * (1 + VALUE_RTOL)
         assert lb >= 0.25 * site.value
 
 
@@ -980,11 +1006,11 @@ def test_wrench_sites_no_longer_touch_with_a_separation():
     """Three neighbouring 14.6-long slices of the handle's faces, sites 1 and 2
     touching, without a separation; 40 apart (the handle's width) with one."""
     plain = icropt.top_icrs(WRENCH, 3, HALF_ANGLE, max_width=100.0, certify=False)
-    assert min(least_site_distance(plain, k) for k in (1, 2)) <= 1e-6
+    assert min(least_site_distance(plain, k) for k in (1, 2)) <= TOUCH_ATOL
     sites = icropt.top_icrs(WRENCH, 3, HALF_ANGLE, max_width=100.0, certify=False, separation=40.0)
     assert len(sites) == 3
     for k in (1, 2):
-        assert least_site_distance(sites, k) >= 40.0 - 1e-9
+        assert least_site_distance(sites, k) >= 40.0 - ARC_ATOL
     for site in sites:
         assert_gripper_sound(site)
         assert site.value == pytest.approx(40.0 * TAN * 40.0 * TAN, rel=ANALYTIC_RTOL)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import shapely
 from shapely.geometry import MultiPolygon
-from support_readers import write_dxf
+from support_readers import FORMAT_VALUE_RTOL, VERTEX_ATOL, write_dxf
 
 import icropt
 from icropt import shapes
@@ -27,8 +27,6 @@ from icropt.readers import read_geometry_file, read_outline
 
 ezdxf = pytest.importorskip("ezdxf")
 
-#: The same object through two formats.
-VALUE_RTOL = 1e-9
 LETTER_A = Path(__file__).resolve().parents[1] / "examples" / "letter-a.wkt"
 
 
@@ -40,7 +38,7 @@ def test_letter_a_gives_the_value_of_the_wkt(tmp_path):
     assert out.geometry.equals_exact(a, 0)
     wkt = icropt.optimal_icr(LETTER_A.read_text(encoding="utf-8"), 20)
     res = icropt.optimal_icr(out.geometry, 20)
-    assert res.value == pytest.approx(wkt.value, rel=VALUE_RTOL)
+    assert res.value == pytest.approx(wkt.value, rel=FORMAT_VALUE_RTOL)
 
 
 def test_curved_entities_nesting_and_ignored_ones(tmp_path):
@@ -142,13 +140,11 @@ def test_old_style_polylines(tmp_path, kind):
         out.geometry, shapes.rectangle()
     )
     res = icropt.optimal_icr(out.geometry, 20, certify=False)
-    assert res.value == pytest.approx(4 * np.tan(np.deg2rad(20)) ** 2, rel=VALUE_RTOL)
+    assert res.value == pytest.approx(4 * np.tan(np.deg2rad(20)) ** 2, rel=FORMAT_VALUE_RTOL)
 
 
 # ---------------------------------------------------------------- exact arcs and block maps
 
-#: A vertex against the exact curve, a block's outline against the same drawn in place.
-EXACT_ATOL = 1e-9
 SQUARE = [(0, 0), (2, 0), (2, 1), (0, 1)]
 
 
@@ -169,10 +165,10 @@ def test_bulge_arcs_and_circles_have_every_vertex_on_the_curve(tmp_path):
     pts = shapely.get_coordinates(slot.exterior)
     on_arc = pts[pts[:, 0] > 14]
     assert len(on_arc) > 10
-    assert np.abs(np.hypot(on_arc[:, 0] - 14, on_arc[:, 1] - 1) - 1).max() <= EXACT_ATOL
+    assert np.abs(np.hypot(on_arc[:, 0] - 14, on_arc[:, 1] - 1) - 1).max() <= VERTEX_ATOL
     circle = next(p for p in geom.geoms if p.bounds[0] < 0)
     pts = shapely.get_coordinates(circle.exterior)
-    assert np.abs(np.hypot(*pts.T) - 3).max() <= EXACT_ATOL
+    assert np.abs(np.hypot(*pts.T) - 3).max() <= VERTEX_ATOL
 
 
 def affine(rotation_deg: float, sx: float, sy: float, tx: float, ty: float) -> np.ndarray:
@@ -198,7 +194,7 @@ def test_a_block_reference_equals_its_outline_drawn_in_place(tmp_path, attribs, 
     got = read_geometry_file(save(doc, tmp_path / "ref.dxf"))
     local = np.array(SQUARE, dtype=float) - (1, 1)  # the block's base point goes to (5, 2)
     expected = shapely.Polygon(local @ m[:, :2].T + m[:, 2])
-    assert got.equals_exact(expected, EXACT_ATOL)
+    assert got.equals_exact(expected, VERTEX_ATOL)
 
 
 def test_a_circle_in_a_stretched_block_is_the_mapped_ellipse(tmp_path):
@@ -210,7 +206,7 @@ def test_a_circle_in_a_stretched_block_is_the_mapped_ellipse(tmp_path):
     m = affine(45, 3, 1, 10, 0)
     pts = shapely.get_coordinates(geom.exterior)
     local = (pts - m[:, 2]) @ np.linalg.inv(m[:, :2]).T
-    assert np.abs(np.hypot(*local.T) - 2).max() <= EXACT_ATOL  # every vertex on the ellipse
+    assert np.abs(np.hypot(*local.T) - 2).max() <= VERTEX_ATOL  # every vertex on the ellipse
     assert geom.area == pytest.approx(np.pi * 2 * 6, rel=1e-3)
 
 

@@ -8,6 +8,7 @@ import sys
 import numpy as np
 import pytest
 from support import RECT_AREA_20
+from support_readers import FORMAT_VALUE_RTOL
 
 import icropt
 from icropt.errors import (
@@ -23,9 +24,6 @@ from icropt.readers import read_geometry_file, read_outline
 from icropt.readers.mesh import plane_frame
 
 trimesh = pytest.importorskip("trimesh")
-
-#: The sliced box against the exact rectangle.
-VALUE_RTOL = 1e-9
 
 
 def box(tmp_path, ext: str, extents=(2.0, 1.0, 3.0), at=(5.0, 5.0, 1.5)):
@@ -43,7 +41,7 @@ def test_box_sliced_at_mid_height_is_its_rectangle(tmp_path, ext):
     assert out.note == "mesh: 12 triangles cut by z = 1.5: 1 loop, 1 part, 0 holes"
     assert out.geometry.bounds == (4.0, 4.5, 6.0, 5.5)  # world x and y
     res = icropt.optimal_icr(out.geometry, 20)
-    assert res.value == pytest.approx(RECT_AREA_20, rel=VALUE_RTOL)
+    assert res.value == pytest.approx(RECT_AREA_20, rel=FORMAT_VALUE_RTOL)
 
 
 def test_slice_z_and_a_hole(tmp_path):

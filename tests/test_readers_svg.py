@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
-from support_readers import svg_path_data, write_svg
+from support_readers import FORMAT_VALUE_RTOL, VERTEX_ATOL, svg_path_data, write_svg
 
 import icropt
 from icropt import shapes
@@ -26,9 +26,6 @@ from icropt.readers import read_geometry_file, read_outline
 
 pytest.importorskip("svgelements")
 
-#: The same object through two formats.
-VALUE_RTOL = 1e-9
-
 
 def test_letter_a_gives_the_value_of_the_wkt(tmp_path):
     a = shapes.letter_a()
@@ -40,7 +37,7 @@ def test_letter_a_gives_the_value_of_the_wkt(tmp_path):
     text = (Path(__file__).resolve().parents[1] / "examples" / "letter-a.wkt").read_text()
     wkt = icropt.optimal_icr(text, 20)
     res = icropt.optimal_icr(out.geometry, 20)
-    assert res.value == pytest.approx(wkt.value, rel=VALUE_RTOL)
+    assert res.value == pytest.approx(wkt.value, rel=FORMAT_VALUE_RTOL)
 
 
 def test_every_shape_element_and_the_y_flip(tmp_path):
@@ -168,10 +165,6 @@ def test_an_outline_drawn_twice_counts_once(tmp_path):
 
 # ---------------------------------------------------------------- transforms, exactly
 
-#: A transformed shape against the same outline written as a path, and a vertex
-#: against the exact mapped curve.
-EXACT_ATOL = 1e-9
-
 
 def rotation(deg: float, cx: float = 0.0, cy: float = 0.0) -> np.ndarray:
     a = np.deg2rad(deg)
@@ -241,7 +234,7 @@ def test_polygonal_shape_under_transform_equals_the_path(tmp_path, shape, case):
     got = read_outline(write_svg(tmp_path / "s.svg", wrap.format(element.format(OWN))))
     expected = mapped(m @ OWN_MATRIX, local)
     ref = read_geometry_file(write_svg(tmp_path / "p.svg", as_path(expected)))
-    assert got.geometry.equals_exact(ref, EXACT_ATOL)
+    assert got.geometry.equals_exact(ref, VERTEX_ATOL)
     assert got.details["elements"] == {shape: 1}
 
 
@@ -285,7 +278,7 @@ def test_curved_shape_under_transform_lies_on_the_mapped_curve(tmp_path, shape, 
     pts = shapely.get_coordinates(geom.exterior)
     svg_xy = np.column_stack([pts[:, 0], -pts[:, 1]])  # undo the y flip
     local = mapped(np.linalg.inv(full), svg_xy)
-    assert np.abs(residual(local)).max() <= EXACT_ATOL  # every vertex on the mapped curve
+    assert np.abs(residual(local)).max() <= VERTEX_ATOL  # every vertex on the mapped curve
     # within the tolerance of the mapped curve (a dense sampling of it), not needlessly fine
     det = abs(np.linalg.det(full[:2, :2]))
     assert geom.area == pytest.approx(area * det, rel=1e-2)
@@ -345,7 +338,7 @@ def test_a_rotated_rect_in_a_translated_group(tmp_path):
         translation(10, 10) @ rotation(15, 40, 20), [(0, 0), (80, 0), (80, 40), (0, 40)]
     )
     expected = Polygon(np.column_stack([corners[:, 0], -corners[:, 1]]))
-    assert out.geometry.equals_exact(expected, EXACT_ATOL)
+    assert out.geometry.equals_exact(expected, VERTEX_ATOL)
     assert out.details["unit"] == "mm" and out.details["unit_mm"] == 1.0
     assert "coordinates in mm" in out.note
     res = icropt.optimal_icr(out.geometry, 20, certify=False)
@@ -394,7 +387,7 @@ def test_an_inkscape_plate_with_a_rotated_ellipse_hole(tmp_path):
     m = translation(-12.5, 31.75) @ rotation(12)
     corners = mapped(m, [(40, 40), (130, 40), (130, 90), (40, 90)])
     plate = Polygon(np.column_stack([corners[:, 0], -corners[:, 1]]))
-    assert Polygon(geom.exterior).equals_exact(plate, EXACT_ATOL)
+    assert Polygon(geom.exterior).equals_exact(plate, VERTEX_ATOL)
     hole = Polygon(geom.interiors[0])
     tol = out.details["flatten_tolerance"]
     assert np.pi * 45 - 30 * tol <= hole.area <= np.pi * 45  # chords inside the curve

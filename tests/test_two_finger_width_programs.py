@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from support import U_SHAPE, VALUE_RTOL, RECT_2x1
+from support_gripper import WIDTH_REFERENCE_RTOL
 
 import icropt
 from icropt.cells import graspable_cells
@@ -14,10 +15,6 @@ from icropt.two_finger.closed_form import Thresholds, evaluate_ranges
 from icropt.two_finger.width_programs import solve_width_ranges, width_touches
 
 ALPHA = float(np.deg2rad(20.0))
-#: The programs and the exhaustive cvxpy reference agree to this (relative; the
-#: reference's own solver tolerance). test_gripper.py holds the same value as
-#: its REFERENCE_RTOL.
-PROGRAM_REFERENCE_RTOL = 1e-7
 #: A program's rectangle may pass the limit by rounding (the pipeline, not the
 #: program, shrinks the returned regions into it): this much, times W.
 PROGRAM_WIDTH_RTOL = 1e-9
@@ -93,7 +90,7 @@ def test_best_range_equals_the_exhaustive_convex_reference(criterion, W):
     val, _ = solve_width_ranges(sp, thr, r, criterion, W)
     want = exhaustive_width_optimum(obj, (0, 0), ALPHA, criterion, W)
     assert want > 0
-    assert float(np.max(val)) == pytest.approx(want, rel=PROGRAM_REFERENCE_RTOL)
+    assert float(np.max(val)) == pytest.approx(want, rel=WIDTH_REFERENCE_RTOL)
 
 
 def test_a_limit_below_the_facing_distance_leaves_nothing():

@@ -12,6 +12,7 @@ matplotlib.use("Agg")
 
 import numpy as np
 import pytest
+from support import RECT_FILE as RECT
 from support_cli import run_cli
 
 import icropt
@@ -20,7 +21,6 @@ from icropt.errors import ParameterError
 from icropt.plotting import plot_alternatives, plot_configuration_space, plot_icr, plot_result
 
 ROOT = Path(__file__).resolve().parents[1]
-RECT = str(ROOT / "examples" / "rectangle.wkt")
 WRENCH = str(ROOT / "examples" / "wrench.wkt")
 #: A 60 x 20 mm plate: the SVG's width in mm over its viewBox makes user units mm.
 SVG_MM = (

@@ -10,13 +10,12 @@ import threading
 import time
 
 import pytest
+from support_batch import STOP_SLACK
 
 from icropt.batch import MAX_TASK_TIMEOUT, TaskTimeout, time_limit
 from icropt.batch._watchdog import _get_watchdog
 from icropt.errors import ParameterError
 
-#: Seconds a stopped block may overrun its time limit.
-STOP_SLACK = 0.5
 #: The interpreter's thread switch interval (seconds) while blocks race their limits.
 SWITCH_INTERVAL = 5e-5
 
