@@ -17,6 +17,8 @@ edge of the input polygon.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from shapely.geometry import MultiPolygon, Point
 from support import input_rings
@@ -487,12 +489,19 @@ def face_distances(geometry, scale: float = 1.0) -> list[float]:
 def inset_rtol(res: icropt.ICR) -> float:
     """How far below the exact optimum the documented inset may put a result (relative).
 
-    ``docs/certificates.md``: each end of each side moves inwards by a relative
-    ``1e-10`` of the side, at least four ulps of twice its ring's length.
+    ``docs/algorithms.md`` ("From the rectangle to the regions"): each end of each
+    side moves inwards by a relative ``1e-10`` of the side, at least four ulps of
+    twice its ring's length and at least four ulps of the object's largest
+    coordinate over ``cos(alpha)`` (what survives rounding the points; taken here
+    on the input coordinates, never below the solver's local ones).
     """
     lengths = ring_lengths(res)
+    far = float(np.abs(np.asarray(res.geometry.bounds)).max())
+    floor = 4.0 * float(np.spacing(far)) / max(math.cos(math.radians(res.half_angle_deg)), 1e-3)
     per_side = [
-        2.0 * max(1e-10, 4.0 * float(np.spacing(2.0 * lengths[r.ring])) / r.length) * (1 + 1e-6)
+        2.0
+        * max(1e-10, 4.0 * float(np.spacing(2.0 * lengths[r.ring])) / r.length, floor / r.length)
+        * (1 + 1e-6)
         for r in res.regions
     ]
     return sum(per_side) if res.criterion == "area" else max(per_side)

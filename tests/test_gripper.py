@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pytest
+import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely import get_coordinates
@@ -52,6 +53,7 @@ from icropt import shapes
 from icropt.errors import ParameterError
 from icropt.results import BoundaryInterval
 from icropt.testing.reference import exhaustive_width_optimum
+from icropt.tolerances import INSET_RTOL
 
 #: How much longer than a region the stretch excluded for it may be (its inset at both ends).
 EXCLUDED_SLACK_RTOL = 1e-8
@@ -733,6 +735,22 @@ def test_facing_sides_not_along_the_axes_are_exact_too(turn, k, criterion):
     W = c * (1 + 10.0**-k)
     want = facing_sides_value(c, W, criterion)
     res = icropt.optimal_icr(geom, HALF_ANGLE, criterion=criterion, max_width=W)
+    assert want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + ABOVE_EXACT_RTOL)
+    assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps
+    assert_gripper_sound(res)
+
+
+def test_tiny_regions_far_out_lose_only_the_coordinate_floor():
+    """A square of side 8.5 turned by (15, 8, 17) around (-40, 84), under an opening a
+    relative 1e-12 above its face distance: regions 1.2e-5 long, where the inset's
+    floor (four ulps of the coordinates over cos(alpha)) costs 2.5e-8 of the value,
+    more than the relative inset; nothing else is lost (found by a property test)."""
+    g = shapely.from_wkt("POLYGON ((-42 78.75, -34.5 82.75, -38.5 90.25, -46 86.25, -42 78.75))")
+    W = 8.5 * (1 + 1e-12)
+    res = icropt.optimal_icr(g, 40.0, criterion="area", max_width=W)
+    want = facing_sides_value(8.5, W, "area")
+    # the floor, not the relative inset (four ends of INSET_RTOL), sets the allowance
+    assert inset_rtol(res) > 10 * 4 * INSET_RTOL
     assert want * (1 - VALUE_RTOL - inset_rtol(res)) <= res.value <= want * (1 + ABOVE_EXACT_RTOL)
     assert res.certificate.max_gap <= CERT_RTOL, res.certificate.gaps
     assert_gripper_sound(res)
