@@ -24,6 +24,7 @@ with G's boundary, not with its area.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -53,6 +54,52 @@ BLOCK_PAIRS = 1 << 14
 FULL, PARTIAL = 2, 1
 #: Corner order of :attr:`CellSet.corners`.
 LL, LR, UL, UR = 0, 1, 2, 3
+
+
+class _KindPieces(NamedTuple):
+    """The pieces one half of the double cone (one grasp kind) cuts from a block's cells.
+
+    Built by :func:`_block` for each kind in turn; a plain tuple underneath
+    (a handful per block, so the names cost nothing).
+    """
+
+    pairs: np.ndarray
+    """Indices into the block's candidate pairs of the kept pieces (depth > tol), ascending."""
+    kind: int
+    """+1 (squeezing) or -1 (stretching)."""
+    lower: tuple
+    """Lower half-plane ``(A, B, C)``, one array each, over every examined candidate."""
+    upper: tuple
+    """Upper half-plane ``(A, B, C)``, likewise over every examined candidate."""
+    kept: np.ndarray
+    """Bool mask over the examined candidates: which of them :attr:`pairs` keeps."""
+    depth: np.ndarray
+    """Max over the cell of ``min(lower, upper)`` of each kept piece."""
+    corners: np.ndarray
+    """``min(lower, upper)`` at the kept pieces' cell corners LL, LR, UL, UR, (k, 4)."""
+
+
+class _BlockPieces(NamedTuple):
+    """The explicit pieces of one block of candidate pairs, sorted by (i, j).
+
+    Returned by :func:`_block`; :func:`graspable_cells` concatenates the
+    blocks' fields into a :class:`CellSet`.
+    """
+
+    i: np.ndarray
+    """Edge of ring 1 of each piece."""
+    j: np.ndarray
+    """Edge of ring 2 of each piece."""
+    kind: np.ndarray
+    """+1 squeezing, -1 stretching (int8)."""
+    lower: np.ndarray
+    """Lower half-planes ``(A, B, C)``, (k, 3)."""
+    upper: np.ndarray
+    """Upper half-planes ``(A, B, C)``, (k, 3)."""
+    margins: np.ndarray | None
+    """With a width limit, ``W - |p - p'|`` at each piece's corners, (k, 4); else None."""
+    corners: np.ndarray
+    """``min(lower, upper)`` at each piece's cell corners LL, LR, UL, UR, (k, 4)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -434,10 +481,10 @@ def _local_corner_values(l1, l2, lower, upper) -> np.ndarray:
 def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None):
     """Pieces among one block of candidate pairs (sorted by i).
 
-    Returns the explicit pieces ``(i, j, kind, lower, upper, margins)`` and the
-    strictly full cells ``(i, j, kind)``, both sorted by (i, j). With a width
-    limit, ``margins`` holds ``W - |p - p'|`` at each explicit piece's corners,
-    and a full cell is one whose corners are also strictly within the limit.
+    Returns the explicit pieces (a :class:`_BlockPieces`) and the strictly
+    full cells ``(i, j, kind)``, both sorted by (i, j). With a width limit,
+    ``margins`` holds ``W - |p - p'|`` at each explicit piece's corners, and a
+    full cell is one whose corners are also strictly within the limit.
     """
     g1, g2 = half_planes(*tables, i, j)
     l1, l2 = ring1.edge_lengths[i], ring2.edge_lengths[j]
@@ -461,7 +508,7 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
         fkind = np.where(strict, np.int8(kind), fkind)
         full |= strict
         maybes.append(maybe)
-    found = []
+    found: list[_KindPieces] = []
     for kind, maybe in zip(kinds, maybes, strict=True):
         # only where this half of the double cone may reach into the cell
         sel = np.flatnonzero(maybe & ~full)
@@ -473,12 +520,13 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
             ups = tuple(-x[sel] for x in g1)
         depth, corners = _depth(los, ups, l1[sel], l2[sel], tol)
         keep = depth > tol
-        found.append((sel[keep], kind, los, ups, keep, depth[keep], corners[keep]))
+        found.append(_KindPieces(sel[keep], kind, los, ups, keep, depth[keep], corners[keep]))
     if len(found) > 1:
         # a valid object's cell meets only one half of the double cone (its
         # edges do not cross); should rounding give both, keep the deeper piece
         # (the first kind's on a tie)
-        (p1, *_, d1, _), (p2, *_, d2, _) = found
+        first, second = found
+        p1, d1, p2, d2 = first.pairs, first.depth, second.pairs, second.depth
         where1 = np.full(i.shape, -1, dtype=np.int64)
         where1[p1] = np.arange(p1.shape[0])
         k2 = np.flatnonzero(where1[p2] >= 0)
@@ -487,18 +535,25 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
             second_wins = d2[k2] > d1[k1]
             drops = []
             for f, k in zip(found, (k1[second_wins], k2[~second_wins]), strict=True):
-                keep = np.ones(f[0].shape[0], dtype=bool)
+                keep = np.ones(f.pairs.shape[0], dtype=bool)
                 keep[k] = False
-                whole = np.flatnonzero(f[4])
-                mask = f[4].copy()
+                whole = np.flatnonzero(f.kept)
+                mask = f.kept.copy()
                 mask[whole[~keep]] = False
-                drops.append((f[0][keep], f[1], f[2], f[3], mask, f[5][keep], f[6][keep]))
+                drops.append(
+                    f._replace(
+                        pairs=f.pairs[keep],
+                        kept=mask,
+                        depth=f.depth[keep],
+                        corners=f.corners[keep],
+                    )
+                )
             found = drops
-    pick = np.concatenate([f[0] for f in found])
-    kind = np.concatenate([np.full(f[0].shape, f[1], dtype=np.int8) for f in found])
-    lower = np.vstack([np.column_stack([x[f[4]] for x in f[2]]) for f in found])
-    upper = np.vstack([np.column_stack([x[f[4]] for x in f[3]]) for f in found])
-    corners = np.vstack([f[6] for f in found])
+    pick = np.concatenate([f.pairs for f in found])
+    kind = np.concatenate([np.full(f.pairs.shape, f.kind, dtype=np.int8) for f in found])
+    lower = np.vstack([np.column_stack([x[f.kept] for x in f.lower]) for f in found])
+    upper = np.vstack([np.column_stack([x[f.kept] for x in f.upper]) for f in found])
+    corners = np.vstack([f.corners for f in found])
     margins = None
     if width is not None:
         # a full cell with a corner beyond the width limit becomes explicit
@@ -535,14 +590,14 @@ def _block(ring1: Ring, ring2: Ring, tables, i, j, kinds, tol: float, width=None
     key = i[pick].astype(np.int64) * n2 + j[pick]
     order = np.argsort(key, kind="stable")
     lower, upper = lower[order], upper[order]
-    explicit = (
-        i[pick][order],
-        j[pick][order],
-        kind[order],
-        lower,
-        upper,
-        None if margins is None else margins[order],
-        corners[order],
+    explicit = _BlockPieces(
+        i=i[pick][order],
+        j=j[pick][order],
+        kind=kind[order],
+        lower=lower,
+        upper=upper,
+        margins=None if margins is None else margins[order],
+        corners=corners[order],
     )
     fsel = np.flatnonzero(full)
     fkey = i[fsel].astype(np.int64) * n2 + j[fsel]
@@ -640,7 +695,7 @@ def graspable_cells(
     mirror = mirror and ring1 is ring2
     # with mirroring, every piece computed is held twice
     weight = 2 if mirror else 1
-    ex: list[tuple] = []
+    ex: list[_BlockPieces] = []
     fu: list[tuple] = []
     held = 0
     if alpha > 0:
@@ -661,7 +716,7 @@ def graspable_cells(
             ex.append(explicit)
             fu.append(_runs(*full))
             # a run costs about a third of an explicit piece (no half-planes)
-            held += weight * (explicit[0].shape[0] + fu[-1][0].shape[0] // 3)
+            held += weight * (explicit.i.shape[0] + fu[-1][0].shape[0] // 3)
             if max_explicit is not None and held > max_explicit:
                 raise TooLargeError(
                     f"the object's graspable set has more than {max_explicit:,} partial "
@@ -671,9 +726,13 @@ def graspable_cells(
                 )
     margins = None
     if ex:
-        i, j, kind, lower, upper = (np.concatenate([e[k] for e in ex]) for k in range(5))
+        i = np.concatenate([e.i for e in ex])
+        j = np.concatenate([e.j for e in ex])
+        kind = np.concatenate([e.kind for e in ex])
+        lower = np.concatenate([e.lower for e in ex])
+        upper = np.concatenate([e.upper for e in ex])
         if max_width is not None:
-            margins = np.vstack([e[5] for e in ex])
+            margins = np.vstack([e.margins for e in ex])
         run_i, run_j0, run_j1, run_kind = (np.concatenate(x) for x in zip(*fu, strict=True))
     else:
         z = np.zeros(0, dtype=np.int64)
@@ -683,7 +742,7 @@ def graspable_cells(
         if max_width is not None:
             margins = np.zeros((0, 4))
     i, j = i.astype(np.int64), j.astype(np.int64)
-    corners = np.vstack([e[6] for e in ex]) if ex else np.zeros((0, 4))
+    corners = np.vstack([e.corners for e in ex]) if ex else np.zeros((0, 4))
     wcut = None
     if margins is not None:
         # the width margin joins the corner values: a corner is in the piece only
