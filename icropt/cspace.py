@@ -168,15 +168,29 @@ class ConfigurationSpace:
         return int(np.searchsorted(self.col, c)), int(np.searchsorted(self.run_col, c))
 
     def keys(self) -> np.ndarray:
-        """Sort keys ``col * nrows + row`` of the explicit pieces (ascending)."""
+        """Sort keys ``col * nrows + row`` of the explicit pieces (ascending), a new array.
+
+        :attr:`piece_keys` holds the same, computed once.
+        """
         return self.col.astype(np.int64) * self.nrows + self.row
 
     @cached_property
-    def _keys(self) -> np.ndarray:
+    def piece_keys(self) -> np.ndarray:
+        """Sort keys ``col * nrows + row`` of the laid explicit pieces, (m,) int64, ascending.
+
+        Computed once and shared: read it, do not write it. Searching it for
+        ``col * nrows + row`` finds the piece at ``(col, row)`` (:meth:`lookup`).
+        """
         return self.keys()
 
     @cached_property
-    def _run_keys(self) -> np.ndarray:
+    def run_keys(self) -> np.ndarray:
+        """Sort keys ``run_col * nrows + run_r0`` of the laid runs, (q,) int64, ascending.
+
+        Computed once and shared: read it, do not write it. The last key at
+        most ``col * nrows + row`` is the run that may hold ``(col, row)``
+        (:meth:`full_at`).
+        """
         return self.run_col.astype(np.int64) * self.nrows + self.run_r0
 
     def lookup(self, col: np.ndarray, row: np.ndarray) -> np.ndarray:
@@ -185,7 +199,7 @@ class ConfigurationSpace:
         row = np.asarray(row, dtype=np.int64)
         inside = (col >= 0) & (col < self.ncols) & (row >= 0) & (row < self.nrows)
         key = col * self.nrows + row
-        keys = self._keys
+        keys = self.piece_keys
         if keys.shape[0] == 0:
             return np.full(key.shape, -1, dtype=np.int64)
         pos = np.minimum(search(keys, key), keys.shape[0] - 1)
@@ -195,7 +209,7 @@ class ConfigurationSpace:
         """Whether extended ``(col, row)`` is a (strictly) full cell of a run."""
         col = np.asarray(col, dtype=np.int64)
         row = np.asarray(row, dtype=np.int64)
-        keys = self._run_keys
+        keys = self.run_keys
         if keys.shape[0] == 0:
             return np.zeros(np.broadcast(col, row).shape, dtype=bool)
         inside = (col >= 0) & (col < self.ncols) & (row >= 0) & (row < self.nrows)
@@ -208,7 +222,7 @@ class ConfigurationSpace:
         k = int(self.lookup(np.array([col]), np.array([row]))[0])
         if k >= 0:
             return int(self.cells.kind[self.src[k]])
-        keys = self._run_keys
+        keys = self.run_keys
         pos = int(np.searchsorted(keys, col * self.nrows + row, side="right") - 1)
         return int(self.cells.run_kind[self.run_src[pos]])
 

@@ -107,7 +107,7 @@ def _array_key(a: np.ndarray | None):
     return (a.shape, a.tobytes())
 
 
-def _float(x) -> float | None:
+def json_float(x) -> float | None:
     """JSON-safe float: non-finite values become None."""
     if x is None:
         return None
@@ -115,8 +115,13 @@ def _float(x) -> float | None:
     return x if math.isfinite(x) else None
 
 
-class _Value:
-    """Equality and hashing by the value of :meth:`_key`."""
+class ValueRecord:
+    """Base of the result values: equality and hashing by the value of :meth:`_key`.
+
+    A subclass (here and in :mod:`icropt.three_finger`) defines ``_key``, a
+    hashable tuple of what makes its value (arrays as bytes, geometry as
+    :func:`geometry_key`), leaving out measurements such as wall-clock times.
+    """
 
     __slots__ = ()
 
@@ -166,7 +171,7 @@ class BoundaryInterval:
 
 
 @dataclass(frozen=True, eq=False)
-class ContactRegion(_Value):
+class ContactRegion(ValueRecord):
     """One finger's boundary interval.
 
     Every contact in this interval, taken with every contact in the other
@@ -270,7 +275,7 @@ class ContactRegion(_Value):
 
 
 @dataclass(frozen=True, eq=False)
-class Certificate(_Value):
+class Certificate(ValueRecord):
     """Convex cross-check of a combinatorial optimum.
 
     For the returned rectangle's cell range the containment constraints are
@@ -335,9 +340,9 @@ class Certificate(_Value):
         """JSON-ready form."""
         return {
             "cell_range": list(self.cell_range),
-            "values": {k: _float(v) for k, v in self.values.items()},
-            "gaps": {k: _float(v) for k, v in self.gaps.items()},
-            "max_gap": _float(self.max_gap),
+            "values": {k: json_float(v) for k, v in self.values.items()},
+            "gaps": {k: json_float(v) for k, v in self.gaps.items()},
+            "max_gap": json_float(self.max_gap),
             "status": dict(self.status),
             "solver": self.solver,
             "n_constraints": int(self.n_constraints),
@@ -402,12 +407,13 @@ def read_common(d: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def _geometry_key(g):
+def geometry_key(g):
+    """Hashable, exact stand-in for a shapely geometry (its WKB bytes), None for None."""
     return None if g is None else shapely.to_wkb(g, hex=False, include_srid=False)
 
 
 @dataclass(frozen=True, eq=False)
-class ICR(_Value):
+class ICR(ValueRecord):
     """An optimal independent contact region.
 
     Attributes
@@ -507,7 +513,7 @@ class ICR(_Value):
             self.kind,
             self.certificate,
             tuple(sorted(self.stats.items())),
-            _geometry_key(self.geometry),
+            geometry_key(self.geometry),
             tuple(tuple(sorted(r.items())) for r in self.rings),
             self.max_width,
             self.finger_radius,
@@ -570,8 +576,8 @@ class ICR(_Value):
             "half_angle_deg": float(self.half_angle_deg),
             "mu": float(self.mu),
             "mode": self.mode,
-            "max_width": _float(self.max_width),
-            "finger_radius": _float(self.finger_radius),
+            "max_width": json_float(self.max_width),
+            "finger_radius": json_float(self.finger_radius),
             "value": float(self.value),
             "kind": self.kind,
             "regions": None if self.regions is None else [r.to_dict() for r in self.regions],
@@ -647,8 +653,8 @@ class ICR(_Value):
             "mode": self.mode,
             "value": float(self.value),
             "kind": self.kind,
-            "max_width": _float(self.max_width),
-            "finger_radius": _float(self.finger_radius),
+            "max_width": json_float(self.max_width),
+            "finger_radius": json_float(self.finger_radius),
         }
         features = [
             {

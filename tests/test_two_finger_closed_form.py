@@ -72,7 +72,7 @@ def test_special_cells_read_directly_are_those_of_the_sorted_keys(
     for per_query, least in ((10**9, 10**9), (-1, -1)):
         monkeypatch.setattr(trims, "DIRECT_PER_QUERY", per_query)
         monkeypatch.setattr(trims, "DIRECT_MIN", least)
-        special = trims._Special(sp)
+        special = trims.SpecialCells(sp)
         lo = np.maximum(sp.row[p] - rng.integers(0, 6, N_QUERIES), 0)
         hi = np.minimum(lo + rng.integers(-1, 12, N_QUERIES), sp.nrows - 1)
         by_col = special.along_col(corner, sp.col[p], lo, hi)

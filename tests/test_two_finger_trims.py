@@ -115,7 +115,7 @@ def test_a_staircase_shares_its_trims():
     M = _live_rectangles(sp)
     _, shared = np.unique(M[:, 0] * sp.nrows + M[:, 3], return_counts=True)
     assert shared.max() >= 10  # a staircase: ten rectangles or more keep A and D
-    special = trims._Special(sp)
+    special = trims.SpecialCells(sp)
     every = sum(t.shape[0] for t in trims._unpruned(special, M))
     # no bound (every trim may win): only the rules, the pins and the sharing prune
     formed = sum(t.shape[0] for t in trims.trims(special, M, "area", lambda: 0.0))
@@ -141,7 +141,7 @@ def _sides_of(geometry, rings):
         sp = config_space(geometry, rings, deg)
         M = _live_rectangles(sp)
         if M.shape[0]:
-            special = trims._Special(sp)
+            special = trims.SpecialCells(sp)
             yield sp, M, special, trims._Sides(special, trims._Vertices(sp), M)
 
 

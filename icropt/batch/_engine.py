@@ -343,7 +343,7 @@ def solve_many(
             if v is not None:
                 raise ParameterError(f"{name} is for fingers=3; got {name}={v!r} with two fingers")
     else:
-        from ..three_finger._api import _check
+        from ..three_finger._api import check_parameters
 
         for name, bad in (("mode", mode != "both"), ("certify", not certify),
                           ("max_width", max_width is not None)):  # fmt: skip
@@ -351,7 +351,7 @@ def solve_many(
                 raise ParameterError(
                     f"{name} is for two fingers; with fingers=3 leave it at its default"
                 )
-        g, tl, sep, _ = _check(
+        g, tl, sep, _ = check_parameters(
             0.02 if gap_tol is None else gap_tol, time_limit,
             0.0 if min_separation is None else min_separation, None, criteria[0],
         )  # fmt: skip

@@ -47,7 +47,15 @@ PIECE_LEAVES = 4000
 INCUMBENT_RTOL = 1e-4
 
 
-def _check(gap_tol, time_limit, min_separation, finger_radius, criterion):
+def check_parameters(gap_tol, time_limit, min_separation, finger_radius, criterion):
+    """The search parameters of :func:`three_finger_icr`, validated.
+
+    Returns ``(gap_tol, time_limit, min_separation, finger_radius)`` as floats
+    (``time_limit`` None for no limit, ``finger_radius`` None for point
+    fingers, 0 included); raises
+    :class:`~icropt.errors.ParameterError` naming the first bad one.
+    :func:`icropt.solve_many` checks its three-finger options with it too.
+    """
     if not isinstance(criterion, str) or criterion not in CRITERIA:
         raise ParameterError(
             f"criterion must be one of {', '.join(CRITERIA)} (the shortest of the three "
@@ -284,7 +292,9 @@ def three_finger_icr(
     """
     t_start = time.perf_counter()
     alpha = friction_half_angle(half_angle_deg, mu)
-    gap, tl, sep, radius = _check(gap_tol, time_limit, min_separation, finger_radius, criterion)
+    gap, tl, sep, radius = check_parameters(
+        gap_tol, time_limit, min_separation, finger_radius, criterion
+    )
     prep = prepare(geometry, Options(alpha=alpha, finger_radius=radius))
     obj, solver_obj = prep.obj, prep.solver_obj
     deadline = None if tl is None else t_start + tl

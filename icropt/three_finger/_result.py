@@ -27,10 +27,10 @@ from ..results import (
     BoundaryInterval,
     ContactRegion,
     FrozenDict,
-    _float,
-    _geometry_key,
-    _Value,
+    ValueRecord,
     check_document,
+    geometry_key,
+    json_float,
     read_common,
 )
 from ._certify import BoxCertificate
@@ -112,7 +112,7 @@ def _cone(region: ContactRegion, alpha: float) -> dict[str, Any]:
 
 
 @dataclass(frozen=True, eq=False)
-class ThreeFingerICR(_Value):
+class ThreeFingerICR(ValueRecord):
     """Three-finger independent contact regions, certified, with an upper bound on the optimum.
 
     Attributes
@@ -204,7 +204,7 @@ class ThreeFingerICR(_Value):
             self.finger_radius,
             self.unreachable,
             tuple(sorted(self.stats.items())),
-            _geometry_key(self.geometry),
+            geometry_key(self.geometry),
             tuple(tuple(sorted(r.items())) for r in self.rings),
         )
 
@@ -258,7 +258,7 @@ class ThreeFingerICR(_Value):
             "rel_gap": float(self.rel_gap),
             "status": self.status,
             "min_separation": float(self.min_separation),
-            "finger_radius": _float(self.finger_radius),
+            "finger_radius": json_float(self.finger_radius),
         }
 
     def to_dict(self) -> dict[str, Any]:
@@ -269,7 +269,7 @@ class ThreeFingerICR(_Value):
             "certificate": None if self.certificate is None else self.certificate.to_dict(),
             "incumbent": float(self.incumbent),
             "gap_tol": float(self.gap_tol),
-            "time_limit": _float(self.time_limit),
+            "time_limit": json_float(self.time_limit),
             "unreachable": [u.to_dict() for u in self.unreachable],
             "rings": [dict(r) for r in self.rings],
             "geometry": None if self.geometry is None else shapely.geometry.mapping(self.geometry),

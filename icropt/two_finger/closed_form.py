@@ -304,7 +304,7 @@ class Thresholds:
             base = line * (self.nrows if which[1] == "x" else self.ncols)
             return tree.query(base + lo, base + hi)
         out = np.full(line.shape, -np.inf)
-        keys = self.sp._keys
+        keys = self.sp.piece_keys
         if total == 0 or keys.shape[0] == 0:
             return out
         if which[1] == "x":  # along a column: its pieces are contiguous in the keys

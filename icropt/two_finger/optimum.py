@@ -44,7 +44,7 @@ from .closed_form import (
     trim_bound,
 )
 from .maximal_rectangles import interior_runs, maximal_rectangles
-from .trims import TRIM_BLOCK, _Special, trims
+from .trims import TRIM_BLOCK, SpecialCells, trims
 
 __all__ = ["CRITERIA", "Optimum", "optimise"]
 
@@ -362,7 +362,7 @@ def _segments(sp: ConfigurationSpace):
     # one ring), and a symmetric ring's columns repeat with its rotation period:
     # ranges starting further right are translates of ranges already swept
     m, q = sp.start_block
-    pos = np.searchsorted(sp._keys[:m], sp._run_keys[:q]) + np.arange(q)
+    pos = np.searchsorted(sp.piece_keys[:m], sp.run_keys[:q]) + np.arange(q)
     is_run = np.zeros(m + q, dtype=bool)
     is_run[pos] = True
     col = np.empty(m + q, dtype=np.int64)
@@ -580,7 +580,7 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
         return Optimum(0.0, None, None, 0)
     thr = Thresholds(sp)
     best = _Best(0.0, sp)
-    special = _Special(sp)
+    special = SpecialCells(sp)
     runs = interior_runs(sp)
     # rectangles whose first column is a period or more to the right are
     # translates of rectangles whose first column is less: start there only (the

@@ -5,7 +5,7 @@ with each of its sides either M's own or moved to a *special* position on M's
 border (a cell whose corner lies outside its piece), at most two sides moved
 (``docs/algorithms.md``, section 3, "Why a few trims of each maximal
 rectangle suffice" and "Which trims: pinned sides, rules, shared trims,
-bounds"). :class:`_Special` finds the special cells along rows and columns,
+bounds"). :class:`SpecialCells` finds the special cells along rows and columns,
 :func:`trims` forms the trims of a batch of maximal rectangles in blocks of
 bounded size.
 
@@ -47,7 +47,7 @@ FEW_TRIMS = 1 << 14
 FIRST, SECOND = 1, 2
 
 
-class _Special:
+class SpecialCells:
     """Explicit pieces whose given corner is not strictly inside, by row and by column.
 
     Short queries (the usual case: a few cells) read the pieces directly;
@@ -115,7 +115,7 @@ class _Special:
             base = col * self.nrows
             return _expand(self.bycol(corner), base + lo, base + hi + 1, self.nrows)
         sp = self.sp
-        keys = sp._keys
+        keys = sp.piece_keys
         first = search(keys, col * self.nrows + lo)
         last = search(keys, col * self.nrows + hi + 1)
         owner, p = _spread(first, last - 1)
@@ -294,7 +294,7 @@ class _Sides:
       the mirror image; otherwise the rows are read over M's columns).
     """
 
-    def __init__(self, special: _Special, verts: _Vertices | None, M: np.ndarray):
+    def __init__(self, special: SpecialCells, verts: _Vertices | None, M: np.ndarray):
         sp = special.sp
         self.sp, self.verts, self.M = sp, verts, M
         A, B, C, D = (M[:, k] for k in range(4))
@@ -308,7 +308,7 @@ class _Sides:
         ident = np.arange(len(sp))
         for name, line in (("a-1", A - 1), ("a", A), ("b", B), ("b+1", B + 1)):
             self.lines[name] = _Line(
-                sp, sp._keys, ident, sp.row, line, C, D, sp.nrows, sp.ncols, self.stride
+                sp, sp.piece_keys, ident, sp.row, line, C, D, sp.nrows, sp.ncols, self.stride
             )
         self._rows = None
 
@@ -826,9 +826,9 @@ def _opposite(sides, bnd, s1, s2, first, second, pinned, limit) -> Iterator[np.n
             yield r
 
 
-def _moves(special: _Special, A, B, C, D):
+def _moves(special: SpecialCells, A, B, C, D):
     """Positions each side of ranges ``[A..B] x [C..D]`` may move to, other than its own,
-    by the special cells along the sides (:class:`_Special`; the search without pruning).
+    by the special cells along the sides (:class:`SpecialCells`; the search without pruning).
 
     Returns four ``(owner, position, rules)`` triples, for the sides a, b, c, d,
     sorted by (owner, position); ``rules`` is the bit mask of the lines whose
@@ -919,7 +919,7 @@ def _all_pairs(M, s1, s2, first, second, limit) -> Iterator[np.ndarray]:
 
 
 def trims(
-    special: _Special,
+    special: SpecialCells,
     M: np.ndarray,
     criterion: str = "area",
     best: Callable[[], float] | None = None,
@@ -930,7 +930,7 @@ def trims(
 
     Parameters
     ----------
-    special : _Special
+    special : SpecialCells
         The special cells of the space.
     M : (m, 4) ndarray of int
         Rectangles ``(A, B, C, D)``: cell ranges whose inner grid vertices are
@@ -1006,7 +1006,7 @@ def _count(moves, m: int) -> int:
     return total + sum(int((s[i] * s[j]).sum()) for i in range(4) for j in range(i + 1, 4))
 
 
-def _unpruned(special: _Special, M: np.ndarray, moves=None) -> Iterator[np.ndarray]:
+def _unpruned(special: SpecialCells, M: np.ndarray, moves=None) -> Iterator[np.ndarray]:
     """Every one- and two-side trim of the rectangles ``M`` (the search without pruning)."""
     if moves is None:
         moves = _moves(special, *M.T)
