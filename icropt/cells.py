@@ -30,6 +30,7 @@ import numpy as np
 
 from .errors import ParameterError, TooLargeError
 from .geometry import GraspObject, Ring, rotation_period
+from .interval_sets import ragged_ranges
 from .options import MODES
 from .tolerances import CONE_OVERLAP_ATOL, CORNER_RTOL, SYMMETRY_RTOL
 from .width import corner_margins, piece_min_distance
@@ -207,8 +208,7 @@ class CellSet:
             return self
         counts = self.run_j1 - self.run_j0 + 1
         fi = np.repeat(self.run_i, counts)
-        offs = np.arange(fi.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
-        fj = np.repeat(self.run_j0, counts) + offs
+        fj = ragged_ranges(self.run_j0, counts)
         fk = np.repeat(self.run_kind, counts)
         tables = _tables(self.ring1, self.ring2, self.alpha)
         g1, g2 = half_planes(*tables, fi, fj)
@@ -340,8 +340,7 @@ def candidate_pairs(
         lo, hi = lo[edges], hi[edges]
     counts = hi - lo
     ii = np.repeat(np.arange(first, first + lo.shape[0]), counts)
-    starts = np.repeat(lo - np.concatenate([[0], np.cumsum(counts)[:-1]]), counts)
-    jj = idx[np.arange(ii.shape[0]) + starts]
+    jj = idx[ragged_ranges(lo, counts)]
     # exact test: the cones overlap, i.e. angle(n_i, -n'_j) < 2 alpha - atol
     # chord test |n_i - m_j| < 2 sin(gap / 2), accurate even for tiny angles
     # (a cosine test would round cos(2 alpha) to 1 below alpha ~ 1e-8)
@@ -809,8 +808,7 @@ def _transposed_runs(cells: CellSet):
         sel = np.flatnonzero(lo <= hi)
         n = hi[sel] - lo[sel] + 1
         fi = np.repeat(i0[sel], n)
-        offs = np.arange(fi.shape[0]) - np.repeat(np.cumsum(n) - n, n)
-        fj = np.repeat(lo[sel], n) + offs
+        fj = ragged_ranges(lo[sel], n)
         fk = np.repeat(kind[sel], n)
         order = _by_second(fi, fj)
         parts.append(_runs(fj[order], fi[order], fk[order]))

@@ -29,7 +29,7 @@ import numpy as np
 import shapely
 
 from .cells import FULL, CellSet, piece_polygons, piece_sums
-from .interval_sets import search
+from .interval_sets import ragged_ranges, search
 
 __all__ = ["ConfigurationSpace", "configuration_space", "graspable_set_geometry"]
 
@@ -260,9 +260,7 @@ class ConfigurationSpace:
         grid = np.zeros((self.ncols, self.nrows), dtype=np.int8)
         grid[self.col, self.row] = 1
         counts = self.run_r1 - self.run_r0 + 1
-        rc = np.repeat(self.run_col, counts)
-        offs = np.arange(rc.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
-        grid[rc, np.repeat(self.run_r0, counts) + offs] = 2
+        grid[np.repeat(self.run_col, counts), ragged_ranges(self.run_r0, counts)] = 2
         return grid
 
 

@@ -1,5 +1,5 @@
 """Sets of integer intervals per group, vectorised: merge and intersect; fast
-searches in sorted keys.
+searches in sorted keys; ragged ranges (:func:`ragged_ranges`).
 
 A *grouped interval set* is three int64 arrays ``(group, lo, hi)``: the
 inclusive integer intervals ``[lo, hi]`` of each group, sorted by
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["merge", "intersect", "unique", "search"]
+__all__ = ["merge", "intersect", "unique", "search", "ragged_ranges"]
 
 #: :func:`search` sorts its queries first from this many on, into at least
 #: this many keys (below, numpy's search is as fast).
@@ -23,6 +23,36 @@ SORT_QUERIES_MIN = 256
 def _stride(*his: np.ndarray) -> int:
     top = max((int(h.max()) for h in his if h.shape[0]), default=0)
     return top + 3
+
+
+def ragged_ranges(lo, counts) -> np.ndarray:
+    """The integer ranges ``lo[k], lo[k] + 1, .., lo[k] + counts[k] - 1``, laid end to end.
+
+    Parameters
+    ----------
+    lo : int or (m,) array_like of int
+        First value of each range (a scalar: the same for all).
+    counts : (m,) array_like of int
+        Length of each range, >= 0 (a range of length 0 adds nothing).
+
+    Returns
+    -------
+    (counts.sum(),) ndarray of int64
+        ``np.concatenate([np.arange(a, a + n) for a, n in zip(lo, counts)])``;
+        with ``lo = 0``, each element's offset within its group when groups of
+        ``counts`` elements are laid end to end (``np.repeat(np.arange(m),
+        counts)`` is then each element's group).
+
+    Notes
+    -----
+    O(m + counts.sum()), no Python loop: range ``k`` starts at position
+    ``s_k = counts[0] + .. + counts[k - 1]``, so the element at position ``t``
+    of it is ``t + (lo[k] - s_k)``.
+    """
+    counts = np.asarray(counts, dtype=np.int64)
+    ends = np.cumsum(counts)
+    total = int(ends[-1]) if ends.shape[0] else 0
+    return np.repeat(np.asarray(lo, dtype=np.int64) - (ends - counts), counts) + np.arange(total)
 
 
 def search(keys: np.ndarray, q, side: str = "left") -> np.ndarray:
@@ -141,8 +171,7 @@ def intersect(a: tuple, b: tuple):
     last = search(kb_lo, ga * stride + ha, side="right")
     count = np.maximum(last - first, 0)
     owner = np.repeat(np.arange(ga.shape[0]), count)
-    offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(count) - count, count)
-    other = np.repeat(first, count) + offs
+    other = ragged_ranges(first, count)
     lo = np.maximum(la[owner], lb[other])
     hi = np.minimum(ha[owner], hb[other])
     return ga[owner].astype(np.int64), lo.astype(np.int64), hi.astype(np.int64)

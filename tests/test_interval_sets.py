@@ -7,7 +7,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from icropt.interval_sets import SORT_QUERIES_MIN, intersect, merge, search, unique
+from icropt.interval_sets import (
+    SORT_QUERIES_MIN,
+    intersect,
+    merge,
+    ragged_ranges,
+    search,
+    unique,
+)
 
 SETTINGS = settings(max_examples=200, deadline=None, derandomize=True, database=None)
 
@@ -208,3 +215,39 @@ def test_search_of_other_queries(n):
     check_search(keys, np.float64(keys[n // 2]))
     ints = np.sort(rng.integers(0, 10, n))
     check_search(ints, q.ravel() * 5)
+
+
+def loop_ranges(lo, counts):
+    """:func:`ragged_ranges` by a Python loop."""
+    out = []
+    for a, n in zip(lo, counts, strict=True):
+        out.extend(range(a, a + n))
+    return out
+
+
+@SETTINGS
+@given(st.lists(st.tuples(st.integers(-50, 50), st.integers(0, 5)), max_size=30))
+def test_ragged_ranges_are_the_loop(ranges):
+    lo = np.array([a for a, _ in ranges], dtype=np.int64)
+    counts = np.array([n for _, n in ranges], dtype=np.int64)
+    got = ragged_ranges(lo, counts)
+    assert got.dtype == np.int64
+    assert got.tolist() == loop_ranges(lo.tolist(), counts.tolist())
+    # lo = 0: each element's offset within its group
+    assert ragged_ranges(0, counts).tolist() == loop_ranges([0] * len(ranges), counts.tolist())
+
+
+@pytest.mark.parametrize(
+    "lo, counts, expected",
+    [
+        ([], [], []),
+        ([4, 9], [0, 0], []),
+        ([3, 7, -2], [0, 2, 3], [7, 8, -2, -1, 0]),
+        ([5, 1, 7], [2, 0, 3], [5, 6, 7, 8, 9]),
+        (np.array([2], dtype=np.int32), np.array([3], dtype=np.int32), [2, 3, 4]),
+    ],
+)
+def test_ragged_ranges_with_zero_counts(lo, counts, expected):
+    got = ragged_ranges(lo, counts)
+    assert got.dtype == np.int64
+    assert got.tolist() == expected

@@ -19,7 +19,7 @@ from functools import cached_property
 import numpy as np
 
 from ..cspace import ConfigurationSpace
-from ..interval_sets import search
+from ..interval_sets import ragged_ranges, search
 from .range_max import RangeMax
 
 __all__ = [
@@ -314,7 +314,7 @@ class Thresholds:
         else:  # along a row: look each cell up
             start = lo
         owner = np.repeat(np.arange(line.shape[0]), n)
-        p = np.repeat(start, n) + (np.arange(owner.shape[0]) - np.repeat(np.cumsum(n) - n, n))
+        p = ragged_ranges(start, n)
         if which[1] == "y":
             p = self.sp.lookup(p, line[owner])
             owner, p = owner[p >= 0], p[p >= 0]

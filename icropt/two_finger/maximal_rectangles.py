@@ -20,7 +20,7 @@ import numpy as np
 
 from ..cspace import ConfigurationSpace
 from ..errors import TooLargeError
-from ..interval_sets import intersect, merge, search
+from ..interval_sets import intersect, merge, ragged_ranges, search
 
 __all__ = ["interior_runs", "interior_vertices", "maximal_rectangles", "LL", "LR", "UL", "UR"]
 
@@ -134,9 +134,7 @@ def interior_vertices(sp: ConfigurationSpace) -> tuple[np.ndarray, np.ndarray]:
     """
     v, w0, w1 = interior_runs(sp)
     counts = w1 - w0 + 1
-    vv = np.repeat(v, counts)
-    offs = np.arange(vv.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
-    return vv, np.repeat(w0, counts) + offs
+    return np.repeat(v, counts), ragged_ranges(w0, counts)
 
 
 def maximal_rectangles(
@@ -239,8 +237,7 @@ def maximal_rectangles(
         else:
             _check_walks(int(count.sum()), n)  # counted before they are formed
             owner = np.repeat(np.arange(start.shape[0]), count)
-            offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(count) - count, count)
-            nxt = np.repeat(first, count) + offs
+            nxt = ragged_ranges(first, count)
         start, origin, cur = start[owner], origin[owner], nxt
         col = col[owner] + 1
         lo = np.maximum(lo[owner], w0[nxt])

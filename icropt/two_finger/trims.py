@@ -27,7 +27,7 @@ from collections.abc import Callable, Iterator
 import numpy as np
 
 from ..cspace import ConfigurationSpace
-from ..interval_sets import search, unique
+from ..interval_sets import ragged_ranges, search, unique
 from .closed_form import DIRECT_MIN, DIRECT_PER_QUERY
 from .maximal_rectangles import LL, LR, UL, UR, interior_runs
 
@@ -127,7 +127,7 @@ def _spread(lo, hi):
     """``(owner, k)`` for every ``lo[owner] <= k <= hi[owner]``."""
     n = np.maximum(hi - lo + 1, 0)
     owner = np.repeat(np.arange(lo.shape[0]), n)
-    return owner, np.repeat(lo, n) + (np.arange(owner.shape[0]) - np.repeat(np.cumsum(n) - n, n))
+    return owner, ragged_ranges(lo, n)
 
 
 def _expand(keys, lo_key, hi_key, mod):
@@ -135,9 +135,7 @@ def _expand(keys, lo_key, hi_key, mod):
     hi = search(keys, hi_key, side="left")
     n = np.maximum(hi - lo, 0)
     owner = np.repeat(np.arange(lo.shape[0]), n)
-    offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(n) - n, n)
-    pos = np.repeat(lo, n) + offs
-    return owner, keys[pos] % mod
+    return owner, keys[ragged_ranges(lo, n)] % mod
 
 
 class _Vertices:
@@ -893,8 +891,7 @@ def _pairs(p, q, m):
     sq = np.cumsum(cq) - cq
     rep = cq[po]
     owner = np.repeat(po, rep)
-    offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(rep) - rep, rep)
-    y = qx[np.repeat(sq[po], rep) + offs]
+    y = qx[ragged_ranges(sq[po], rep)]
     return owner, np.repeat(px, rep), y
 
 
