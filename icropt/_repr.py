@@ -21,7 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from ._text import INSET_SHOWN, edge_ranges, fmt_angle, fmt_g, fmt_xy, ring_label, zero_of
+from ._text import edge_ranges, fmt_angle, fmt_g, fmt_xy, ring_label, zero_of
+from .tolerances import INSET_SHOWN
 
 __all__ = ["MAX_REPR_VERTICES", "svg", "html_table"]
 

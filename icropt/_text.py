@@ -16,10 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from .tolerances import PRINT_ZERO_RTOL
+from .tolerances import INSET_SHOWN, PRINT_ZERO_RTOL
 
 __all__ = [
-    "INSET_SHOWN",
     "edge_ranges",
     "fmt_angle",
     "fmt_g",
@@ -34,11 +33,6 @@ __all__ = [
     "value_text",
     "zero_of",
 ]
-
-#: The certificate line says "before the inset" when the value is lower than the
-#: combinatorial optimum by more than this (relative): the inset is 1e-10 of each
-#: side, more only on sides a few ulps of their ring long.
-INSET_SHOWN = 1e-9
 
 
 def fmt_g(x: float, digits: int = 6, zero: float = 0.0) -> str:

@@ -36,6 +36,7 @@ from .pipeline import (
     solve,
 )
 from .results import ICR, BoundaryInterval
+from .tolerances import ON_BOUNDARY_RTOL
 from .two_finger.margin import centred_square
 
 __all__ = ["optimal_icr", "top_icrs", "graspable_set", "grasp_margin", "MAX_CANDIDATE_PAIRS"]
@@ -449,7 +450,8 @@ def _locate(obj: GraspObject, point, name: str) -> tuple[int, float]:
         if dist[k] < best[0]:
             best = (float(dist[k]), ring.index, float(ring.arc[k] + s[k]))
     dist, ring, s = best
-    if dist > 1e-9 * obj.scale:  # distance is translation invariant; p is in input coordinates
+    # the distance is translation invariant; p is in input coordinates
+    if dist > ON_BOUNDARY_RTOL * obj.scale:
         raise ParameterError(
             f"{name} ({p[0]:.6g}, {p[1]:.6g}) is not on the object's boundary (distance {dist:.3g})"
         )
@@ -473,7 +475,7 @@ def grasp_margin(
         The object, in any form :func:`optimal_icr` accepts.
     contact_1, contact_2 : (2,) array_like
         The fingers' contact points, on the object's boundary (within
-        ``1e-9`` of its size).
+        :data:`~icropt.tolerances.ON_BOUNDARY_RTOL` of its size, ``1e-9``).
     half_angle_deg, mu : float, optional
         Friction (see :func:`optimal_icr`).
     mode : {"both", "squeeze", "stretch"}

@@ -32,7 +32,7 @@ from .errors import ParameterError, TooLargeError
 from .geometry import GraspObject, Ring, rotation_period
 from .interval_sets import ragged_ranges
 from .options import MODES
-from .tolerances import CONE_OVERLAP_ATOL, CORNER_RTOL, SYMMETRY_RTOL
+from .tolerances import CONE_OVERLAP_ATOL, CORNER_RTOL, SYMMETRY_RTOL, WINDOW_ATOL
 from .width import corner_margins, piece_min_distance
 
 __all__ = [
@@ -254,7 +254,7 @@ def _windows(ring1: Ring, ring2: Ring, alpha: float):
     # three periods so that every window is one contiguous slice
     ext = np.concatenate([s - 2 * np.pi, s, s + 2 * np.pi])
     idx = np.concatenate([order, order, order])
-    width = min(2 * alpha + 1e-9, np.pi)
+    width = min(2 * alpha + WINDOW_ATOL, np.pi)
     lo = np.searchsorted(ext, th1 - width, side="left")
     hi = np.searchsorted(ext, th1 + width, side="right")
     hi = np.minimum(hi, lo + n2)
@@ -268,7 +268,8 @@ def count_candidate_pairs(ring1: Ring, ring2: Ring, alpha: float) -> int:
 
     Counts the angular windows without forming the pairs: O(n log n') time.
     It exceeds the exact count only by pairs within rounding of the cones'
-    edges (and by same-edge pairs when alpha is within 1e-9 of 90 degrees).
+    edges (and by same-edge pairs when alpha is within :data:`~icropt.tolerances.WINDOW_ATOL`
+    of 90 degrees).
     """
     if alpha <= 0:
         return 0

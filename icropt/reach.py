@@ -24,7 +24,8 @@ bounding box grown by ``R`` can contribute: a :class:`shapely.STRtree` lists
 these candidate pairs, and numpy handles them all at once.
 
 Conventions and tolerances (``tol = REACH_RTOL * scale`` and
-``gap = MIN_PIECE_RTOL * scale``, ``scale`` the object's size):
+``gap = MIN_PIECE_RTOL * scale``, ``scale`` the object's size; both in
+:mod:`icropt.tolerances`):
 
 * a contact is unreachable when the disc overlaps some edge by more than
   ``tol`` (``dist(c, f) < R - tol``); the true unreachable set is open, and
@@ -70,17 +71,9 @@ import shapely
 
 from .errors import ParameterError
 from .geometry import GraspObject, grasp_object
-from .tolerances import MAX_EXTENT
+from .tolerances import MAX_EXTENT, MIN_PIECE_RTOL, REACH_RTOL, ROUNDING_ULPS
 
-__all__ = ["REACH_RTOL", "MIN_PIECE_RTOL", "reachable_intervals", "unreachable_intervals"]
-
-REACH_RTOL = 1e-12
-"""Tolerance of the reachability test, relative to the object's size ``obj.scale``:
-overlaps up to this depth count as touching, and unreachable pieces no longer
-than this are dropped."""
-
-MIN_PIECE_RTOL = 1e-9
-"""Reachable pieces no longer than this (times ``obj.scale``) are dropped."""
+__all__ = ["reachable_intervals", "unreachable_intervals"]
 
 PAIR_BLOCK = 1 << 20
 """Candidate edge pairs handled at once: the work arrays stay within a few
@@ -306,7 +299,7 @@ def _unreachable(obj: GraspObject, radius: float) -> list[np.ndarray]:
     c0 = E["start"][todo] + radius * outward
     c1 = E["stop"][todo] + radius * outward
     extent = float(np.max(np.abs(E["start"])))
-    pad = radius + tol + 8 * np.finfo(float).eps * (extent + radius)
+    pad = radius + tol + ROUNDING_ULPS * np.finfo(float).eps * (extent + radius)
     lower, upper = np.minimum(c0, c1) - pad, np.maximum(c0, c1) + pad
     boxes = shapely.box(lower[:, 0], lower[:, 1], upper[:, 0], upper[:, 1])
     tree = shapely.STRtree(shapely.linestrings(np.stack([E["start"], E["stop"]], axis=1)))

@@ -2,7 +2,8 @@
 
 All lengths are relative to the object's size ``scale`` (the diagonal of its
 bounding box), so results do not change when an object is scaled, translated
-or rotated. Angles are in radians.
+or rotated. Angles are in radians. (The readers of input files keep their own,
+documented in :mod:`icropt.readers`.)
 """
 
 from __future__ import annotations
@@ -42,10 +43,64 @@ violated by no more than this (times ``scale``); a thinner piece is empty."""
 CONE_OVERLAP_ATOL = 1e-12
 """Two normals whose friction cones overlap by less than this angle give no grasp."""
 
+WINDOW_ATOL = 1e-9
+"""The window of candidate normals of each edge (:func:`icropt.cells.candidate_pairs`)
+is widened by this angle beyond ``2 alpha`` (at most to ``pi``), so that rounding
+of the normals' angles drops no pair whose friction cones overlap; the exact
+cone test then decides each candidate. :func:`icropt.cells.count_candidate_pairs`
+counts the few pairs this angle lets in too."""
+
+PARALLEL_ATOL = 1e-12
+"""Two edges whose unit tangents' cross product (the sine of the angle between
+them) is at most this are parallel for the exact width-limit curve of a cell
+(:func:`icropt.width.width_limit_curve`): two lines, not an ellipse."""
+
+NEAR_TANGENCY = 1e-6
+"""Where ``W - h`` is below this fraction of ``W``, :func:`icropt.width.corner_cone`
+and :func:`icropt.width.segment_interval` compute it exactly from the vertices
+(:func:`icropt.geometry.gap_to_line`) instead of from the float unit normal."""
+
+ROUNDING_ULPS = 8.0
+"""A margin for rounding, in spacings of float64 numbers at the largest arc
+length or coordinate involved: the optimiser's bounds on arc lengths are raised
+by it (a bound must never fall below what it bounds), breakpoints of the
+square margin closer than it are one (:func:`icropt.grasp_margin`), and the
+fingertip's search for nearby edges grows its boxes by it (:mod:`icropt.reach`)."""
+
+ON_BOUNDARY_RTOL = 1e-9
+"""A contact point given to :func:`icropt.grasp_margin` is on the object's boundary
+when it lies within this (times ``scale``) of it; a farther one is refused."""
+
+REACH_RTOL = 1e-12
+"""Tolerance of the disc fingertip's reachability test (:mod:`icropt.reach`),
+times ``scale``: overlaps up to this depth count as touching, and unreachable
+pieces no longer than this are dropped."""
+
+MIN_PIECE_RTOL = 1e-9
+"""Reachable pieces no longer than this (times ``scale``) are dropped
+(:mod:`icropt.reach`)."""
+
+WIDTH_RTOL = 0.0
+"""Relative margin inside the width limit in the width-limited programs
+(:mod:`icropt.two_finger.width_programs`): none, the returned regions are
+checked and shrunk by the pipeline where rounding leaves them beyond the limit
+(:func:`icropt.pipeline.build_result`); the value moves by about a hundred
+times this margin where the limit binds."""
+
+WIDTH_PROGRAM_TOL = 1e-11
+"""Clarabel's gap (absolute and relative) and feasibility tolerances in the
+width-limited programs (:mod:`icropt.two_finger.width_programs`)."""
+
 INSET_RTOL = 1e-10
 """Each side of a returned rectangle is moved inwards by this fraction of the
 rectangle's side, so that every contact pair of the returned regions is
 strictly force closure (the exact optimum touches the boundary of G)."""
+
+INSET_SHOWN = 1e-9
+"""The certificate line of the text output says "before the inset" when the value
+is lower than the combinatorial optimum by more than this (relative): the inset
+is :data:`INSET_RTOL` of each side, more only on sides a few ulps of their ring
+long."""
 
 PRINT_ZERO_RTOL = 2 * INSET_RTOL
 """Text output (``icropt solve``, ``str(result)``) prints a coordinate or arc length
@@ -64,3 +119,12 @@ of lengths underflow into subnormal numbers."""
 MAX_EXTENT = 1e100
 """Largest supported coordinate magnitude: beyond it, areas of configuration
 space overflow."""
+
+WRAP_RTOL = 1e-12
+"""A stretch of boundary drawn on the configuration-space plot that ends past its
+ring's length by no more than this (times the length) is drawn as one piece,
+not wrapped round to the ring's start."""
+
+REGION_END_RTOL = 1e-9
+"""A region that holds no end normals is drawn with those of the edges a
+relative this of its length inside its two ends."""

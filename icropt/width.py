@@ -34,6 +34,7 @@ import shapely
 from shapely.geometry import box
 
 from .errors import ParameterError
+from .tolerances import NEAR_TANGENCY, PARALLEL_ATOL
 
 __all__ = [
     "beyond_width",
@@ -115,7 +116,7 @@ def segment_interval(p0: np.ndarray, t: np.ndarray, q: np.ndarray, width: float,
     The half-width of the interval is ``sqrt(W^2 - h^2)`` with ``h`` the
     distance of ``q`` from the line, written as ``(W - |h|) (W + |h|)``: no
     term of size ``W^2`` cancels. Where ``W - |h|`` is below
-    :data:`NEAR_TANGENCY` of ``W`` and the edge's end ``p1`` is given,
+    :data:`~icropt.tolerances.NEAR_TANGENCY` of ``W`` and the edge's end ``p1`` is given,
     ``W^2 - h^2`` is computed from the vertices exactly
     (:func:`icropt.geometry.gap_to_line`): an interval only just wider than a
     point (``W`` a relative 1e-9 above ``h``) keeps its precision on any side.
@@ -136,12 +137,6 @@ def segment_interval(p0: np.ndarray, t: np.ndarray, q: np.ndarray, width: float,
     return lo, hi
 
 
-#: Where ``W - h`` is below this fraction of ``W``, :func:`corner_cone` and
-#: :func:`segment_interval` compute it exactly from the vertices
-#: (:func:`icropt.geometry.gap_to_line`) instead of from the float unit normal.
-NEAR_TANGENCY = 1e-6
-
-
 def corner_cone(ring1, e1: int, x: float, ring2, e2: int, y: float, width: float):
     """``|p(x) - p'(y)| <= W`` for contacts on edges ``e1`` and ``e2``, as a rotated cone.
 
@@ -153,7 +148,7 @@ def corner_cone(ring1, e1: int, x: float, ring2, e2: int, y: float, width: float
     not move along the frame edge, and the other edge's contact is measured
     from its end nearer to the reference, so ``u``'s constant term is
     ``W - h``, ``h`` that end's distance from the frame edge's line, and a
-    small term. Near tangency (``W - h`` below :data:`NEAR_TANGENCY` of
+    small term. Near tangency (``W - h`` below :data:`~icropt.tolerances.NEAR_TANGENCY` of
     ``W``: ``W`` a relative 1e-9 above a face distance, say) both are
     computed from the vertices in exact arithmetic
     (:func:`icropt.geometry.gap_to_line`, :func:`~icropt.geometry.sine_between`),
@@ -323,7 +318,7 @@ def _cell_curves(D, t1, t2, l1, l2, width: float, n: int) -> list[np.ndarray]:
     """
     M = np.column_stack([t1, -t2])
     det = float(M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0])
-    if abs(det) > 1e-12:
+    if abs(det) > PARALLEL_ATOL:
         cross = []
         for q0, d, length in (
             (D, t1, l1),

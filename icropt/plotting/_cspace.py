@@ -15,6 +15,7 @@ from shapely.geometry import box
 
 from .._typing import Mode
 from ..errors import ParameterError
+from ..tolerances import WRAP_RTOL
 from ..width import width_limit_curve
 from ._draw import _check_results, _fill_polygons, _legend_below, _new_axes
 from ._labels import _separate_labels, _with_unit, check_unit, length_label
@@ -128,7 +129,7 @@ def _wrapped(start: float, length: float, period: float) -> list[tuple[float, fl
     """Pieces of ``[start, start + length]`` taken modulo ``period``, within [0, period]."""
     s = float(np.mod(start, period))
     e = s + length
-    if e <= period * (1 + 1e-12):
+    if e <= period * (1 + WRAP_RTOL):
         return [(s, min(e, period))]
     return [(s, period), (0.0, e - period)]
 

@@ -14,6 +14,7 @@ from shapely.geometry.polygon import orient
 
 from ..errors import ParameterError
 from ..geometry import polygon_parts
+from ..tolerances import REGION_END_RTOL
 from ._labels import _with_unit
 from ._style import CONE_SIZE
 
@@ -167,7 +168,7 @@ def _draw_regions(
             normals = reg.normals
             if normals is None:
                 # the normal of the edge inside the region at each end
-                eps = 1e-9 * reg.length
+                eps = REGION_END_RTOL * reg.length
                 _, normals = obj.rings[reg.ring].point_at(
                     np.array([reg.start + eps, reg.start + reg.length - eps])
                 )

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..cspace import ConfigurationSpace
+from ..tolerances import ROUNDING_ULPS
 from .closed_form import Thresholds, range_bounds
 from .maximal_rectangles import interior_runs
 
@@ -72,7 +73,7 @@ def centred_square(sp: ConfigurationSpace, u: float, v: float, r_max: float) -> 
     br = np.unique(np.concatenate([[0.0], dx[dx < r_max], dy[dy < r_max], [r_max]]))
     # breakpoints that differ by rounding only are one (a sliver of a segment
     # between them would hold no square of its own)
-    tol = 8.0 * np.spacing(max(abs(u), abs(v), 1.0))
+    tol = ROUNDING_ULPS * np.spacing(max(abs(u), abs(v), 1.0))
     keep = np.concatenate([[True], np.diff(br) > tol])
     keep[-1] = True
     br = br[keep]

@@ -34,6 +34,7 @@ from ..cspace import ConfigurationSpace, configuration_space
 from ..errors import ParameterError, TooLargeError
 from ..interval_sets import unique
 from ..options import CRITERIA
+from ..tolerances import ROUNDING_ULPS
 from .closed_form import (
     Thresholds,
     box_bound,
@@ -474,7 +475,7 @@ def _thin_block(sp, criterion, best, col, r0, r1, piece) -> None:
     # largest smax from each segment to the top of its chain (chains are
     # contiguous), in arc length, with a margin for rounding (a bound must not shrink)
     base = cb[r0]
-    margin = 8.0 * np.spacing(max(float(ca[-1]), float(cb[-1]), 1.0))
+    margin = ROUNDING_ULPS * np.spacing(max(float(ca[-1]), float(cb[-1]), 1.0))
     ends = np.concatenate([[True], ~nxt_ok[::-1][1:]])
     smax_ahead = _segmented_cummax((base + smax)[::-1], ends)[::-1] + margin
     start = np.arange(n)

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..cspace import ConfigurationSpace
 from ..interval_sets import ragged_ranges, search, unique
+from ..tolerances import ROUNDING_ULPS
 from .closed_form import DIRECT_MIN, DIRECT_PER_QUERY
 from .maximal_rectangles import LL, LR, UL, UR, interior_runs
 
@@ -409,7 +410,7 @@ class _Bounds:
         self.X, self.Y = sp.col_arc, sp.row_arc
         self.area = criterion == "area"
         top = max(float(sp.col_arc[-1]), float(sp.row_arc[-1]), 1.0)
-        self.margin = 8.0 * float(np.spacing(top))
+        self.margin = ROUNDING_ULPS * float(np.spacing(top))
         self.cell = {}
         self.run = {}
         for name, (k1, k2) in self.CELLS.items():

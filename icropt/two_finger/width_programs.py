@@ -16,16 +16,11 @@ from scipy import sparse
 
 from ..cspace import ConfigurationSpace
 from ..errors import SolverError
+from ..tolerances import WIDTH_PROGRAM_TOL, WIDTH_RTOL
 from ..width import corner_cone, segment_interval
 from .closed_form import Thresholds, range_bounds, solve_ranges
 
-__all__ = ["width_touches", "solve_width_ranges", "WIDTH_RTOL"]
-
-#: Relative margin inside the width limit in the programs: none, the returned
-#: regions are checked and shrunk by the pipeline where rounding leaves them
-#: beyond the limit (:func:`icropt.pipeline.build_result`); the value moves by
-#: about a hundred times this margin where the limit binds.
-WIDTH_RTOL = 0.0
+__all__ = ["width_touches", "solve_width_ranges"]
 
 #: Further solves, centred on the previous answer and in units of its size,
 #: when Clarabel stops short of full accuracy or the answer is far smaller than
@@ -72,9 +67,9 @@ def _clarabel_settings():
 
     st = clarabel.DefaultSettings()
     st.verbose = False
-    st.tol_gap_abs = 1e-11
-    st.tol_gap_rel = 1e-11
-    st.tol_feas = 1e-11
+    st.tol_gap_abs = WIDTH_PROGRAM_TOL
+    st.tol_gap_rel = WIDTH_PROGRAM_TOL
+    st.tol_feas = WIDTH_PROGRAM_TOL
     st.max_iter = 200
     return st
 
