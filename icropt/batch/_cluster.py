@@ -16,7 +16,7 @@ import time
 
 from ..errors import MissingExtraError, ParameterError
 from ._rows import _one_line
-from ._watchdog import _check_seconds
+from ._watchdog import check_seconds
 
 #: Times a task may lose its worker (killed, out of memory) before it is given up
 #: (``distributed.scheduler.allowed-failures`` of the embedded cluster).
@@ -148,7 +148,7 @@ def dask_client(
             "client must be a distributed.Client, a scheduler address or a scheduler "
             f"file; got {type(client).__name__}"
         )
-    connect_timeout = _check_seconds("connect_timeout", connect_timeout, MAX_CONNECT_TIMEOUT)
+    connect_timeout = check_seconds("connect_timeout", connect_timeout, MAX_CONNECT_TIMEOUT)
     if security is not None and not isinstance(security, distributed.Security):
         raise ParameterError(
             f"security must be a distributed.Security; got {type(security).__name__}"
@@ -203,7 +203,7 @@ def _worker_limit() -> tuple[int, str]:
     return min(bounds) if bounds else (sys.maxsize, "no bound known")
 
 
-def _worker_count(workers: int | None) -> int:
+def worker_count(workers: int | None) -> int:
     """The local cluster's number of workers, or a ParameterError past :func:`_worker_limit`."""
     n = workers or os.cpu_count() or 1
     limit, why = _worker_limit()
@@ -270,7 +270,7 @@ def _local_client(stack: contextlib.ExitStack, distributed, workers, dashboard):
 
     from . import _dask_servers
 
-    n = _worker_count(workers)
+    n = worker_count(workers)
     http = None if dashboard in (None, False) else _dashboard_address(dashboard)
     security = _temporary_security(distributed)
     common = {"host": "127.0.0.1", "protocol": "tls://", "security": security}

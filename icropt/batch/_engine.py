@@ -15,11 +15,11 @@ import numpy as np
 
 from .._typing import Criterion, Mode, ThreeFingerCriterion
 from ..errors import ParameterError
-from ._cluster import _import_distributed, _worker_count, dask_client
-from ._inputs import _items_from_objects
+from ._cluster import _import_distributed, dask_client, worker_count
+from ._inputs import items_from_objects
 from ._rows import GRIPPER_FIELDS, BatchItem, BatchRecord, _one_line, record_key
-from ._task import _solve_task
-from ._watchdog import MAX_TASK_TIMEOUT, _check_seconds
+from ._task import solve_task
+from ._watchdog import MAX_TASK_TIMEOUT, check_seconds
 
 #: Times a task is retried when it raises (not when it gives an error record).
 RETRIES = 2
@@ -359,15 +359,15 @@ def solve_many(
         gripper = {**gripper, "fingers": 3, **three}
         mode = None
     if task_timeout is not None:
-        task_timeout = _check_seconds("task_timeout", task_timeout, MAX_TASK_TIMEOUT)
+        task_timeout = check_seconds("task_timeout", task_timeout, MAX_TASK_TIMEOUT)
     for name, v, lo in (("retries", retries, 0), ("window", window, 1), ("workers", workers, 1)):
         if v is None and name != "retries":
             continue
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
             raise ParameterError(f"{name} must be an integer >= {lo}; got {v!r}")
     if client is None:
-        _worker_count(workers)
-    items = _items_from_objects(objects)
+        worker_count(workers)
+    items = items_from_objects(objects)
     _import_distributed()
     opts = _BatchOptions(
         criteria=criteria,
@@ -415,7 +415,7 @@ def _run(plan, client, workers, window, opts: _BatchOptions):
                         # ones go in ``three``)
                         worker_gripper = {k: opts.gripper[k] for k in GRIPPER_FIELDS}
                         fut = c.submit(
-                            _solve_task,
+                            solve_task,
                             payload,
                             opts.mode,
                             opts.certify,

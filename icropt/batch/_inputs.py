@@ -196,7 +196,7 @@ def read_objects(
     return (item for path in paths for item in _items_from_file(path, options, option_names))
 
 
-def _items_from_objects(objects) -> Iterator[BatchItem]:
+def items_from_objects(objects) -> Iterator[BatchItem]:
     """:class:`BatchItem` objects from what :func:`solve_many` was given (checked now,
     read lazily)."""
     if isinstance(objects, Mapping):

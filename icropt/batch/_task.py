@@ -1,4 +1,4 @@
-"""One Dask task, as it runs on a worker: :func:`_solve_task` (some objects, each at
+"""One Dask task, as it runs on a worker: :func:`solve_task` (some objects, each at
 some frictions) and :func:`_solve_one` (one object at one friction, within the time
 limit).
 """
@@ -79,7 +79,7 @@ def _solve_one(obj, half, mu, criteria, mode, certify, timeout, gripper=None, th
     return [kept.get(c) or _timed_out(c, timeout) for c in criteria], seconds
 
 
-def _solve_task(objects, mode, certify, timeout, gripper=None, three=None):
+def solve_task(objects, mode, certify, timeout, gripper=None, three=None):
     """One Dask task: some objects, each at some frictions (runs on a worker).
 
     ``objects`` is ``[(geometry, [(half, mu or None, criteria), ...]), ...]``;

@@ -124,7 +124,7 @@ class _Watchdog:
                 self.cond.wait(min(max(wake - now, 0.0), self.LONGEST_WAIT))
 
 
-def _check_seconds(name: str, value: Any, upper: float) -> float:
+def check_seconds(name: str, value: Any, upper: float) -> float:
     """``value`` as a float of seconds in (0, upper], or a ParameterError naming ``name``."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
         raise ParameterError(f"{name} must be a number of seconds; got {value!r}")
@@ -196,9 +196,9 @@ def time_limit(seconds: float | None, grace: float = HARD_KILL_GRACE):
     if seconds is None:
         yield
         return
-    seconds = _check_seconds("seconds", seconds, MAX_TASK_TIMEOUT)
+    seconds = check_seconds("seconds", seconds, MAX_TASK_TIMEOUT)
     if grace != 0:
-        grace = _check_seconds("grace", grace, MAX_TASK_TIMEOUT)
+        grace = check_seconds("grace", grace, MAX_TASK_TIMEOUT)
     dog = _get_watchdog()
     entry = dog.entry(seconds, grace)
     try:

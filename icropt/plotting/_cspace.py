@@ -17,17 +17,17 @@ from .._typing import Mode
 from ..errors import ParameterError
 from ..tolerances import WRAP_RTOL
 from ..width import width_limit_curve
-from ._draw import _check_results, _fill_polygons, _legend_below, _new_axes
-from ._labels import _separate_labels, _with_unit, check_unit, length_label
+from ._draw import check_results, fill_polygons, legend_below, new_axes
+from ._labels import check_unit, length_label, separate_labels, with_unit
 from ._style import (
-    _INSET_CORNERS,
     ALTERNATIVE_COLOURS,
     GRID_MIN_CELL_POINTS,
     INSET_CONTEXT,
+    INSET_CORNERS,
     INSET_SIZE,
     INSET_THRESHOLD,
     RECT_EDGE,
-    _cspace_styles,
+    cspace_styles,
 )
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -234,7 +234,7 @@ def _draw_cspace(ax, scene: _Scene, window) -> _Drawn:
             grids.append(ax.vlines(xs, y0, y1, **grid_style))
         if ys is not None:
             grids.append(ax.hlines(ys, x0, x1, **grid_style))
-    g = _fill_polygons(ax, G, **g_style)
+    g = fill_polygons(ax, G, **g_style)
     grey = []
     along_u, along_v = scene.bands
     for a, b in along_u:
@@ -317,7 +317,7 @@ def _inset_corner(G, window, L1: float, L2: float) -> tuple[float, float]:
     x0, x1, y0, y1 = window
     seen = box(x0, y0, x1, y1)
     best = None
-    for fx, fy in _INSET_CORNERS:
+    for fx, fy in INSET_CORNERS:
         spot = box(fx * L1, fy * L2, (fx + INSET_SIZE) * L1, (fy + INSET_SIZE) * L2)
         cost = (spot.intersects(seen), spot.intersection(G).area if not G.is_empty else 0.0)
         if best is None or cost < best[0]:
@@ -474,7 +474,7 @@ def plot_configuration_space(
     if grid not in (True, False, "auto"):
         raise ParameterError(f"grid must be True, False or 'auto'; got {grid!r}")
     unit = check_unit(unit)
-    g_style, grid_style, rect_style, width_style, band_style = _cspace_styles(
+    g_style, grid_style, rect_style, width_style, band_style = cspace_styles(
         g_kw, grid_kw, rect_kw, width_kw, unreachable_kw
     )
     from ..api import graspable_set
@@ -482,7 +482,7 @@ def plot_configuration_space(
 
     geometry, result = _result_first(geometry, result)
     if alternatives is not None:
-        alternatives = _check_results(alternatives, "alternatives")
+        alternatives = check_results(alternatives, "alternatives")
         if result is None:
             result = alternatives[0]
     if geometry is None:
@@ -528,7 +528,7 @@ def plot_configuration_space(
         band_style = {"label": f"unreachable (fingertip radius {radius:.4g})", **band_style}
     if curve is not None:
         width_style = {
-            "label": f"|p(u) - p'(u')| = {_with_unit(f'{max_width:.4g}', unit)} (max width)",
+            "label": f"|p(u) - p'(u')| = {with_unit(f'{max_width:.4g}', unit)} (max width)",
             **width_style,
         }
     others = []
@@ -539,7 +539,7 @@ def plot_configuration_space(
         style = {**rect_style, "edgecolor": colour, "linewidth": 1.8}
         others.append((k + 1, _rectangle_pieces(alt.regions, r1, r2, L1, L2), style))
 
-    ax = _new_axes(ax)
+    ax = new_axes(ax)
     ratio = max(L1, L2) / min(L1, L2)
     ax.set_aspect("equal" if ratio <= 3 else "auto")
     scene = _Scene(
@@ -567,8 +567,8 @@ def plot_configuration_space(
     lc = drawn.width_limit
     handles = ([lc] if lc is not None else []) + list(drawn.unreachable[:1])
     if legend and handles:
-        leg = _legend_below(ax, handles, ncol=1)
-    _separate_labels(ax, drawn.labels)
+        leg = legend_below(ax, handles, ncol=1)
+    separate_labels(ax, drawn.labels)
 
     zoom, indicator = None, None
     if pieces:

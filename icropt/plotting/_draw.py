@@ -15,7 +15,7 @@ from shapely.geometry.polygon import orient
 from ..errors import ParameterError
 from ..geometry import polygon_parts
 from ..tolerances import REGION_END_RTOL
-from ._labels import _with_unit
+from ._labels import with_unit
 from ._style import CONE_SIZE
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -56,7 +56,8 @@ class ICRPlot:
     unreachable: tuple[Line2D, ...] = ()
 
 
-def _new_axes(ax: Axes | None) -> Axes:
+def new_axes(ax: Axes | None) -> Axes:
+    """``ax``, or the axes of a new figure when it is None."""
     if ax is not None:
         return ax
     import matplotlib.pyplot as plt
@@ -80,7 +81,8 @@ def _polygon_path(poly: Polygon):
     return Path(np.concatenate(verts), np.concatenate(codes))
 
 
-def _fill_polygons(ax: Axes, geom, **kwargs) -> tuple:
+def fill_polygons(ax: Axes, geom, **kwargs) -> tuple:
+    """Fill each polygon of ``geom`` on ``ax`` (holes left open), one patch each, returned."""
     from matplotlib.patches import PathPatch
 
     patches = []
@@ -91,7 +93,7 @@ def _fill_polygons(ax: Axes, geom, **kwargs) -> tuple:
     return tuple(patches)
 
 
-def _cone(ax: Axes, apex, normal, half_angle: float, size: float, style: dict):
+def draw_cone(ax: Axes, apex, normal, half_angle: float, size: float, style: dict):
     """A filled wedge with apex ``apex`` opening along ``normal``, half-angle in radians."""
     from matplotlib.patches import Wedge
 
@@ -102,7 +104,7 @@ def _cone(ax: Axes, apex, normal, half_angle: float, size: float, style: dict):
     return wedge
 
 
-def _clip_to_object(ax: Axes, cones, patches) -> None:
+def clip_to_object(ax: Axes, cones, patches) -> None:
     """Clip the cones to the material (every part, holes left out): on a narrow part a
     cone stops at the opposite side instead of crossing it and the regions there."""
     if not cones or not patches:
@@ -114,7 +116,7 @@ def _clip_to_object(ax: Axes, cones, patches) -> None:
         cone.set_clip_path(outline, ax.transData)
 
 
-def _draw_unreachable(ax: Axes, obj, result, style: dict) -> tuple:
+def draw_unreachable(ax: Axes, obj, result, style: dict) -> tuple:
     """The result's unreachable boundary stretches as grey lines over the outline."""
     stretches = tuple(getattr(result, "unreachable", ()) or ())
     lines = []
@@ -130,12 +132,12 @@ def _draw_unreachable(ax: Axes, obj, result, style: dict) -> tuple:
     return tuple(lines)
 
 
-def _power(result) -> int:
+def length_power(result) -> int:
     """The value's power of length: 2 for the area criterion, 1 for the square."""
     return 2 if result.criterion == "area" else 1
 
 
-def _gripper_title(result) -> str:
+def gripper_title(result) -> str:
     """A second title line naming the gripper options, or ''."""
     parts = []
     if getattr(result, "max_width", None) is not None:
@@ -145,7 +147,7 @@ def _gripper_title(result) -> str:
     return ("\n" + ", ".join(parts)) if parts else ""
 
 
-def _draw_regions(
+def draw_regions(
     ax: Axes, obj, result, colours, region_style: dict, cone_style: dict | None, unit: str | None
 ):
     """Each region of ``result`` as a thick line of its finger's colour labelled with its
@@ -160,8 +162,7 @@ def _draw_regions(
             pts[:, 0],
             pts[:, 1],
             **{"color": colours[k], **region_style},
-            label=f"finger {k + 1}: ring {reg.ring}, "
-            f"length {_with_unit(f'{reg.length:.4g}', unit)}",
+            label=f"finger {k + 1}: ring {reg.ring}, length {with_unit(f'{reg.length:.4g}', unit)}",
         )
         lines.append(line)
         if cone_style is not None:
@@ -174,11 +175,11 @@ def _draw_regions(
                 )
             style = {"facecolor": colours[k], "edgecolor": colours[k], **cone_style}
             for apex, nrm in zip((pts[0], pts[-1]), normals, strict=True):
-                cones.append(_cone(ax, apex, nrm, alpha, size, style))
+                cones.append(draw_cone(ax, apex, nrm, alpha, size, style))
     return lines, cones
 
 
-def _legend_below(ax: Axes, handles, **kw):
+def legend_below(ax: Axes, handles, **kw):
     """A legend below the axes, so that it never hides the object; offset in font
     sizes, so it clears the tick labels and x label at any panel height."""
     return ax.legend(
@@ -192,7 +193,7 @@ def _legend_below(ax: Axes, handles, **kw):
     )
 
 
-def _check_results(results, name: str) -> tuple:
+def check_results(results, name: str) -> tuple:
     """``results`` as a non-empty tuple of found ICRs of one object."""
     from ..results import ICR
 

@@ -49,7 +49,7 @@ def length_label(name: str, unit: str | None, power: int = 1) -> str:
     return f"{name} ({unit}{'²' if power == 2 else ''})"
 
 
-def _with_unit(value: str, unit: str | None, power: int = 1) -> str:
+def with_unit(value: str, unit: str | None, power: int = 1) -> str:
     """``value`` followed by its unit when known (``"14.56 mm"``), alone otherwise."""
     return value if unit is None else f"{value} {unit}{'²' if power == 2 else ''}"
 
@@ -71,7 +71,7 @@ def _label_box(text: Text, renderer):
     return box
 
 
-def _separate_labels(ax: Axes, texts) -> None:
+def separate_labels(ax: Axes, texts) -> None:
     """Move number labels apart so that no two boxes overlap, for the figure's layout now.
 
     Each label starts at its own place (where it was first put); one that

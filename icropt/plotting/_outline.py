@@ -13,25 +13,25 @@ import numpy as np
 from ..errors import ParameterError
 from ._draw import (
     ICRPlot,
-    _check_results,
-    _clip_to_object,
-    _cone,
-    _draw_regions,
-    _draw_unreachable,
-    _fill_polygons,
-    _gripper_title,
-    _legend_below,
-    _new_axes,
-    _power,
+    check_results,
+    clip_to_object,
+    draw_cone,
+    draw_regions,
+    draw_unreachable,
+    fill_polygons,
+    gripper_title,
+    legend_below,
+    length_power,
+    new_axes,
 )
-from ._labels import _separate_labels, _with_unit, check_unit, length_label
+from ._labels import check_unit, length_label, separate_labels, with_unit
 from ._style import (
     ALTERNATIVE_COLOURS,
     CONE_SIZE,
     LABEL_OFFSET,
-    _check_colours,
-    _label_style,
-    _outline_styles,
+    check_colours,
+    number_label_style,
+    outline_styles,
 )
 from ._three_finger import plot_three_finger
 
@@ -173,33 +173,34 @@ def plot_icr(
         )  # fmt: skip
     if getattr(result, "geometry", None) is None:
         raise ParameterError("plot_icr needs a result with its geometry (from optimal_icr)")
-    colours = _check_colours(colors)
+    colours = check_colours(colors)
     unit = check_unit(unit)
-    object_style, region_style, cone_style, unreachable_style = _outline_styles(
+    object_style, region_style, cone_style, unreachable_style = outline_styles(
         object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha=0.35
     )
     from ..geometry import grasp_object
 
-    ax = _new_axes(ax)
+    ax = new_axes(ax)
     obj = grasp_object(result.geometry)
-    patches = _fill_polygons(ax, obj.geometry, **object_style)
-    grey = _draw_unreachable(ax, obj, result, unreachable_style)
+    patches = fill_polygons(ax, obj.geometry, **object_style)
+    grey = draw_unreachable(ax, obj, result, unreachable_style)
     ax.set_aspect("equal")
     ax.set_xlabel(length_label("x", unit))
     ax.set_ylabel(length_label("y", unit))
     if result.regions is None:
-        ax.set_title("no force-closure grasp (value 0)" + _gripper_title(result))
-        leg = _legend_below(ax, grey[:1]) if legend and grey else None
+        ax.set_title("no force-closure grasp (value 0)" + gripper_title(result))
+        leg = legend_below(ax, grey[:1]) if legend and grey else None
         ax.autoscale_view()
         return ICRPlot(ax=ax, object=patches, regions=(), cones=(), legend=leg, unreachable=grey)
-    lines, cones = _draw_regions(
+    lines, cones = draw_regions(
         ax, obj, result, colours, region_style, cone_style if show_cones else None, unit
     )
-    _clip_to_object(ax, cones, patches)
-    leg = _legend_below(ax, [*lines, *grey[:1]]) if legend else None
+    clip_to_object(ax, cones, patches)
+    leg = legend_below(ax, [*lines, *grey[:1]]) if legend else None
     ax.set_title(
         f"{result.criterion} criterion, half-angle {result.half_angle_deg:.4g}°, "
-        f"value {_with_unit(f'{result.value:.6g}', unit, _power(result))}" + _gripper_title(result)
+        f"value {with_unit(f'{result.value:.6g}', unit, length_power(result))}"
+        + gripper_title(result)
     )
     ax.autoscale_view()
     return ICRPlot(
@@ -306,22 +307,22 @@ def plot_alternatives(
     (3, ['3', '3'])
     >>> plt.close(drawn.ax.figure)
     """
-    results = _check_results(results, "results")
+    results = check_results(results, "results")
     pairs = _check_colour_pairs(colors)
     unit = check_unit(unit)
-    object_style, region_style, cone_style, unreachable_style = _outline_styles(
+    object_style, region_style, cone_style, unreachable_style = outline_styles(
         object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha=0.3
     )
-    label_style = _label_style(label_kw)
+    label_style = number_label_style(label_kw)
     from matplotlib.legend_handler import HandlerTuple
 
     from ..geometry import grasp_object
 
     first = results[0]
-    ax = _new_axes(ax)
+    ax = new_axes(ax)
     obj = grasp_object(first.geometry)
-    patches = _fill_polygons(ax, obj.geometry, **object_style)
-    grey = _draw_unreachable(ax, obj, first, unreachable_style)
+    patches = fill_polygons(ax, obj.geometry, **object_style)
+    grey = draw_unreachable(ax, obj, first, unreachable_style)
     alpha = np.deg2rad(first.half_angle_deg)
     size = CONE_SIZE * obj.scale
     regions, labels, cones, handles = [], [], [], []
@@ -339,17 +340,17 @@ def plot_alternatives(
             if show_cones and reg.normals is not None:
                 style = {"facecolor": colours[f], "edgecolor": colours[f], **cone_style}
                 for apex, n in zip((pts[0], pts[-1]), reg.normals, strict=True):
-                    cones.append(_cone(ax, apex, n, alpha, size, style))
+                    cones.append(draw_cone(ax, apex, n, alpha, size, style))
         regions.append(tuple(pair))
         labels.append(tuple(texts))
-        value = _with_unit(f"{res.value:.4g}", unit, _power(res))
+        value = with_unit(f"{res.value:.4g}", unit, length_power(res))
         handles.append((tuple(pair), f"{k + 1}: value {value}"))
-    _clip_to_object(ax, cones, patches)
+    clip_to_object(ax, cones, patches)
     leg = None
     if legend:
         entries = [h for h, _ in handles] + list(grey[:1])
         names = [t for _, t in handles] + [g.get_label() for g in grey[:1]]
-        leg = _legend_below(
+        leg = legend_below(
             ax,
             entries,
             labels=names,
@@ -361,13 +362,13 @@ def plot_alternatives(
     n = len(results)
     ax.set_title(
         f"{n} grasp site{'s' if n != 1 else ''}, {first.criterion} criterion, half-angle "
-        f"{first.half_angle_deg:.4g}°" + _gripper_title(first)
+        f"{first.half_angle_deg:.4g}°" + gripper_title(first)
     )
     ax.set_aspect("equal")
     ax.set_xlabel(length_label("x", unit))
     ax.set_ylabel(length_label("y", unit))
     ax.autoscale_view()
-    _separate_labels(ax, [t for pair in labels for t in pair])
+    separate_labels(ax, [t for pair in labels for t in pair])
     return AlternativesPlot(
         ax=ax,
         object=patches,

@@ -12,8 +12,8 @@ import numpy as np
 
 from ..errors import ParameterError
 from ._cspace import ConfigurationSpacePlot, plot_configuration_space
-from ._draw import ICRPlot, _check_results
-from ._labels import _separate_labels, check_unit
+from ._draw import ICRPlot, check_results
+from ._labels import check_unit, separate_labels
 from ._outline import AlternativesPlot, plot_alternatives, plot_icr
 from ._style import domain_width, figure_size, panel_width
 
@@ -133,7 +133,7 @@ def plot_result(
         )
     alternatives = None
     if not isinstance(result, ICR) and isinstance(result, (list, tuple)):
-        alternatives = _check_results(result, "result")
+        alternatives = check_results(result, "result")
         result = alternatives[0]
     if getattr(result, "geometry", None) is None:
         raise ParameterError("plot_result needs a result with its geometry (from optimal_icr)")
@@ -179,8 +179,8 @@ def plot_result(
         )
         # the labels apart for the final layout (constrained layout moves the panels)
         fig.draw_without_rendering()
-        _separate_labels(left, [t for pair in alt.labels for t in pair])
-        _separate_labels(right, cspace.labels)
+        separate_labels(left, [t for pair in alt.labels for t in pair])
+        separate_labels(right, cspace.labels)
         return ResultPlot(figure=fig, icr=None, configuration_space=cspace, alternatives=alt)
     icr = plot_icr(result, ax=left, **icr_kw)
     cspace = plot_configuration_space(result=result, ax=right, **cspace_kw)

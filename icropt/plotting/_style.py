@@ -77,8 +77,9 @@ INSET_CONTEXT = 4.0
 #: Side of the inset, as a fraction of the axes; it goes to one of the four corners.
 INSET_SIZE = 0.36
 
-
-_INSET_CORNERS = ((0.02, 0.62), (0.62, 0.02), (0.02, 0.02), (0.62, 0.62))
+#: Lower-left corners (axes fractions) of the inset's four places; the one that hides
+#: none of the magnified window and the least of G is used.
+INSET_CORNERS = ((0.02, 0.62), (0.62, 0.02), (0.02, 0.02), (0.62, 0.62))
 
 
 def _style(defaults: dict[str, Any], given: Mapping[str, Any] | None, name: str) -> dict:
@@ -90,7 +91,8 @@ def _style(defaults: dict[str, Any], given: Mapping[str, Any] | None, name: str)
     return {**defaults, **given}
 
 
-def _check_colours(colors, default: tuple = FINGER_COLOURS) -> tuple:
+def check_colours(colors, default: tuple = FINGER_COLOURS) -> tuple:
+    """``colors`` checked to be one matplotlib colour per finger, or ``default`` for None."""
     if colors is None:
         return default
     from matplotlib.colors import is_color_like
@@ -116,7 +118,7 @@ def _unreachable_style(given) -> dict:
     )
 
 
-def _outline_styles(object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha: float):
+def outline_styles(object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha: float):
     """The object's, regions', cones' and unreachable boundary's styles, defaults
     updated by the user's keywords (each checked, :func:`_style`)."""
     object_style = _style(
@@ -131,7 +133,7 @@ def _outline_styles(object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha: f
     return object_style, region_style, cone_style, _unreachable_style(unreachable_kw)
 
 
-def _cspace_styles(g_kw, grid_kw, rect_kw, width_kw, unreachable_kw):
+def cspace_styles(g_kw, grid_kw, rect_kw, width_kw, unreachable_kw):
     """G's, the grid's, the rectangle's, the width limit's and the unreachable bands'
     styles in configuration space, defaults updated by the user's keywords (each
     checked, :func:`_style`)."""
@@ -157,7 +159,7 @@ def _cspace_styles(g_kw, grid_kw, rect_kw, width_kw, unreachable_kw):
     return g_style, grid_style, rect_style, width_style, band_style
 
 
-def _label_style(label_kw) -> dict:
+def number_label_style(label_kw) -> dict:
     """The style of :func:`plot_alternatives`' number labels (``label_kw`` over the defaults)."""
     return _style(
         {"fontsize": "small", "ha": "center", "va": "center", "zorder": 6}, label_kw, "label_kw"

@@ -10,16 +10,16 @@ from typing import TYPE_CHECKING, Any
 from ..errors import ParameterError
 from ._draw import (
     ICRPlot,
-    _clip_to_object,
-    _draw_regions,
-    _draw_unreachable,
-    _fill_polygons,
-    _gripper_title,
-    _legend_below,
-    _new_axes,
+    clip_to_object,
+    draw_regions,
+    draw_unreachable,
+    fill_polygons,
+    gripper_title,
+    legend_below,
+    new_axes,
 )
-from ._labels import _with_unit, check_unit, length_label
-from ._style import THREE_FINGER_COLOURS, _check_colours, _outline_styles
+from ._labels import check_unit, length_label, with_unit
+from ._style import THREE_FINGER_COLOURS, check_colours, outline_styles
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -114,39 +114,39 @@ def plot_three_finger(
         )
     if result.geometry is None:
         raise ParameterError("plot_three_finger needs a result with its geometry")
-    colours = _check_colours(colors, THREE_FINGER_COLOURS)
+    colours = check_colours(colors, THREE_FINGER_COLOURS)
     unit = check_unit(unit)
-    object_style, region_style, cone_style, unreachable_style = _outline_styles(
+    object_style, region_style, cone_style, unreachable_style = outline_styles(
         object_kw, region_kw, cone_kw, unreachable_kw, cone_alpha=0.35
     )
     from ..geometry import grasp_object
 
-    ax = _new_axes(ax)
+    ax = new_axes(ax)
     obj = grasp_object(result.geometry)
-    patches = _fill_polygons(ax, obj.geometry, **object_style)
-    grey = _draw_unreachable(ax, obj, result, unreachable_style)
+    patches = fill_polygons(ax, obj.geometry, **object_style)
+    grey = draw_unreachable(ax, obj, result, unreachable_style)
     ax.set_aspect("equal")
     ax.set_xlabel(length_label("x", unit))
     ax.set_ylabel(length_label("y", unit))
     bounds = (
-        f"upper bound {_with_unit(f'{result.upper:.6g}', unit)}, "
-        f"gap {_with_unit(f'{result.gap:.3g}', unit)} ({100 * result.rel_gap:.3g} %), "
+        f"upper bound {with_unit(f'{result.upper:.6g}', unit)}, "
+        f"gap {with_unit(f'{result.gap:.3g}', unit)} ({100 * result.rel_gap:.3g} %), "
         f"stopped: {result.status}"
     )
     head = f"three fingers, half-angle {result.half_angle_deg:.4g}°:"
     if result.regions is None:
-        ax.set_title(f"{head} no regions certified\n{bounds}" + _gripper_title(result))
-        leg = _legend_below(ax, grey[:1]) if legend and grey else None
+        ax.set_title(f"{head} no regions certified\n{bounds}" + gripper_title(result))
+        leg = legend_below(ax, grey[:1]) if legend and grey else None
         ax.autoscale_view()
         return ICRPlot(ax=ax, object=patches, regions=(), cones=(), legend=leg, unreachable=grey)
-    lines, cones = _draw_regions(
+    lines, cones = draw_regions(
         ax, obj, result, colours, region_style, cone_style if show_cones else None, unit
     )
-    _clip_to_object(ax, cones, patches)
-    leg = _legend_below(ax, [*lines, *grey[:1]], ncol=3) if legend else None
+    clip_to_object(ax, cones, patches)
+    leg = legend_below(ax, [*lines, *grey[:1]], ncol=3) if legend else None
     ax.set_title(
-        f"{head} certified lower bound {_with_unit(f'{result.lower:.6g}', unit)}\n{bounds}"
-        + _gripper_title(result)
+        f"{head} certified lower bound {with_unit(f'{result.lower:.6g}', unit)}\n{bounds}"
+        + gripper_title(result)
     )
     ax.autoscale_view()
     return ICRPlot(
