@@ -42,7 +42,7 @@ from icropt.batch import (
     scan_output,
     solve_many,
 )
-from icropt.batch._cluster import _HTTP_PROBE_SECONDS, _dashboard_address
+from icropt.batch._cluster import _HTTP_PROBE_SECONDS, dashboard_address
 from icropt.batch._task import _solve_one
 from icropt.errors import InputWarning, ParseError
 
@@ -574,7 +574,7 @@ def test_a_dashboard_only_on_request_and_on_loopback():
     ],
 )
 def test_dashboard_addresses(given, address):
-    assert _dashboard_address(given) == address
+    assert dashboard_address(given) == address
 
 
 @pytest.mark.parametrize(

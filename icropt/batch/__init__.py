@@ -45,7 +45,9 @@ from ._cluster import (
     SCHEDULER_PORT,
     WORKER_FILES,
     WORKER_MEMORY,
+    dashboard_address,
     dask_client,
+    import_distributed,
 )
 from ._engine import (
     JOBS_PER_TASK,
@@ -55,7 +57,7 @@ from ._engine import (
     solve_many,
 )
 from ._inputs import read_objects
-from ._output import MAX_ROW_BYTES, OutputScan, scan_output
+from ._output import MAX_ROW_BYTES, OutputScan, scan_lines, scan_output
 from ._rows import (
     GRIPPER_FIELDS,
     KEY_FIELDS,

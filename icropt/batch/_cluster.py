@@ -16,7 +16,7 @@ import time
 
 from .._messages import one_line
 from ..errors import MissingExtraError, ParameterError
-from ._watchdog import _check_seconds
+from ._watchdog import check_seconds
 
 #: Times a task may lose its worker (killed, out of memory) before it is given up
 #: (``distributed.scheduler.allowed-failures`` of the embedded cluster).
@@ -40,7 +40,8 @@ WORKER_MEMORY = 200 * 2**20
 WORKER_FILES, OTHER_FILES = 12, 64
 
 
-def _import_distributed():
+def import_distributed():
+    """The ``distributed`` module, or a :class:`MissingExtraError` naming the extra to install."""
     try:
         import distributed
     except ImportError:
@@ -139,7 +140,7 @@ def dask_client(
     ``dashboard`` asks for one (that one is not authenticated). See the
     "Security" section of ``docs/batch.md``.
     """
-    distributed = _import_distributed()
+    distributed = import_distributed()
     if isinstance(client, distributed.Client):
         yield client
         return
@@ -148,7 +149,7 @@ def dask_client(
             "client must be a distributed.Client, a scheduler address or a scheduler "
             f"file; got {type(client).__name__}"
         )
-    connect_timeout = _check_seconds("connect_timeout", connect_timeout, MAX_CONNECT_TIMEOUT)
+    connect_timeout = check_seconds("connect_timeout", connect_timeout, MAX_CONNECT_TIMEOUT)
     if security is not None and not isinstance(security, distributed.Security):
         raise ParameterError(
             f"security must be a distributed.Security; got {type(security).__name__}"
@@ -203,7 +204,7 @@ def _worker_limit() -> tuple[int, str]:
     return min(bounds) if bounds else (sys.maxsize, "no bound known")
 
 
-def _worker_count(workers: int | None) -> int:
+def worker_count(workers: int | None) -> int:
     """The local cluster's number of workers, or a ParameterError past :func:`_worker_limit`."""
     n = workers or os.cpu_count() or 1
     limit, why = _worker_limit()
@@ -246,7 +247,7 @@ def _host_port(text: str, default_port: int | None) -> tuple[str, int]:
     return host, int(port_text)
 
 
-def _dashboard_address(dashboard: str | bool) -> str:
+def dashboard_address(dashboard: str | bool) -> str:
     """``HOST:PORT`` for the dashboard (127.0.0.1 unless a host is given)."""
     if dashboard is True:
         return DASHBOARD_ADDRESS
@@ -270,8 +271,8 @@ def _local_client(stack: contextlib.ExitStack, distributed, workers, dashboard):
 
     from . import _dask_servers
 
-    n = _worker_count(workers)
-    http = None if dashboard in (None, False) else _dashboard_address(dashboard)
+    n = worker_count(workers)
+    http = None if dashboard in (None, False) else dashboard_address(dashboard)
     security = _temporary_security(distributed)
     common = {"host": "127.0.0.1", "protocol": "tls://", "security": security}
     scheduler = {

@@ -16,11 +16,11 @@ import numpy as np
 from .._messages import one_line
 from .._typing import Criterion, Mode, ThreeFingerCriterion
 from ..errors import ParameterError
-from ._cluster import _import_distributed, _worker_count, dask_client
-from ._inputs import _items_from_objects
+from ._cluster import dask_client, import_distributed, worker_count
+from ._inputs import items_from_objects
 from ._rows import GRIPPER_FIELDS, BatchItem, BatchRecord, record_key
-from ._task import _solve_task
-from ._watchdog import MAX_TASK_TIMEOUT, _check_seconds
+from ._task import solve_task
+from ._watchdog import MAX_TASK_TIMEOUT, check_seconds
 
 #: Times a task is retried when it raises (not when it gives an error record).
 RETRIES = 2
@@ -344,7 +344,7 @@ def solve_many(
             if v is not None:
                 raise ParameterError(f"{name} is for fingers=3; got {name}={v!r} with two fingers")
     else:
-        from ..three_finger._api import _check
+        from ..three_finger._api import check_parameters
 
         for name, bad in (("mode", mode != "both"), ("certify", not certify),
                           ("max_width", max_width is not None)):  # fmt: skip
@@ -352,7 +352,7 @@ def solve_many(
                 raise ParameterError(
                     f"{name} is for two fingers; with fingers=3 leave it at its default"
                 )
-        g, tl, sep, _ = _check(
+        g, tl, sep, _ = check_parameters(
             0.02 if gap_tol is None else gap_tol, time_limit,
             0.0 if min_separation is None else min_separation, None, criteria[0],
         )  # fmt: skip
@@ -360,16 +360,16 @@ def solve_many(
         gripper = {**gripper, "fingers": 3, **three}
         mode = None
     if task_timeout is not None:
-        task_timeout = _check_seconds("task_timeout", task_timeout, MAX_TASK_TIMEOUT)
+        task_timeout = check_seconds("task_timeout", task_timeout, MAX_TASK_TIMEOUT)
     for name, v, lo in (("retries", retries, 0), ("window", window, 1), ("workers", workers, 1)):
         if v is None and name != "retries":
             continue
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
             raise ParameterError(f"{name} must be an integer >= {lo}; got {v!r}")
     if client is None:
-        _worker_count(workers)
-    items = _items_from_objects(objects)
-    _import_distributed()
+        worker_count(workers)
+    items = items_from_objects(objects)
+    import_distributed()
     opts = _BatchOptions(
         criteria=criteria,
         mode=mode,
@@ -384,7 +384,7 @@ def solve_many(
 
 
 def _run(plan, client, workers, window, opts: _BatchOptions):
-    distributed = _import_distributed()
+    distributed = import_distributed()
     with dask_client(client, workers) as c:
         if window is None:
             threads = sum(c.nthreads().values()) or 1
@@ -416,7 +416,7 @@ def _run(plan, client, workers, window, opts: _BatchOptions):
                         # ones go in ``three``)
                         worker_gripper = {k: opts.gripper[k] for k in GRIPPER_FIELDS}
                         fut = c.submit(
-                            _solve_task,
+                            solve_task,
                             payload,
                             opts.mode,
                             opts.certify,

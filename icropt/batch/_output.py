@@ -74,10 +74,10 @@ def scan_output(path: str | os.PathLike) -> OutputScan:
     except OSError as e:
         raise ParseError(f"cannot read {name!r}: {one_line(e.strerror or e)}") from None
     with fh:
-        return _scan_lines(fh, name)
+        return scan_lines(fh, name)
 
 
-def _scan_lines(fh, name: str) -> OutputScan:
+def scan_lines(fh, name: str) -> OutputScan:
     """:func:`scan_output` of ``fh``, a file open for reading in binary (e.g. the output
     ``icropt batch`` holds locked), from where it stands; ``name`` is for messages."""
     keys: dict[tuple, bool] = {}

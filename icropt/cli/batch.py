@@ -268,7 +268,7 @@ def _open_output(stack: contextlib.ExitStack, path: str):
     any process holding a ``flock`` on it) makes this refuse at once, naming
     that process. A file made here and left empty by an error is removed.
     """
-    from ..batch._output import OutputScan, _scan_lines
+    from ..batch import OutputScan, scan_lines
 
     if path == "-":
         return sys.stdout.buffer, OutputScan({}, 0, 0)
@@ -317,7 +317,7 @@ def _open_output(stack: contextlib.ExitStack, path: str):
         stack.push(remove_if_empty)
     with os.fdopen(os.dup(fd), "rb") as reader:  # shares the offset; writes append anyway
         reader.seek(0)
-        scan = _scan_lines(reader, path)
+        scan = scan_lines(reader, path)
     if scan.dropped:
         os.ftruncate(fd, scan.valid_bytes)  # an incomplete last line, from a crash
     return fh, scan
@@ -329,10 +329,10 @@ def _check_cluster_options(args: argparse.Namespace) -> None:
     tls["--tls-key"] = args.tls_key
     remote_only = {**tls, "--connect-timeout": args.connect_timeout}
     if args.dashboard not in (None, True):
-        from ..batch._cluster import _dashboard_address
+        from ..batch import dashboard_address
 
         try:
-            _dashboard_address(args.dashboard)
+            dashboard_address(args.dashboard)
         except ParameterError as e:
             raise UsageError(
                 f"{with_option_names(str(e))} (--dashboard takes the argument after it as its "
@@ -366,9 +366,9 @@ def _security(args: argparse.Namespace):
     """The TLS settings of ``--tls-*`` as a ``distributed.Security``, or None for dask's own."""
     if args.tls_ca_file is None:
         return None
-    from ..batch._cluster import _import_distributed
+    from ..batch import import_distributed
 
-    distributed = _import_distributed()
+    distributed = import_distributed()
     return distributed.Security(
         require_encryption=True,
         tls_ca_file=args.tls_ca_file,

@@ -19,7 +19,7 @@ from functools import cached_property
 import numpy as np
 
 from ..cspace import ConfigurationSpace
-from ..interval_sets import search
+from ..interval_sets import ragged_ranges, search
 from .range_max import RangeMax
 
 __all__ = [
@@ -302,7 +302,7 @@ class Thresholds:
             base = line * (self.nrows if which[1] == "x" else self.ncols)
             return tree.query(base + lo, base + hi)
         out = np.full(line.shape, -np.inf)
-        keys = self.sp._keys
+        keys = self.sp.piece_keys
         if total == 0 or keys.shape[0] == 0:
             return out
         if which[1] == "x":  # along a column: its pieces are contiguous in the keys
@@ -312,7 +312,7 @@ class Thresholds:
         else:  # along a row: look each cell up
             start = lo
         owner = np.repeat(np.arange(line.shape[0]), n)
-        p = np.repeat(start, n) + (np.arange(owner.shape[0]) - np.repeat(np.cumsum(n) - n, n))
+        p = ragged_ranges(start, n)
         if which[1] == "y":
             p = self.sp.lookup(p, line[owner])
             owner, p = owner[p >= 0], p[p >= 0]

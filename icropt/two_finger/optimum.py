@@ -35,6 +35,7 @@ from ..cspace import ConfigurationSpace, configuration_space
 from ..errors import TooLargeError
 from ..interval_sets import unique
 from ..options import CRITERIA
+from ..tolerances import ROUNDING_ULPS
 from .bounds import box_bound, sides_bound, trim_bound
 from .closed_form import (
     Thresholds,
@@ -43,7 +44,7 @@ from .closed_form import (
     solve_ranges,
 )
 from .maximal_rectangles import interior_runs, maximal_rectangles
-from .trims import TRIM_BLOCK, _Special, trims
+from .trims import TRIM_BLOCK, SpecialCells, trims
 
 __all__ = ["CRITERIA", "Optimum", "optimise"]
 
@@ -361,7 +362,7 @@ def _segments(sp: ConfigurationSpace):
     # one ring), and a symmetric ring's columns repeat with its rotation period:
     # ranges starting further right are translates of ranges already swept
     m, q = sp.start_block
-    pos = np.searchsorted(sp._keys[:m], sp._run_keys[:q]) + np.arange(q)
+    pos = np.searchsorted(sp.piece_keys[:m], sp.run_keys[:q]) + np.arange(q)
     is_run = np.zeros(m + q, dtype=bool)
     is_run[pos] = True
     col = np.empty(m + q, dtype=np.int64)
@@ -473,7 +474,7 @@ def _thin_block(sp, criterion, best, col, r0, r1, piece) -> None:
     # largest smax from each segment to the top of its chain (chains are
     # contiguous), in arc length, with a margin for rounding (a bound must not shrink)
     base = cb[r0]
-    margin = 8.0 * np.spacing(max(float(ca[-1]), float(cb[-1]), 1.0))
+    margin = ROUNDING_ULPS * np.spacing(max(float(ca[-1]), float(cb[-1]), 1.0))
     ends = np.concatenate([[True], ~nxt_ok[::-1][1:]])
     smax_ahead = _segmented_cummax((base + smax)[::-1], ends)[::-1] + margin
     start = np.arange(n)
@@ -578,7 +579,7 @@ def optimise(sp: ConfigurationSpace, criterion: str) -> Optimum:
         return Optimum(0.0, None, None, 0)
     thr = Thresholds(sp)
     best = _Best(0.0, sp)
-    special = _Special(sp)
+    special = SpecialCells(sp)
     runs = interior_runs(sp)
     # rectangles whose first column is a period or more to the right are
     # translates of rectangles whose first column is less: start there only (the

@@ -5,7 +5,7 @@ with each of its sides either M's own or moved to a *special* position on M's
 border (a cell whose corner lies outside its piece), at most two sides moved
 (``docs/algorithms.md``, section 3, "Why a few trims of each maximal
 rectangle suffice" and "Which trims: pinned sides, rules, shared trims,
-bounds"). :class:`_Special` finds the special cells along rows and columns,
+bounds"). :class:`SpecialCells` finds the special cells along rows and columns,
 :func:`trims` forms the trims of a batch of maximal rectangles in blocks of
 bounded size.
 
@@ -27,7 +27,8 @@ from collections.abc import Callable, Iterator
 import numpy as np
 
 from ..cspace import ConfigurationSpace
-from ..interval_sets import search, unique
+from ..interval_sets import ragged_ranges, search, unique
+from ..tolerances import ROUNDING_ULPS
 from .closed_form import DIRECT_MIN, DIRECT_PER_QUERY
 from .maximal_rectangles import LL, LR, UL, UR, interior_runs
 
@@ -47,7 +48,7 @@ FEW_TRIMS = 1 << 14
 FIRST, SECOND = 1, 2
 
 
-class _Special:
+class SpecialCells:
     """Explicit pieces whose given corner is not strictly inside, by row and by column.
 
     Short queries (the usual case: a few cells) read the pieces directly;
@@ -115,7 +116,7 @@ class _Special:
             base = col * self.nrows
             return _expand(self.bycol(corner), base + lo, base + hi + 1, self.nrows)
         sp = self.sp
-        keys = sp._keys
+        keys = sp.piece_keys
         first = search(keys, col * self.nrows + lo)
         last = search(keys, col * self.nrows + hi + 1)
         owner, p = _spread(first, last - 1)
@@ -127,7 +128,7 @@ def _spread(lo, hi):
     """``(owner, k)`` for every ``lo[owner] <= k <= hi[owner]``."""
     n = np.maximum(hi - lo + 1, 0)
     owner = np.repeat(np.arange(lo.shape[0]), n)
-    return owner, np.repeat(lo, n) + (np.arange(owner.shape[0]) - np.repeat(np.cumsum(n) - n, n))
+    return owner, ragged_ranges(lo, n)
 
 
 def _expand(keys, lo_key, hi_key, mod):
@@ -135,9 +136,7 @@ def _expand(keys, lo_key, hi_key, mod):
     hi = search(keys, hi_key, side="left")
     n = np.maximum(hi - lo, 0)
     owner = np.repeat(np.arange(lo.shape[0]), n)
-    offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(n) - n, n)
-    pos = np.repeat(lo, n) + offs
-    return owner, keys[pos] % mod
+    return owner, keys[ragged_ranges(lo, n)] % mod
 
 
 class _Vertices:
@@ -294,7 +293,7 @@ class _Sides:
       the mirror image; otherwise the rows are read over M's columns).
     """
 
-    def __init__(self, special: _Special, verts: _Vertices | None, M: np.ndarray):
+    def __init__(self, special: SpecialCells, verts: _Vertices | None, M: np.ndarray):
         sp = special.sp
         self.sp, self.verts, self.M = sp, verts, M
         A, B, C, D = (M[:, k] for k in range(4))
@@ -308,7 +307,7 @@ class _Sides:
         ident = np.arange(len(sp))
         for name, line in (("a-1", A - 1), ("a", A), ("b", B), ("b+1", B + 1)):
             self.lines[name] = _Line(
-                sp, sp._keys, ident, sp.row, line, C, D, sp.nrows, sp.ncols, self.stride
+                sp, sp.piece_keys, ident, sp.row, line, C, D, sp.nrows, sp.ncols, self.stride
             )
         self._rows = None
 
@@ -411,7 +410,7 @@ class _Bounds:
         self.X, self.Y = sp.col_arc, sp.row_arc
         self.area = criterion == "area"
         top = max(float(sp.col_arc[-1]), float(sp.row_arc[-1]), 1.0)
-        self.margin = 8.0 * float(np.spacing(top))
+        self.margin = ROUNDING_ULPS * float(np.spacing(top))
         self.cell = {}
         self.run = {}
         for name, (k1, k2) in self.CELLS.items():
@@ -826,9 +825,9 @@ def _opposite(sides, bnd, s1, s2, first, second, pinned, limit) -> Iterator[np.n
             yield r
 
 
-def _moves(special: _Special, A, B, C, D):
+def _moves(special: SpecialCells, A, B, C, D):
     """Positions each side of ranges ``[A..B] x [C..D]`` may move to, other than its own,
-    by the special cells along the sides (:class:`_Special`; the search without pruning).
+    by the special cells along the sides (:class:`SpecialCells`; the search without pruning).
 
     Returns four ``(owner, position, rules)`` triples, for the sides a, b, c, d,
     sorted by (owner, position); ``rules`` is the bit mask of the lines whose
@@ -893,8 +892,7 @@ def _pairs(p, q, m):
     sq = np.cumsum(cq) - cq
     rep = cq[po]
     owner = np.repeat(po, rep)
-    offs = np.arange(owner.shape[0]) - np.repeat(np.cumsum(rep) - rep, rep)
-    y = qx[np.repeat(sq[po], rep) + offs]
+    y = qx[ragged_ranges(sq[po], rep)]
     return owner, np.repeat(px, rep), y
 
 
@@ -919,7 +917,7 @@ def _all_pairs(M, s1, s2, first, second, limit) -> Iterator[np.ndarray]:
 
 
 def trims(
-    special: _Special,
+    special: SpecialCells,
     M: np.ndarray,
     criterion: str = "area",
     best: Callable[[], float] | None = None,
@@ -930,7 +928,7 @@ def trims(
 
     Parameters
     ----------
-    special : _Special
+    special : SpecialCells
         The special cells of the space.
     M : (m, 4) ndarray of int
         Rectangles ``(A, B, C, D)``: cell ranges whose inner grid vertices are
@@ -1006,7 +1004,7 @@ def _count(moves, m: int) -> int:
     return total + sum(int((s[i] * s[j]).sum()) for i in range(4) for j in range(i + 1, 4))
 
 
-def _unpruned(special: _Special, M: np.ndarray, moves=None) -> Iterator[np.ndarray]:
+def _unpruned(special: SpecialCells, M: np.ndarray, moves=None) -> Iterator[np.ndarray]:
     """Every one- and two-side trim of the rectangles ``M`` (the search without pruning)."""
     if moves is None:
         moves = _moves(special, *M.T)
