@@ -18,9 +18,10 @@ import numpy as np
 from ._checks import real_number
 from ._messages import short_repr
 from ._typing import Criterion, Mode
-from .cells import CellSet, count_candidate_pairs, graspable_cells
+from .cells import CellSet, graspable_cells
 from .cspace import configuration_space, graspable_set_geometry
 from .errors import ParameterError, TooLargeError
+from .force_closure.half_planes import count_candidate_pairs
 from .geometry import GraspObject, grasp_object
 from .options import Options, check_options
 from .pipeline import (

@@ -21,12 +21,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import allowed as allowed_sets
-from .cells import (
-    count_candidate_pairs,
-    graspable_cells,
-)
+from .cells import graspable_cells
 from .cspace import ConfigurationSpace, configuration_space
 from .errors import CertificateError, ParameterError, TooLargeError
+from .force_closure.half_planes import count_candidate_pairs
 from .geometry import GraspObject, grasp_object
 from .memory import solver_memory
 from .options import Options, check_options

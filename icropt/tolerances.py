@@ -44,11 +44,13 @@ CONE_OVERLAP_ATOL = 1e-12
 """Two normals whose friction cones overlap by less than this angle give no grasp."""
 
 WINDOW_ATOL = 1e-9
-"""The window of candidate normals of each edge (:func:`icropt.cells.candidate_pairs`)
-is widened by this angle beyond ``2 alpha`` (at most to ``pi``), so that rounding
-of the normals' angles drops no pair whose friction cones overlap; the exact
-cone test then decides each candidate. :func:`icropt.cells.count_candidate_pairs`
-counts the few pairs this angle lets in too."""
+"""The window of candidate normals of each edge
+(:func:`~icropt.force_closure.half_planes.candidate_pairs`) is widened by this
+angle beyond ``2 alpha`` (at most to ``pi``), so that rounding of the normals'
+angles drops no pair whose friction cones overlap; the exact cone test then
+decides each candidate.
+:func:`~icropt.force_closure.half_planes.count_candidate_pairs` counts the few
+pairs this angle lets in too."""
 
 PARALLEL_ATOL = 1e-12
 """Two edges whose unit tangents' cross product (the sine of the angle between

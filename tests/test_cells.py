@@ -53,8 +53,6 @@ from icropt.cells import (
     FULL,
     MODES,
     PARTIAL,
-    candidate_pairs,
-    count_candidate_pairs,
     graspable_cells,
     piece_polygons,
     transposed,
@@ -62,6 +60,7 @@ from icropt.cells import (
 from icropt.cspace import configuration_space, graspable_set_geometry
 from icropt.errors import ParameterError, TooLargeError
 from icropt.force_closure import SQUEEZE, STRETCH
+from icropt.force_closure.half_planes import candidate_pairs, count_candidate_pairs
 from icropt.two_finger.optimum import optimise
 
 #: Uniform samples of the whole ring-pair domain per case.

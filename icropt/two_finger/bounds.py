@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..cells import CellSet, candidate_area, candidate_pairs, local_polygons
+from ..cells import CellSet, local_polygons
 from ..cspace import ConfigurationSpace
+from ..force_closure.half_planes import candidate_area, candidate_pairs
 from ..geometry import GraspObject
 from ..tolerances import CORNER_RTOL, ISOLATED_MARGIN_RTOL
 
@@ -127,7 +128,7 @@ def pair_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float:
     """No rectangle of a ring pair is larger than its rings, nor than its candidate cells.
 
     The area of the cells of every candidate edge pair bounds G's area
-    (:func:`icropt.cells.candidate_area`), hence any rectangle in it: an object
+    (:func:`icropt.force_closure.half_planes.candidate_area`), hence any rectangle in it: an object
     with many small holes has many ring pairs, most of which hold little.
     """
     r1, r2 = obj.rings[pair[0]], obj.rings[pair[1]]
@@ -162,7 +163,8 @@ def _side_neighbours(i: np.ndarray, j: np.ndarray, n1: int, n2: int) -> bool:
 def candidate_bound(obj: GraspObject, pair, alpha: float, criterion: str) -> float | None:
     """A bound on any rectangle of a ring pair whose candidate cells share no side.
 
-    Every non-empty cell is a candidate cell (:func:`icropt.cells.candidate_pairs`).
+    Every non-empty cell is a candidate cell
+    (:func:`~icropt.force_closure.half_planes.candidate_pairs`).
     When no two candidate cells share a side, no two non-empty ones do, and a
     rectangle of positive area meeting two cells that touch only at a corner
     also meets a third, empty one: every rectangle lies in one cell, so its

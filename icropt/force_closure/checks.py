@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import real_number
-from ._messages import short_repr
-from .errors import ParameterError
+from .._checks import real_number
+from .._messages import short_repr
+from ..errors import ParameterError
 
 __all__ = [
     "SQUEEZE",
