@@ -32,7 +32,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import ParameterError, TooLargeError
-from .force_closure.half_planes import _tables, _windows, candidate_pairs, half_planes
+from .force_closure.half_planes import candidate_pairs, cone_windows, edge_tables, half_planes
 from .geometry import GraspObject, Ring, rotation_period
 from .interval_sets import ragged_ranges
 from .options import MODES
@@ -210,7 +210,7 @@ class CellSet:
         fi = np.repeat(self.run_i, counts)
         fj = ragged_ranges(self.run_j0, counts)
         fk = np.repeat(self.run_kind, counts)
-        tables = _tables(self.ring1, self.ring2, self.alpha)
+        tables = edge_tables(self.ring1, self.ring2, self.alpha)
         g1, g2 = half_planes(*tables, fi, fj)
         sq = fk > 0
         lo = np.where(sq[:, None], np.column_stack(g1), -np.column_stack(g2))
@@ -517,9 +517,9 @@ def graspable_cells(
     fu: list[tuple] = []
     held = 0
     if alpha > 0:
-        windows = _windows(ring1, ring2, alpha)
+        windows = cone_windows(ring1, ring2, alpha)
         _, lo, hi = windows
-        tables = _tables(ring1, ring2, alpha)
+        tables = edge_tables(ring1, ring2, alpha)
         cum = np.concatenate([[0], np.cumsum(hi - lo)])
         # blocks of whole edges with about BLOCK_PAIRS candidate pairs each
         cuts = np.unique(np.searchsorted(cum, np.arange(0, cum[-1], BLOCK_PAIRS), side="right") - 1)

@@ -8,7 +8,7 @@ candidate partners (:func:`candidate_pairs`, counted without forming them by
 :func:`count_candidate_pairs`, their cells' area by :func:`candidate_area`).
 Within a candidate cell, the contacts ``(s, s')`` (arc lengths along the two
 edges) are in force closure exactly where two affine functions are positive
-(:func:`half_planes`, from the per-edge tables of :func:`_tables`);
+(:func:`half_planes`, from the per-edge tables of :func:`edge_tables`);
 ``docs/algorithms.md``, section 1, derives them. :mod:`icropt.cells` turns
 them into the pieces G_ij; the point checkers of
 :mod:`icropt.force_closure.checks` are independent of this module (the tests
@@ -23,14 +23,22 @@ from ..geometry import Ring
 from ..interval_sets import ragged_ranges
 from ..tolerances import CONE_OVERLAP_ATOL, WINDOW_ATOL
 
-__all__ = ["candidate_pairs", "count_candidate_pairs", "candidate_area", "half_planes"]
+__all__ = [
+    "cone_windows",
+    "candidate_pairs",
+    "count_candidate_pairs",
+    "candidate_area",
+    "edge_table",
+    "edge_tables",
+    "half_planes",
+]
 
 
 def _angles(v: np.ndarray) -> np.ndarray:
     return np.arctan2(v[:, 1], v[:, 0])
 
 
-def _windows(ring1: Ring, ring2: Ring, alpha: float):
+def cone_windows(ring1: Ring, ring2: Ring, alpha: float):
     """Sorted outward normals of ring2 and, per edge of ring1, its window in them."""
     th1 = _angles(ring1.normals)
     th2 = _angles(-ring2.normals)
@@ -59,7 +67,7 @@ def count_candidate_pairs(ring1: Ring, ring2: Ring, alpha: float) -> int:
     """
     if alpha <= 0:
         return 0
-    _, lo, hi = _windows(ring1, ring2, alpha)
+    _, lo, hi = cone_windows(ring1, ring2, alpha)
     return int(np.sum(hi - lo))
 
 
@@ -73,7 +81,7 @@ def candidate_area(ring1: Ring, ring2: Ring, alpha: float) -> float:
     """
     if alpha <= 0:
         return 0.0
-    idx, lo, hi = _windows(ring1, ring2, alpha)
+    idx, lo, hi = cone_windows(ring1, ring2, alpha)
     lengths = ring2.edge_lengths[idx]
     if ring2.blocked.any():
         lengths = np.where(ring2.blocked[idx], 0.0, lengths)
@@ -120,7 +128,7 @@ def candidate_pairs(
     -----
     O(n log n' + k) time for k candidate pairs.
     """
-    idx, lo, hi = _windows(ring1, ring2, alpha) if windows is None else windows
+    idx, lo, hi = cone_windows(ring1, ring2, alpha) if windows is None else windows
     first = 0
     if edges is not None:
         first = edges.indices(lo.shape[0])[0]
@@ -148,7 +156,7 @@ def candidate_pairs(
     return ii[keep], jj[keep]
 
 
-def _edge_table(ring: Ring, alpha: float, outward: bool) -> np.ndarray:
+def edge_table(ring: Ring, alpha: float, outward: bool) -> np.ndarray:
     """Per-edge columns used by :func:`half_planes`, one contiguous row each.
 
     Rows: normal (x, y), normal turned by -alpha (x, y), turned by +alpha
@@ -176,8 +184,10 @@ def _edge_table(ring: Ring, alpha: float, outward: bool) -> np.ndarray:
     )
 
 
-def _tables(ring1: Ring, ring2: Ring, alpha: float):
-    return _edge_table(ring1, alpha, outward=False), _edge_table(ring2, alpha, outward=True)
+def edge_tables(ring1: Ring, ring2: Ring, alpha: float):
+    """The tables of :func:`edge_table` for finger 1's ring (inward normals) and finger
+    2's (outward normals), the first two arguments of :func:`half_planes`."""
+    return edge_table(ring1, alpha, outward=False), edge_table(ring2, alpha, outward=True)
 
 
 def half_planes(table1: np.ndarray, table2: np.ndarray, i: np.ndarray, j: np.ndarray):
