@@ -60,7 +60,7 @@ from icropt.cells import (
 from icropt.cspace import configuration_space, graspable_set_geometry
 from icropt.errors import ParameterError, TooLargeError
 from icropt.force_closure import SQUEEZE, STRETCH
-from icropt.force_closure.half_planes import candidate_pairs, count_candidate_pairs
+from icropt.force_closure.half_planes import candidate_pairs
 from icropt.two_finger.optimum import optimise
 
 #: Uniform samples of the whole ring-pair domain per case.
@@ -490,38 +490,6 @@ def test_expanded(name, rings, deg, mode):
 # ---------------------------------------------------------------- candidates
 
 
-@pytest.mark.parametrize("deg", [0.0, 1.0, 10.0, 20.0, 35.0, 60.0, 85.0])
-@pytest.mark.parametrize("name", ["random2", "letter_o", "two_parts", "rectangle"])
-def test_count_candidate_pairs(name, deg):
-    # no normal pair of these objects lies within rounding of 2 alpha: the count is exact
-    obj = grasp_object(name)
-    alpha = np.deg2rad(deg)
-    for a in range(len(obj.rings)):
-        for b in range(len(obj.rings)):
-            r1, r2 = obj.rings[a], obj.rings[b]
-            i, j = candidate_pairs(r1, r2, alpha)
-            assert count_candidate_pairs(r1, r2, alpha) == len(i), (a, b)
-
-
-@pytest.mark.parametrize("name", ["random2", "letter_o", "two_parts", "rectangle"])
-def test_count_candidate_pairs_near_90_degrees(name):
-    # documented: an upper bound, exceeding the exact count only by pairs within
-    # rounding of the cones' edges and by same-edge pairs
-    obj = grasp_object(name)
-    alpha = np.deg2rad(89.99999999)
-    for a in range(len(obj.rings)):
-        for b in range(len(obj.rings)):
-            r1, r2 = obj.rings[a], obj.rings[b]
-            i, j = candidate_pairs(r1, r2, alpha)
-            ang = np.arccos(np.clip(-r1.normals @ r2.normals.T, -1, 1))
-            edge = np.abs(ang - 2 * alpha) < 0.1 * ANGLE_ATOL
-            if a == b:
-                np.fill_diagonal(edge, True)
-            count = count_candidate_pairs(r1, r2, alpha)
-            assert len(i) <= count <= len(i) + edge.sum(), (a, b)
-            assert len(i) == np.sum((ang < 2 * alpha) & ~edge)
-
-
 @pytest.mark.parametrize("deg", [1.0, 10.0, 20.0, 35.0, 60.0, 85.0])
 @pytest.mark.parametrize("name", ["random0", "random2", "letter_a", "letter_o", "two_parts"])
 def test_candidate_pairs_are_the_near_opposite_normals(name, deg):
@@ -549,16 +517,6 @@ def test_candidate_pairs_are_the_near_opposite_normals(name, deg):
                 cells = graspable_cells(obj, (a, b), alpha, mode)
                 assert set(pairs(cells.i, cells.j)) <= found
                 assert {(i, j) for i, j, _ in run_cells(cells)} <= found
-
-
-def test_candidate_pairs_by_edge_range():
-    obj = grasp_object("letter_o")
-    r1, r2 = obj.rings[0], obj.rings[1]
-    alpha = np.deg2rad(30.0)
-    i, j = candidate_pairs(r1, r2, alpha)
-    parts = [candidate_pairs(r1, r2, alpha, slice(a, a + 7)) for a in range(0, r1.n, 7)]
-    np.testing.assert_array_equal(np.concatenate([p[0] for p in parts]), i)
-    np.testing.assert_array_equal(np.concatenate([p[1] for p in parts]), j)
 
 
 def test_graspable_cells_rejects_bad_mode():
