@@ -7,10 +7,15 @@ go through the same four stages, in one direction:
    :class:`Options` (both in :mod:`icropt.options`, re-exported here);
 2. :func:`prepare` -- the object (rings), the boundary a finger may touch
    (fingertip radius, regions taken by earlier alternatives) and the size guard;
-3. :func:`search` -- for each ring pair, best first: the pieces G_ij, the
-   extended configuration space and the exact optimiser;
-4. :func:`build_result` -- the regions on the boundary, the certificate, the
-   :class:`~icropt.results.ICR`.
+3. :func:`search` -- for each ring pair, best first (ordered and skipped by the
+   bounds of :mod:`icropt.two_finger.bounds`): the pieces G_ij
+   (:mod:`icropt.cells`), the extended configuration space (:mod:`icropt.cspace`)
+   and the exact optimiser (:mod:`icropt.two_finger`);
+4. :func:`build_result` -- the regions on the boundary (:mod:`icropt.regions`),
+   the certificate (:mod:`icropt.certificates`), the :class:`~icropt.results.ICR`.
+
+This module holds only the stages and their records; each step's work is in
+the module named above.
 """
 
 from __future__ import annotations
