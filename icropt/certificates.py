@@ -36,6 +36,7 @@ __all__ = [
     "certificate_ok",
     "certify",
     "presolve",
+    "solve_program",
     "windowed_constraints",
 ]
 
@@ -218,14 +219,18 @@ def windowed_constraints(sp: ConfigurationSpace, cell_range, local: np.ndarray):
     return G, hvec, box, np.array([W, H])
 
 
-def _solve_unscaled(prob, program: str, sides, cell_range) -> tuple[float, str]:
-    """Solve a windowed certificate program; its value in the range's own units.
+def solve_program(prob, program: str, cell_range) -> str:
+    """Solve a certificate program with :data:`SOLVER`, its warnings silenced; its status.
 
-    The programs work in units of the rectangle's sides ``(W, H)``: the LP's
-    ``t`` in units of ``min(W, H)``, the geometric mean of the unit sides, the
-    log of their product. Infeasible gives 0; any other non-optimal status
-    raises :class:`SolverError` (an inaccurate optimum is returned, for the
-    gap check to judge).
+    Returns ``"optimal"`` or ``"optimal_inaccurate"`` (the program has a value: an
+    inaccurate optimum is for the gap check to judge), or ``"infeasible"`` /
+    ``"infeasible_inaccurate"``.
+
+    Raises
+    ------
+    icropt.errors.SolverError
+        When the solver fails or reports any other status, naming the program and
+        the cell range and what to try next.
     """
     import cvxpy as cp
 
@@ -241,14 +246,27 @@ def _solve_unscaled(prob, program: str, sides, cell_range) -> tuple[float, str]:
         ) from exc
     status = str(prob.status)
     if status in ("infeasible", "infeasible_inaccurate"):
-        return 0.0, status
-    # "optimal_inaccurate" still has a value: the gap check below judges it
+        return status
     if status not in ("optimal", "optimal_inaccurate") or prob.value is None:
         raise SolverError(
             f"{SOLVER} returned status {status!r} on the {program} certificate of cell "
             f"range {cell_range}; retry with certify=False (the exact optimum does not need "
             "it) and report the input"
         )
+    return status
+
+
+def _solve_unscaled(prob, program: str, sides, cell_range) -> tuple[float, str]:
+    """Solve a windowed certificate program; its value in the range's own units.
+
+    The programs work in units of the rectangle's sides ``(W, H)``: the LP's
+    ``t`` in units of ``min(W, H)``, the geometric mean of the unit sides, the
+    log of their product. Infeasible gives 0; any other non-optimal status
+    raises :class:`SolverError` (:func:`solve_program`).
+    """
+    status = solve_program(prob, program, cell_range)
+    if status.startswith("infeasible"):
+        return 0.0, status
     v = float(prob.value)
     W, H = sides
     if program == "lp":

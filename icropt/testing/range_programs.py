@@ -12,14 +12,11 @@ with one unknown are folded into bounds by the certificate's
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
-from .._messages import one_line
-from ..certificates import MAX_ROWS, SOLVER, presolve
+from ..certificates import MAX_ROWS, presolve, solve_program
 from ..cspace import ConfigurationSpace
-from ..errors import ParameterError, SolverError
+from ..errors import ParameterError
 
 __all__ = ["range_constraints", "solve_range_program", "exhaustive_convex_optimum"]
 
@@ -212,29 +209,10 @@ def solve_range_program(
     G, h, box = presolve(G, h, box)
     if np.any(box[0::2] > box[1::2]):
         return 0.0, "infeasible range", 0
-    import cvxpy as cp
-
     prob = _program(program, box, G, h)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            prob.solve(solver=SOLVER)
-    except cp.error.SolverError as exc:
-        raise SolverError(
-            f"{SOLVER} failed on the {program} certificate of cell range {cell_range}: "
-            f"{one_line(exc)}; "
-            "retry with certify=False (the combinatorial optimum does not need it) "
-            "and report the input"
-        ) from exc
-    status = str(prob.status)
-    if status in ("infeasible", "infeasible_inaccurate"):
+    status = solve_program(prob, program, cell_range)
+    if status.startswith("infeasible"):
         return 0.0, status, n_rows
-    # "optimal_inaccurate" still has a value: the gap check below judges it
-    if status not in ("optimal", "optimal_inaccurate") or prob.value is None:
-        raise SolverError(
-            f"{SOLVER} returned status {status!r} on the {program} certificate of cell "
-            f"range {cell_range}; retry with certify=False or report the input"
-        )
     v = float(prob.value)
     if program == "lp":
         value = v * scale
