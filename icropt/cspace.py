@@ -167,13 +167,6 @@ class ConfigurationSpace:
         # laid pieces and runs are sorted by column: those left of column c
         return int(np.searchsorted(self.col, c)), int(np.searchsorted(self.run_col, c))
 
-    def keys(self) -> np.ndarray:
-        """Sort keys ``col * nrows + row`` of the explicit pieces (ascending), a new array.
-
-        :attr:`piece_keys` holds the same, computed once.
-        """
-        return self.col.astype(np.int64) * self.nrows + self.row
-
     @cached_property
     def piece_keys(self) -> np.ndarray:
         """Sort keys ``col * nrows + row`` of the laid explicit pieces, (m,) int64, ascending.
@@ -181,7 +174,7 @@ class ConfigurationSpace:
         Computed once and shared: read it, do not write it. Searching it for
         ``col * nrows + row`` finds the piece at ``(col, row)`` (:meth:`lookup`).
         """
-        return self.keys()
+        return self.col.astype(np.int64) * self.nrows + self.row
 
     @cached_property
     def run_keys(self) -> np.ndarray:

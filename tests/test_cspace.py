@@ -155,7 +155,7 @@ def test_extended_grid_layout(name, rings, deg):
     # one ring: each cell twice in the band (u in [0, L) and [L, 2L)); two rings: four times
     assert sp.n_laid == len(cells) * (2 if same else 4)
     # explicit pieces sorted by (col, row); runs by (col, r0), within one column
-    keys = sp.keys()
+    keys = sp.piece_keys
     np.testing.assert_array_equal(keys, sp.col * sp.nrows + sp.row)
     assert np.all(np.diff(keys) > 0)
     assert np.all(np.diff(sp.run_col * sp.nrows + sp.run_r0) > 0)
