@@ -59,23 +59,32 @@ def test_sides_bound_is_the_maximum_over_the_sides_and_their_sum(criterion):
         assert want - BOUND_RTOL <= g <= want + slack, (w, h, s, g, want)
 
 
-def _holding(sp, r: np.ndarray) -> np.ndarray:
-    """Which ranges hold a rectangle touching all their cells: non-empty cells, and every
-    grid vertex strictly inside interior (as the exhaustive reference decides)."""
+def _holding(sp):
+    """The test of which ranges ``(k, 4)`` hold a rectangle touching all their cells:
+    non-empty cells, and every grid vertex strictly inside interior (as the exhaustive
+    reference decides); the space's grids made once."""
     inner = np.zeros((sp.ncols + 1, sp.nrows + 1), dtype=bool)
     inner[interior_vertices(sp)] = True
-    ok = np.zeros(r.shape[0], dtype=bool)
-    nonempty = {tuple(x) for x in feasible_ranges(sp)}
-    for k, (a, b, c, d) in enumerate(r):
-        ok[k] = (a, b, c, d) in nonempty and bool(inner[a + 1 : b + 1, c + 1 : d + 1].all())
-    return ok
+    occupied = sp.occupancy() > 0
+
+    def holds(r: np.ndarray) -> np.ndarray:
+        return np.array(
+            [
+                bool(occupied[a : b + 1, c : d + 1].all())
+                and bool(inner[a + 1 : b + 1, c + 1 : d + 1].all())
+                for a, b, c, d in r
+            ],
+            dtype=bool,
+        )
+
+    return holds
 
 
-def _sampled_ranges(sp, rng, n: int, max_span: int = 5) -> np.ndarray:
+def _sampled_ranges(sp, holds, rng, n: int, max_span: int = 5) -> np.ndarray:
     """Up to n ranges with a < b and c < d spanning at most ``max_span`` cells each way."""
     r = feasible_ranges(sp)
     r = r[(r[:, 0] < r[:, 1]) & (r[:, 2] < r[:, 3])]
-    r = r[_holding(sp, r)]
+    r = r[holds(r)]
     r = r[(r[:, 1] - r[:, 0] < max_span) & (r[:, 3] - r[:, 2] < max_span)]
     return r[rng.choice(r.shape[0], size=min(n, r.shape[0]), replace=False)]
 
@@ -92,10 +101,11 @@ def test_range_bounds_hold_every_sub_range(geometry, criterion):
     for deg in (20.0, 35.0):
         sp = config_space(geometry, (0, 0), deg)
         thr = Thresholds(sp)
+        holds = _holding(sp)
         tol = BOUND_RTOL * float(sp.col_arc[-1] + sp.row_arc[-1]) ** (
             2 if criterion == "area" else 1
         )
-        for a, b, c, d in _sampled_ranges(sp, rng, 40):
+        for a, b, c, d in _sampled_ranges(sp, holds, rng, 40):
             box_b = box_bound(sp, *(np.array([x]) for x in (a, b, c, d)), criterion)[0]
             own = trim_bound(sp, *(np.array([x]) for x in (a, b, c, d)), criterion, trims=False)
             every = trim_bound(sp, *(np.array([x]) for x in (a, b, c, d)), criterion)
@@ -109,7 +119,7 @@ def test_range_bounds_hold_every_sub_range(geometry, criterion):
                     if s[0] < s[1] and s[2] < s[3]  # what the trims are
                 ]
             )
-            subs = subs[_holding(sp, subs)]
+            subs = subs[holds(subs)]
             val, _ = evaluate_ranges(sp, thr, *subs.T, criterion)
             whole = (subs == [a, b, c, d]).all(axis=1)
             finite = np.isfinite(val)
